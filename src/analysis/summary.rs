@@ -1,0 +1,153 @@
+//! What a run did, measured as a scientist would: when μ settled, and how far and how fast the
+//! robot moved, from the centre of mass sampled once per whole oscillator cycle (sampling within a
+//! cycle would count swaying in place as motion).
+
+use serde::{Deserialize, Serialize};
+
+/// Cycles μ must stay at zero to count as settled.
+pub const SETTLE_CYCLES: f64 = 100.0;
+
+/// Accumulates per-step observations of a run.
+#[derive(Debug, Clone, Default)]
+pub struct RunTracker {
+    zero_since: Option<f64>,
+    settled_cycle: Option<f64>,
+    com_per_cycle: Vec<[f64; 2]>,
+    start: Option<[f64; 2]>,
+    last: [f64; 2],
+    last_cycle: f64,
+    mu_zero_steps: u64,
+    steps: u64,
+}
+
+/// The summary of a run (written to `summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// RNG seed.
+    pub seed: u64,
+    /// Cycles simulated.
+    pub cycles: f64,
+    /// Steps simulated.
+    pub steps: u64,
+    /// First cycle from which μ stayed 0 for 100 cycles, or null.
+    pub settled_cycle: Option<f64>,
+    /// Mean speed over the last 100 whole cycles, from net COM displacement (m/s).
+    pub mean_speed_last100: f64,
+    /// Net COM displacement over the last 100 whole cycles, per cycle, in body lengths.
+    pub body_lengths_per_cycle_last100: f64,
+    /// Net COM displacement, start to end (m).
+    pub displacement_m: f64,
+    /// Fraction of steps with μ below the threshold.
+    pub mu_zero_fraction: f64,
+    /// Final performance E (m/s).
+    pub final_e: f64,
+    /// Final E_d (m/s).
+    pub final_e_d: f64,
+    /// Hex SHA-256 of the final full state.
+    pub digest: String,
+    /// Set when the run stopped early on a non-finite value.
+    pub error: Option<String>,
+}
+
+impl RunTracker {
+    /// Records one step: the cycle count after it, whether μ_eff was zero, and the COM.
+    pub fn record(&mut self, cycle: f64, mu_is_zero: bool, com: [f64; 2]) {
+        if self.start.is_none() {
+            self.start = Some(com);
+            self.com_per_cycle.push(com);
+        }
+        self.steps += 1;
+        if mu_is_zero {
+            self.mu_zero_steps += 1;
+            let since = *self.zero_since.get_or_insert(cycle);
+            if self.settled_cycle.is_none() && cycle - since >= SETTLE_CYCLES {
+                self.settled_cycle = Some(since);
+            }
+        } else {
+            self.zero_since = None;
+        }
+        if cycle.floor() > self.last_cycle.floor() {
+            self.com_per_cycle.push(com);
+        }
+        self.last = com;
+        self.last_cycle = cycle;
+    }
+
+    /// First cycle from which μ stayed zero for [`SETTLE_CYCLES`].
+    pub fn settled_cycle(&self) -> Option<f64> {
+        self.settled_cycle
+    }
+
+    /// Mean speed (m/s) over the last `n` whole cycles of length `cycle_s`.
+    pub fn mean_speed_last(&self, n: usize, cycle_s: f64) -> f64 {
+        let c = &self.com_per_cycle;
+        if c.len() < 2 {
+            return 0.0;
+        }
+        let n = n.min(c.len() - 1);
+        let a = c[c.len() - 1 - n];
+        let b = c[c.len() - 1];
+        (b[0] - a[0]).hypot(b[1] - a[1]) / (n as f64 * cycle_s)
+    }
+
+    /// COM positions at each whole cycle.
+    pub fn com_per_cycle(&self) -> &[[f64; 2]] {
+        &self.com_per_cycle
+    }
+
+    /// Builds the summary.
+    #[allow(clippy::too_many_arguments)]
+    pub fn summary(
+        &self,
+        scenario: &str,
+        seed: u64,
+        cycle_s: f64,
+        body_length_m: f64,
+        final_e: f64,
+        final_e_d: f64,
+        digest: String,
+        error: Option<String>,
+    ) -> RunSummary {
+        let speed = self.mean_speed_last(100, cycle_s);
+        let start = self.start.unwrap_or(self.last);
+        RunSummary {
+            scenario: scenario.to_string(),
+            seed,
+            cycles: self.last_cycle,
+            steps: self.steps,
+            settled_cycle: self.settled_cycle,
+            mean_speed_last100: speed,
+            body_lengths_per_cycle_last100: speed * cycle_s / body_length_m,
+            displacement_m: (self.last[0] - start[0]).hypot(self.last[1] - start[1]),
+            mu_zero_fraction: if self.steps == 0 { 0.0 } else { self.mu_zero_steps as f64 / self.steps as f64 },
+            final_e,
+            final_e_d,
+            digest,
+            error,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settles_only_after_100_zero_cycles_and_speed_uses_whole_cycles() {
+        let mut t = RunTracker::default();
+        let steps_per_cycle = 10;
+        for i in 0..(300 * steps_per_cycle) {
+            let cycle = (i + 1) as f64 / steps_per_cycle as f64;
+            // μ non-zero until cycle 50, then zero; the body sways ±1 m within each cycle but
+            // advances 0.1 m per cycle.
+            let sway = if i % steps_per_cycle == steps_per_cycle - 1 { 0.0 } else { 1.0 };
+            t.record(cycle, cycle > 50.0, [0.1 * cycle + sway, 0.0]);
+        }
+        let s = t.settled_cycle().expect("settled");
+        assert!((s - 50.1).abs() < 1e-9, "{s}");
+        let v = t.mean_speed_last(100, 2.0);
+        assert!((v - 0.05).abs() < 1e-9, "{v}");
+    }
+}

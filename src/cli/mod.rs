@@ -1,0 +1,85 @@
+//! The headless commands (`run`, `bench`, `scenarios`): argument parsing with clap, progress with
+//! indicatif, files written here. This is an edge of the program, so errors are `anyhow`.
+
+pub mod bench;
+pub mod run;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use crate::scenario::{builtin, Scenario, BUILTIN};
+
+/// chaoslab: watch a robot discover how to move.
+#[derive(Debug, Parser)]
+#[command(name = "chaoslab", version, about)]
+pub struct Cli {
+    /// What to do; without one, the lab window opens (when built with the `gui` feature).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario headless; write DIR/series.csv and DIR/summary.json.
+    Run(run::RunArgs),
+    /// Print steps per second per robot (median over repeats) and the physics share.
+    Bench(bench::BenchArgs),
+    /// List the built-in scenarios.
+    Scenarios,
+}
+
+/// Loads a scenario by built-in name or `.toml` path, with `seed`, `cycles` and `--set` overrides.
+pub fn load_scenario(spec: &str, seed: Option<u64>, cycles: Option<f64>, sets: &[String]) -> Result<Scenario> {
+    let mut overrides = Vec::new();
+    if let Some(s) = seed {
+        overrides.push(format!("seed={s}"));
+    }
+    if let Some(c) = cycles {
+        overrides.push(format!("cycles={c:?}"));
+    }
+    overrides.extend(sets.iter().cloned());
+    let looks_like_path = spec.ends_with(".toml") || spec.contains('/') || spec.contains('\\');
+    let scenario = if !looks_like_path {
+        let text = builtin(spec).with_context(|| {
+            let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+            format!("unknown scenario `{spec}`: built-in scenarios are {}, or give a path to a .toml file", names.join(", "))
+        })?;
+        Scenario::parse(text, spec, &overrides)?
+    } else {
+        let path = Path::new(spec);
+        let text = std::fs::read_to_string(path).with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
+        Scenario::parse(&text, &path.display().to_string(), &overrides)?
+    };
+    Ok(scenario)
+}
+
+/// Runs the parsed command line.
+pub fn main_with(cli: Cli) -> Result<()> {
+    match cli.command {
+        Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Bench(args)) => bench::bench(&args),
+        Some(Command::Scenarios) => {
+            for (name, text) in BUILTIN {
+                let s = Scenario::parse(text, name, &[])?;
+                println!("{name:24} {}", s.description);
+            }
+            Ok(())
+        }
+        None => {
+            println!(
+                "chaoslab: the live lab window is not built yet (it arrives with the window issue).\n\
+                 Headless commands:\n  chaoslab run swimmer --cycles 200 --out out/demo\n  chaoslab bench\n  chaoslab scenarios\n\
+                 See `chaoslab --help`."
+            );
+            Ok(())
+        }
+    }
+}
+
+/// Default output folder of a run.
+pub fn default_out_dir(s: &Scenario) -> PathBuf {
+    PathBuf::from("out").join(format!("{}-seed{}", s.name, s.seed))
+}

@@ -1,0 +1,145 @@
+//! `chaoslab run`: one headless run with a progress bar, a decimated CSV time series and a JSON
+//! summary. A blow-up stops the run within the step, keeps the CSV written so far and exits ≠ 0.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::analysis::summary::{RunSummary, RunTracker};
+use crate::sim::robot::swimmer::N_ARMS;
+use crate::sim::DT_S;
+use crate::World;
+
+/// Arguments of `run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Built-in scenario name (see `chaoslab scenarios`) or path to a .toml file.
+    pub scenario: String,
+    /// RNG seed (overrides the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run length in oscillator cycles (overrides the scenario's).
+    #[arg(long)]
+    pub cycles: Option<f64>,
+    /// Override any scenario key, e.g. `--set controller.mu_c=0.3` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Output folder (default out/<scenario>-seed<N>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// CSV rows per simulated second.
+    #[arg(long, default_value_t = 2.0)]
+    pub csv_hz: f64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Body length used for displacement per cycle: the swimmer's span, fin tip to fin tip (m).
+pub fn body_length_m(world: &World) -> f64 {
+    let p = world.swimmer().params();
+    p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m)
+}
+
+fn header(out: &mut impl Write) -> std::io::Result<()> {
+    write!(out, "time_s,cycle,E,E_d,mu,eta")?;
+    for k in 1..=N_ARMS {
+        write!(out, ",theta_{k},sensor_{k}")?;
+    }
+    for k in 1..=N_ARMS {
+        for side in ["l", "r"] {
+            write!(out, ",A_{k}{side},B_{k}{side}")?;
+        }
+    }
+    writeln!(out, ",com_x,com_y,heading")
+}
+
+fn row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
+    let c = w.controller();
+    write!(out, "{:.4},{:.4},{:.6e},{:.6e},{:.6e},{:.6e}", w.time_s(), w.cycle(), c.e(), c.e_d(), c.mu(), c.eta())?;
+    for k in 0..N_ARMS {
+        let (th, _) = w.swimmer().joint(k);
+        write!(out, ",{:.6},{:.6}", th, w.sensors()[2 * k])?;
+    }
+    for i in 0..2 * N_ARMS {
+        write!(out, ",{:.6},{:.6}", c.sam_a(i), c.sam_b(i))?;
+    }
+    let (com, _) = w.swimmer().com();
+    writeln!(out, ",{:.6},{:.6},{:.6}", com[0], com[1], w.swimmer().heading_rad())
+}
+
+/// Runs the scenario and writes its files.
+pub fn run(args: &RunArgs) -> Result<()> {
+    anyhow::ensure!(args.csv_hz > 0.0 && args.csv_hz <= 400.0, "--csv-hz {} is out of range: allowed 0 < csv_hz ≤ 400", args.csv_hz);
+    let scenario = super::load_scenario(&args.scenario, args.seed, args.cycles, &args.sets)?;
+    let out_dir = args.out.clone().unwrap_or_else(|| super::default_out_dir(&scenario));
+    std::fs::create_dir_all(&out_dir).with_context(|| format!("cannot create output folder `{}`", out_dir.display()))?;
+    let csv_path = out_dir.join("series.csv");
+    let mut csv = BufWriter::new(File::create(&csv_path).with_context(|| format!("cannot write `{}`", csv_path.display()))?);
+    header(&mut csv)?;
+    let mut world = World::new(&scenario);
+    let cycle_s = scenario.controller.cycle_s();
+    let total_steps = (scenario.cycles * cycle_s / DT_S).round() as u64;
+    let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(scenario.cycles.ceil() as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cycles  {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut tracker = RunTracker::default();
+    row(&mut csv, &world)?;
+    let started = std::time::Instant::now();
+    let mut error = None;
+    for i in 0..total_steps {
+        if let Err(e) = world.step() {
+            error = Some(e);
+            break;
+        }
+        let mu_zero = world.controller().mu_eff() == 0.0;
+        tracker.record(world.cycle(), mu_zero, world.swimmer().com().0);
+        if (i + 1) % every == 0 {
+            row(&mut csv, &world)?;
+        }
+        if (i + 1) % 4096 == 0 {
+            bar.set_position(world.cycle() as u64);
+            let rate = (i + 1) as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("{:.0} steps/s  μ {:.3}  E {:.4} m/s", rate, world.controller().mu(), world.controller().e()));
+        }
+    }
+    csv.flush()?;
+    bar.finish_and_clear();
+    let c = world.controller();
+    let summary: RunSummary = tracker.summary(
+        &scenario.name,
+        scenario.seed,
+        cycle_s,
+        body_length_m(&world),
+        c.e(),
+        c.e_d(),
+        world.digest(),
+        error.as_ref().map(|e| e.to_string()),
+    );
+    let json_path = out_dir.join("summary.json");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    if let Some(e) = error {
+        anyhow::bail!("{e}; the series up to that step is in `{}`", csv_path.display());
+    }
+    if !args.quiet {
+        println!(
+            "{}: {} steps in {:.1} s ({:.0} steps/s); settled_cycle {}; mean_speed_last100 {:.4} m/s; wrote {}",
+            scenario.name,
+            summary.steps,
+            started.elapsed().as_secs_f64(),
+            summary.steps as f64 / started.elapsed().as_secs_f64().max(1e-9),
+            summary.settled_cycle.map_or("none".to_string(), |c| format!("{c:.0}")),
+            summary.mean_speed_last100,
+            out_dir.display()
+        );
+    }
+    Ok(())
+}

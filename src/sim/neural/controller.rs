@@ -1,0 +1,331 @@
+//! The whole neural controller of one robot: N motor units (M = 2N oscillators), one SAM per
+//! oscillator's sensor, the evaluation/bifurcation loop and oscillator learning, advanced together
+//! by one RK4 step with the sensor values and the body velocity held over the step (SPEC §2).
+//!
+//! All variables live in one flat `Vec<f64>` so that RK4 is a few vector sweeps; [`Layout`] gives
+//! the offsets. Oscillator i = 2m + side belongs to unit m (side 0 = l, 1 = r); the l oscillator
+//! carries z1 = z2 − μ, the r oscillator z2.
+
+use rand_core::RngCore;
+
+use super::bvp::{self, BvpForm};
+use super::evaluation::{g_sigmoid, mu_effective, performance_ratio};
+use super::learning;
+use super::params::ControllerParams;
+use super::sam::{self, SamState, SAM_STATE_LEN};
+
+/// Offsets of each block in the controller state vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// Number of oscillators M.
+    pub n_osc: usize,
+    /// Start of the SAM block (7 per oscillator sensor).
+    pub sam: usize,
+    /// Start of the evaluation block: v̄x, v̄y, E_d, μ.
+    pub eval: usize,
+    /// Start of the learning block: η, then v̄ (2M), then p ((2M)²).
+    pub learn: usize,
+    /// Total length.
+    pub len: usize,
+}
+
+impl Layout {
+    fn new(n_osc: usize) -> Self {
+        let nv = 2 * n_osc;
+        let sam = nv;
+        let eval = sam + SAM_STATE_LEN * n_osc;
+        let learn = eval + 4;
+        let len = learn + 1 + nv + nv * nv;
+        Self { n_osc, sam, eval, learn, len }
+    }
+    /// Number of neural variables (x', y' of every oscillator).
+    pub fn n_vars(&self) -> usize {
+        2 * self.n_osc
+    }
+}
+
+/// Time constants in seconds and gains derived from [`ControllerParams`].
+#[derive(Debug, Clone, Copy)]
+struct Derived {
+    tau_s: f64,
+    tau_e_s: f64,
+    tau_d_s: f64,
+    tau_mu_s: f64,
+    tau_h_s: f64,
+    tau_eta_s: f64,
+    alpha: f64,
+}
+
+/// What the body gives the controller for one step.
+#[derive(Debug, Clone, Copy)]
+pub struct ControllerInputs<'a> {
+    /// Raw sensor s of every oscillator (length M).
+    pub sensors: &'a [f64],
+    /// Centre-of-mass velocity in the plane of travel (m/s).
+    pub velocity_mps: [f64; 2],
+}
+
+/// The neural controller: parameters, state and scratch space.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    params: ControllerParams,
+    form: BvpForm,
+    layout: Layout,
+    derived: Derived,
+    state: Vec<f64>,
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+    f_buf: Vec<f64>,
+    dev_buf: Vec<f64>,
+    bracket_buf: Vec<f64>,
+}
+
+impl Controller {
+    /// A controller of `n_units` motor units whose oscillators start uniform in
+    /// ±`initial_state_range`, drawn from `rng`.
+    pub fn new(params: &ControllerParams, form: BvpForm, n_units: usize, rng: &mut impl RngCore) -> Self {
+        let layout = Layout::new(2 * n_units);
+        let mut state = vec![0.0; layout.len];
+        for v in state.iter_mut().take(layout.n_vars()) {
+            // 53 random bits → uniform in [0, 1).
+            let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            *v = params.initial_state_range * (2.0 * u - 1.0);
+        }
+        state[layout.eval + 2] = params.e_d_initial_mps.max(params.e_d_floor_mps);
+        state[layout.eval + 3] = if params.search { 0.0 } else { params.mu_fixed };
+        state[layout.learn] = 1.0;
+        let nv = layout.n_vars();
+        let mut c = Self {
+            params: params.clone(),
+            form,
+            layout,
+            derived: Self::derive(params),
+            state,
+            k: std::array::from_fn(|_| vec![0.0; layout.len]),
+            tmp: vec![0.0; layout.len],
+            f_buf: vec![0.0; nv],
+            dev_buf: vec![0.0; nv],
+            bracket_buf: vec![0.0; nv],
+        };
+        c.derived = Self::derive(&c.params);
+        c
+    }
+
+    fn derive(p: &ControllerParams) -> Derived {
+        let t = p.cycle_s();
+        Derived {
+            tau_s: p.tau_s,
+            tau_e_s: p.tau_e_cycles * t,
+            tau_d_s: p.tau_d_cycles * t,
+            tau_mu_s: p.tau_mu_cycles * t,
+            tau_h_s: p.tau_h_cycles * t,
+            tau_eta_s: p.tau_eta_cycles * t,
+            alpha: learning::alpha_gain(),
+        }
+    }
+
+    /// Replaces the parameters (live change from the UI or a scenario event). The state is kept;
+    /// a μ held fixed follows `mu_fixed` at once.
+    pub fn set_params(&mut self, params: &ControllerParams) {
+        self.params = params.clone();
+        self.derived = Self::derive(params);
+        if !params.search {
+            self.state[self.layout.eval + 3] = params.mu_fixed;
+        }
+    }
+
+    /// Sets E_d to the current performance E (the "reset E_d" control).
+    pub fn reset_e_d(&mut self) {
+        self.state[self.layout.eval + 2] = self.e().max(self.params.e_d_floor_mps);
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+    /// The state layout.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+    /// The full state vector (for digests and snapshots).
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+    /// Number of oscillators M.
+    pub fn n_osc(&self) -> usize {
+        self.layout.n_osc
+    }
+    /// Centred output x' of oscillator `i`.
+    pub fn x_out(&self, i: usize) -> f64 {
+        self.state[2 * i]
+    }
+    /// Centred y' of oscillator `i`.
+    pub fn y_out(&self, i: usize) -> f64 {
+        self.state[2 * i + 1]
+    }
+    /// Performance E = |v̄| (m/s).
+    pub fn e(&self) -> f64 {
+        let o = self.layout.eval;
+        self.state[o].hypot(self.state[o + 1])
+    }
+    /// Desired performance E_d (m/s).
+    pub fn e_d(&self) -> f64 {
+        self.state[self.layout.eval + 2]
+    }
+    /// Bifurcation parameter μ (the state, before thresholding).
+    pub fn mu(&self) -> f64 {
+        self.state[self.layout.eval + 3]
+    }
+    /// μ as the oscillators see it (0 below the threshold).
+    pub fn mu_eff(&self) -> f64 {
+        mu_effective(self.mu(), self.params.mu_threshold)
+    }
+    /// Learning switch η (1: learning, couplings off; 0: couplings on, p frozen).
+    pub fn eta(&self) -> f64 {
+        if self.params.learning {
+            self.state[self.layout.learn]
+        } else {
+            1.0
+        }
+    }
+    /// SAM log gain A of oscillator `i`'s sensor.
+    pub fn sam_a(&self, i: usize) -> f64 {
+        self.state[self.layout.sam + SAM_STATE_LEN * i + SamState::A]
+    }
+    /// SAM offset B of oscillator `i`'s sensor.
+    pub fn sam_b(&self, i: usize) -> f64 {
+        self.state[self.layout.sam + SAM_STATE_LEN * i + SamState::B]
+    }
+    /// The phase-lock matrix p, row-major (2M)×(2M).
+    pub fn p(&self) -> &[f64] {
+        let nv = self.layout.n_vars();
+        let o = self.layout.learn + 1 + nv;
+        &self.state[o..o + nv * nv]
+    }
+
+    /// The name and value of the first variable that is not finite, if any.
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        let l = self.layout;
+        let idx = self.state.iter().position(|v| !v.is_finite())?;
+        let name = if idx < l.sam {
+            let i = idx / 2;
+            format!("{}[unit {} {}]", if idx % 2 == 0 { "x" } else { "y" }, i / 2 + 1, if i % 2 == 0 { "l" } else { "r" })
+        } else if idx < l.eval {
+            let i = (idx - l.sam) / SAM_STATE_LEN;
+            let names = ["A", "B", "s_bar", "n_bar", "h_bar", "n_ms", "h_ms"];
+            format!("sam.{}[oscillator {}]", names[(idx - l.sam) % SAM_STATE_LEN], i + 1)
+        } else if idx < l.learn {
+            ["v_bar_x", "v_bar_y", "e_d", "mu"][idx - l.eval].to_string()
+        } else if idx == l.learn {
+            "eta".to_string()
+        } else if idx < l.learn + 1 + l.n_vars() {
+            format!("learning.v_bar[{}]", idx - l.learn - 1)
+        } else {
+            format!("p[{}]", idx - l.learn - 1 - l.n_vars())
+        };
+        Some((name, self.state[idx]))
+    }
+
+    /// Advances every controller ODE by one RK4 step of `dt_s`, inputs held over the step.
+    pub fn step(&mut self, dt_s: f64, inputs: &ControllerInputs<'_>) {
+        debug_assert_eq!(inputs.sensors.len(), self.layout.n_osc);
+        let n = self.layout.len;
+        let mut k = std::mem::take(&mut self.k);
+        let mut tmp = std::mem::take(&mut self.tmp);
+        let mut state = std::mem::take(&mut self.state);
+        self.rhs(&state, inputs, &mut k[0]);
+        for stage in 1..4 {
+            let h = if stage == 3 { dt_s } else { 0.5 * dt_s };
+            for j in 0..n {
+                tmp[j] = state[j] + h * k[stage - 1][j];
+            }
+            let (_, rest) = k.split_at_mut(stage);
+            self.rhs(&tmp, inputs, &mut rest[0]);
+        }
+        for j in 0..n {
+            state[j] += dt_s / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
+        self.state = state;
+        self.k = k;
+        self.tmp = tmp;
+        let l = self.layout;
+        let p = &self.params;
+        self.state[l.eval + 2] = self.state[l.eval + 2].max(p.e_d_floor_mps);
+        self.state[l.eval + 3] = if p.search { self.state[l.eval + 3].clamp(0.0, p.mu_c) } else { p.mu_fixed };
+        self.state[l.learn] = self.state[l.learn].clamp(0.0, 1.0);
+    }
+
+    /// The time derivative of the whole state at `y` (all blocks).
+    fn rhs(&mut self, y: &[f64], inputs: &ControllerInputs<'_>, out: &mut [f64]) {
+        let l = self.layout;
+        let p = &self.params;
+        let d = self.derived;
+        let nv = l.n_vars();
+        let mu = y[l.eval + 3];
+        let mu_eff = mu_effective(mu, p.mu_threshold);
+        let eta = y[l.learn];
+        let (g, gamma) = if p.learning { (d.alpha * (1.0 - eta), eta / d.tau_e_s) } else { (0.0, 0.0) };
+        let vars = &y[..nv];
+        let p_off = l.learn + 1 + nv;
+        let p_mat = &y[p_off..p_off + nv * nv];
+        if p.learning && g != 0.0 {
+            learning::couplings(p_mat, vars, g, &mut self.f_buf);
+        } else {
+            self.f_buf.iter_mut().for_each(|f| *f = 0.0);
+        }
+        // Motor units and their SAMs.
+        for i in 0..l.n_osc {
+            let side = i % 2;
+            let partner = i ^ 1;
+            let s = inputs.sensors[i];
+            let sam_y = &y[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
+            let h = if p.sam { sam::adapted(sam_y, s) } else { p.fixed_sensor_gain * s };
+            let z = if side == 0 { bvp::Z2 - mu_eff } else { bvp::Z2 };
+            let (dx, dy) = bvp::rhs(self.form, y[2 * i], y[2 * i + 1], z, h, self.f_buf[2 * i], self.f_buf[2 * i + 1]);
+            out[2 * i] = dx / d.tau_s;
+            out[2 * i + 1] = dy / d.tau_s;
+            let sam_out = &mut out[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
+            if p.sam {
+                let n_ref = match self.form {
+                    // n_l = −n_r = x_r − x_l (A.11–A.12).
+                    BvpForm::Swimmer => y[2 * partner] - y[2 * i],
+                    // n_l = x_r, n_r = x_l.
+                    BvpForm::Quadruped => y[2 * partner],
+                };
+                sam::rhs(sam_y, s, n_ref, h, sam_out);
+                sam_out.iter_mut().for_each(|v| *v /= d.tau_h_s);
+            } else {
+                sam_out.iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+        // Evaluation and feedback bifurcation.
+        let e = y[l.eval].hypot(y[l.eval + 1]);
+        let e_d = y[l.eval + 2];
+        out[l.eval] = (inputs.velocity_mps[0] - y[l.eval]) / d.tau_e_s;
+        out[l.eval + 1] = (inputs.velocity_mps[1] - y[l.eval + 1]) / d.tau_e_s;
+        out[l.eval + 2] = (e - e_d) / d.tau_d_s;
+        out[l.eval + 3] = if p.search {
+            (p.mu_c * g_sigmoid(performance_ratio(e, e_d)) - mu) / d.tau_mu_s
+        } else {
+            0.0
+        };
+        // Learning.
+        let learn_out = &mut out[l.learn..];
+        if p.learning {
+            let target = if mu > p.mu_threshold { 1.0 } else { 0.0 };
+            learn_out[0] = (target - eta) / d.tau_eta_s;
+            let means = &y[l.learn + 1..l.learn + 1 + nv];
+            for a in 0..nv {
+                self.dev_buf[a] = vars[a] - means[a];
+                learn_out[1 + a] = self.dev_buf[a] / d.tau_e_s;
+            }
+            if gamma != 0.0 {
+                learning::rhs_p(p_mat, &self.dev_buf, gamma, &mut self.bracket_buf, &mut learn_out[1 + nv..]);
+            } else {
+                learn_out[1 + nv..].iter_mut().for_each(|v| *v = 0.0);
+            }
+        } else {
+            learn_out.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! Oscillator learning (eq. 3.11–3.14, A.1–A.6): the phase-lock matrix p and the learned couplings.
+//!
+//! The 2M neural variables are numbered a = 2i + j (oscillator i, j = 0 for x', 1 for y').
+//! Fᵃ = g Σ_b p_ab v_b over the variables b of the *other* oscillators, and
+//! dp_ab/dt = γ [(v_a − v̄_a) − Σ_c p_ac (v_c − v̄_c)] (v_b − v̄_b): each row of p is a running
+//! least-squares prediction of one variable from all the others, so once learning stops and the
+//! coupling switches on, each oscillator is pulled toward the pattern that was current while it
+//! learned. g = α(1 − η), γ = β·η; the switch η follows τ_η dη/dt = −η + D(μ − μ_threshold).
+//! Entries of p inside one oscillator's own 2×2 block stay zero.
+
+/// α = sqrt(δ² + ε²): the full-on coupling gain.
+pub fn alpha_gain() -> f64 {
+    (super::bvp::DELTA * super::bvp::DELTA + super::bvp::EPSILON * super::bvp::EPSILON).sqrt()
+}
+
+/// Writes the learned couplings F = g·p·v into `f_out` (`p` is row-major n×n, n = `v.len()`).
+#[inline]
+pub fn couplings(p: &[f64], v: &[f64], g: f64, f_out: &mut [f64]) {
+    let n = v.len();
+    for (a, f) in f_out.iter_mut().enumerate().take(n) {
+        let row = &p[a * n..(a + 1) * n];
+        let mut acc = 0.0;
+        for (pb, vb) in row.iter().zip(v.iter()) {
+            acc += pb * vb;
+        }
+        *f = g * acc;
+    }
+}
+
+/// Writes dp/dt into `dp_out` given the deviations `dev` = v − v̄ and the learning rate γ.
+/// `bracket` is scratch of length n.
+#[inline]
+pub fn rhs_p(p: &[f64], dev: &[f64], gamma: f64, bracket: &mut [f64], dp_out: &mut [f64]) {
+    let n = dev.len();
+    for a in 0..n {
+        let row = &p[a * n..(a + 1) * n];
+        let mut pred = 0.0;
+        for (pb, db) in row.iter().zip(dev.iter()) {
+            pred += pb * db;
+        }
+        bracket[a] = gamma * (dev[a] - pred);
+    }
+    for a in 0..n {
+        let own = a / 2;
+        let row = &mut dp_out[a * n..(a + 1) * n];
+        let ba = bracket[a];
+        for (b, d) in row.iter_mut().enumerate() {
+            *d = if b / 2 == own { 0.0 } else { ba * dev[b] };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::bvp::{bare_rhs, PERIOD_PER_TAU};
+    use super::*;
+
+    /// Phase of oscillator 1 relative to 0, in cycles, from the last upward zero crossings of x'.
+    fn phase_lag(xs: &[(f64, f64)], dt: f64) -> f64 {
+        let cross = |k: usize| -> Vec<f64> {
+            let mut c = Vec::new();
+            for w in 1..xs.len() {
+                let (a, b) = if k == 0 { (xs[w - 1].0, xs[w].0) } else { (xs[w - 1].1, xs[w].1) };
+                if a < 0.0 && b >= 0.0 {
+                    c.push((w as f64 - 1.0 + -a / (b - a)) * dt);
+                }
+            }
+            c
+        };
+        let (c0, c1) = (cross(0), cross(1));
+        let t0 = c0[c0.len() - 2];
+        let period = c0[c0.len() - 1] - t0;
+        let t1 = c1.iter().copied().find(|&t| t >= t0).unwrap_or(t0);
+        ((t1 - t0) / period).rem_euclid(1.0)
+    }
+
+    #[test]
+    fn learned_coupling_alone_reproduces_the_taught_phase_relation() {
+        let dt = 0.0025;
+        let tau = 1.0;
+        let period = 8.1343 * tau;
+        let lag_cycles = 0.3;
+        let tau_e = 5.0 * PERIOD_PER_TAU * tau;
+        // One free-running limit cycle, recorded; oscillator 1 is oscillator 0 delayed by lag.
+        let mut traj = Vec::new();
+        let (mut x, mut y) = (1.0, 0.0);
+        let steps = (260.0 * period / dt) as usize;
+        for _ in 0..steps + (period / dt) as usize {
+            let (dx, dy) = bare_rhs(x, y, 0.73);
+            let (dx2, dy2) = bare_rhs(x + 0.5 * dt * dx / tau, y + 0.5 * dt * dy / tau, 0.73);
+            x += dt * dx2 / tau;
+            y += dt * dy2 / tau;
+            traj.push((x, y));
+        }
+        let shift = (lag_cycles * period / dt) as usize;
+        // Learning with η = 1 (γ = β = 1/τ_E), both oscillators driven.
+        let n = 4;
+        let mut p = vec![0.0; n * n];
+        let mut dp = vec![0.0; n * n];
+        let mut mean = [0.0; 4];
+        let mut bracket = [0.0; 4];
+        for k in shift..steps {
+            let v = [traj[k].0, traj[k].1, traj[k - shift].0, traj[k - shift].1];
+            let mut dev = [0.0; 4];
+            for a in 0..n {
+                mean[a] += dt / tau_e * (v[a] - mean[a]);
+                dev[a] = v[a] - mean[a];
+            }
+            rhs_p(&p, &dev, 1.0 / tau_e, &mut bracket, &mut dp);
+            for (pi, di) in p.iter_mut().zip(dp.iter()) {
+                *pi += dt * di;
+            }
+        }
+        assert_eq!(p[1], 0.0, "own block stays zero");
+        // Coupling alone (η = 0, g = α), no drive, from two different starting phases.
+        for start in [0.0, 0.5, 0.8] {
+            let g = alpha_gain();
+            let k1 = (start * period / dt) as usize + 1000;
+            let mut v = [traj[1000].0, traj[1000].1, traj[k1].0, traj[k1].1];
+            let mut f = [0.0; 4];
+            let mut hist = Vec::new();
+            for _ in 0..(400.0 * period / dt) as usize {
+                couplings(&p, &v, g, &mut f);
+                for i in 0..2 {
+                    let (dx, dy) = bare_rhs(v[2 * i], v[2 * i + 1], 0.73);
+                    v[2 * i] += dt * (dx + f[2 * i]) / tau;
+                    v[2 * i + 1] += dt * (dy + f[2 * i + 1]) / tau;
+                }
+                hist.push((v[0], v[2]));
+            }
+            let lag = phase_lag(&hist[hist.len() - (3.0 * period / dt) as usize..], dt);
+            let err = (lag - lag_cycles + 0.5).rem_euclid(1.0) - 0.5;
+            assert!(err.abs() < 0.05, "start {start}: lag {lag} cycles, taught {lag_cycles}");
+        }
+    }
+}

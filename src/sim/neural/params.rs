@@ -1,0 +1,131 @@
+//! Every parameter of the neural controller, in one serde struct with units and the paper's
+//! defaults, and its validation.
+//!
+//! Time constants of the slow dynamics are given in oscillator cycles, as the paper writes them
+//! (T = 8.13 τ): `tau_e_cycles = 5` means τ_E = 5T. Values the paper leaves open are marked
+//! [choice] here and in ARCHITECTURE.md.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::error::ConfigError;
+
+/// Largest μ_c at which both oscillators of a pair keep oscillating: z1 = z2 − μ_c must stay above
+/// the point where a running cycle of the subcritical Hopf dies (z = 0.37389, SPEC §2).
+pub const MU_C_MAX: f64 = 0.356;
+
+/// Parameters of the neural controller (motor units, SAM, evaluation, learning).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerParams {
+    /// Oscillator time constant τ (s). Swimmer 0.8, quadruped 0.4.
+    pub tau_s: f64,
+    /// Maximum chaoticity μ_c (dimensionless). Swimmer 0.35, quadruped 0.32; at most 0.356.
+    pub mu_c: f64,
+    /// Evaluation time constant τ_E in cycles (paper: 5).
+    pub tau_e_cycles: f64,
+    /// Desired-performance time constant τ_d in cycles (paper: 25).
+    pub tau_d_cycles: f64,
+    /// Feedback-bifurcation time constant τ_μ in cycles (paper: 1).
+    pub tau_mu_cycles: f64,
+    /// SAM time constant τ_h in cycles (paper: τ_h = τ_E = 5).
+    pub tau_h_cycles: f64,
+    /// Learning switch time constant τ_η in cycles. [choice] The paper gives none; 1 cycle.
+    pub tau_eta_cycles: f64,
+    /// μ below this counts as zero for the oscillators and η (paper: ≈1e−4).
+    pub mu_threshold: f64,
+    /// Initial desired performance E_d(0) (m/s). [choice] Above what a robot reaches at first,
+    /// so that the search starts.
+    pub e_d_initial_mps: f64,
+    /// Floor under E_d (m/s). [choice] Keeps E/E_d meaningful when the robot does not move
+    /// (the deep-path trap: without it E_d decays to 0 in bound antiphase).
+    pub e_d_floor_mps: f64,
+    /// Chaotic search on (μ driven by performance); off holds μ at `mu_fixed`.
+    pub search: bool,
+    /// μ when the search is off.
+    pub mu_fixed: f64,
+    /// Sensor adaptation on; off uses the fixed gain H(s) = `fixed_sensor_gain`·s.
+    pub sam: bool,
+    /// Gain k of the fixed sensor map H(s) = k·s when SAM is off (paper Fig. 10: 7.4).
+    pub fixed_sensor_gain: f64,
+    /// Oscillator learning on.
+    pub learning: bool,
+    /// Initial x', y' are uniform in ±this (paper: 1).
+    pub initial_state_range: f64,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self::swimmer()
+    }
+}
+
+impl ControllerParams {
+    /// The swimmer's defaults (τ = 0.8 s, μ_c = 0.35).
+    pub fn swimmer() -> Self {
+        Self {
+            tau_s: 0.8,
+            mu_c: 0.35,
+            tau_e_cycles: 5.0,
+            tau_d_cycles: 25.0,
+            tau_mu_cycles: 1.0,
+            tau_h_cycles: 5.0,
+            tau_eta_cycles: 1.0,
+            mu_threshold: 1e-4,
+            e_d_initial_mps: 0.05,
+            e_d_floor_mps: 0.005,
+            search: true,
+            mu_fixed: 0.0,
+            sam: true,
+            fixed_sensor_gain: 7.4,
+            learning: true,
+            initial_state_range: 1.0,
+        }
+    }
+
+    /// The quadruped's defaults (τ = 0.4 s, μ_c = 0.32).
+    pub fn quadruped() -> Self {
+        Self { tau_s: 0.4, mu_c: 0.32, ..Self::swimmer() }
+    }
+
+    /// One oscillator cycle T = 8.13 τ (s).
+    pub fn cycle_s(&self) -> f64 {
+        super::bvp::PERIOD_PER_TAU * self.tau_s
+    }
+
+    /// Checks every field against its allowed range; the error names the field (prefixed by
+    /// `prefix`, e.g. `controller.`), the value and the range.
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        let check = |name: &str, v: f64, lo: f64, hi: f64, range: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(ConfigError::OutOfRange {
+                    field: format!("{prefix}{name}"),
+                    value: v,
+                    allowed: range.to_string(),
+                })
+            }
+        };
+        let pos = |name: &str, v: f64| check(name, v, 1e-9, 1e9, "> 0");
+        pos("tau_s", self.tau_s)?;
+        check(
+            "mu_c",
+            self.mu_c,
+            0.0,
+            MU_C_MAX,
+            "0 ≤ mu_c ≤ 0.356 (above ≈0.356 the l oscillator of each pair stops: subcritical Hopf)",
+        )?;
+        pos("tau_e_cycles", self.tau_e_cycles)?;
+        pos("tau_d_cycles", self.tau_d_cycles)?;
+        pos("tau_mu_cycles", self.tau_mu_cycles)?;
+        pos("tau_h_cycles", self.tau_h_cycles)?;
+        pos("tau_eta_cycles", self.tau_eta_cycles)?;
+        check("mu_threshold", self.mu_threshold, 1e-12, 0.01, "0 < mu_threshold ≤ 0.01")?;
+        check("e_d_initial_mps", self.e_d_initial_mps, 0.0, 100.0, "0 ≤ e_d_initial_mps ≤ 100")?;
+        check("e_d_floor_mps", self.e_d_floor_mps, 1e-9, 100.0, "0 < e_d_floor_mps ≤ 100")?;
+        check("mu_fixed", self.mu_fixed, 0.0, MU_C_MAX, "0 ≤ mu_fixed ≤ 0.356")?;
+        check("fixed_sensor_gain", self.fixed_sensor_gain, 0.0, 1e3, "0 ≤ fixed_sensor_gain ≤ 1000")?;
+        check("initial_state_range", self.initial_state_range, 0.0, 3.0, "0 ≤ initial_state_range ≤ 3")?;
+        Ok(())
+    }
+}

@@ -1,0 +1,447 @@
+//! The 4-fin swimmer of Table 2 in rapier3d: a cube torso, four arms hinged to its side faces
+//! about the plane normal (z), and at each arm tip a fin on a passive hinge modelled as a damped
+//! torsional spring. All bodies are locked to the x–y plane (no z translation, no x/y rotation);
+//! there is no gravity and there are no colliders: the bodies never touch, and the fluid is
+//! [`crate::sim::hydro`].
+//!
+//! Body frames: the torso's origin is its centre; an arm's and a fin's origin is the hinge at their
+//! root, with local +x pointing outward, so a fin can be shortened by changing only its mass
+//! properties and its wetted strips. Arm k (1–4) points along yaw (k − 1)·π/2. Joint angle θ is
+//! the arm's yaw minus the torso's, fin angle φ the fin's yaw minus the arm's, both about +z: the
+//! same rotational sense, so that s_l = +φ gives full antagonistic strokes (FINDINGS trap 1).
+
+use std::f32::consts::FRAC_PI_2;
+
+use glam::{Quat, Vec3};
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::sim::hydro::{self, HydroParams, Strip};
+use crate::sim::muscle::MuscleParams;
+use crate::sim::scene::{Part, SceneBody, Shape};
+
+/// How the ±0.25π joint range is enforced ([choice], FINDINGS trap 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointLimitMode {
+    /// rapier joint limits: a hard stop.
+    Hard,
+    /// A stiff spring and damper act beyond the range.
+    Soft,
+    /// No limit: the muscle alone bounds the swing.
+    None,
+}
+
+/// Geometry, masses, passive dynamics and solver settings of the swimmer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SwimmerParams {
+    /// Torso cube edge (m). Table 2: 0.2.
+    pub torso_size_m: f64,
+    /// Torso mass (kg). Table 2: 1.6.
+    pub torso_mass_kg: f64,
+    /// Arm length, root to tip (m). Table 2: 0.15.
+    pub arm_length_m: f64,
+    /// Arm cross-section edge (m). Table 2: 0.075.
+    pub arm_width_m: f64,
+    /// Arm mass (kg). Table 2: 0.34.
+    pub arm_mass_kg: f64,
+    /// Fin length, radial (m). Table 2: 0.2.
+    pub fin_length_m: f64,
+    /// Fin depth, along the plane normal (m). Table 2: 0.2.
+    pub fin_depth_m: f64,
+    /// Fin thickness (m). [choice] 0.01 (not given).
+    pub fin_thickness_m: f64,
+    /// Fin mass (kg). Table 2: 0.375.
+    pub fin_mass_kg: f64,
+    /// Joint range ±this (rad). Table 2: 0.25π.
+    pub joint_limit_rad: f64,
+    /// How the joint range is enforced. [choice]
+    pub joint_limit_mode: JointLimitMode,
+    /// Soft-limit spring beyond the range (Nm/rad).
+    pub soft_limit_stiffness_nm_per_rad: f64,
+    /// Soft-limit damper beyond the range (Nms/rad).
+    pub soft_limit_damping_nms: f64,
+    /// Fin hinge spring, linear part (Nm/rad). Table 2: 0.1.
+    pub fin_stiffness_nm_per_rad: f64,
+    /// Fin hinge spring, cubic part (Nm/rad³). [choice] The paper says "nonlinear".
+    pub fin_cubic_nm_per_rad3: f64,
+    /// Fin hinge damping (Nms/rad). Table 2: 0.045.
+    pub fin_damping_nms: f64,
+    /// rapier solver iterations. [choice] See the README's speed section.
+    pub solver_iterations: usize,
+    /// Muscle constants.
+    pub muscle: MuscleParams,
+    /// Fluid.
+    pub hydro: HydroParams,
+}
+
+impl Default for SwimmerParams {
+    fn default() -> Self {
+        Self {
+            torso_size_m: 0.2,
+            torso_mass_kg: 1.6,
+            arm_length_m: 0.15,
+            arm_width_m: 0.075,
+            arm_mass_kg: 0.34,
+            fin_length_m: 0.2,
+            fin_depth_m: 0.2,
+            fin_thickness_m: 0.01,
+            fin_mass_kg: 0.375,
+            joint_limit_rad: 0.25 * std::f64::consts::PI,
+            joint_limit_mode: JointLimitMode::Hard,
+            soft_limit_stiffness_nm_per_rad: 20.0,
+            soft_limit_damping_nms: 0.3,
+            fin_stiffness_nm_per_rad: 0.1,
+            fin_cubic_nm_per_rad3: 0.0,
+            fin_damping_nms: 0.045,
+            solver_iterations: 4,
+            muscle: MuscleParams::swimmer(),
+            hydro: HydroParams::default(),
+        }
+    }
+}
+
+/// Number of arms (motor units).
+pub const N_ARMS: usize = 4;
+
+#[derive(Debug, Clone)]
+struct Arm {
+    arm: RigidBodyHandle,
+    fin: RigidBodyHandle,
+    arm_strips: Vec<Strip>,
+    fin_strips: Vec<Strip>,
+}
+
+/// The swimmer: its rapier world, body handles and damage state.
+pub struct Swimmer {
+    params: SwimmerParams,
+    /// The rapier world (gravity zero).
+    pub physics: PhysicsWorld,
+    torso: RigidBodyHandle,
+    torso_strips: Vec<Strip>,
+    arms: [Option<Arm>; N_ARMS],
+    fin_fraction: [f64; N_ARMS],
+}
+
+fn yaw(q: Quat) -> f32 {
+    2.0 * q.z.atan2(q.w)
+}
+
+fn wrap(a: f32) -> f32 {
+    let mut a = a;
+    while a > std::f32::consts::PI {
+        a -= std::f32::consts::TAU;
+    }
+    while a <= -std::f32::consts::PI {
+        a += std::f32::consts::TAU;
+    }
+    a
+}
+
+fn planar() -> LockedAxes {
+    LockedAxes::TRANSLATION_LOCKED_Z | LockedAxes::ROTATION_LOCKED_X | LockedAxes::ROTATION_LOCKED_Y
+}
+
+/// Mass properties of a box along local x from `x0` to `x1`.
+fn box_mprops(mass: f64, x0: f64, x1: f64, ly: f64, lz: f64) -> MassProperties {
+    let lx = x1 - x0;
+    let m = mass as f32;
+    let (lx, ly, lz) = (lx as f32, ly as f32, lz as f32);
+    let inertia = Vec3::new(m * (ly * ly + lz * lz), m * (lx * lx + lz * lz), m * (lx * lx + ly * ly)) / 12.0;
+    MassProperties::new(Vec3::new(0.5 * (x0 + x1) as f32, 0.0, 0.0), m, inertia)
+}
+
+impl Swimmer {
+    /// Builds the swimmer at the origin, at rest, with all joints at zero.
+    pub fn new(params: &SwimmerParams) -> Self {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vec3::ZERO;
+        physics.integration_parameters.dt = crate::sim::DT_S as f32;
+        physics.integration_parameters.num_solver_iterations = params.solver_iterations.max(1);
+        let h = 0.5 * params.torso_size_m;
+        let torso = physics.insert_body(
+            RigidBodyBuilder::dynamic()
+                .locked_axes(planar())
+                .can_sleep(false)
+                .additional_mass_properties({
+                    let mut mp = box_mprops(params.torso_mass_kg, -h, h, params.torso_size_m, params.torso_size_m);
+                    mp.local_com = Vec3::ZERO;
+                    mp
+                }),
+        );
+        let torso_strips = hydro::box_strips(-h as f32, h as f32, h as f32, h as f32, 0b1111, &params.hydro);
+        let mut s = Self {
+            params: params.clone(),
+            physics,
+            torso,
+            torso_strips,
+            arms: [None, None, None, None],
+            fin_fraction: [1.0; N_ARMS],
+        };
+        for k in 0..N_ARMS {
+            s.attach_arm(k);
+        }
+        s
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> &SwimmerParams {
+        &self.params
+    }
+
+    fn fin_strips(&self, fraction: f64) -> Vec<Strip> {
+        let p = &self.params;
+        hydro::box_strips(
+            0.0,
+            (p.fin_length_m * fraction) as f32,
+            0.5 * p.fin_thickness_m as f32,
+            0.5 * p.fin_depth_m as f32,
+            0b1110,
+            &p.hydro,
+        )
+    }
+
+    fn fin_mprops(&self, fraction: f64) -> MassProperties {
+        let p = &self.params;
+        box_mprops(p.fin_mass_kg * fraction, 0.0, p.fin_length_m * fraction, p.fin_thickness_m, p.fin_depth_m)
+    }
+
+    /// Creates arm `k` (0-based) and its fin, attached to the torso at joint angle 0.
+    fn attach_arm(&mut self, k: usize) {
+        let p = self.params.clone();
+        let torso = &self.physics.bodies[self.torso];
+        let torso_pos = torso.translation();
+        let torso_rot = *torso.rotation();
+        let torso_lin = torso.linvel();
+        let torso_ang = torso.angvel();
+        let psi = FRAC_PI_2 * k as f32;
+        let local_rot = Quat::from_rotation_z(psi);
+        let dir_local = local_rot * Vec3::X;
+        let hinge_local = dir_local * (0.5 * p.torso_size_m as f32);
+        let rot = torso_rot * local_rot;
+        let hinge_world = torso_pos + torso_rot * hinge_local;
+        let tip_world = hinge_world + rot * Vec3::X * p.arm_length_m as f32;
+        let vel_at = |pt: Vec3| torso_lin + torso_ang.cross(pt - torso_pos);
+        let arm = self.physics.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(hinge_world)
+                .rotation(rot.to_scaled_axis())
+                .linvel(vel_at(hinge_world + rot * Vec3::X * (0.5 * p.arm_length_m as f32)))
+                .angvel(torso_ang)
+                                .can_sleep(false)
+                .additional_mass_properties(box_mprops(p.arm_mass_kg, 0.0, p.arm_length_m, p.arm_width_m, p.arm_width_m)),
+        );
+        let frac = self.fin_fraction[k];
+        let fin = self.physics.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(tip_world)
+                .rotation(rot.to_scaled_axis())
+                .linvel(vel_at(tip_world + rot * Vec3::X * (0.5 * (p.fin_length_m * frac) as f32)))
+                .angvel(torso_ang)
+                                .can_sleep(false)
+                .additional_mass_properties(self.fin_mprops(frac)),
+        );
+        let mut shoulder = RevoluteJointBuilder::new(Vec3::Z).local_anchor1(hinge_local).local_anchor2(Vec3::ZERO);
+        if p.joint_limit_mode == JointLimitMode::Hard {
+            let l = p.joint_limit_rad as f32;
+            shoulder = shoulder.limits([-l, l]);
+        }
+        let mut shoulder: GenericJoint = shoulder.build().into();
+        shoulder.local_frame1.rotation = local_rot * shoulder.local_frame1.rotation;
+        self.physics.impulse_joints.insert(self.torso, arm, shoulder, true);
+        let wrist = RevoluteJointBuilder::new(Vec3::Z)
+            .local_anchor1(Vec3::X * p.arm_length_m as f32)
+            .local_anchor2(Vec3::ZERO);
+        self.physics.impulse_joints.insert(arm, fin, wrist, true);
+        let w = 0.5 * p.arm_width_m as f32;
+        let arm_strips = hydro::box_strips(0.0, p.arm_length_m as f32, w, w, 0b1110, &p.hydro);
+        let fin_strips = self.fin_strips(frac);
+        self.arms[k] = Some(Arm { arm, fin, arm_strips, fin_strips });
+    }
+
+    /// Whether arm `k` (0-based) is attached.
+    pub fn has_arm(&self, k: usize) -> bool {
+        self.arms.get(k).is_some_and(|a| a.is_some())
+    }
+
+    /// Fin length of arm `k` as a fraction of the full length.
+    pub fn fin_fraction(&self, k: usize) -> f64 {
+        self.fin_fraction[k]
+    }
+
+    /// Removes arm `k` and its fin (damage), or re-attaches them at joint angle 0 (repair).
+    pub fn set_arm_present(&mut self, k: usize, present: bool) {
+        match (present, self.arms[k].take()) {
+            (false, Some(a)) => {
+                self.physics.remove_body(a.fin);
+                self.physics.remove_body(a.arm);
+            }
+            (true, None) => self.attach_arm(k),
+            (_, kept) => self.arms[k] = kept,
+        }
+    }
+
+    /// Sets the fin of arm `k` to `fraction` of its full length (0.1 = the paper's damaged fin).
+    pub fn set_fin_fraction(&mut self, k: usize, fraction: f64) {
+        self.fin_fraction[k] = fraction;
+        let mp = self.fin_mprops(fraction);
+        let strips = self.fin_strips(fraction);
+        if let Some(a) = self.arms[k].as_mut() {
+            a.fin_strips = strips;
+            self.physics.bodies[a.fin].set_additional_mass_properties(mp, true);
+        }
+    }
+
+    /// Joint angle θ (rad) and rate (rad/s) of arm `k`; zero for a removed arm.
+    pub fn joint(&self, k: usize) -> (f64, f64) {
+        self.relative(k, false)
+    }
+
+    /// Fin bending angle φ (rad) and rate of arm `k`; zero for a removed arm.
+    pub fn fin(&self, k: usize) -> (f64, f64) {
+        self.relative(k, true)
+    }
+
+    fn relative(&self, k: usize, fin: bool) -> (f64, f64) {
+        let Some(a) = &self.arms[k] else { return (0.0, 0.0) };
+        let (parent, child) = if fin { (a.arm, a.fin) } else { (self.torso, a.arm) };
+        let bp = &self.physics.bodies[parent];
+        let bc = &self.physics.bodies[child];
+        let rest = if fin { 0.0 } else { FRAC_PI_2 * k as f32 };
+        let angle = wrap(yaw(*bc.rotation()) - yaw(*bp.rotation()) - rest);
+        let rate = bc.angvel().z - bp.angvel().z;
+        (angle as f64, rate as f64)
+    }
+
+    /// Yaw of the torso (rad): the robot's heading.
+    pub fn heading_rad(&self) -> f64 {
+        yaw(*self.physics.bodies[self.torso].rotation()) as f64
+    }
+
+    /// Centre of mass of the whole robot (m) and its velocity (m/s), in the plane.
+    pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        let p = &self.params;
+        let mut parts = [(self.torso, p.torso_mass_kg, 0.0); 1 + 2 * N_ARMS];
+        let mut n = 1;
+        for (k, a) in self.arms.iter().enumerate() {
+            if let Some(a) = a {
+                let fl = p.fin_length_m * self.fin_fraction[k];
+                parts[n] = (a.arm, p.arm_mass_kg, 0.5 * p.arm_length_m);
+                parts[n + 1] = (a.fin, p.fin_mass_kg * self.fin_fraction[k], 0.5 * fl);
+                n += 2;
+            }
+        }
+        let (mut m, mut pos, mut vel) = (0.0f64, [0.0f64; 2], [0.0f64; 2]);
+        for &(h, mass, com_x) in &parts[..n] {
+            let b = &self.physics.bodies[h];
+            let c = b.translation() + *b.rotation() * (Vec3::X * com_x as f32);
+            let lv = b.linvel();
+            m += mass;
+            pos[0] += mass * c.x as f64;
+            pos[1] += mass * c.y as f64;
+            vel[0] += mass * lv.x as f64;
+            vel[1] += mass * lv.y as f64;
+        }
+        ([pos[0] / m, pos[1] / m], [vel[0] / m, vel[1] / m])
+    }
+
+    /// Applies one step's loads: `torques_nm[k]` on arm k about its shoulder (and the reaction on
+    /// the torso), the passive fin springs, the soft joint limits if chosen, and the fluid.
+    pub fn apply_loads(&mut self, torques_nm: &[f64; N_ARMS]) {
+        let p = &self.params;
+        let mut joint_torque = [0.0f32; N_ARMS];
+        let mut fin_torque = [0.0f32; N_ARMS];
+        for k in 0..N_ARMS {
+            if self.arms[k].is_none() {
+                continue;
+            }
+            let (th, thd) = self.joint(k);
+            let mut t = torques_nm[k];
+            if p.joint_limit_mode == JointLimitMode::Soft && th.abs() > p.joint_limit_rad {
+                let over = th - p.joint_limit_rad * th.signum();
+                t += -p.soft_limit_stiffness_nm_per_rad * over - p.soft_limit_damping_nms * thd;
+            }
+            joint_torque[k] = t as f32;
+            let (phi, phid) = self.fin(k);
+            fin_torque[k] = (-p.fin_stiffness_nm_per_rad * phi
+                - p.fin_cubic_nm_per_rad3 * phi * phi * phi
+                - p.fin_damping_nms * phid) as f32;
+        }
+        let bodies = &mut self.physics.bodies;
+        for (_, b) in bodies.iter_mut() {
+            b.reset_forces(false);
+            b.reset_torques(false);
+        }
+        let torso = self.torso;
+        let fluid = |b: &RigidBody, strips: &[Strip]| {
+            hydro::body_load(strips, b.translation(), *b.rotation(), b.center_of_mass(), b.linvel(), b.angvel())
+        };
+        let (f, t) = fluid(&bodies[torso], &self.torso_strips);
+        let mut torso_torque = t;
+        for k in 0..N_ARMS {
+            let Some(a) = &self.arms[k] else { continue };
+            let (fa, ta) = fluid(&bodies[a.arm], &a.arm_strips);
+            let (ff, tf) = fluid(&bodies[a.fin], &a.fin_strips);
+            let arm = &mut bodies[a.arm];
+            arm.add_force(fa, false);
+            arm.add_torque(ta + Vec3::Z * (joint_torque[k] - fin_torque[k]), false);
+            let fin = &mut bodies[a.fin];
+            fin.add_force(ff, false);
+            fin.add_torque(tf + Vec3::Z * fin_torque[k], false);
+            torso_torque -= Vec3::Z * joint_torque[k];
+        }
+        let tb = &mut bodies[torso];
+        tb.add_force(f, false);
+        tb.add_torque(torso_torque, false);
+    }
+
+    /// Advances the rapier world one step.
+    pub fn step_physics(&mut self) {
+        self.physics.step();
+    }
+
+    /// Body poses and shapes for a renderer.
+    pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
+        let p = &self.params;
+        let b = &self.physics.bodies[self.torso];
+        let h = 0.5 * p.torso_size_m as f32;
+        out.push(SceneBody::from_body(b, Part::Torso, Shape::Cuboid { half_extents: [h, h, h] }, Vec3::ZERO));
+        for k in 0..N_ARMS {
+            let Some(a) = &self.arms[k] else { continue };
+            let w = 0.5 * p.arm_width_m as f32;
+            let l = 0.5 * p.arm_length_m as f32;
+            out.push(SceneBody::from_body(
+                &self.physics.bodies[a.arm],
+                Part::Arm(k as u8),
+                Shape::Cuboid { half_extents: [l, w, w] },
+                Vec3::X * l,
+            ));
+            let fl = 0.5 * (p.fin_length_m * self.fin_fraction[k]) as f32;
+            out.push(SceneBody::from_body(
+                &self.physics.bodies[a.fin],
+                Part::Fin(k as u8),
+                Shape::Cuboid { half_extents: [fl, 0.5 * p.fin_thickness_m as f32, 0.5 * p.fin_depth_m as f32] },
+                Vec3::X * fl,
+            ));
+        }
+    }
+
+    /// Every body's pose and velocity, in a fixed order (torso, then per arm: arm, fin), as f32s.
+    pub fn state_words(&self, out: &mut Vec<f32>) {
+        let mut push = |h: RigidBodyHandle| {
+            let b = &self.physics.bodies[h];
+            let t = b.translation();
+            let r = b.rotation();
+            let v = b.linvel();
+            let w = b.angvel();
+            out.extend_from_slice(&[t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z]);
+        };
+        push(self.torso);
+        for a in self.arms.iter().flatten() {
+            push(a.arm);
+            push(a.fin);
+        }
+    }
+}
+

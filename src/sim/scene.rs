@@ -1,0 +1,87 @@
+//! A plain-data snapshot of what to draw: body poses, shapes and colours, the centre-of-mass
+//! trail point and the clock. Renderers (window, headless PNG) consume only this.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// What a body is, for colour and picking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Part {
+    /// The torso.
+    Torso,
+    /// Arm k (0-based).
+    Arm(u8),
+    /// Fin of arm k (0-based).
+    Fin(u8),
+}
+
+/// A drawable shape in the body's drawing frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Shape {
+    /// A box with these half extents (m).
+    Cuboid {
+        /// Half extents along local x, y, z (m).
+        half_extents: [f32; 3],
+    },
+}
+
+/// One body of the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SceneBody {
+    /// What it is.
+    pub part: Part,
+    /// Its shape, centred at `translation`.
+    pub shape: Shape,
+    /// World position of the shape's centre (m).
+    pub translation: [f32; 3],
+    /// World orientation (quaternion x, y, z, w).
+    pub rotation: [f32; 4],
+    /// Linear colour RGBA.
+    pub colour: [f32; 4],
+}
+
+/// The colour of each arm (and its fin and its plots): arm 1–4.
+pub const ARM_COLOURS: [[f32; 4]; 4] = [
+    [0.90, 0.30, 0.25, 1.0],
+    [0.25, 0.65, 0.30, 1.0],
+    [0.25, 0.45, 0.90, 1.0],
+    [0.95, 0.70, 0.15, 1.0],
+];
+
+impl Part {
+    /// Base colour of a part.
+    pub fn colour(self) -> [f32; 4] {
+        match self {
+            Part::Torso => [0.75, 0.75, 0.78, 1.0],
+            Part::Arm(k) => {
+                let c = ARM_COLOURS[k as usize % 4];
+                [c[0] * 0.7, c[1] * 0.7, c[2] * 0.7, 1.0]
+            }
+            Part::Fin(k) => ARM_COLOURS[k as usize % 4],
+        }
+    }
+}
+
+impl SceneBody {
+    /// A scene body from a rapier body whose shape centre sits at `centre_local` in its frame.
+    pub fn from_body(b: &rapier3d::dynamics::RigidBody, part: Part, shape: Shape, centre_local: Vec3) -> Self {
+        let r = *b.rotation();
+        let t = b.translation() + r * centre_local;
+        Self { part, shape, translation: t.to_array(), rotation: r.to_array(), colour: part.colour() }
+    }
+}
+
+/// Everything a renderer needs for one frame.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// The bodies, in a fixed order.
+    pub bodies: Vec<SceneBody>,
+    /// Robot centre of mass (m).
+    pub com: [f32; 3],
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Oscillator cycles elapsed.
+    pub cycle: f64,
+    /// Whether the robot lives in water (draw a seabed) or on ground.
+    pub in_water: bool,
+}

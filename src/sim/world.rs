@@ -1,0 +1,214 @@
+//! The world step: one call couples the neural controller and the body.
+//!
+//! Per step (SPEC §2): read the sensors → advance every controller ODE one RK4 step with the
+//! sensors and the body velocity held → muscle torques from the new outputs → apply them with the
+//! passive and fluid loads → one rapier step. Time is the step counter × [`DT_S`]; the RNG lives
+//! here; nothing reads a clock, spawns a thread or touches a file, so the same scenario and seed
+//! give the same trajectory bit for bit.
+
+use rand_chacha::ChaCha8Rng;
+use rand_core::SeedableRng;
+use sha2::{Digest, Sha256};
+
+use crate::scenario::{Damage, Scenario};
+use crate::sim::error::BlowUp;
+use crate::sim::neural::{BvpForm, Controller, ControllerInputs, ControllerParams};
+use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
+use crate::sim::robot::RobotKind;
+use crate::sim::scene::Scene;
+use crate::sim::DT_S;
+
+/// A change to the running simulation, from a scenario event or the UI.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Apply a damage (or repair) now.
+    Damage(Damage),
+    /// Replace the controller parameters.
+    SetController(ControllerParams),
+    /// Set E_d to the current E.
+    ResetEd,
+}
+
+/// The simulation: scenario, body, controller, RNG and clock.
+pub struct World {
+    scenario: Scenario,
+    swimmer: Swimmer,
+    controller: Controller,
+    rng: ChaCha8Rng,
+    step_index: u64,
+    next_event: usize,
+    sensors: Vec<f64>,
+    torques_nm: [f64; N_ARMS],
+}
+
+impl World {
+    /// Builds the world of a (validated) scenario: body at rest, oscillators from the seed.
+    pub fn new(scenario: &Scenario) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+        let swimmer = match scenario.robot {
+            RobotKind::Swimmer => Swimmer::new(&scenario.swimmer),
+        };
+        let n_units = scenario.robot.n_units();
+        let controller = Controller::new(&scenario.controller, BvpForm::Swimmer, n_units, &mut rng);
+        let mut w = Self {
+            scenario: scenario.clone(),
+            swimmer,
+            controller,
+            rng,
+            step_index: 0,
+            next_event: 0,
+            sensors: vec![0.0; 2 * n_units],
+            torques_nm: [0.0; N_ARMS],
+        };
+        w.apply_due_events();
+        w
+    }
+
+    /// The scenario it runs.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+    /// The swimmer body.
+    pub fn swimmer(&self) -> &Swimmer {
+        &self.swimmer
+    }
+    /// Steps taken.
+    pub fn step_index(&self) -> u64 {
+        self.step_index
+    }
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.step_index as f64 * DT_S
+    }
+    /// Oscillator cycles elapsed (T = 8.13 τ).
+    pub fn cycle(&self) -> f64 {
+        self.time_s() / self.controller.params().cycle_s()
+    }
+    /// Raw sensor values of the last step, one per oscillator.
+    pub fn sensors(&self) -> &[f64] {
+        &self.sensors
+    }
+    /// Muscle torques of the last step (Nm), one per unit.
+    pub fn torques_nm(&self) -> &[f64; N_ARMS] {
+        &self.torques_nm
+    }
+
+    /// Applies a command now.
+    pub fn apply(&mut self, cmd: &Command) {
+        match cmd {
+            Command::Damage(d) => match *d {
+                Damage::ShortenFin { arm, fraction } => self.swimmer.set_fin_fraction(arm - 1, fraction),
+                Damage::RemoveArm { arm } => self.swimmer.set_arm_present(arm - 1, false),
+                Damage::RestoreArm { arm } => self.swimmer.set_arm_present(arm - 1, true),
+            },
+            Command::SetController(p) => self.controller.set_params(p),
+            Command::ResetEd => self.controller.reset_e_d(),
+        }
+    }
+
+    fn apply_due_events(&mut self) {
+        let cycle = self.cycle();
+        while let Some(ev) = self.scenario.events.get(self.next_event) {
+            if ev.at_cycle > cycle {
+                break;
+            }
+            let d = ev.damage;
+            self.next_event += 1;
+            self.apply(&Command::Damage(d));
+        }
+    }
+
+    /// Everything before the rapier step: sensors, controller, muscles, loads.
+    pub fn pre_physics(&mut self) {
+        for k in 0..N_ARMS {
+            let (phi, _) = self.swimmer.fin(k);
+            self.sensors[2 * k] = phi;
+            self.sensors[2 * k + 1] = -phi;
+        }
+        let (_, v) = self.swimmer.com();
+        self.controller.step(DT_S, &ControllerInputs { sensors: &self.sensors, velocity_mps: v });
+        let muscle = self.swimmer.params().muscle;
+        for k in 0..N_ARMS {
+            let (th, thd) = self.swimmer.joint(k);
+            let out = muscle.torque(self.controller.x_out(2 * k), self.controller.x_out(2 * k + 1), th, thd);
+            self.torques_nm[k] = if self.swimmer.has_arm(k) { out.torque_nm } else { 0.0 };
+        }
+        self.swimmer.apply_loads(&self.torques_nm);
+    }
+
+    /// The rapier step alone (the bench times it separately).
+    pub fn physics(&mut self) {
+        self.swimmer.step_physics();
+    }
+
+    /// After the rapier step: clock, blow-up check, timed events.
+    pub fn post_physics(&mut self) -> Result<(), BlowUp> {
+        self.step_index += 1;
+        self.check_finite()?;
+        self.apply_due_events();
+        Ok(())
+    }
+
+    /// One full step of [`DT_S`]. Stops with the first non-finite variable, named.
+    pub fn step(&mut self) -> Result<(), BlowUp> {
+        self.pre_physics();
+        self.physics();
+        self.post_physics()
+    }
+
+    fn check_finite(&self) -> Result<(), BlowUp> {
+        let blow = |variable: String, value: f64| BlowUp { variable, value, time_s: self.time_s(), step: self.step_index };
+        if let Some((name, v)) = self.controller.first_non_finite() {
+            return Err(blow(name, v));
+        }
+        for (k, t) in self.torques_nm.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(blow(format!("torque[arm {}]", k + 1), *t));
+            }
+        }
+        let mut words = Vec::with_capacity(9 * 13);
+        self.swimmer.state_words(&mut words);
+        if let Some(i) = words.iter().position(|w| !w.is_finite()) {
+            let names = ["x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz"];
+            let body = match i / 13 {
+                0 => "torso".to_string(),
+                b => format!("{} {}", if b % 2 == 1 { "arm" } else { "fin" }, (b - 1) / 2 + 1),
+            };
+            return Err(blow(format!("body[{body}].{}", names[i % 13]), words[i] as f64));
+        }
+        Ok(())
+    }
+
+    /// A plain-data snapshot for renderers.
+    pub fn scene(&self) -> Scene {
+        let mut bodies = Vec::with_capacity(9);
+        self.swimmer.scene_bodies(&mut bodies);
+        let (c, _) = self.swimmer.com();
+        Scene { bodies, com: [c[0] as f32, c[1] as f32, 0.0], time_s: self.time_s(), cycle: self.cycle(), in_water: true }
+    }
+
+    /// Hex SHA-256 of the full state: clock, RNG position, controller state, every body's pose
+    /// and velocity, damage state.
+    pub fn digest(&self) -> String {
+        let mut h = Sha256::new();
+        h.update(self.step_index.to_le_bytes());
+        h.update(self.rng.get_word_pos().to_le_bytes());
+        for v in self.controller.state() {
+            h.update(v.to_bits().to_le_bytes());
+        }
+        let mut words = Vec::new();
+        self.swimmer.state_words(&mut words);
+        for w in words {
+            h.update(w.to_bits().to_le_bytes());
+        }
+        for k in 0..N_ARMS {
+            h.update([u8::from(self.swimmer.has_arm(k))]);
+            h.update(self.swimmer.fin_fraction(k).to_bits().to_le_bytes());
+        }
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
