@@ -106,8 +106,14 @@ pub enum ScenarioError {
 /// The scenarios shipped in `assets/`, built into the binary (so the web build has them too).
 pub const BUILTIN: &[(&str, &str)] = &[
     ("swimmer", include_str!("../assets/swimmer.toml")),
-    ("swimmer-damaged-fin", include_str!("../assets/swimmer-damaged-fin.toml")),
-    ("swimmer-three-arms", include_str!("../assets/swimmer-three-arms.toml")),
+    (
+        "swimmer-damaged-fin",
+        include_str!("../assets/swimmer-damaged-fin.toml"),
+    ),
+    (
+        "swimmer-three-arms",
+        include_str!("../assets/swimmer-three-arms.toml"),
+    ),
 ];
 
 /// The text of a built-in scenario.
@@ -134,7 +140,11 @@ impl Scenario {
 
     /// Parses scenario TOML `text` from `source_name`, applies `overrides` (`key=value`, the value
     /// in TOML syntax, bare words taken as strings), and validates.
-    pub fn parse(text: &str, source_name: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
+    pub fn parse(
+        text: &str,
+        source_name: &str,
+        overrides: &[String],
+    ) -> Result<Self, ScenarioError> {
         let syntax = |e: toml::de::Error| ScenarioError::Syntax {
             source_name: source_name.to_string(),
             message: e.message().to_string(),
@@ -142,7 +152,9 @@ impl Scenario {
         let file: toml::Table = toml::from_str(text).map_err(syntax)?;
         let mut overlay = toml::Value::Table(file);
         for o in overrides {
-            let (key, value) = o.split_once('=').ok_or_else(|| ScenarioError::BadOverride(o.clone()))?;
+            let (key, value) = o
+                .split_once('=')
+                .ok_or_else(|| ScenarioError::BadOverride(o.clone()))?;
             let key = key.trim();
             if key.is_empty() {
                 return Err(ScenarioError::BadOverride(o.clone()));
@@ -159,7 +171,10 @@ impl Scenario {
             })?,
         };
         let mut base = Self::defaults(robot);
-        if let Some(stem) = std::path::Path::new(source_name).file_stem().and_then(|s| s.to_str()) {
+        if let Some(stem) = std::path::Path::new(source_name)
+            .file_stem()
+            .and_then(|s| s.to_str())
+        {
             base.name = stem.to_string();
         }
         let mut merged = toml::Value::try_from(&base).map_err(|e| ScenarioError::Syntax {
@@ -167,15 +182,19 @@ impl Scenario {
             message: e.to_string(),
         })?;
         merge(&mut merged, overlay);
-        let mut scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| ScenarioError::Field {
-            source_name: source_name.to_string(),
-            field: e.path().to_string(),
-            message: e.inner().to_string(),
-        })?;
-        scenario.events.sort_by(|a, b| a.at_cycle.total_cmp(&b.at_cycle));
+        let mut scenario: Scenario =
+            serde_path_to_error::deserialize(merged).map_err(|e| ScenarioError::Field {
+                source_name: source_name.to_string(),
+                field: e.path().to_string(),
+                message: e.inner().to_string(),
+            })?;
         scenario
-            .validate()
-            .map_err(|error| ScenarioError::Range { source_name: source_name.to_string(), error })?;
+            .events
+            .sort_by(|a, b| a.at_cycle.total_cmp(&b.at_cycle));
+        scenario.validate().map_err(|error| ScenarioError::Range {
+            source_name: source_name.to_string(),
+            error,
+        })?;
         Ok(scenario)
     }
 
@@ -185,10 +204,19 @@ impl Scenario {
             if ok && value.is_finite() {
                 Ok(())
             } else {
-                Err(ConfigError::OutOfRange { field: field.to_string(), value, allowed: allowed.to_string() })
+                Err(ConfigError::OutOfRange {
+                    field: field.to_string(),
+                    value,
+                    allowed: allowed.to_string(),
+                })
             }
         };
-        range("cycles", self.cycles, self.cycles > 0.0 && self.cycles <= 1e6, "0 < cycles ≤ 1e6")?;
+        range(
+            "cycles",
+            self.cycles,
+            self.cycles > 0.0 && self.cycles <= 1e6,
+            "0 < cycles ≤ 1e6",
+        )?;
         self.controller.validate("controller.")?;
         let s = &self.swimmer;
         for (name, v) in [
@@ -203,17 +231,30 @@ impl Scenario {
             ("fin_mass_kg", s.fin_mass_kg),
             ("hydro.density_kg_m3", s.hydro.density_kg_m3),
         ] {
-            range(&format!("swimmer.{name}"), v, v > 0.0 && v < 1e4, "0 < value < 1e4")?;
+            range(
+                &format!("swimmer.{name}"),
+                v,
+                v > 0.0 && v < 1e4,
+                "0 < value < 1e4",
+            )?;
         }
         for (name, v) in [
             ("fin_stiffness_nm_per_rad", s.fin_stiffness_nm_per_rad),
             ("fin_cubic_nm_per_rad3", s.fin_cubic_nm_per_rad3),
             ("fin_damping_nms", s.fin_damping_nms),
-            ("soft_limit_stiffness_nm_per_rad", s.soft_limit_stiffness_nm_per_rad),
+            (
+                "soft_limit_stiffness_nm_per_rad",
+                s.soft_limit_stiffness_nm_per_rad,
+            ),
             ("soft_limit_damping_nms", s.soft_limit_damping_nms),
             ("hydro.drag_coefficient", s.hydro.drag_coefficient),
         ] {
-            range(&format!("swimmer.{name}"), v, (0.0..1e4).contains(&v), "0 ≤ value < 1e4")?;
+            range(
+                &format!("swimmer.{name}"),
+                v,
+                (0.0..1e4).contains(&v),
+                "0 ≤ value < 1e4",
+            )?;
         }
         range(
             "swimmer.joint_limit_rad",
@@ -222,20 +263,45 @@ impl Scenario {
             "0 < joint_limit_rad < 3.1",
         )?;
         let iters = s.solver_iterations as f64;
-        range("swimmer.solver_iterations", iters, (1..=64).contains(&s.solver_iterations), "1 ≤ solver_iterations ≤ 64")?;
+        range(
+            "swimmer.solver_iterations",
+            iters,
+            (1..=64).contains(&s.solver_iterations),
+            "1 ≤ solver_iterations ≤ 64",
+        )?;
         let samples = s.hydro.samples_per_face as f64;
-        range("swimmer.hydro.samples_per_face", samples, (1..=32).contains(&s.hydro.samples_per_face), "1 ≤ samples_per_face ≤ 32")?;
+        range(
+            "swimmer.hydro.samples_per_face",
+            samples,
+            (1..=32).contains(&s.hydro.samples_per_face),
+            "1 ≤ samples_per_face ≤ 32",
+        )?;
         for (i, ev) in self.events.iter().enumerate() {
             let f = format!("events[{i}]");
-            range(&format!("{f}.at_cycle"), ev.at_cycle, ev.at_cycle >= 0.0, "at_cycle ≥ 0")?;
+            range(
+                &format!("{f}.at_cycle"),
+                ev.at_cycle,
+                ev.at_cycle >= 0.0,
+                "at_cycle ≥ 0",
+            )?;
             let arm = match ev.damage {
                 Damage::ShortenFin { arm, fraction } => {
-                    range(&format!("{f}.damage.fraction"), fraction, fraction > 0.0 && fraction <= 1.0, "0 < fraction ≤ 1")?;
+                    range(
+                        &format!("{f}.damage.fraction"),
+                        fraction,
+                        fraction > 0.0 && fraction <= 1.0,
+                        "0 < fraction ≤ 1",
+                    )?;
                     arm
                 }
                 Damage::RemoveArm { arm } | Damage::RestoreArm { arm } => arm,
             };
-            range(&format!("{f}.damage.arm"), arm as f64, (1..=N_ARMS).contains(&arm), "arm 1–4")?;
+            range(
+                &format!("{f}.damage.arm"),
+                arm as f64,
+                (1..=N_ARMS).contains(&arm),
+                "arm 1–4",
+            )?;
         }
         Ok(())
     }
@@ -244,7 +310,9 @@ impl Scenario {
 fn parse_value(s: &str) -> toml::Value {
     let doc = format!("v = {s}");
     match toml::from_str::<toml::Table>(&doc) {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(s.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(s.to_string())),
         Err(_) => toml::Value::String(s.to_string()),
     }
 }
@@ -256,12 +324,16 @@ fn set_path(root: &mut toml::Value, key: &str, value: toml::Value) {
         if !cur.is_table() {
             *cur = toml::Value::Table(toml::Table::new());
         }
-        let Some(table) = cur.as_table_mut() else { return };
+        let Some(table) = cur.as_table_mut() else {
+            return;
+        };
         if i + 1 == parts.len() {
             table.insert((*part).to_string(), value);
             return;
         }
-        cur = table.entry((*part).to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        cur = table
+            .entry((*part).to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     }
 }
 

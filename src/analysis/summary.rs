@@ -33,8 +33,12 @@ pub struct RunSummary {
     pub steps: u64,
     /// First cycle from which μ stayed 0 for 100 cycles, or null.
     pub settled_cycle: Option<f64>,
-    /// Mean speed over the last 100 whole cycles, from net COM displacement (m/s).
+    /// Mean speed over the last 100 whole cycles, from the net COM displacement within each
+    /// cycle (m/s).
     pub mean_speed_last100: f64,
+    /// Straight-line speed over the last 100 whole cycles (m/s): below `mean_speed_last100` when
+    /// the robot circles.
+    pub net_speed_last100: f64,
     /// Net COM displacement over the last 100 whole cycles, per cycle, in body lengths.
     pub body_lengths_per_cycle_last100: f64,
     /// Net COM displacement, start to end (m).
@@ -80,8 +84,27 @@ impl RunTracker {
         self.settled_cycle
     }
 
-    /// Mean speed (m/s) over the last `n` whole cycles of length `cycle_s`.
+    /// Mean speed (m/s) over the last `n` whole cycles of length `cycle_s`: the mean of the net
+    /// displacement within each whole cycle, divided by the cycle. Sway inside a cycle cancels;
+    /// a circling gait keeps its path speed.
     pub fn mean_speed_last(&self, n: usize, cycle_s: f64) -> f64 {
+        let c = &self.com_per_cycle;
+        if c.len() < 2 {
+            return 0.0;
+        }
+        let n = n.min(c.len() - 1);
+        let tail = &c[c.len() - 1 - n..];
+        let path: f64 = tail
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        path / (n as f64 * cycle_s)
+    }
+
+    /// Straight-line speed (m/s) over the last `n` whole cycles: net displacement from the first to
+    /// the last of them, divided by their duration. Equal to [`Self::mean_speed_last`] for a
+    /// straight gait, smaller for a circling one.
+    pub fn net_speed_last(&self, n: usize, cycle_s: f64) -> f64 {
         let c = &self.com_per_cycle;
         if c.len() < 2 {
             return 0.0;
@@ -119,9 +142,14 @@ impl RunTracker {
             steps: self.steps,
             settled_cycle: self.settled_cycle,
             mean_speed_last100: speed,
+            net_speed_last100: self.net_speed_last(100, cycle_s),
             body_lengths_per_cycle_last100: speed * cycle_s / body_length_m,
             displacement_m: (self.last[0] - start[0]).hypot(self.last[1] - start[1]),
-            mu_zero_fraction: if self.steps == 0 { 0.0 } else { self.mu_zero_steps as f64 / self.steps as f64 },
+            mu_zero_fraction: if self.steps == 0 {
+                0.0
+            } else {
+                self.mu_zero_steps as f64 / self.steps as f64
+            },
             final_e,
             final_e_d,
             digest,
@@ -142,12 +170,34 @@ mod tests {
             let cycle = (i + 1) as f64 / steps_per_cycle as f64;
             // μ non-zero until cycle 50, then zero; the body sways ±1 m within each cycle but
             // advances 0.1 m per cycle.
-            let sway = if i % steps_per_cycle == steps_per_cycle - 1 { 0.0 } else { 1.0 };
+            let sway = if i % steps_per_cycle == steps_per_cycle - 1 {
+                0.0
+            } else {
+                1.0
+            };
             t.record(cycle, cycle > 50.0, [0.1 * cycle + sway, 0.0]);
         }
         let s = t.settled_cycle().expect("settled");
         assert!((s - 50.1).abs() < 1e-9, "{s}");
         let v = t.mean_speed_last(100, 2.0);
         assert!((v - 0.05).abs() < 1e-9, "{v}");
+        assert!((t.net_speed_last(100, 2.0) - 0.05).abs() < 1e-9);
+    }
+
+    #[test]
+    fn circling_keeps_path_speed_but_loses_net_speed() {
+        let mut t = RunTracker::default();
+        // One lap of radius 1 m every 100 cycles, sampled 10 times per cycle.
+        for i in 0..(200 * 10) {
+            let cycle = (i + 1) as f64 / 10.0;
+            let a = std::f64::consts::TAU * cycle / 100.0;
+            t.record(cycle, true, [a.cos(), a.sin()]);
+        }
+        let path = t.mean_speed_last(100, 1.0);
+        assert!(
+            (path - std::f64::consts::TAU / 100.0).abs() < 1e-4,
+            "{path}"
+        );
+        assert!(t.net_speed_last(100, 1.0) < 1e-6);
     }
 }

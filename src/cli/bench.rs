@@ -35,7 +35,10 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// Runs the benchmark and prints one line per robot.
 pub fn bench(args: &BenchArgs) -> Result<()> {
-    anyhow::ensure!(args.steps > 0 && args.repeats > 0, "--steps and --repeats must be ≥ 1");
+    anyhow::ensure!(
+        args.steps > 0 && args.repeats > 0,
+        "--steps and --repeats must be ≥ 1"
+    );
     for robot in [RobotKind::Swimmer] {
         let scenario = super::load_scenario(robot.name(), Some(1), None, &args.sets)?;
         let _ = Scenario::defaults(robot);
@@ -59,7 +62,12 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             rates.push(args.steps as f64 / total);
             shares.push(physics_s / total);
         }
-        println!("{} steps_per_s {:.0} physics_share {:.3}", robot.name(), median(&mut rates), median(&mut shares));
+        println!(
+            "{} steps_per_s {:.0} physics_share {:.3}",
+            robot.name(),
+            median(&mut rates),
+            median(&mut shares)
+        );
     }
     Ok(())
 }

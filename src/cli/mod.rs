@@ -32,7 +32,12 @@ pub enum Command {
 }
 
 /// Loads a scenario by built-in name or `.toml` path, with `seed`, `cycles` and `--set` overrides.
-pub fn load_scenario(spec: &str, seed: Option<u64>, cycles: Option<f64>, sets: &[String]) -> Result<Scenario> {
+pub fn load_scenario(
+    spec: &str,
+    seed: Option<u64>,
+    cycles: Option<f64>,
+    sets: &[String],
+) -> Result<Scenario> {
     let mut overrides = Vec::new();
     if let Some(s) = seed {
         overrides.push(format!("seed={s}"));
@@ -50,7 +55,8 @@ pub fn load_scenario(spec: &str, seed: Option<u64>, cycles: Option<f64>, sets: &
         Scenario::parse(text, spec, &overrides)?
     } else {
         let path = Path::new(spec);
-        let text = std::fs::read_to_string(path).with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
         Scenario::parse(&text, &path.display().to_string(), &overrides)?
     };
     Ok(scenario)

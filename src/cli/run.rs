@@ -60,7 +60,16 @@ fn header(out: &mut impl Write) -> std::io::Result<()> {
 
 fn row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
     let c = w.controller();
-    write!(out, "{:.4},{:.4},{:.6e},{:.6e},{:.6e},{:.6e}", w.time_s(), w.cycle(), c.e(), c.e_d(), c.mu(), c.eta())?;
+    write!(
+        out,
+        "{:.4},{:.4},{:.6e},{:.6e},{:.6e},{:.6e}",
+        w.time_s(),
+        w.cycle(),
+        c.e(),
+        c.e_d(),
+        c.mu(),
+        c.eta()
+    )?;
     for k in 0..N_ARMS {
         let (th, _) = w.swimmer().joint(k);
         write!(out, ",{:.6},{:.6}", th, w.sensors()[2 * k])?;
@@ -69,26 +78,49 @@ fn row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
         write!(out, ",{:.6},{:.6}", c.sam_a(i), c.sam_b(i))?;
     }
     let (com, _) = w.swimmer().com();
-    writeln!(out, ",{:.6},{:.6},{:.6}", com[0], com[1], w.swimmer().heading_rad())
+    writeln!(
+        out,
+        ",{:.6},{:.6},{:.6}",
+        com[0],
+        com[1],
+        w.swimmer().heading_rad()
+    )
 }
 
 /// Runs the scenario and writes its files.
 pub fn run(args: &RunArgs) -> Result<()> {
-    anyhow::ensure!(args.csv_hz > 0.0 && args.csv_hz <= 400.0, "--csv-hz {} is out of range: allowed 0 < csv_hz ≤ 400", args.csv_hz);
+    anyhow::ensure!(
+        args.csv_hz > 0.0 && args.csv_hz <= 400.0,
+        "--csv-hz {} is out of range: allowed 0 < csv_hz ≤ 400",
+        args.csv_hz
+    );
     let scenario = super::load_scenario(&args.scenario, args.seed, args.cycles, &args.sets)?;
-    let out_dir = args.out.clone().unwrap_or_else(|| super::default_out_dir(&scenario));
-    std::fs::create_dir_all(&out_dir).with_context(|| format!("cannot create output folder `{}`", out_dir.display()))?;
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| super::default_out_dir(&scenario));
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create output folder `{}`", out_dir.display()))?;
     let csv_path = out_dir.join("series.csv");
-    let mut csv = BufWriter::new(File::create(&csv_path).with_context(|| format!("cannot write `{}`", csv_path.display()))?);
+    let mut csv = BufWriter::new(
+        File::create(&csv_path)
+            .with_context(|| format!("cannot write `{}`", csv_path.display()))?,
+    );
     header(&mut csv)?;
     let mut world = World::new(&scenario);
     let cycle_s = scenario.controller.cycle_s();
     let total_steps = (scenario.cycles * cycle_s / DT_S).round() as u64;
     let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(scenario.cycles.ceil() as u64) };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(scenario.cycles.ceil() as u64)
+    };
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cycles  {msg}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cycles  {msg}  ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut tracker = RunTracker::default();
     row(&mut csv, &world)?;
@@ -107,7 +139,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
         if (i + 1) % 4096 == 0 {
             bar.set_position(world.cycle() as u64);
             let rate = (i + 1) as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("{:.0} steps/s  μ {:.3}  E {:.4} m/s", rate, world.controller().mu(), world.controller().e()));
+            bar.set_message(format!(
+                "{:.0} steps/s  μ {:.3}  E {:.4} m/s",
+                rate,
+                world.controller().mu(),
+                world.controller().e()
+            ));
         }
     }
     csv.flush()?;
@@ -127,7 +164,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
         .with_context(|| format!("cannot write `{}`", json_path.display()))?;
     if let Some(e) = error {
-        anyhow::bail!("{e}; the series up to that step is in `{}`", csv_path.display());
+        anyhow::bail!(
+            "{e}; the series up to that step is in `{}`",
+            csv_path.display()
+        );
     }
     if !args.quiet {
         println!(

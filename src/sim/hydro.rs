@@ -25,7 +25,11 @@ pub struct HydroParams {
 
 impl Default for HydroParams {
     fn default() -> Self {
-        Self { density_kg_m3: 1000.0, drag_coefficient: 1.2, samples_per_face: 4 }
+        Self {
+            density_kg_m3: 1000.0,
+            drag_coefficient: 1.2,
+            samples_per_face: 4,
+        }
     }
 }
 
@@ -43,7 +47,14 @@ pub struct Strip {
 /// The in-plane faces of a box `[x0, x1] × [−hy, hy] × [−hz, hz]` (body frame), cut into strips.
 ///
 /// `faces` selects which faces are wetted: bit 0 = −x, 1 = +x, 2 = −y, 3 = +y.
-pub fn box_strips(x0: f32, x1: f32, hy: f32, hz: f32, faces: u8, params: &HydroParams) -> Vec<Strip> {
+pub fn box_strips(
+    x0: f32,
+    x1: f32,
+    hy: f32,
+    hz: f32,
+    faces: u8,
+    params: &HydroParams,
+) -> Vec<Strip> {
     let n = params.samples_per_face.max(1);
     let half_rho_cd = (0.5 * params.density_kg_m3 * params.drag_coefficient) as f32;
     let depth = 2.0 * hz;
@@ -97,11 +108,12 @@ pub fn body_load(
 ) -> (Vec3, Vec3) {
     let mut force = Vec3::ZERO;
     let mut torque = Vec3::ZERO;
+    let m = glam::Mat3::from_quat(rotation);
+    let origin = translation - com_world;
     for s in strips {
-        let p = translation + rotation * s.centre;
-        let r = p - com_world;
+        let r = origin + m * s.centre;
         let v = linvel + angvel.cross(r);
-        let n = rotation * s.normal;
+        let n = m * s.normal;
         let vn = v.dot(n);
         if vn > 0.0 {
             let f = -s.coeff * vn * vn * n;
@@ -121,7 +133,14 @@ mod tests {
     fn plate_broadside_feels_half_rho_cd_a_v2_once() {
         let p = HydroParams::default();
         let strips = box_strips(0.0, 0.2, 0.005, 0.1, 0b1111, &p);
-        let (f, _) = body_load(&strips, Vec3::ZERO, Quat::IDENTITY, Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.5, 0.0), Vec3::ZERO);
+        let (f, _) = body_load(
+            &strips,
+            Vec3::ZERO,
+            Quat::IDENTITY,
+            Vec3::new(0.1, 0.0, 0.0),
+            Vec3::new(0.0, 0.5, 0.0),
+            Vec3::ZERO,
+        );
         let expect = 0.5 * 1000.0 * 1.2 * 0.04 * 0.25;
         assert!((f.y + expect as f32).abs() < 1e-4, "{f:?}");
         assert!(f.x.abs() < 1e-6);
@@ -131,7 +150,14 @@ mod tests {
     fn spinning_box_is_damped_by_distributed_drag() {
         let p = HydroParams::default();
         let strips = box_strips(-0.1, 0.1, 0.1, 0.1, 0b1111, &p);
-        let (f, t) = body_load(&strips, Vec3::ZERO, Quat::IDENTITY, Vec3::ZERO, Vec3::ZERO, Vec3::new(0.0, 0.0, 2.0));
+        let (f, t) = body_load(
+            &strips,
+            Vec3::ZERO,
+            Quat::IDENTITY,
+            Vec3::ZERO,
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.0, 2.0),
+        );
         assert!(f.length() < 1e-5);
         assert!(t.z < 0.0, "drag opposes the spin: {t:?}");
     }

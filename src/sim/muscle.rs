@@ -37,11 +37,23 @@ pub struct MuscleOutput {
 impl MuscleParams {
     /// The swimmer's muscles: α 1.076, β 0.108, γ 20, δ 0.152.
     pub fn swimmer() -> Self {
-        Self { alpha_nm: 1.076, beta_nm: 0.108, gamma: 20.0, delta_nms: 0.152, k_reflex: 0.1 }
+        Self {
+            alpha_nm: 1.076,
+            beta_nm: 0.108,
+            gamma: 20.0,
+            delta_nms: 0.152,
+            k_reflex: 0.1,
+        }
     }
     /// The quadruped's muscles: α 7.935, β 1.684, γ 20, δ 1.156.
     pub fn quadruped() -> Self {
-        Self { alpha_nm: 7.935, beta_nm: 1.684, gamma: 20.0, delta_nms: 1.156, k_reflex: 0.1 }
+        Self {
+            alpha_nm: 7.935,
+            beta_nm: 1.684,
+            gamma: 20.0,
+            delta_nms: 1.156,
+            k_reflex: 0.1,
+        }
     }
     /// Φ = 2α/(βγ): the resting swing of the muscle at full activation (rad).
     pub fn phi_rad(&self) -> f64 {
@@ -60,7 +72,11 @@ impl MuscleParams {
         let torque_nm = self.alpha_nm * (sigma_l - sigma_r)
             - self.beta_nm * (sigma_l + sigma_r + self.gamma) * theta_rad
             - self.delta_nms * theta_dot_rad_s;
-        MuscleOutput { torque_nm, sigma_l, sigma_r }
+        MuscleOutput {
+            torque_nm,
+            sigma_l,
+            sigma_r,
+        }
     }
 }
 

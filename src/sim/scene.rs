@@ -64,10 +64,21 @@ impl Part {
 
 impl SceneBody {
     /// A scene body from a rapier body whose shape centre sits at `centre_local` in its frame.
-    pub fn from_body(b: &rapier3d::dynamics::RigidBody, part: Part, shape: Shape, centre_local: Vec3) -> Self {
+    pub fn from_body(
+        b: &rapier3d::dynamics::RigidBody,
+        part: Part,
+        shape: Shape,
+        centre_local: Vec3,
+    ) -> Self {
         let r = *b.rotation();
         let t = b.translation() + r * centre_local;
-        Self { part, shape, translation: t.to_array(), rotation: r.to_array(), colour: part.colour() }
+        Self {
+            part,
+            shape,
+            translation: t.to_array(),
+            rotation: r.to_array(),
+            colour: part.colour(),
+        }
     }
 }
 

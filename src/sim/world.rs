@@ -101,7 +101,9 @@ impl World {
     pub fn apply(&mut self, cmd: &Command) {
         match cmd {
             Command::Damage(d) => match *d {
-                Damage::ShortenFin { arm, fraction } => self.swimmer.set_fin_fraction(arm - 1, fraction),
+                Damage::ShortenFin { arm, fraction } => {
+                    self.swimmer.set_fin_fraction(arm - 1, fraction)
+                }
                 Damage::RemoveArm { arm } => self.swimmer.set_arm_present(arm - 1, false),
                 Damage::RestoreArm { arm } => self.swimmer.set_arm_present(arm - 1, true),
             },
@@ -130,12 +132,27 @@ impl World {
             self.sensors[2 * k + 1] = -phi;
         }
         let (_, v) = self.swimmer.com();
-        self.controller.step(DT_S, &ControllerInputs { sensors: &self.sensors, velocity_mps: v });
+        self.controller.step(
+            DT_S,
+            &ControllerInputs {
+                sensors: &self.sensors,
+                velocity_mps: v,
+            },
+        );
         let muscle = self.swimmer.params().muscle;
         for k in 0..N_ARMS {
             let (th, thd) = self.swimmer.joint(k);
-            let out = muscle.torque(self.controller.x_out(2 * k), self.controller.x_out(2 * k + 1), th, thd);
-            self.torques_nm[k] = if self.swimmer.has_arm(k) { out.torque_nm } else { 0.0 };
+            let out = muscle.torque(
+                self.controller.x_out(2 * k),
+                self.controller.x_out(2 * k + 1),
+                th,
+                thd,
+            );
+            self.torques_nm[k] = if self.swimmer.has_arm(k) {
+                out.torque_nm
+            } else {
+                0.0
+            };
         }
         self.swimmer.apply_loads(&self.torques_nm);
     }
@@ -161,7 +178,12 @@ impl World {
     }
 
     fn check_finite(&self) -> Result<(), BlowUp> {
-        let blow = |variable: String, value: f64| BlowUp { variable, value, time_s: self.time_s(), step: self.step_index };
+        let blow = |variable: String, value: f64| BlowUp {
+            variable,
+            value,
+            time_s: self.time_s(),
+            step: self.step_index,
+        };
         if let Some((name, v)) = self.controller.first_non_finite() {
             return Err(blow(name, v));
         }
@@ -170,15 +192,8 @@ impl World {
                 return Err(blow(format!("torque[arm {}]", k + 1), *t));
             }
         }
-        let mut words = Vec::with_capacity(9 * 13);
-        self.swimmer.state_words(&mut words);
-        if let Some(i) = words.iter().position(|w| !w.is_finite()) {
-            let names = ["x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz"];
-            let body = match i / 13 {
-                0 => "torso".to_string(),
-                b => format!("{} {}", if b % 2 == 1 { "arm" } else { "fin" }, (b - 1) / 2 + 1),
-            };
-            return Err(blow(format!("body[{body}].{}", names[i % 13]), words[i] as f64));
+        if let Some((body, var, v)) = self.swimmer.first_non_finite() {
+            return Err(blow(format!("body[{body}].{var}"), v));
         }
         Ok(())
     }
@@ -188,7 +203,13 @@ impl World {
         let mut bodies = Vec::with_capacity(9);
         self.swimmer.scene_bodies(&mut bodies);
         let (c, _) = self.swimmer.com();
-        Scene { bodies, com: [c[0] as f32, c[1] as f32, 0.0], time_s: self.time_s(), cycle: self.cycle(), in_water: true }
+        Scene {
+            bodies,
+            com: [c[0] as f32, c[1] as f32, 0.0],
+            time_s: self.time_s(),
+            cycle: self.cycle(),
+            in_water: true,
+        }
     }
 
     /// Hex SHA-256 of the full state: clock, RNG position, controller state, every body's pose

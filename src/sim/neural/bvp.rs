@@ -112,8 +112,10 @@ mod tests {
 
     #[test]
     fn period_and_cycle_average_with_decay_term() {
-        let (t, xm, ym) =
-            period_and_mean(|x, y| rhs(BvpForm::Quadruped, x, y, Z2, 0.0, 0.0, 0.0), 0.0025);
+        let (t, xm, ym) = period_and_mean(
+            |x, y| rhs(BvpForm::Quadruped, x, y, Z2, 0.0, 0.0, 0.0),
+            0.0025,
+        );
         assert!((t / 8.1128 - 1.0).abs() < 0.005, "T/τ = {t}");
         assert!((xm - (-0.21387)).abs() < 2e-3, "x̄ = {xm}");
         assert!((ym - 0.72019).abs() < 2e-3, "ȳ = {ym}");
@@ -121,7 +123,11 @@ mod tests {
 
     #[test]
     fn hopf_point_matches_paper() {
-        assert!((hopf_z_lower() - 0.38247).abs() < 1e-5, "{}", hopf_z_lower());
+        assert!(
+            (hopf_z_lower() - 0.38247).abs() < 1e-5,
+            "{}",
+            hopf_z_lower()
+        );
     }
 
     /// Amplitude of x' after a long run from the running cycle at z2, at a new z.

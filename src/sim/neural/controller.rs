@@ -36,7 +36,13 @@ impl Layout {
         let eval = sam + SAM_STATE_LEN * n_osc;
         let learn = eval + 4;
         let len = learn + 1 + nv + nv * nv;
-        Self { n_osc, sam, eval, learn, len }
+        Self {
+            n_osc,
+            sam,
+            eval,
+            learn,
+            len,
+        }
     }
     /// Number of neural variables (x', y' of every oscillator).
     pub fn n_vars(&self) -> usize {
@@ -83,7 +89,12 @@ pub struct Controller {
 impl Controller {
     /// A controller of `n_units` motor units whose oscillators start uniform in
     /// ±`initial_state_range`, drawn from `rng`.
-    pub fn new(params: &ControllerParams, form: BvpForm, n_units: usize, rng: &mut impl RngCore) -> Self {
+    pub fn new(
+        params: &ControllerParams,
+        form: BvpForm,
+        n_units: usize,
+        rng: &mut impl RngCore,
+    ) -> Self {
         let layout = Layout::new(2 * n_units);
         let mut state = vec![0.0; layout.len];
         for v in state.iter_mut().take(layout.n_vars()) {
@@ -209,11 +220,20 @@ impl Controller {
         let idx = self.state.iter().position(|v| !v.is_finite())?;
         let name = if idx < l.sam {
             let i = idx / 2;
-            format!("{}[unit {} {}]", if idx % 2 == 0 { "x" } else { "y" }, i / 2 + 1, if i % 2 == 0 { "l" } else { "r" })
+            format!(
+                "{}[unit {} {}]",
+                if idx % 2 == 0 { "x" } else { "y" },
+                i / 2 + 1,
+                if i % 2 == 0 { "l" } else { "r" }
+            )
         } else if idx < l.eval {
             let i = (idx - l.sam) / SAM_STATE_LEN;
             let names = ["A", "B", "s_bar", "n_bar", "h_bar", "n_ms", "h_ms"];
-            format!("sam.{}[oscillator {}]", names[(idx - l.sam) % SAM_STATE_LEN], i + 1)
+            format!(
+                "sam.{}[oscillator {}]",
+                names[(idx - l.sam) % SAM_STATE_LEN],
+                i + 1
+            )
         } else if idx < l.learn {
             ["v_bar_x", "v_bar_y", "e_d", "mu"][idx - l.eval].to_string()
         } else if idx == l.learn {
@@ -251,8 +271,19 @@ impl Controller {
         let l = self.layout;
         let p = &self.params;
         self.state[l.eval + 2] = self.state[l.eval + 2].max(p.e_d_floor_mps);
-        self.state[l.eval + 3] = if p.search { self.state[l.eval + 3].clamp(0.0, p.mu_c) } else { p.mu_fixed };
-        self.state[l.learn] = self.state[l.learn].clamp(0.0, 1.0);
+        self.state[l.eval + 3] = if p.search {
+            self.state[l.eval + 3].clamp(0.0, p.mu_c)
+        } else {
+            p.mu_fixed
+        };
+        // η and μ decay exponentially toward 0 while a gait holds; below these floors they are
+        // set to exactly 0 so that the arithmetic never enters the (very slow) subnormal range.
+        // The effect on the coupling gain g = α(1 − η) is below 1e−12.
+        let eta = self.state[l.learn].clamp(0.0, 1.0);
+        self.state[l.learn] = if eta < 1e-12 { 0.0 } else { eta };
+        if self.state[l.eval + 3] < 1e-30 {
+            self.state[l.eval + 3] = 0.0;
+        }
     }
 
     /// The time derivative of the whole state at `y` (all blocks).
@@ -264,7 +295,11 @@ impl Controller {
         let mu = y[l.eval + 3];
         let mu_eff = mu_effective(mu, p.mu_threshold);
         let eta = y[l.learn];
-        let (g, gamma) = if p.learning { (d.alpha * (1.0 - eta), eta / d.tau_e_s) } else { (0.0, 0.0) };
+        let (g, gamma) = if p.learning {
+            (d.alpha * (1.0 - eta), eta / d.tau_e_s)
+        } else {
+            (0.0, 0.0)
+        };
         let vars = &y[..nv];
         let p_off = l.learn + 1 + nv;
         let p_mat = &y[p_off..p_off + nv * nv];
@@ -279,9 +314,21 @@ impl Controller {
             let partner = i ^ 1;
             let s = inputs.sensors[i];
             let sam_y = &y[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
-            let h = if p.sam { sam::adapted(sam_y, s) } else { p.fixed_sensor_gain * s };
+            let h = if p.sam {
+                sam::adapted(sam_y, s)
+            } else {
+                p.fixed_sensor_gain * s
+            };
             let z = if side == 0 { bvp::Z2 - mu_eff } else { bvp::Z2 };
-            let (dx, dy) = bvp::rhs(self.form, y[2 * i], y[2 * i + 1], z, h, self.f_buf[2 * i], self.f_buf[2 * i + 1]);
+            let (dx, dy) = bvp::rhs(
+                self.form,
+                y[2 * i],
+                y[2 * i + 1],
+                z,
+                h,
+                self.f_buf[2 * i],
+                self.f_buf[2 * i + 1],
+            );
             out[2 * i] = dx / d.tau_s;
             out[2 * i + 1] = dy / d.tau_s;
             let sam_out = &mut out[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
@@ -320,12 +367,123 @@ impl Controller {
                 learn_out[1 + a] = self.dev_buf[a] / d.tau_e_s;
             }
             if gamma != 0.0 {
-                learning::rhs_p(p_mat, &self.dev_buf, gamma, &mut self.bracket_buf, &mut learn_out[1 + nv..]);
+                learning::rhs_p(
+                    p_mat,
+                    &self.dev_buf,
+                    gamma,
+                    &mut self.bracket_buf,
+                    &mut learn_out[1 + nv..],
+                );
             } else {
                 learn_out[1 + nv..].iter_mut().for_each(|v| *v = 0.0);
             }
         } else {
             learn_out.iter_mut().for_each(|v| *v = 0.0);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::ChaCha8Rng;
+    use rand_core::SeedableRng;
+
+    fn controller(params: &ControllerParams) -> Controller {
+        Controller::new(
+            params,
+            BvpForm::Swimmer,
+            4,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+    }
+
+    #[test]
+    fn mu_rises_below_e_d_and_returns_to_zero_at_or_above_it() {
+        let p = ControllerParams {
+            learning: false,
+            ..ControllerParams::swimmer()
+        };
+        let mut c = controller(&p);
+        let sensors = [0.0; 8];
+        let steps_per_cycle = (p.cycle_s() / 0.0025) as usize;
+        // Standing still: E = 0 < E_d, so μ climbs toward μ_c·G(0).
+        for _ in 0..3 * steps_per_cycle {
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [0.0, 0.0],
+                },
+            );
+        }
+        assert!(c.mu() > 0.9 * p.mu_c * 0.99966, "μ = {}", c.mu());
+        assert!(c.mu_eff() > 0.0);
+        // Moving at 0.2 m/s, far above E_d: once E ≥ E_d, G = 0 and μ decays to 0.
+        let mut crossed = None;
+        for i in 0..40 * steps_per_cycle {
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [0.2, 0.0],
+                },
+            );
+            if crossed.is_none() && c.e() >= c.e_d() {
+                crossed = Some(i);
+            }
+        }
+        assert!(crossed.is_some(), "E never reached E_d");
+        assert!(c.e() >= c.e_d());
+        assert_eq!(c.mu_eff(), 0.0, "μ = {}", c.mu());
+    }
+
+    #[test]
+    fn eta_switches_couplings_on_when_mu_is_zero() {
+        let p = ControllerParams {
+            search: false,
+            mu_fixed: 0.0,
+            ..ControllerParams::swimmer()
+        };
+        let mut c = controller(&p);
+        assert_eq!(c.eta(), 1.0);
+        let sensors = [0.0; 8];
+        for _ in 0..(5.0 * p.cycle_s() / 0.0025) as usize {
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [0.0, 0.0],
+                },
+            );
+        }
+        // τ_η = 1 cycle: after 5 cycles η ≈ e^−5.
+        assert!((c.eta() - (-5.0f64).exp()).abs() < 2e-3, "η = {}", c.eta());
+        // p learned something while η was high, and stays inside its zero own-blocks.
+        let p_mat = c.p();
+        assert!(p_mat.iter().any(|v| v.abs() > 1e-3));
+        assert_eq!(p_mat[1], 0.0);
+        assert!(c.first_non_finite().is_none());
+    }
+
+    #[test]
+    fn sam_off_holds_a_b_at_zero() {
+        let p = ControllerParams {
+            sam: false,
+            ..ControllerParams::swimmer()
+        };
+        let mut c = controller(&p);
+        let sensors = [0.3, -0.3, 0.1, -0.1, 0.0, 0.0, 0.2, -0.2];
+        for _ in 0..4000 {
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [0.0, 0.0],
+                },
+            );
+        }
+        assert_eq!(c.sam_a(0), 0.0);
+        assert_eq!(c.sam_b(7), 0.0);
     }
 }

@@ -41,12 +41,14 @@ pub fn rhs_p(p: &[f64], dev: &[f64], gamma: f64, bracket: &mut [f64], dp_out: &m
         bracket[a] = gamma * (dev[a] - pred);
     }
     for a in 0..n {
-        let own = a / 2;
+        let own = 2 * (a / 2);
         let row = &mut dp_out[a * n..(a + 1) * n];
         let ba = bracket[a];
-        for (b, d) in row.iter_mut().enumerate() {
-            *d = if b / 2 == own { 0.0 } else { ba * dev[b] };
+        for (d, db) in row.iter_mut().zip(dev.iter()) {
+            *d = ba * db;
         }
+        row[own] = 0.0;
+        row[own + 1] = 0.0;
     }
 }
 
@@ -60,7 +62,11 @@ mod tests {
         let cross = |k: usize| -> Vec<f64> {
             let mut c = Vec::new();
             for w in 1..xs.len() {
-                let (a, b) = if k == 0 { (xs[w - 1].0, xs[w].0) } else { (xs[w - 1].1, xs[w].1) };
+                let (a, b) = if k == 0 {
+                    (xs[w - 1].0, xs[w].0)
+                } else {
+                    (xs[w - 1].1, xs[w].1)
+                };
                 if a < 0.0 && b >= 0.0 {
                     c.push((w as f64 - 1.0 + -a / (b - a)) * dt);
                 }
@@ -130,7 +136,10 @@ mod tests {
             }
             let lag = phase_lag(&hist[hist.len() - (3.0 * period / dt) as usize..], dt);
             let err = (lag - lag_cycles + 0.5).rem_euclid(1.0) - 0.5;
-            assert!(err.abs() < 0.05, "start {start}: lag {lag} cycles, taught {lag_cycles}");
+            assert!(
+                err.abs() < 0.05,
+                "start {start}: lag {lag} cycles, taught {lag_cycles}"
+            );
         }
     }
 }

@@ -84,7 +84,11 @@ impl ControllerParams {
 
     /// The quadruped's defaults (τ = 0.4 s, μ_c = 0.32).
     pub fn quadruped() -> Self {
-        Self { tau_s: 0.4, mu_c: 0.32, ..Self::swimmer() }
+        Self {
+            tau_s: 0.4,
+            mu_c: 0.32,
+            ..Self::swimmer()
+        }
     }
 
     /// One oscillator cycle T = 8.13 τ (s).
@@ -120,12 +124,48 @@ impl ControllerParams {
         pos("tau_mu_cycles", self.tau_mu_cycles)?;
         pos("tau_h_cycles", self.tau_h_cycles)?;
         pos("tau_eta_cycles", self.tau_eta_cycles)?;
-        check("mu_threshold", self.mu_threshold, 1e-12, 0.01, "0 < mu_threshold ≤ 0.01")?;
-        check("e_d_initial_mps", self.e_d_initial_mps, 0.0, 100.0, "0 ≤ e_d_initial_mps ≤ 100")?;
-        check("e_d_floor_mps", self.e_d_floor_mps, 1e-9, 100.0, "0 < e_d_floor_mps ≤ 100")?;
-        check("mu_fixed", self.mu_fixed, 0.0, MU_C_MAX, "0 ≤ mu_fixed ≤ 0.356")?;
-        check("fixed_sensor_gain", self.fixed_sensor_gain, 0.0, 1e3, "0 ≤ fixed_sensor_gain ≤ 1000")?;
-        check("initial_state_range", self.initial_state_range, 0.0, 3.0, "0 ≤ initial_state_range ≤ 3")?;
+        check(
+            "mu_threshold",
+            self.mu_threshold,
+            1e-12,
+            0.01,
+            "0 < mu_threshold ≤ 0.01",
+        )?;
+        check(
+            "e_d_initial_mps",
+            self.e_d_initial_mps,
+            0.0,
+            100.0,
+            "0 ≤ e_d_initial_mps ≤ 100",
+        )?;
+        check(
+            "e_d_floor_mps",
+            self.e_d_floor_mps,
+            1e-9,
+            100.0,
+            "0 < e_d_floor_mps ≤ 100",
+        )?;
+        check(
+            "mu_fixed",
+            self.mu_fixed,
+            0.0,
+            MU_C_MAX,
+            "0 ≤ mu_fixed ≤ 0.356",
+        )?;
+        check(
+            "fixed_sensor_gain",
+            self.fixed_sensor_gain,
+            0.0,
+            1e3,
+            "0 ≤ fixed_sensor_gain ≤ 1000",
+        )?;
+        check(
+            "initial_state_range",
+            self.initial_state_range,
+            0.0,
+            3.0,
+            "0 ≤ initial_state_range ≤ 3",
+        )?;
         Ok(())
     }
 }

@@ -84,7 +84,10 @@ mod tests {
         let mean = h_sum / count as f64;
         let rms = (h_sq / count as f64 - mean * mean).sqrt();
         let target = 1.2 / 2f64.sqrt();
-        assert!((rms / target - 1.0).abs() < 0.05, "rms(H) = {rms}, rms(n) = {target}");
+        assert!(
+            (rms / target - 1.0).abs() < 0.05,
+            "rms(H) = {rms}, rms(n) = {target}"
+        );
         assert!(mean.abs() < 0.05, "mean(H) = {mean}");
         // The gain went up from 1 to about 12 (1.2 / 0.1).
         assert!((sam[SamState::A].exp() / 12.0 - 1.0).abs() < 0.1);

@@ -95,7 +95,7 @@ impl Default for SwimmerParams {
             fin_stiffness_nm_per_rad: 0.1,
             fin_cubic_nm_per_rad3: 0.0,
             fin_damping_nms: 0.045,
-            solver_iterations: 4,
+            solver_iterations: 1,
             muscle: MuscleParams::swimmer(),
             hydro: HydroParams::default(),
         }
@@ -148,7 +148,11 @@ fn box_mprops(mass: f64, x0: f64, x1: f64, ly: f64, lz: f64) -> MassProperties {
     let lx = x1 - x0;
     let m = mass as f32;
     let (lx, ly, lz) = (lx as f32, ly as f32, lz as f32);
-    let inertia = Vec3::new(m * (ly * ly + lz * lz), m * (lx * lx + lz * lz), m * (lx * lx + ly * ly)) / 12.0;
+    let inertia = Vec3::new(
+        m * (ly * ly + lz * lz),
+        m * (lx * lx + lz * lz),
+        m * (lx * lx + ly * ly),
+    ) / 12.0;
     MassProperties::new(Vec3::new(0.5 * (x0 + x1) as f32, 0.0, 0.0), m, inertia)
 }
 
@@ -159,18 +163,33 @@ impl Swimmer {
         physics.gravity = Vec3::ZERO;
         physics.integration_parameters.dt = crate::sim::DT_S as f32;
         physics.integration_parameters.num_solver_iterations = params.solver_iterations.max(1);
+        // No colliders, so no continuous collision detection is needed.
+        physics.integration_parameters.max_ccd_substeps = 0;
         let h = 0.5 * params.torso_size_m;
         let torso = physics.insert_body(
             RigidBodyBuilder::dynamic()
                 .locked_axes(planar())
                 .can_sleep(false)
                 .additional_mass_properties({
-                    let mut mp = box_mprops(params.torso_mass_kg, -h, h, params.torso_size_m, params.torso_size_m);
+                    let mut mp = box_mprops(
+                        params.torso_mass_kg,
+                        -h,
+                        h,
+                        params.torso_size_m,
+                        params.torso_size_m,
+                    );
                     mp.local_com = Vec3::ZERO;
                     mp
                 }),
         );
-        let torso_strips = hydro::box_strips(-h as f32, h as f32, h as f32, h as f32, 0b1111, &params.hydro);
+        let torso_strips = hydro::box_strips(
+            -h as f32,
+            h as f32,
+            h as f32,
+            h as f32,
+            0b1111,
+            &params.hydro,
+        );
         let mut s = Self {
             params: params.clone(),
             physics,
@@ -204,7 +223,13 @@ impl Swimmer {
 
     fn fin_mprops(&self, fraction: f64) -> MassProperties {
         let p = &self.params;
-        box_mprops(p.fin_mass_kg * fraction, 0.0, p.fin_length_m * fraction, p.fin_thickness_m, p.fin_depth_m)
+        box_mprops(
+            p.fin_mass_kg * fraction,
+            0.0,
+            p.fin_length_m * fraction,
+            p.fin_thickness_m,
+            p.fin_depth_m,
+        )
     }
 
     /// Creates arm `k` (0-based) and its fin, attached to the torso at joint angle 0.
@@ -227,29 +252,43 @@ impl Swimmer {
             RigidBodyBuilder::dynamic()
                 .translation(hinge_world)
                 .rotation(rot.to_scaled_axis())
-                .linvel(vel_at(hinge_world + rot * Vec3::X * (0.5 * p.arm_length_m as f32)))
+                .linvel(vel_at(
+                    hinge_world + rot * Vec3::X * (0.5 * p.arm_length_m as f32),
+                ))
                 .angvel(torso_ang)
-                                .can_sleep(false)
-                .additional_mass_properties(box_mprops(p.arm_mass_kg, 0.0, p.arm_length_m, p.arm_width_m, p.arm_width_m)),
+                .can_sleep(false)
+                .additional_mass_properties(box_mprops(
+                    p.arm_mass_kg,
+                    0.0,
+                    p.arm_length_m,
+                    p.arm_width_m,
+                    p.arm_width_m,
+                )),
         );
         let frac = self.fin_fraction[k];
         let fin = self.physics.insert_body(
             RigidBodyBuilder::dynamic()
                 .translation(tip_world)
                 .rotation(rot.to_scaled_axis())
-                .linvel(vel_at(tip_world + rot * Vec3::X * (0.5 * (p.fin_length_m * frac) as f32)))
+                .linvel(vel_at(
+                    tip_world + rot * Vec3::X * (0.5 * (p.fin_length_m * frac) as f32),
+                ))
                 .angvel(torso_ang)
-                                .can_sleep(false)
+                .can_sleep(false)
                 .additional_mass_properties(self.fin_mprops(frac)),
         );
-        let mut shoulder = RevoluteJointBuilder::new(Vec3::Z).local_anchor1(hinge_local).local_anchor2(Vec3::ZERO);
+        let mut shoulder = RevoluteJointBuilder::new(Vec3::Z)
+            .local_anchor1(hinge_local)
+            .local_anchor2(Vec3::ZERO);
         if p.joint_limit_mode == JointLimitMode::Hard {
             let l = p.joint_limit_rad as f32;
             shoulder = shoulder.limits([-l, l]);
         }
         let mut shoulder: GenericJoint = shoulder.build().into();
         shoulder.local_frame1.rotation = local_rot * shoulder.local_frame1.rotation;
-        self.physics.impulse_joints.insert(self.torso, arm, shoulder, true);
+        self.physics
+            .impulse_joints
+            .insert(self.torso, arm, shoulder, true);
         let wrist = RevoluteJointBuilder::new(Vec3::Z)
             .local_anchor1(Vec3::X * p.arm_length_m as f32)
             .local_anchor2(Vec3::ZERO);
@@ -257,7 +296,12 @@ impl Swimmer {
         let w = 0.5 * p.arm_width_m as f32;
         let arm_strips = hydro::box_strips(0.0, p.arm_length_m as f32, w, w, 0b1110, &p.hydro);
         let fin_strips = self.fin_strips(frac);
-        self.arms[k] = Some(Arm { arm, fin, arm_strips, fin_strips });
+        self.arms[k] = Some(Arm {
+            arm,
+            fin,
+            arm_strips,
+            fin_strips,
+        });
     }
 
     /// Whether arm `k` (0-based) is attached.
@@ -304,8 +348,14 @@ impl Swimmer {
     }
 
     fn relative(&self, k: usize, fin: bool) -> (f64, f64) {
-        let Some(a) = &self.arms[k] else { return (0.0, 0.0) };
-        let (parent, child) = if fin { (a.arm, a.fin) } else { (self.torso, a.arm) };
+        let Some(a) = &self.arms[k] else {
+            return (0.0, 0.0);
+        };
+        let (parent, child) = if fin {
+            (a.arm, a.fin)
+        } else {
+            (self.torso, a.arm)
+        };
         let bp = &self.physics.bodies[parent];
         let bc = &self.physics.bodies[child];
         let rest = if fin { 0.0 } else { FRAC_PI_2 * k as f32 };
@@ -375,7 +425,14 @@ impl Swimmer {
         }
         let torso = self.torso;
         let fluid = |b: &RigidBody, strips: &[Strip]| {
-            hydro::body_load(strips, b.translation(), *b.rotation(), b.center_of_mass(), b.linvel(), b.angvel())
+            hydro::body_load(
+                strips,
+                b.translation(),
+                *b.rotation(),
+                b.center_of_mass(),
+                b.linvel(),
+                b.angvel(),
+            )
         };
         let (f, t) = fluid(&bodies[torso], &self.torso_strips);
         let mut torso_torque = t;
@@ -406,7 +463,14 @@ impl Swimmer {
         let p = &self.params;
         let b = &self.physics.bodies[self.torso];
         let h = 0.5 * p.torso_size_m as f32;
-        out.push(SceneBody::from_body(b, Part::Torso, Shape::Cuboid { half_extents: [h, h, h] }, Vec3::ZERO));
+        out.push(SceneBody::from_body(
+            b,
+            Part::Torso,
+            Shape::Cuboid {
+                half_extents: [h, h, h],
+            },
+            Vec3::ZERO,
+        ));
         for k in 0..N_ARMS {
             let Some(a) = &self.arms[k] else { continue };
             let w = 0.5 * p.arm_width_m as f32;
@@ -414,17 +478,56 @@ impl Swimmer {
             out.push(SceneBody::from_body(
                 &self.physics.bodies[a.arm],
                 Part::Arm(k as u8),
-                Shape::Cuboid { half_extents: [l, w, w] },
+                Shape::Cuboid {
+                    half_extents: [l, w, w],
+                },
                 Vec3::X * l,
             ));
             let fl = 0.5 * (p.fin_length_m * self.fin_fraction[k]) as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[a.fin],
                 Part::Fin(k as u8),
-                Shape::Cuboid { half_extents: [fl, 0.5 * p.fin_thickness_m as f32, 0.5 * p.fin_depth_m as f32] },
+                Shape::Cuboid {
+                    half_extents: [
+                        fl,
+                        0.5 * p.fin_thickness_m as f32,
+                        0.5 * p.fin_depth_m as f32,
+                    ],
+                },
                 Vec3::X * fl,
             ));
         }
+    }
+
+    /// The first body variable that is not finite: (body name, variable, value).
+    pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        let names = [
+            "x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
+        ];
+        let check = |h: RigidBodyHandle, name: &dyn Fn() -> String| {
+            let b = &self.physics.bodies[h];
+            let (t, r, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+            let words = [
+                t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
+            ];
+            words
+                .iter()
+                .position(|x| !x.is_finite())
+                .map(|i| (name(), names[i], words[i] as f64))
+        };
+        if let Some(e) = check(self.torso, &|| "torso".to_string()) {
+            return Some(e);
+        }
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            if let Some(e) = check(a.arm, &|| format!("arm {}", k + 1)) {
+                return Some(e);
+            }
+            if let Some(e) = check(a.fin, &|| format!("fin {}", k + 1)) {
+                return Some(e);
+            }
+        }
+        None
     }
 
     /// Every body's pose and velocity, in a fixed order (torso, then per arm: arm, fin), as f32s.
@@ -435,7 +538,9 @@ impl Swimmer {
             let r = b.rotation();
             let v = b.linvel();
             let w = b.angvel();
-            out.extend_from_slice(&[t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z]);
+            out.extend_from_slice(&[
+                t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
+            ]);
         };
         push(self.torso);
         for a in self.arms.iter().flatten() {
@@ -444,4 +549,3 @@ impl Swimmer {
         }
     }
 }
-

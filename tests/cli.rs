@@ -1,0 +1,173 @@
+//! The `chaoslab` binary: headless runs write their files; bad input exits ≠ 0 with one message
+//! naming the file, the field and the allowed range, never a panic; a blow-up stops the run,
+//! names the variable and the time, and keeps the CSV written so far.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn chaoslab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args(args)
+        .output()
+        .expect("run chaoslab")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write scenario");
+    p.display().to_string()
+}
+
+fn assert_clean_error(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert!(!o.status.success(), "expected failure, stderr: {e}");
+    assert!(!e.contains("panicked"), "panic: {e}");
+    for n in needles {
+        assert!(e.contains(n), "`{n}` missing from: {e}");
+    }
+}
+
+#[test]
+fn run_writes_series_and_summary() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("run");
+    let o = chaoslab(&[
+        "run",
+        "swimmer",
+        "--seed",
+        "3",
+        "--cycles",
+        "4",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    for key in [
+        "seed",
+        "cycles",
+        "settled_cycle",
+        "mean_speed_last100",
+        "displacement_m",
+        "digest",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(summary["seed"], 3);
+    let csv = std::fs::read_to_string(out.join("series.csv")).expect("csv");
+    let header = csv.lines().next().expect("header");
+    for col in [
+        "time_s", "cycle", "E", "E_d", "mu", "eta", "theta_1", "sensor_4", "A_1l", "B_4r", "com_x",
+        "com_y", "heading",
+    ] {
+        assert!(header.split(',').any(|c| c == col), "csv lacks {col}");
+    }
+    // 4 cycles × 6.5 s × 2 Hz ≈ 52 rows plus the initial one.
+    let rows = csv.lines().count() - 1;
+    assert!((50..=56).contains(&rows), "{rows} rows");
+}
+
+#[test]
+fn bad_input_is_named_not_panicked() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let unknown = write(
+        d,
+        "unknown.toml",
+        "robot = \"swimmer\"\n[controller]\nmu_cc = 0.3\n",
+    );
+    assert_clean_error(
+        &chaoslab(&["run", &unknown, "--cycles", "1"]),
+        &["unknown.toml", "controller", "mu_cc", "mu_c"],
+    );
+    let wrong_type = write(d, "wrong.toml", "[controller]\ntau_s = \"fast\"\n");
+    assert_clean_error(
+        &chaoslab(&["run", &wrong_type, "--cycles", "1"]),
+        &["wrong.toml", "controller.tau_s", "f64"],
+    );
+    let negative = write(d, "neg.toml", "[controller]\ntau_e_cycles = -5\n");
+    assert_clean_error(
+        &chaoslab(&["run", &negative, "--cycles", "1"]),
+        &["neg.toml", "controller.tau_e_cycles", "-5", "> 0"],
+    );
+    let mu_c = chaoslab(&[
+        "run",
+        "swimmer",
+        "--cycles",
+        "1",
+        "--set",
+        "controller.mu_c=0.4",
+    ]);
+    assert_clean_error(&mu_c, &["swimmer", "controller.mu_c", "0.4", "0.356"]);
+    let missing = d.join("nope.toml").display().to_string();
+    assert_clean_error(&chaoslab(&["run", &missing]), &["nope.toml", "cannot read"]);
+    assert_clean_error(
+        &chaoslab(&["run", "no-such-scenario"]),
+        &["no-such-scenario", "swimmer-damaged-fin"],
+    );
+    let bad_arm = write(
+        d,
+        "arm.toml",
+        "[[events]]\nat_cycle = 0\ndamage = { kind = \"remove_arm\", arm = 7 }\n",
+    );
+    assert_clean_error(
+        &chaoslab(&["run", &bad_arm, "--cycles", "1"]),
+        &["arm.toml", "events[0].damage.arm", "1–4"],
+    );
+    let syntax = write(d, "syntax.toml", "[controller\n");
+    assert_clean_error(&chaoslab(&["run", &syntax]), &["syntax.toml", "TOML"]);
+}
+
+#[test]
+fn blow_up_stops_names_variable_and_keeps_csv() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("blow");
+    // τ of 1 ms makes the oscillators far too stiff for RK4 at dt = 2.5 ms.
+    let o = chaoslab(&[
+        "run",
+        "swimmer",
+        "--cycles",
+        "5000",
+        "--quiet",
+        "--csv-hz",
+        "400",
+        "--set",
+        "controller.tau_s=0.001",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert_clean_error(&o, &["blow-up", "t = ", "series.csv"]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("x[unit") || e.contains("y[unit"),
+        "names the variable: {e}"
+    );
+    let csv = std::fs::read_to_string(out.join("series.csv")).expect("csv kept");
+    assert!(csv.lines().count() >= 2, "header and rows kept");
+    let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary kept");
+    assert!(summary.contains("blow-up"));
+}
+
+#[test]
+fn bench_prints_one_line_per_robot() {
+    let o = chaoslab(&["bench", "--steps", "2000", "--repeats", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("swimmer "))
+        .expect("swimmer line");
+    let f: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(f[1], "steps_per_s");
+    assert!(f[2].parse::<f64>().expect("number") > 0.0);
+    assert_eq!(f[3], "physics_share");
+    let share: f64 = f[4].parse().expect("number");
+    assert!((0.0..=1.0).contains(&share));
+}
