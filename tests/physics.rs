@@ -36,16 +36,17 @@ fn drive(params: &SwimmerParams, phases: [f64; N_ARMS], amp: f64, cycles: usize)
         }
         let t = i as f64 * DT_S;
         let mut torques = [0.0; N_ARMS];
+        let states = s.arm_states();
         for k in 0..N_ARMS {
             let x_l = amp * (omega * t + phases[k]).sin();
-            let (th, thd) = s.joint(k);
+            let (th, thd) = (states[k].theta_rad, states[k].theta_dot_rad_s);
             torques[k] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
             max_theta = max_theta.max(th.abs());
             if i > steps_per_cycle * (cycles - 3) {
                 amp_seen[k] = amp_seen[k].max(th.abs());
             }
         }
-        s.apply_loads(&torques);
+        s.apply_loads(&torques, &states);
         s.step_physics();
         let mut words = Vec::new();
         s.state_words(&mut words);
@@ -133,10 +134,14 @@ fn body_stays_in_the_plane_and_hard_joint_limits_hold() {
 /// and the swimming distance per cycle within 10 %.
 #[test]
 fn one_solver_iteration_stays_within_tolerance_of_four() {
-    let mut p1 = SwimmerParams::default();
-    p1.solver_iterations = 1;
-    let mut p4 = p1.clone();
-    p4.solver_iterations = 4;
+    let p1 = SwimmerParams {
+        solver_iterations: 1,
+        ..SwimmerParams::default()
+    };
+    let p4 = SwimmerParams {
+        solver_iterations: 4,
+        ..SwimmerParams::default()
+    };
     let a = drive(&p1, FROG, 2.0, 12);
     let b = drive(&p4, FROG, 2.0, 12);
     eprintln!(
@@ -150,10 +155,14 @@ fn one_solver_iteration_stays_within_tolerance_of_four() {
 #[test]
 fn soft_and_no_limit_modes_let_the_muscle_bound_the_swing() {
     use chaoslab::sim::robot::swimmer::JointLimitMode;
-    let mut soft = SwimmerParams::default();
-    soft.joint_limit_mode = JointLimitMode::Soft;
-    let mut none = soft.clone();
-    none.joint_limit_mode = JointLimitMode::None;
+    let soft = SwimmerParams {
+        joint_limit_mode: JointLimitMode::Soft,
+        ..SwimmerParams::default()
+    };
+    let none = SwimmerParams {
+        joint_limit_mode: JointLimitMode::None,
+        ..SwimmerParams::default()
+    };
     let s = drive(&soft, FROG, 2.0, 6);
     let n = drive(&none, FROG, 2.0, 6);
     // Without a limit the muscle's resting swing (Φ ≈ 1 rad) shows; the soft limit holds it near

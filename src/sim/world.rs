@@ -126,10 +126,10 @@ impl World {
 
     /// Everything before the rapier step: sensors, controller, muscles, loads.
     pub fn pre_physics(&mut self) {
-        for k in 0..N_ARMS {
-            let (phi, _) = self.swimmer.fin(k);
-            self.sensors[2 * k] = phi;
-            self.sensors[2 * k + 1] = -phi;
+        let states = self.swimmer.arm_states();
+        for (k, st) in states.iter().enumerate() {
+            self.sensors[2 * k] = st.phi_rad;
+            self.sensors[2 * k + 1] = -st.phi_rad;
         }
         let (_, v) = self.swimmer.com();
         self.controller.step(
@@ -140,13 +140,12 @@ impl World {
             },
         );
         let muscle = self.swimmer.params().muscle;
-        for k in 0..N_ARMS {
-            let (th, thd) = self.swimmer.joint(k);
+        for (k, st) in states.iter().enumerate() {
             let out = muscle.torque(
                 self.controller.x_out(2 * k),
                 self.controller.x_out(2 * k + 1),
-                th,
-                thd,
+                st.theta_rad,
+                st.theta_dot_rad_s,
             );
             self.torques_nm[k] = if self.swimmer.has_arm(k) {
                 out.torque_nm
@@ -154,7 +153,7 @@ impl World {
                 0.0
             };
         }
-        self.swimmer.apply_loads(&self.torques_nm);
+        self.swimmer.apply_loads(&self.torques_nm, &states);
     }
 
     /// The rapier step alone (the bench times it separately).

@@ -105,6 +105,19 @@ impl Default for SwimmerParams {
 /// Number of arms (motor units).
 pub const N_ARMS: usize = 4;
 
+/// Joint and fin angles of one arm, read once per step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ArmState {
+    /// Joint angle θ (rad).
+    pub theta_rad: f64,
+    /// Joint rate θ̇ (rad/s).
+    pub theta_dot_rad_s: f64,
+    /// Fin bending angle φ (rad).
+    pub phi_rad: f64,
+    /// Fin bending rate φ̇ (rad/s).
+    pub phi_dot_rad_s: f64,
+}
+
 #[derive(Debug, Clone)]
 struct Arm {
     arm: RigidBodyHandle,
@@ -337,6 +350,27 @@ impl Swimmer {
         }
     }
 
+    /// Joint and fin states of every arm (zero for a removed arm), each body's yaw read once.
+    pub fn arm_states(&self) -> [ArmState; N_ARMS] {
+        let bodies = &self.physics.bodies;
+        let torso = &bodies[self.torso];
+        let (yaw_t, w_t) = (yaw(*torso.rotation()), torso.angvel().z);
+        let mut out = [ArmState::default(); N_ARMS];
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            let (arm, fin) = (&bodies[a.arm], &bodies[a.fin]);
+            let (yaw_a, w_a) = (yaw(*arm.rotation()), arm.angvel().z);
+            let (yaw_f, w_f) = (yaw(*fin.rotation()), fin.angvel().z);
+            out[k] = ArmState {
+                theta_rad: wrap(yaw_a - yaw_t - FRAC_PI_2 * k as f32) as f64,
+                theta_dot_rad_s: (w_a - w_t) as f64,
+                phi_rad: wrap(yaw_f - yaw_a) as f64,
+                phi_dot_rad_s: (w_f - w_a) as f64,
+            };
+        }
+        out
+    }
+
     /// Joint angle θ (rad) and rate (rad/s) of arm `k`; zero for a removed arm.
     pub fn joint(&self, k: usize) -> (f64, f64) {
         self.relative(k, false)
@@ -398,7 +432,7 @@ impl Swimmer {
 
     /// Applies one step's loads: `torques_nm[k]` on arm k about its shoulder (and the reaction on
     /// the torso), the passive fin springs, the soft joint limits if chosen, and the fluid.
-    pub fn apply_loads(&mut self, torques_nm: &[f64; N_ARMS]) {
+    pub fn apply_loads(&mut self, torques_nm: &[f64; N_ARMS], states: &[ArmState; N_ARMS]) {
         let p = &self.params;
         let mut joint_torque = [0.0f32; N_ARMS];
         let mut fin_torque = [0.0f32; N_ARMS];
@@ -406,14 +440,18 @@ impl Swimmer {
             if self.arms[k].is_none() {
                 continue;
             }
-            let (th, thd) = self.joint(k);
+            let ArmState {
+                theta_rad: th,
+                theta_dot_rad_s: thd,
+                phi_rad: phi,
+                phi_dot_rad_s: phid,
+            } = states[k];
             let mut t = torques_nm[k];
             if p.joint_limit_mode == JointLimitMode::Soft && th.abs() > p.joint_limit_rad {
                 let over = th - p.joint_limit_rad * th.signum();
                 t += -p.soft_limit_stiffness_nm_per_rad * over - p.soft_limit_damping_nms * thd;
             }
             joint_torque[k] = t as f32;
-            let (phi, phid) = self.fin(k);
             fin_torque[k] = (-p.fin_stiffness_nm_per_rad * phi
                 - p.fin_cubic_nm_per_rad3 * phi * phi * phi
                 - p.fin_damping_nms * phid) as f32;
