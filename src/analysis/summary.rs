@@ -18,7 +18,15 @@ pub struct RunTracker {
     last_cycle: f64,
     mu_zero_steps: u64,
     steps: u64,
+    last_theta: [f64; 4],
+    /// Upward zero crossings of each joint angle (cycle), the last [`KEEP_CROSSINGS`] kept.
+    crossings: [Vec<f64>; 4],
+    heading_per_cycle: Vec<f64>,
+    last_heading: f64,
 }
+
+/// Upward zero crossings kept per joint for the phase estimate.
+pub const KEEP_CROSSINGS: usize = 12;
 
 /// The summary of a run (written to `summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,6 +59,11 @@ pub struct RunSummary {
     pub final_e_d: f64,
     /// Hex SHA-256 of the final full state.
     pub digest: String,
+    /// Phase differences of arms 1–2, 1–3, 1–4 over the last crossings, in units of π (0…2),
+    /// from upward zero crossings of the joint angles; null where an arm does not oscillate.
+    pub phase_diffs_pi: [Option<f64>; 3],
+    /// Mean turning of the heading per cycle over the last 100 cycles (degrees).
+    pub turn_deg_per_cycle_last100: f64,
     /// Set when the run stopped early on a non-finite value.
     pub error: Option<String>,
 }
@@ -61,6 +74,7 @@ impl RunTracker {
         if self.start.is_none() {
             self.start = Some(com);
             self.com_per_cycle.push(com);
+            self.heading_per_cycle.push(self.last_heading);
         }
         self.steps += 1;
         if mu_is_zero {
@@ -74,9 +88,60 @@ impl RunTracker {
         }
         if cycle.floor() > self.last_cycle.floor() {
             self.com_per_cycle.push(com);
+            self.heading_per_cycle.push(self.last_heading);
         }
         self.last = com;
         self.last_cycle = cycle;
+    }
+
+    /// Records the joint angles (rad) and the unwrapped heading (rad) after a step at `cycle`.
+    /// Call before [`Self::record`] for the same step.
+    pub fn record_body(&mut self, cycle: f64, theta_rad: [f64; 4], heading_rad: f64) {
+        for k in 0..4 {
+            let (a, b) = (self.last_theta[k], theta_rad[k]);
+            if a < 0.0 && b >= 0.0 && self.steps > 0 {
+                let c = &mut self.crossings[k];
+                c.push(cycle);
+                if c.len() > KEEP_CROSSINGS {
+                    c.remove(0);
+                }
+            }
+        }
+        self.last_theta = theta_rad;
+        let mut d = heading_rad - self.last_heading;
+        while d > std::f64::consts::PI {
+            d -= std::f64::consts::TAU;
+        }
+        while d < -std::f64::consts::PI {
+            d += std::f64::consts::TAU;
+        }
+        self.last_heading += d;
+    }
+
+    /// Phase of arm `k` relative to arm 1 in units of π, from the last crossings.
+    pub fn phase_diff_pi(&self, k: usize) -> Option<f64> {
+        let (c0, ck) = (&self.crossings[0], &self.crossings[k]);
+        if c0.len() < 4 || ck.len() < 4 {
+            return None;
+        }
+        // Mean of the unit phasors of (t_k − t_1)/period, so that 0 and 2π average correctly.
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0);
+        for w in c0.windows(2) {
+            let period = w[1] - w[0];
+            if period <= 0.0 {
+                continue;
+            }
+            if let Some(t) = ck.iter().find(|&&t| t >= w[0] && t < w[1]) {
+                let ph = std::f64::consts::TAU * (t - w[0]) / period;
+                sx += ph.cos();
+                sy += ph.sin();
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return None;
+        }
+        Some(sy.atan2(sx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::PI)
     }
 
     /// First cycle from which μ stayed zero for [`SETTLE_CYCLES`].
@@ -153,6 +218,20 @@ impl RunTracker {
             final_e,
             final_e_d,
             digest,
+            phase_diffs_pi: [
+                self.phase_diff_pi(1),
+                self.phase_diff_pi(2),
+                self.phase_diff_pi(3),
+            ],
+            turn_deg_per_cycle_last100: {
+                let h = &self.heading_per_cycle;
+                let n = 100.min(h.len().saturating_sub(1));
+                if n == 0 {
+                    0.0
+                } else {
+                    (h[h.len() - 1] - h[h.len() - 1 - n]).to_degrees() / n as f64
+                }
+            },
             error,
         }
     }
@@ -199,5 +278,30 @@ mod tests {
             "{path}"
         );
         assert!(t.net_speed_last(100, 1.0) < 1e-6);
+    }
+
+    #[test]
+    fn phase_differences_of_synthetic_joints() {
+        let mut t = RunTracker::default();
+        // Arms lag arm 1 by 0.5π, 1.0π, 1.5π; heading turns 2° per cycle.
+        let lags = [0.0, 0.5, 1.0, 1.5];
+        for i in 0..(120 * 100) {
+            let cycle = (i + 1) as f64 / 100.0;
+            let th = std::array::from_fn(|k| {
+                (std::f64::consts::TAU * cycle - lags[k] * std::f64::consts::PI).sin()
+            });
+            t.record_body(cycle, th, (2.0 * cycle).to_radians());
+            t.record(cycle, true, [0.0, 0.0]);
+        }
+        for k in 1..4 {
+            let p = t.phase_diff_pi(k).expect("oscillating");
+            assert!((p - lags[k]).abs() < 0.02, "arm {k}: {p}");
+        }
+        let s = t.summary("x", 1, 1.0, 1.0, 0.0, 0.0, String::new(), None);
+        assert!(
+            (s.turn_deg_per_cycle_last100 - 2.0).abs() < 1e-6,
+            "{}",
+            s.turn_deg_per_cycle_last100
+        );
     }
 }

@@ -132,6 +132,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             break;
         }
         let mu_zero = world.controller().mu_eff() == 0.0;
+        let states = world.swimmer().arm_states();
+        tracker.record_body(
+            world.cycle(),
+            std::array::from_fn(|k| states[k].theta_rad),
+            world.swimmer().heading_rad(),
+        );
         tracker.record(world.cycle(), mu_zero, world.swimmer().com().0);
         if (i + 1) % every == 0 {
             row(&mut csv, &world)?;

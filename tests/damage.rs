@@ -1,0 +1,72 @@
+//! Damage at the start and mid-run: the scenario events change the body at the named cycle, the
+//! run goes on without a blow-up, and the shortened fin is drawn shorter.
+
+use chaoslab::sim::scene::{Part, Shape};
+use chaoslab::{Scenario, World};
+
+fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
+    w.scene()
+        .bodies
+        .iter()
+        .find(|b| b.part == Part::Fin(arm))
+        .map(|b| match b.shape {
+            Shape::Cuboid { half_extents } => half_extents[0],
+        })
+}
+
+#[test]
+fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
+    let text = chaoslab::scenario::builtin("swimmer-damaged-fin").expect("built-in");
+    let w = World::new(&Scenario::parse(text, "swimmer-damaged-fin", &[]).expect("valid"));
+    let full = fin_half_length(&w, 0).expect("fin 1");
+    let short = fin_half_length(&w, 3).expect("fin 4");
+    assert!((short / full - 0.1).abs() < 1e-6, "{short} vs {full}");
+    assert_eq!(w.swimmer().fin_fraction(3), 0.1);
+}
+
+#[test]
+fn three_armed_scenario_has_no_arm_four() {
+    let text = chaoslab::scenario::builtin("swimmer-three-arms").expect("built-in");
+    let w = World::new(&Scenario::parse(text, "swimmer-three-arms", &[]).expect("valid"));
+    assert!(!w.swimmer().has_arm(3));
+    assert_eq!(w.scene().bodies.len(), 1 + 2 * 3);
+}
+
+#[test]
+fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
+    let text = "seed = 2\n\
+        [[events]]\nat_cycle = 3\ndamage = { kind = \"remove_arm\", arm = 2 }\n\
+        [[events]]\nat_cycle = 1.5\ndamage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 }\n";
+    let s = Scenario::parse(text, "mid-run.toml", &[]).expect("valid");
+    assert!(
+        s.events[0].at_cycle < s.events[1].at_cycle,
+        "events sorted by cycle"
+    );
+    let mut w = World::new(&s);
+    let mut fin_cut_at = None;
+    let mut arm_gone_at = None;
+    while w.cycle() < 6.0 {
+        w.step().expect("no blow-up after damage");
+        if fin_cut_at.is_none() && w.swimmer().fin_fraction(3) < 1.0 {
+            fin_cut_at = Some(w.cycle());
+        }
+        if arm_gone_at.is_none() && !w.swimmer().has_arm(1) {
+            arm_gone_at = Some(w.cycle());
+        }
+    }
+    let dt_cycles = chaoslab::sim::DT_S / w.controller().params().cycle_s();
+    let fin = fin_cut_at.expect("fin cut");
+    let arm = arm_gone_at.expect("arm removed");
+    assert!(fin >= 1.5 && fin < 1.5 + 2.0 * dt_cycles, "{fin}");
+    assert!(arm >= 3.0 && arm < 3.0 + 2.0 * dt_cycles, "{arm}");
+    // The unit of the removed arm drives nothing.
+    assert_eq!(w.torques_nm()[1], 0.0);
+    // Re-attaching works too.
+    w.apply(&chaoslab::sim::world::Command::Damage(
+        chaoslab::scenario::Damage::RestoreArm { arm: 2 },
+    ));
+    assert!(w.swimmer().has_arm(1));
+    for _ in 0..2000 {
+        w.step().expect("no blow-up after repair");
+    }
+}
