@@ -41,6 +41,8 @@ pub struct RunSummary {
     pub steps: u64,
     /// First cycle from which μ stayed 0 for 100 cycles, or null.
     pub settled_cycle: Option<f64>,
+    /// Mean speed of the settled gait over those 100 cycles (m/s), or null.
+    pub settled_speed_mps: Option<f64>,
     /// Mean speed over the last 100 whole cycles, from the net COM displacement within each
     /// cycle (m/s).
     pub mean_speed_last100: f64,
@@ -180,6 +182,27 @@ impl RunTracker {
         (b[0] - a[0]).hypot(b[1] - a[1]) / (n as f64 * cycle_s)
     }
 
+    /// Mean speed (m/s) over whole cycles `from`..`to` (cycle indices), as in
+    /// [`Self::mean_speed_last`]; `None` if those cycles have not been simulated.
+    pub fn mean_speed_between(&self, from: usize, to: usize, cycle_s: f64) -> Option<f64> {
+        let c = self.com_per_cycle.get(from..=to)?;
+        if to <= from {
+            return None;
+        }
+        let path: f64 = c
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        Some(path / ((to - from) as f64 * cycle_s))
+    }
+
+    /// Mean speed (m/s) of the gait the search settled on: over the 100 cycles during which μ
+    /// stayed 0 that made it count as settled.
+    pub fn settled_speed(&self, cycle_s: f64) -> Option<f64> {
+        let s = self.settled_cycle?.ceil() as usize;
+        self.mean_speed_between(s, s + SETTLE_CYCLES as usize - 1, cycle_s)
+    }
+
     /// COM positions at each whole cycle.
     pub fn com_per_cycle(&self) -> &[[f64; 2]] {
         &self.com_per_cycle
@@ -206,6 +229,7 @@ impl RunTracker {
             cycles: self.last_cycle,
             steps: self.steps,
             settled_cycle: self.settled_cycle,
+            settled_speed_mps: self.settled_speed(cycle_s),
             mean_speed_last100: speed,
             net_speed_last100: self.net_speed_last(100, cycle_s),
             body_lengths_per_cycle_last100: speed * cycle_s / body_length_m,
@@ -261,6 +285,8 @@ mod tests {
         let v = t.mean_speed_last(100, 2.0);
         assert!((v - 0.05).abs() < 1e-9, "{v}");
         assert!((t.net_speed_last(100, 2.0) - 0.05).abs() < 1e-9);
+        let settled = t.settled_speed(2.0).expect("settled gait measured");
+        assert!((settled - 0.05).abs() < 1e-9, "{settled}");
     }
 
     #[test]

@@ -177,12 +177,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     if !args.quiet {
         println!(
-            "{}: {} steps in {:.1} s ({:.0} steps/s); settled_cycle {}; mean_speed_last100 {:.4} m/s; wrote {}",
+            "{}: {} steps in {:.1} s ({:.0} steps/s); settled_cycle {} at {} m/s; mean_speed_last100 {:.4} m/s; wrote {}",
             scenario.name,
             summary.steps,
             started.elapsed().as_secs_f64(),
             summary.steps as f64 / started.elapsed().as_secs_f64().max(1e-9),
             summary.settled_cycle.map_or("none".to_string(), |c| format!("{c:.0}")),
+            summary.settled_speed_mps.map_or("-".to_string(), |v| format!("{v:.4}")),
             summary.mean_speed_last100,
             out_dir.display()
         );

@@ -217,6 +217,10 @@ impl Controller {
     /// The name and value of the first variable that is not finite, if any.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         let l = self.layout;
+        // A NaN or inf anywhere makes the sum non-finite: one vectorisable pass in the common case.
+        if self.state.iter().sum::<f64>().is_finite() {
+            return None;
+        }
         let idx = self.state.iter().position(|v| !v.is_finite())?;
         let name = if idx < l.sam {
             let i = idx / 2;
@@ -249,21 +253,28 @@ impl Controller {
     /// Advances every controller ODE by one RK4 step of `dt_s`, inputs held over the step.
     pub fn step(&mut self, dt_s: f64, inputs: &ControllerInputs<'_>) {
         debug_assert_eq!(inputs.sensors.len(), self.layout.n_osc);
-        let n = self.layout.len;
         let mut k = std::mem::take(&mut self.k);
         let mut tmp = std::mem::take(&mut self.tmp);
         let mut state = std::mem::take(&mut self.state);
         self.rhs(&state, inputs, &mut k[0]);
         for stage in 1..4 {
             let h = if stage == 3 { dt_s } else { 0.5 * dt_s };
-            for j in 0..n {
-                tmp[j] = state[j] + h * k[stage - 1][j];
+            let (done, rest) = k.split_at_mut(stage);
+            for ((t, s), d) in tmp.iter_mut().zip(state.iter()).zip(done[stage - 1].iter()) {
+                *t = s + h * d;
             }
-            let (_, rest) = k.split_at_mut(stage);
             self.rhs(&tmp, inputs, &mut rest[0]);
         }
-        for j in 0..n {
-            state[j] += dt_s / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        let w = dt_s / 6.0;
+        let [k0, k1, k2, k3] = &k;
+        for ((((s, a), b), c), d) in state
+            .iter_mut()
+            .zip(k0.iter())
+            .zip(k1.iter())
+            .zip(k2.iter())
+            .zip(k3.iter())
+        {
+            *s += w * (a + 2.0 * (b + c) + d);
         }
         self.state = state;
         self.k = k;
