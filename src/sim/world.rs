@@ -30,6 +30,24 @@ pub enum Command {
 }
 
 /// The simulation: scenario, body, controller, RNG and clock.
+///
+/// ```
+/// use chaoslab::{Scenario, World};
+/// let text = chaoslab::scenario::builtin("swimmer").unwrap();
+/// let scenario = Scenario::parse(text, "swimmer", &["seed=5".to_string()]).unwrap();
+/// let mut world = World::new(&scenario);
+/// for _ in 0..400 {
+///     world.step().unwrap();
+/// }
+/// assert_eq!(world.step_index(), 400);
+/// assert!((world.time_s() - 1.0).abs() < 1e-12);
+/// // The same seed gives the same state, bit for bit.
+/// let mut again = World::new(&scenario);
+/// for _ in 0..400 {
+///     again.step().unwrap();
+/// }
+/// assert_eq!(world.digest(), again.digest());
+/// ```
 pub struct World {
     scenario: Scenario,
     swimmer: Swimmer,
