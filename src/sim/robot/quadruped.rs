@@ -1,0 +1,391 @@
+//! The paper's quadruped (Table 2, eq. A.13) in rapier3d: a capsule torso along x and four legs
+//! of two capsule segments in a sprawled posture, on a flat ground with Coulomb friction 1.0 and
+//! gravity along −z.
+//!
+//! Geometry ([choice], the paper gives only sizes, masses and ranges): the hips sit at the torso's
+//! surface, ±`hip_x_m` fore and aft of its centre. Each upper leg points straight out sideways,
+//! horizontal; its hip joint turns about the vertical (z), swinging the leg fore–aft. Each lower leg
+//! hangs from the knee, tilted `lower_leg_splay_rad` outward from vertical; its knee joint turns
+//! about the fore–aft axis, so that a positive knee angle lifts the foot up and out. The wide
+//! stance (feet 1 m apart across, 0.8 m along) keeps the centre of mass far inside the support
+//! polygon, so the robot cannot overturn within the joint ranges (tested). Robot parts collide
+//! only with the ground. Unit order: leg 1 front-left, 2 front-right, 3 rear-left, 4 rear-right;
+//! unit 2·(leg − 1) is that leg's hip, the next its knee.
+
+use glam::{Quat, Vec3};
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::sim::muscle::MuscleParams;
+use crate::sim::scene::{Part, SceneBody, Shape};
+
+/// Number of legs.
+pub const N_LEGS: usize = 4;
+/// Number of joints (motor units).
+pub const N_JOINTS: usize = 2 * N_LEGS;
+
+/// Geometry, masses, ranges, friction and solver settings of the quadruped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuadrupedParams {
+    /// Torso capsule radius (m). Table 2: 0.05.
+    pub torso_radius_m: f64,
+    /// Torso length, end to end (m). Table 2: 0.9.
+    pub torso_length_m: f64,
+    /// Torso mass (kg). Table 2: 7.6.
+    pub torso_mass_kg: f64,
+    /// Leg segment radius (m). Table 2: 0.05.
+    pub segment_radius_m: f64,
+    /// Leg segment length, joint to joint (m). Table 2: 0.3.
+    pub segment_length_m: f64,
+    /// Leg segment mass (kg). Table 2: 1.44.
+    pub segment_mass_kg: f64,
+    /// Hips at ±this along the torso from its centre (m). [choice] 0.35.
+    pub hip_x_m: f64,
+    /// Lower leg tilt outward from vertical at rest (rad). [choice] 0.35 (20°).
+    pub lower_leg_splay_rad: f64,
+    /// Hip range ±this (rad). Table 2: 0.15π.
+    pub hip_limit_rad: f64,
+    /// Knee range ±this (rad). Table 2: 0.1π.
+    pub knee_limit_rad: f64,
+    /// Coulomb friction coefficient. Table 2: 1.0.
+    pub friction: f64,
+    /// Gravity (m/s²).
+    pub gravity_m_s2: f64,
+    /// rapier solver iterations. [choice]
+    pub solver_iterations: usize,
+    /// Muscle constants (Table 2).
+    pub muscle: MuscleParams,
+}
+
+impl Default for QuadrupedParams {
+    fn default() -> Self {
+        Self {
+            torso_radius_m: 0.05,
+            torso_length_m: 0.9,
+            torso_mass_kg: 7.6,
+            segment_radius_m: 0.05,
+            segment_length_m: 0.3,
+            segment_mass_kg: 1.44,
+            hip_x_m: 0.35,
+            lower_leg_splay_rad: 0.35,
+            hip_limit_rad: 0.15 * std::f64::consts::PI,
+            knee_limit_rad: 0.1 * std::f64::consts::PI,
+            friction: 1.0,
+            gravity_m_s2: 9.81,
+            solver_iterations: 1,
+            muscle: MuscleParams::quadruped(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Joint {
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    handle: ImpulseJointHandle,
+    /// Joint axis in the parent's frame.
+    axis_parent: Vec3,
+}
+
+/// The quadruped: its rapier world, bodies, joints and damage state.
+pub struct Quadruped {
+    params: QuadrupedParams,
+    /// The rapier world.
+    pub physics: PhysicsWorld,
+    torso: RigidBodyHandle,
+    upper: [RigidBodyHandle; N_LEGS],
+    lower: [RigidBodyHandle; N_LEGS],
+    lower_collider: [ColliderHandle; N_LEGS],
+    joints: [Joint; N_JOINTS],
+    lower_fraction: [f64; N_LEGS],
+    muscles_on: [bool; N_JOINTS],
+}
+
+const ROBOT: Group = Group::GROUP_1;
+const GROUND: Group = Group::GROUP_2;
+
+fn robot_groups() -> InteractionGroups {
+    InteractionGroups::new(ROBOT, GROUND, InteractionTestMode::And)
+}
+
+impl Quadruped {
+    /// Builds the quadruped standing at the origin, all joints at zero.
+    pub fn new(params: &QuadrupedParams) -> Self {
+        let p = params;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vec3::new(0.0, 0.0, -p.gravity_m_s2 as f32);
+        physics.integration_parameters.dt = crate::sim::DT_S as f32;
+        physics.integration_parameters.num_solver_iterations = p.solver_iterations.max(1);
+        let r = p.segment_radius_m as f32;
+        let seg = p.segment_length_m as f32;
+        let splay = p.lower_leg_splay_rad as f32;
+        // Height of the hips above ground: the foot's capsule end touches z = 0.
+        let hip_z = seg * splay.cos() + r;
+        let ground = physics.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -0.5)));
+        physics.colliders.insert_with_parent(
+            ColliderBuilder::cuboid(500.0, 500.0, 0.5)
+                .friction(p.friction as f32)
+                .collision_groups(InteractionGroups::new(GROUND, ROBOT, InteractionTestMode::And)),
+            ground,
+            &mut physics.bodies,
+        );
+        let torso_half = (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0) as f32;
+        let torso = physics.insert_body(RigidBodyBuilder::dynamic().translation(Vec3::new(0.0, 0.0, hip_z)).can_sleep(false));
+        physics.colliders.insert_with_parent(
+            ColliderBuilder::capsule_x(torso_half, p.torso_radius_m as f32)
+                .mass(p.torso_mass_kg as f32)
+                .friction(p.friction as f32)
+                .collision_groups(robot_groups()),
+            torso,
+            &mut physics.bodies,
+        );
+        let mut upper = [torso; N_LEGS];
+        let mut lower = [torso; N_LEGS];
+        let mut lower_collider = [ColliderHandle::invalid(); N_LEGS];
+        let mut joints = Vec::with_capacity(N_JOINTS);
+        for leg in 0..N_LEGS {
+            let front = leg < 2;
+            let left = leg % 2 == 0;
+            let psi = if left { std::f32::consts::FRAC_PI_2 } else { -std::f32::consts::FRAC_PI_2 };
+            let yaw = Quat::from_rotation_z(psi);
+            let hip_local = Vec3::new(if front { p.hip_x_m } else { -p.hip_x_m } as f32, 0.0, 0.0)
+                + yaw * Vec3::X * p.torso_radius_m as f32;
+            let hip_world = Vec3::new(0.0, 0.0, hip_z) + hip_local;
+            let u = physics.insert_body(RigidBodyBuilder::dynamic().translation(hip_world).rotation(yaw.to_scaled_axis()).can_sleep(false));
+            physics.colliders.insert_with_parent(
+                ColliderBuilder::capsule_x(0.5 * seg, r)
+                    .translation(Vec3::X * 0.5 * seg)
+                    .mass(p.segment_mass_kg as f32)
+                    .friction(p.friction as f32)
+                    .collision_groups(robot_groups()),
+                u,
+                &mut physics.bodies,
+            );
+            // Lower leg frame: the upper leg's, turned about its local y so that local x points
+            // down and out.
+            let tilt = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2 - splay);
+            let knee_world = hip_world + yaw * Vec3::X * seg;
+            let l = physics.insert_body(
+                RigidBodyBuilder::dynamic().translation(knee_world).rotation((yaw * tilt).to_scaled_axis()).can_sleep(false),
+            );
+            let lc = physics.colliders.insert_with_parent(
+                Self::lower_collider(p, 1.0),
+                l,
+                &mut physics.bodies,
+            );
+            let hip_limit = p.hip_limit_rad as f32;
+            let mut hip: GenericJoint = RevoluteJointBuilder::new(Vec3::Z)
+                .local_anchor1(hip_local)
+                .local_anchor2(Vec3::ZERO)
+                .limits([-hip_limit, hip_limit])
+                .contacts_enabled(false)
+                .build()
+                .into();
+            hip.local_frame1.rotation = yaw * hip.local_frame1.rotation;
+            let h = physics.impulse_joints.insert(torso, u, hip, true);
+            joints.push(Joint { parent: torso, child: u, handle: h, axis_parent: Vec3::Z });
+            let knee_limit = p.knee_limit_rad as f32;
+            let mut knee: GenericJoint = RevoluteJointBuilder::new(Vec3::Y)
+                .local_anchor1(Vec3::X * seg)
+                .local_anchor2(Vec3::ZERO)
+                .limits([-knee_limit, knee_limit])
+                .contacts_enabled(false)
+                .build()
+                .into();
+            knee.local_frame1.rotation = tilt * knee.local_frame1.rotation;
+            let k = physics.impulse_joints.insert(u, l, knee, true);
+            // A positive knee torque about −y (in the upper leg's frame) lifts the foot up and out.
+            joints.push(Joint { parent: u, child: l, handle: k, axis_parent: -Vec3::Y });
+            upper[leg] = u;
+            lower[leg] = l;
+            lower_collider[leg] = lc;
+        }
+        let joints: [Joint; N_JOINTS] = std::array::from_fn(|i| joints[i]);
+        Self {
+            params: params.clone(),
+            physics,
+            torso,
+            upper,
+            lower,
+            lower_collider,
+            joints,
+            lower_fraction: [1.0; N_LEGS],
+            muscles_on: [true; N_JOINTS],
+        }
+    }
+
+    fn lower_collider(p: &QuadrupedParams, fraction: f64) -> ColliderBuilder {
+        let seg = (p.segment_length_m * fraction) as f32;
+        ColliderBuilder::capsule_x(0.5 * seg, p.segment_radius_m as f32)
+            .translation(Vec3::X * 0.5 * seg)
+            .mass((p.segment_mass_kg * fraction) as f32)
+            .friction(p.friction as f32)
+            .collision_groups(robot_groups())
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> &QuadrupedParams {
+        &self.params
+    }
+
+    /// Angle (rad) and rate (rad/s) of joint `j` (0-based unit order), positive as the muscle
+    /// torque is positive.
+    pub fn joint(&self, j: usize) -> (f64, f64) {
+        let jt = &self.joints[j];
+        let b1 = &self.physics.bodies[jt.parent];
+        let b2 = &self.physics.bodies[jt.child];
+        let data = &self.physics.impulse_joints.get(jt.handle).map(|j| j.data);
+        let Some(data) = data else { return (0.0, 0.0) };
+        // Relative rotation of the joint frames, as a twist about the joint's axis.
+        let r1 = *b1.rotation() * data.local_frame1.rotation;
+        let r2 = *b2.rotation() * data.local_frame2.rotation;
+        let rel = r1.inverse() * r2;
+        // The revolute axis is the frames' local x; `axis_parent` gives the sign convention.
+        let sign = if jt.axis_parent == -Vec3::Y { -1.0 } else { 1.0 };
+        let angle = 2.0 * rel.x.atan2(rel.w);
+        let angle = if angle > std::f32::consts::PI { angle - std::f32::consts::TAU } else if angle < -std::f32::consts::PI { angle + std::f32::consts::TAU } else { angle };
+        let axis_world = *b1.rotation() * (data.local_frame1.rotation * Vec3::X);
+        let rate = (b2.angvel() - b1.angvel()).dot(axis_world);
+        let (a, w) = (angle * sign, rate * sign);
+        let _ = sign;
+        (a as f64, w as f64)
+    }
+
+    /// Fraction of full length of lower leg `leg` (0-based).
+    pub fn lower_fraction(&self, leg: usize) -> f64 {
+        self.lower_fraction[leg]
+    }
+
+    /// Whether joint `j`'s muscles act.
+    pub fn muscles_on(&self, j: usize) -> bool {
+        self.muscles_on[j]
+    }
+
+    /// Switches joint `j`'s muscles off (damage) or on.
+    pub fn set_muscles_on(&mut self, j: usize, on: bool) {
+        self.muscles_on[j] = on;
+    }
+
+    /// Sets lower leg `leg` to `fraction` of its length (damage).
+    pub fn set_lower_fraction(&mut self, leg: usize, fraction: f64) {
+        self.lower_fraction[leg] = fraction;
+        let old = self.lower_collider[leg];
+        self.physics.colliders.remove(old, &mut self.physics.islands, &mut self.physics.bodies, true);
+        let b = Self::lower_collider(&self.params, fraction);
+        self.lower_collider[leg] = self.physics.colliders.insert_with_parent(b, self.lower[leg], &mut self.physics.bodies);
+    }
+
+    /// Applies muscle torque `torques_nm[j]` about each joint axis, equal and opposite on its two
+    /// bodies (zero for disabled muscles).
+    pub fn apply_loads(&mut self, torques_nm: &[f64; N_JOINTS]) {
+        for (_, b) in self.physics.bodies.iter_mut() {
+            b.reset_torques(false);
+        }
+        for (j, jt) in self.joints.iter().enumerate() {
+            if !self.muscles_on[j] {
+                continue;
+            }
+            let axis = *self.physics.bodies[jt.parent].rotation() * jt.axis_parent;
+            let t = axis * torques_nm[j] as f32;
+            self.physics.bodies[jt.child].add_torque(t, false);
+            self.physics.bodies[jt.parent].add_torque(-t, false);
+        }
+    }
+
+    /// Advances the rapier world one step.
+    pub fn step_physics(&mut self) {
+        self.physics.step();
+    }
+
+    fn parts(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
+        std::iter::once(self.torso).chain((0..N_LEGS).flat_map(move |l| [self.upper[l], self.lower[l]]))
+    }
+
+    /// Centre of mass (x, y) and its velocity in the horizontal plane.
+    pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        let (mut m, mut pos, mut vel) = (0.0f64, [0.0f64; 2], [0.0f64; 2]);
+        for h in self.parts() {
+            let b = &self.physics.bodies[h];
+            let mass = b.mass() as f64;
+            let c = b.center_of_mass();
+            let v = b.linvel();
+            m += mass;
+            pos[0] += mass * c.x as f64;
+            pos[1] += mass * c.y as f64;
+            vel[0] += mass * v.x as f64;
+            vel[1] += mass * v.y as f64;
+        }
+        if m <= 0.0 {
+            let t = self.physics.bodies[self.torso].translation();
+            return ([t.x as f64, t.y as f64], [0.0, 0.0]);
+        }
+        ([pos[0] / m, pos[1] / m], [vel[0] / m, vel[1] / m])
+    }
+
+    /// Heading: yaw of the torso's long axis (rad).
+    pub fn heading_rad(&self) -> f64 {
+        let x = *self.physics.bodies[self.torso].rotation() * Vec3::X;
+        x.y.atan2(x.x) as f64
+    }
+
+    /// z component of the torso's up axis (1 upright, < 0 overturned).
+    pub fn uprightness(&self) -> f64 {
+        (*self.physics.bodies[self.torso].rotation() * Vec3::Z).z as f64
+    }
+
+    /// Body length used for displacement per cycle: the torso length (m).
+    pub fn body_length_m(&self) -> f64 {
+        self.params.torso_length_m
+    }
+
+    /// Body poses and shapes for a renderer.
+    pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
+        let p = &self.params;
+        let b = &self.physics.bodies[self.torso];
+        let half = (0.5 * p.torso_length_m - p.torso_radius_m) as f32;
+        out.push(SceneBody::from_body(b, Part::Torso, Shape::Capsule { half_height: half, radius: p.torso_radius_m as f32 }, Vec3::ZERO));
+        let r = p.segment_radius_m as f32;
+        for leg in 0..N_LEGS {
+            let seg = p.segment_length_m as f32;
+            out.push(SceneBody::from_body(
+                &self.physics.bodies[self.upper[leg]],
+                Part::Arm(leg as u8),
+                Shape::Capsule { half_height: 0.5 * seg, radius: r },
+                Vec3::X * 0.5 * seg,
+            ));
+            let ls = (p.segment_length_m * self.lower_fraction[leg]) as f32;
+            out.push(SceneBody::from_body(
+                &self.physics.bodies[self.lower[leg]],
+                Part::Fin(leg as u8),
+                Shape::Capsule { half_height: 0.5 * ls, radius: r },
+                Vec3::X * 0.5 * ls,
+            ));
+        }
+    }
+
+    /// Every body's pose and velocity in a fixed order, as f32s.
+    pub fn state_words(&self, out: &mut Vec<f32>) {
+        for h in self.parts() {
+            let b = &self.physics.bodies[h];
+            let (t, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+            out.extend_from_slice(&[t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z]);
+        }
+    }
+
+    /// The first body variable that is not finite: (body name, variable, value).
+    pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        let names = ["x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz"];
+        let mut words = Vec::with_capacity(9 * 13);
+        self.state_words(&mut words);
+        if words.iter().sum::<f32>().is_finite() {
+            return None;
+        }
+        let i = words.iter().position(|x| !x.is_finite())?;
+        let body = match i / 13 {
+            0 => "torso".to_string(),
+            b => format!("{} leg {}", if b % 2 == 1 { "upper" } else { "lower" }, (b - 1) / 2 + 1),
+        };
+        Some((body, names[i % 13], words[i] as f64))
+    }
+}
