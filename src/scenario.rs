@@ -11,6 +11,7 @@ use thiserror::Error;
 
 use crate::sim::error::ConfigError;
 use crate::sim::neural::ControllerParams;
+use crate::sim::robot::quadruped::{QuadrupedParams, N_JOINTS, N_LEGS};
 use crate::sim::robot::swimmer::{SwimmerParams, N_ARMS};
 use crate::sim::robot::RobotKind;
 
@@ -34,6 +35,23 @@ pub enum Damage {
     RestoreArm {
         /// Arm number, 1–4.
         arm: usize,
+    },
+    /// Quadruped: switch off both muscles of `joint` (1–8; 2·leg − 1 is a hip, 2·leg its knee).
+    DisableJoint {
+        /// Joint number, 1–8.
+        joint: usize,
+    },
+    /// Quadruped: switch a joint's muscles back on.
+    EnableJoint {
+        /// Joint number, 1–8.
+        joint: usize,
+    },
+    /// Quadruped: set lower leg `leg` (1–4) to `fraction` of its length.
+    ShortenLowerLeg {
+        /// Leg number, 1–4 (front-left, front-right, rear-left, rear-right).
+        leg: usize,
+        /// New length as a fraction of the full length, in (0, 1].
+        fraction: f64,
     },
 }
 
@@ -65,6 +83,8 @@ pub struct Scenario {
     pub controller: ControllerParams,
     /// Swimmer body (used when `robot = "swimmer"`).
     pub swimmer: SwimmerParams,
+    /// Quadruped body (used when `robot = "quadruped"`).
+    pub quadruped: QuadrupedParams,
     /// Timed damage, sorted by cycle on load.
     pub events: Vec<DamageEvent>,
 }
@@ -114,6 +134,11 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "swimmer-three-arms",
         include_str!("../assets/swimmer-three-arms.toml"),
     ),
+    ("quadruped", include_str!("../assets/quadruped.toml")),
+    (
+        "quadruped-no-sam",
+        include_str!("../assets/quadruped-no-sam.toml"),
+    ),
 ];
 
 /// The text of a built-in scenario.
@@ -132,8 +157,10 @@ impl Scenario {
             cycles: 2000.0,
             controller: match robot {
                 RobotKind::Swimmer => ControllerParams::swimmer(),
+                RobotKind::Quadruped => ControllerParams::quadruped(),
             },
             swimmer: SwimmerParams::default(),
+            quadruped: QuadrupedParams::default(),
             events: Vec::new(),
         }
     }
@@ -276,6 +303,61 @@ impl Scenario {
             (1..=32).contains(&s.hydro.samples_per_face),
             "1 ≤ samples_per_face ≤ 32",
         )?;
+        let q = &self.quadruped;
+        for (name, v) in [
+            ("torso_radius_m", q.torso_radius_m),
+            ("torso_mass_kg", q.torso_mass_kg),
+            ("segment_radius_m", q.segment_radius_m),
+            ("segment_length_m", q.segment_length_m),
+            ("segment_mass_kg", q.segment_mass_kg),
+            ("hip_limit_rad", q.hip_limit_rad),
+            ("knee_limit_rad", q.knee_limit_rad),
+        ] {
+            range(
+                &format!("quadruped.{name}"),
+                v,
+                v > 0.0 && v < 1e4,
+                "0 < value < 1e4",
+            )?;
+        }
+        range(
+            "quadruped.torso_length_m",
+            q.torso_length_m,
+            q.torso_length_m >= 2.0 * q.torso_radius_m && q.torso_length_m < 1e4,
+            "2 × torso_radius_m ≤ torso_length_m < 1e4",
+        )?;
+        range(
+            "quadruped.hip_x_m",
+            q.hip_x_m,
+            q.hip_x_m >= 0.0 && q.hip_x_m <= 0.5 * q.torso_length_m,
+            "0 ≤ hip_x_m ≤ torso_length_m / 2",
+        )?;
+        range(
+            "quadruped.lower_leg_splay_rad",
+            q.lower_leg_splay_rad,
+            (0.0..1.4).contains(&q.lower_leg_splay_rad),
+            "0 ≤ lower_leg_splay_rad < 1.4",
+        )?;
+        range(
+            "quadruped.friction",
+            q.friction,
+            (0.0..100.0).contains(&q.friction),
+            "0 ≤ friction < 100",
+        )?;
+        range(
+            "quadruped.gravity_m_s2",
+            q.gravity_m_s2,
+            (0.0..1000.0).contains(&q.gravity_m_s2),
+            "0 ≤ gravity_m_s2 < 1000",
+        )?;
+        let qi = q.solver_iterations as f64;
+        range(
+            "quadruped.solver_iterations",
+            qi,
+            (1..=64).contains(&q.solver_iterations),
+            "1 ≤ solver_iterations ≤ 64",
+        )?;
+        let robot = self.robot.name();
         for (i, ev) in self.events.iter().enumerate() {
             let f = format!("events[{i}]");
             range(
@@ -284,26 +366,74 @@ impl Scenario {
                 ev.at_cycle >= 0.0,
                 "at_cycle ≥ 0",
             )?;
-            let arm = match ev.damage {
-                Damage::ShortenFin { arm, fraction } => {
-                    range(
-                        &format!("{f}.damage.fraction"),
-                        fraction,
-                        fraction > 0.0 && fraction <= 1.0,
-                        "0 < fraction ≤ 1",
-                    )?;
-                    arm
-                }
-                Damage::RemoveArm { arm } | Damage::RestoreArm { arm } => arm,
+            let fraction_ok = |fraction: f64| {
+                range(
+                    &format!("{f}.damage.fraction"),
+                    fraction,
+                    fraction > 0.0 && fraction <= 1.0,
+                    "0 < fraction ≤ 1",
+                )
             };
-            range(
-                &format!("{f}.damage.arm"),
-                arm as f64,
-                (1..=N_ARMS).contains(&arm),
-                "arm 1–4",
-            )?;
+            let wrong_robot = |kind: &str, for_robot: &str| ConfigError::Invalid {
+                field: format!("{f}.damage.kind"),
+                message: format!(
+                    "`{kind}` applies to the {for_robot}, but this scenario's robot is the {robot}"
+                ),
+            };
+            match (self.robot, ev.damage) {
+                (RobotKind::Swimmer, Damage::ShortenFin { arm, fraction }) => {
+                    fraction_ok(fraction)?;
+                    range(
+                        &format!("{f}.damage.arm"),
+                        arm as f64,
+                        (1..=N_ARMS).contains(&arm),
+                        "arm 1–4",
+                    )?;
+                }
+                (RobotKind::Swimmer, Damage::RemoveArm { arm } | Damage::RestoreArm { arm }) => {
+                    range(
+                        &format!("{f}.damage.arm"),
+                        arm as f64,
+                        (1..=N_ARMS).contains(&arm),
+                        "arm 1–4",
+                    )?;
+                }
+                (
+                    RobotKind::Quadruped,
+                    Damage::DisableJoint { joint } | Damage::EnableJoint { joint },
+                ) => {
+                    range(
+                        &format!("{f}.damage.joint"),
+                        joint as f64,
+                        (1..=N_JOINTS).contains(&joint),
+                        "joint 1–8",
+                    )?;
+                }
+                (RobotKind::Quadruped, Damage::ShortenLowerLeg { leg, fraction }) => {
+                    fraction_ok(fraction)?;
+                    range(
+                        &format!("{f}.damage.leg"),
+                        leg as f64,
+                        (1..=N_LEGS).contains(&leg),
+                        "leg 1–4",
+                    )?;
+                }
+                (RobotKind::Swimmer, d) => return Err(wrong_robot(damage_kind(&d), "quadruped")),
+                (RobotKind::Quadruped, d) => return Err(wrong_robot(damage_kind(&d), "swimmer")),
+            }
         }
         Ok(())
+    }
+}
+
+fn damage_kind(d: &Damage) -> &'static str {
+    match d {
+        Damage::ShortenFin { .. } => "shorten_fin",
+        Damage::RemoveArm { .. } => "remove_arm",
+        Damage::RestoreArm { .. } => "restore_arm",
+        Damage::DisableJoint { .. } => "disable_joint",
+        Damage::EnableJoint { .. } => "enable_joint",
+        Damage::ShortenLowerLeg { .. } => "shorten_lower_leg",
     }
 }
 

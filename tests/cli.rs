@@ -64,8 +64,20 @@ fn run_writes_series_and_summary() {
     let csv = std::fs::read_to_string(out.join("series.csv")).expect("csv");
     let header = csv.lines().next().expect("header");
     for col in [
-        "time_s", "cycle", "E", "E_d", "mu", "eta", "theta_1", "sensor_4", "A_1l", "B_4r", "com_x",
-        "com_y", "heading",
+        "time_s",
+        "cycle",
+        "E",
+        "E_d",
+        "mu",
+        "eta",
+        "theta_1",
+        "sensor_1l",
+        "sensor_4r",
+        "A_1l",
+        "B_4r",
+        "com_x",
+        "com_y",
+        "heading",
     ] {
         assert!(header.split(',').any(|c| c == col), "csv lacks {col}");
     }

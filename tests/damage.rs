@@ -11,6 +11,7 @@ fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
         .find(|b| b.part == Part::Fin(arm))
         .map(|b| match b.shape {
             Shape::Cuboid { half_extents } => half_extents[0],
+            Shape::Capsule { half_height, .. } => half_height,
         })
 }
 
@@ -21,14 +22,14 @@ fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
     let full = fin_half_length(&w, 0).expect("fin 1");
     let short = fin_half_length(&w, 3).expect("fin 4");
     assert!((short / full - 0.1).abs() < 1e-6, "{short} vs {full}");
-    assert_eq!(w.swimmer().fin_fraction(3), 0.1);
+    assert_eq!(w.body().as_swimmer().expect("swimmer").fin_fraction(3), 0.1);
 }
 
 #[test]
 fn three_armed_scenario_has_no_arm_four() {
     let text = chaoslab::scenario::builtin("swimmer-three-arms").expect("built-in");
     let w = World::new(&Scenario::parse(text, "swimmer-three-arms", &[]).expect("valid"));
-    assert!(!w.swimmer().has_arm(3));
+    assert!(!w.body().as_swimmer().expect("swimmer").has_arm(3));
     assert_eq!(w.scene().bodies.len(), 1 + 2 * 3);
 }
 
@@ -47,10 +48,10 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
     let mut arm_gone_at = None;
     while w.cycle() < 6.0 {
         w.step().expect("no blow-up after damage");
-        if fin_cut_at.is_none() && w.swimmer().fin_fraction(3) < 1.0 {
+        if fin_cut_at.is_none() && w.body().as_swimmer().expect("swimmer").fin_fraction(3) < 1.0 {
             fin_cut_at = Some(w.cycle());
         }
-        if arm_gone_at.is_none() && !w.swimmer().has_arm(1) {
+        if arm_gone_at.is_none() && !w.body().as_swimmer().expect("swimmer").has_arm(1) {
             arm_gone_at = Some(w.cycle());
         }
     }
@@ -65,7 +66,7 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
     w.apply(&chaoslab::sim::world::Command::Damage(
         chaoslab::scenario::Damage::RestoreArm { arm: 2 },
     ));
-    assert!(w.swimmer().has_arm(1));
+    assert!(w.body().as_swimmer().expect("swimmer").has_arm(1));
     for _ in 0..2000 {
         w.step().expect("no blow-up after repair");
     }

@@ -31,7 +31,7 @@ fn arms_make_full_strokes_at_mu_zero() {
         w.step().expect("finite");
         if i > n - tail {
             for (k, a) in amp.iter_mut().enumerate() {
-                *a = a.max(w.swimmer().joint(k).0.abs());
+                *a = a.max(w.body().joint(k).0.abs());
             }
         }
     }
@@ -52,11 +52,7 @@ fn search_with_learning_settles_on_a_moving_gait() {
     // Run until the settled gait has been watched for its 100 cycles, or 500 cycles at most.
     while w.cycle() < 500.0 && tracker.settled_speed(cycle_s).is_none() {
         w.step().expect("finite");
-        tracker.record(
-            w.cycle(),
-            w.controller().mu_eff() == 0.0,
-            w.swimmer().com().0,
-        );
+        tracker.record(w.cycle(), w.controller().mu_eff() == 0.0, w.body().com().0);
     }
     let settled = tracker
         .settled_cycle()

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Args;
 
 use crate::sim::robot::RobotKind;
-use crate::{Scenario, World};
+use crate::World;
 
 /// Arguments of `bench`.
 #[derive(Debug, Args)]
@@ -18,7 +18,8 @@ pub struct BenchArgs {
     /// Repeats (the median is printed).
     #[arg(long, default_value_t = 7)]
     pub repeats: usize,
-    /// Override scenario keys for the benchmarked world, e.g. `--set swimmer.solver_iterations=4`.
+    /// Override scenario keys for the benchmarked worlds, e.g. `--set swimmer.solver_iterations=4`
+    /// (each robot's scenario carries both bodies' sections, so any key applies to both runs).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
 }
@@ -39,9 +40,8 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         args.steps > 0 && args.repeats > 0,
         "--steps and --repeats must be ≥ 1"
     );
-    for robot in [RobotKind::Swimmer] {
+    for robot in RobotKind::ALL {
         let scenario = super::load_scenario(robot.name(), Some(1), None, &args.sets)?;
-        let _ = Scenario::defaults(robot);
         let mut world = World::new(&scenario);
         for _ in 0..2_000 {
             world.step()?;

@@ -10,7 +10,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::analysis::summary::{RunSummary, RunTracker};
-use crate::sim::robot::swimmer::N_ARMS;
 use crate::sim::DT_S;
 use crate::World;
 
@@ -39,18 +38,15 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
-/// Body length used for displacement per cycle: the swimmer's span, fin tip to fin tip (m).
-pub fn body_length_m(world: &World) -> f64 {
-    let p = world.swimmer().params();
-    p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m)
-}
-
-fn header(out: &mut impl Write) -> std::io::Result<()> {
+fn header(out: &mut impl Write, n_units: usize) -> std::io::Result<()> {
     write!(out, "time_s,cycle,E,E_d,mu,eta")?;
-    for k in 1..=N_ARMS {
-        write!(out, ",theta_{k},sensor_{k}")?;
+    for k in 1..=n_units {
+        write!(out, ",theta_{k}")?;
     }
-    for k in 1..=N_ARMS {
+    for k in 1..=n_units {
+        write!(out, ",sensor_{k}l,sensor_{k}r")?;
+    }
+    for k in 1..=n_units {
         for side in ["l", "r"] {
             write!(out, ",A_{k}{side},B_{k}{side}")?;
         }
@@ -70,21 +66,31 @@ fn row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
         c.mu(),
         c.eta()
     )?;
-    for k in 0..N_ARMS {
-        let (th, _) = w.swimmer().joint(k);
-        write!(out, ",{:.6},{:.6}", th, w.sensors()[2 * k])?;
+    let n_units = c.n_osc() / 2;
+    for k in 0..n_units {
+        write!(out, ",{:.6}", w.body().joint(k).0)?;
     }
-    for i in 0..2 * N_ARMS {
+    for s in w.sensors() {
+        write!(out, ",{s:.6}")?;
+    }
+    for i in 0..c.n_osc() {
         write!(out, ",{:.6},{:.6}", c.sam_a(i), c.sam_b(i))?;
     }
-    let (com, _) = w.swimmer().com();
+    let (com, _) = w.body().com();
     writeln!(
         out,
         ",{:.6},{:.6},{:.6}",
         com[0],
         com[1],
-        w.swimmer().heading_rad()
+        w.body().heading_rad()
     )
+}
+
+/// The four limbs whose phases the summary reports: the swimmer's arms, the quadruped's hips.
+pub fn limb_angles(w: &World) -> [f64; 4] {
+    let n_units = w.controller().n_osc() / 2;
+    let stride = (n_units / 4).max(1);
+    std::array::from_fn(|k| w.body().joint(k * stride).0)
 }
 
 /// Runs the scenario and writes its files.
@@ -106,7 +112,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         File::create(&csv_path)
             .with_context(|| format!("cannot write `{}`", csv_path.display()))?,
     );
-    header(&mut csv)?;
+    header(&mut csv, scenario.robot.n_units())?;
     let mut world = World::new(&scenario);
     let cycle_s = scenario.controller.cycle_s();
     let total_steps = (scenario.cycles * cycle_s / DT_S).round() as u64;
@@ -132,13 +138,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             break;
         }
         let mu_zero = world.controller().mu_eff() == 0.0;
-        let states = world.swimmer().arm_states();
         tracker.record_body(
             world.cycle(),
-            std::array::from_fn(|k| states[k].theta_rad),
-            world.swimmer().heading_rad(),
+            limb_angles(&world),
+            world.body().heading_rad(),
         );
-        tracker.record(world.cycle(), mu_zero, world.swimmer().com().0);
+        tracker.record(world.cycle(), mu_zero, world.body().com().0);
         if (i + 1) % every == 0 {
             row(&mut csv, &world)?;
         }
@@ -160,7 +165,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         &scenario.name,
         scenario.seed,
         cycle_s,
-        body_length_m(&world),
+        world.body().body_length_m(),
         c.e(),
         c.e_d(),
         world.digest(),

@@ -23,6 +23,13 @@ pub enum Shape {
         /// Half extents along local x, y, z (m).
         half_extents: [f32; 3],
     },
+    /// A capsule along local x: a cylinder of half length `half_height` capped by hemispheres.
+    Capsule {
+        /// Half length of the cylindrical part (m).
+        half_height: f32,
+        /// Radius (m).
+        radius: f32,
+    },
 }
 
 /// One body of the scene.
@@ -93,6 +100,6 @@ pub struct Scene {
     pub time_s: f64,
     /// Oscillator cycles elapsed.
     pub cycle: f64,
-    /// Whether the robot lives in water (draw a seabed) or on ground.
+    /// Whether the robot lives in water (draw a seabed) or on ground (draw a ground grid).
     pub in_water: bool,
 }

@@ -12,9 +12,10 @@ use sha2::{Digest, Sha256};
 
 use crate::scenario::{Damage, Scenario};
 use crate::sim::error::BlowUp;
-use crate::sim::neural::{BvpForm, Controller, ControllerInputs, ControllerParams};
+use crate::sim::neural::{Controller, ControllerInputs, ControllerParams};
+use crate::sim::robot::quadruped::{Quadruped, N_JOINTS};
 use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
-use crate::sim::robot::RobotKind;
+use crate::sim::robot::{Body, RobotKind};
 use crate::sim::scene::Scene;
 use crate::sim::DT_S;
 
@@ -50,33 +51,39 @@ pub enum Command {
 /// ```
 pub struct World {
     scenario: Scenario,
-    swimmer: Swimmer,
+    body: Body,
     controller: Controller,
     rng: ChaCha8Rng,
     step_index: u64,
     next_event: usize,
     sensors: Vec<f64>,
-    torques_nm: [f64; N_ARMS],
+    torques_nm: Vec<f64>,
 }
 
 impl World {
     /// Builds the world of a (validated) scenario: body at rest, oscillators from the seed.
     pub fn new(scenario: &Scenario) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-        let swimmer = match scenario.robot {
-            RobotKind::Swimmer => Swimmer::new(&scenario.swimmer),
+        let body = match scenario.robot {
+            RobotKind::Swimmer => Body::Swimmer(Swimmer::new(&scenario.swimmer)),
+            RobotKind::Quadruped => Body::Quadruped(Quadruped::new(&scenario.quadruped)),
         };
         let n_units = scenario.robot.n_units();
-        let controller = Controller::new(&scenario.controller, BvpForm::Swimmer, n_units, &mut rng);
+        let controller = Controller::new(
+            &scenario.controller,
+            scenario.robot.form(),
+            n_units,
+            &mut rng,
+        );
         let mut w = Self {
             scenario: scenario.clone(),
-            swimmer,
+            body,
             controller,
             rng,
             step_index: 0,
             next_event: 0,
             sensors: vec![0.0; 2 * n_units],
-            torques_nm: [0.0; N_ARMS],
+            torques_nm: vec![0.0; n_units],
         };
         w.apply_due_events();
         w
@@ -90,9 +97,9 @@ impl World {
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
-    /// The swimmer body.
-    pub fn swimmer(&self) -> &Swimmer {
-        &self.swimmer
+    /// The robot body.
+    pub fn body(&self) -> &Body {
+        &self.body
     }
     /// Steps taken.
     pub fn step_index(&self) -> u64 {
@@ -111,19 +118,31 @@ impl World {
         &self.sensors
     }
     /// Muscle torques of the last step (Nm), one per unit.
-    pub fn torques_nm(&self) -> &[f64; N_ARMS] {
+    pub fn torques_nm(&self) -> &[f64] {
         &self.torques_nm
     }
 
     /// Applies a command now.
     pub fn apply(&mut self, cmd: &Command) {
         match cmd {
-            Command::Damage(d) => match *d {
-                Damage::ShortenFin { arm, fraction } => {
-                    self.swimmer.set_fin_fraction(arm - 1, fraction)
+            Command::Damage(d) => match (&mut self.body, *d) {
+                (Body::Swimmer(s), Damage::ShortenFin { arm, fraction }) => {
+                    s.set_fin_fraction(arm - 1, fraction)
                 }
-                Damage::RemoveArm { arm } => self.swimmer.set_arm_present(arm - 1, false),
-                Damage::RestoreArm { arm } => self.swimmer.set_arm_present(arm - 1, true),
+                (Body::Swimmer(s), Damage::RemoveArm { arm }) => s.set_arm_present(arm - 1, false),
+                (Body::Swimmer(s), Damage::RestoreArm { arm }) => s.set_arm_present(arm - 1, true),
+                (Body::Quadruped(q), Damage::DisableJoint { joint }) => {
+                    q.set_muscles_on(joint - 1, false)
+                }
+                (Body::Quadruped(q), Damage::EnableJoint { joint }) => {
+                    q.set_muscles_on(joint - 1, true)
+                }
+                (Body::Quadruped(q), Damage::ShortenLowerLeg { leg, fraction }) => {
+                    q.set_lower_fraction(leg - 1, fraction)
+                }
+                // Validation refuses damage that does not fit the robot; a UI command of the
+                // wrong kind does nothing.
+                _ => {}
             },
             Command::SetController(p) => self.controller.set_params(p),
             Command::ResetEd => self.controller.reset_e_d(),
@@ -144,39 +163,87 @@ impl World {
 
     /// Everything before the rapier step: sensors, controller, muscles, loads.
     pub fn pre_physics(&mut self) {
-        let states = self.swimmer.arm_states();
-        for (k, st) in states.iter().enumerate() {
-            self.sensors[2 * k] = st.phi_rad;
-            self.sensors[2 * k + 1] = -st.phi_rad;
+        match &mut self.body {
+            Body::Swimmer(swimmer) => {
+                let states = swimmer.arm_states();
+                for (k, st) in states.iter().enumerate() {
+                    self.sensors[2 * k] = st.phi_rad;
+                    self.sensors[2 * k + 1] = -st.phi_rad;
+                }
+                let (_, v) = swimmer.com();
+                self.controller.step(
+                    DT_S,
+                    &ControllerInputs {
+                        sensors: &self.sensors,
+                        velocity_mps: v,
+                    },
+                );
+                let muscle = swimmer.params().muscle;
+                let mut torques = [0.0; N_ARMS];
+                for (k, st) in states.iter().enumerate() {
+                    let (x_l, x_r) = (
+                        self.controller.x_out(2 * k),
+                        self.controller.x_out(2 * k + 1),
+                    );
+                    let out = muscle.torque(x_l, x_r, st.theta_rad, st.theta_dot_rad_s);
+                    torques[k] = if swimmer.has_arm(k) {
+                        out.torque_nm
+                    } else {
+                        0.0
+                    };
+                }
+                self.torques_nm.copy_from_slice(&torques);
+                swimmer.apply_loads(&torques, &states);
+            }
+            Body::Quadruped(quad) => {
+                // Eq. A.13: each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2, from the
+                // activations of the current outputs and the current joint angle.
+                let muscle = quad.params().muscle;
+                let phi = muscle.phi_rad();
+                let mut joints = [(0.0, 0.0); N_JOINTS];
+                for (j, js) in joints.iter_mut().enumerate() {
+                    *js = quad.joint(j);
+                    let (th, thd) = *js;
+                    let out = muscle.torque(
+                        self.controller.x_out(2 * j),
+                        self.controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    self.sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
+                    self.sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
+                }
+                let (_, v) = quad.com();
+                self.controller.step(
+                    DT_S,
+                    &ControllerInputs {
+                        sensors: &self.sensors,
+                        velocity_mps: v,
+                    },
+                );
+                let mut torques = [0.0; N_JOINTS];
+                for (j, &(th, thd)) in joints.iter().enumerate() {
+                    let out = muscle.torque(
+                        self.controller.x_out(2 * j),
+                        self.controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    torques[j] = if quad.muscles_on(j) {
+                        out.torque_nm
+                    } else {
+                        0.0
+                    };
+                }
+                self.torques_nm.copy_from_slice(&torques);
+                quad.apply_loads(&torques);
+            }
         }
-        let (_, v) = self.swimmer.com();
-        self.controller.step(
-            DT_S,
-            &ControllerInputs {
-                sensors: &self.sensors,
-                velocity_mps: v,
-            },
-        );
-        let muscle = self.swimmer.params().muscle;
-        for (k, st) in states.iter().enumerate() {
-            let out = muscle.torque(
-                self.controller.x_out(2 * k),
-                self.controller.x_out(2 * k + 1),
-                st.theta_rad,
-                st.theta_dot_rad_s,
-            );
-            self.torques_nm[k] = if self.swimmer.has_arm(k) {
-                out.torque_nm
-            } else {
-                0.0
-            };
-        }
-        self.swimmer.apply_loads(&self.torques_nm, &states);
     }
 
     /// The rapier step alone (the bench times it separately).
     pub fn physics(&mut self) {
-        self.swimmer.step_physics();
+        self.body.step_physics();
     }
 
     /// After the rapier step: clock, blow-up check, timed events.
@@ -206,10 +273,10 @@ impl World {
         }
         for (k, t) in self.torques_nm.iter().enumerate() {
             if !t.is_finite() {
-                return Err(blow(format!("torque[arm {}]", k + 1), *t));
+                return Err(blow(format!("torque[unit {}]", k + 1), *t));
             }
         }
-        if let Some((body, var, v)) = self.swimmer.first_non_finite() {
+        if let Some((body, var, v)) = self.body.first_non_finite() {
             return Err(blow(format!("body[{body}].{var}"), v));
         }
         Ok(())
@@ -218,14 +285,14 @@ impl World {
     /// A plain-data snapshot for renderers.
     pub fn scene(&self) -> Scene {
         let mut bodies = Vec::with_capacity(9);
-        self.swimmer.scene_bodies(&mut bodies);
-        let (c, _) = self.swimmer.com();
+        self.body.scene_bodies(&mut bodies);
+        let (c, _) = self.body.com();
         Scene {
             bodies,
             com: [c[0] as f32, c[1] as f32, 0.0],
             time_s: self.time_s(),
             cycle: self.cycle(),
-            in_water: true,
+            in_water: matches!(self.body, Body::Swimmer(_)),
         }
     }
 
@@ -239,13 +306,25 @@ impl World {
             h.update(v.to_bits().to_le_bytes());
         }
         let mut words = Vec::new();
-        self.swimmer.state_words(&mut words);
+        self.body.state_words(&mut words);
         for w in words {
             h.update(w.to_bits().to_le_bytes());
         }
-        for k in 0..N_ARMS {
-            h.update([u8::from(self.swimmer.has_arm(k))]);
-            h.update(self.swimmer.fin_fraction(k).to_bits().to_le_bytes());
+        match &self.body {
+            Body::Swimmer(s) => {
+                for k in 0..N_ARMS {
+                    h.update([u8::from(s.has_arm(k))]);
+                    h.update(s.fin_fraction(k).to_bits().to_le_bytes());
+                }
+            }
+            Body::Quadruped(q) => {
+                for j in 0..N_JOINTS {
+                    h.update([u8::from(q.muscles_on(j))]);
+                }
+                for l in 0..crate::sim::robot::quadruped::N_LEGS {
+                    h.update(q.lower_fraction(l).to_bits().to_le_bytes());
+                }
+            }
         }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }

@@ -1,11 +1,15 @@
 //! The robots: bodies in rapier3d, their sensors and where muscle torques act.
 //!
-//! A [`Robot`] hides which body it is from the world step: it reports joint states and raw
-//! sensors, takes one torque per motor unit, and steps its own rapier world.
+//! A [`Body`] hides which robot it is from the world step: it reports joint states, centre of
+//! mass and scene shapes, takes one torque per motor unit, and steps its own rapier world.
 
+pub mod quadruped;
 pub mod swimmer;
 
 use serde::{Deserialize, Serialize};
+
+use crate::sim::neural::BvpForm;
+use crate::sim::scene::SceneBody;
 
 /// Which robot a scenario builds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -13,19 +17,117 @@ use serde::{Deserialize, Serialize};
 pub enum RobotKind {
     /// The 4-fin swimmer (4 motor units, planar, in water).
     Swimmer,
+    /// The quadruped (8 motor units, 3D, on the ground).
+    Quadruped,
 }
 
 impl RobotKind {
+    /// Every robot, in a fixed order.
+    pub const ALL: [RobotKind; 2] = [RobotKind::Swimmer, RobotKind::Quadruped];
+
     /// Number of motor units.
     pub fn n_units(self) -> usize {
         match self {
             RobotKind::Swimmer => swimmer::N_ARMS,
+            RobotKind::Quadruped => quadruped::N_JOINTS,
         }
     }
     /// Name as used in scenario files and `bench`.
     pub fn name(self) -> &'static str {
         match self {
             RobotKind::Swimmer => "swimmer",
+            RobotKind::Quadruped => "quadruped",
+        }
+    }
+    /// The controller form of its motor units.
+    pub fn form(self) -> BvpForm {
+        match self {
+            RobotKind::Swimmer => BvpForm::Swimmer,
+            RobotKind::Quadruped => BvpForm::Quadruped,
+        }
+    }
+}
+
+/// A robot body in its own rapier world.
+pub enum Body {
+    /// The swimmer.
+    Swimmer(swimmer::Swimmer),
+    /// The quadruped.
+    Quadruped(quadruped::Quadruped),
+}
+
+impl Body {
+    /// Joint angle (rad) and rate (rad/s) of motor unit `k`.
+    pub fn joint(&self, k: usize) -> (f64, f64) {
+        match self {
+            Body::Swimmer(s) => s.joint(k),
+            Body::Quadruped(q) => q.joint(k),
+        }
+    }
+    /// Centre of mass in the plane of travel (m) and its velocity (m/s).
+    pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        match self {
+            Body::Swimmer(s) => s.com(),
+            Body::Quadruped(q) => q.com(),
+        }
+    }
+    /// Heading (rad).
+    pub fn heading_rad(&self) -> f64 {
+        match self {
+            Body::Swimmer(s) => s.heading_rad(),
+            Body::Quadruped(q) => q.heading_rad(),
+        }
+    }
+    /// The length used for "body lengths per cycle" (m).
+    pub fn body_length_m(&self) -> f64 {
+        match self {
+            Body::Swimmer(s) => {
+                let p = s.params();
+                p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m)
+            }
+            Body::Quadruped(q) => q.body_length_m(),
+        }
+    }
+    /// Body poses and shapes for a renderer.
+    pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
+        match self {
+            Body::Swimmer(s) => s.scene_bodies(out),
+            Body::Quadruped(q) => q.scene_bodies(out),
+        }
+    }
+    /// Every body's pose and velocity, fixed order.
+    pub fn state_words(&self, out: &mut Vec<f32>) {
+        match self {
+            Body::Swimmer(s) => s.state_words(out),
+            Body::Quadruped(q) => q.state_words(out),
+        }
+    }
+    /// The first non-finite body variable.
+    pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        match self {
+            Body::Swimmer(s) => s.first_non_finite(),
+            Body::Quadruped(q) => q.first_non_finite(),
+        }
+    }
+    /// One rapier step.
+    pub fn step_physics(&mut self) {
+        match self {
+            Body::Swimmer(s) => s.step_physics(),
+            Body::Quadruped(q) => q.step_physics(),
+        }
+    }
+    /// The swimmer, if it is one.
+    pub fn as_swimmer(&self) -> Option<&swimmer::Swimmer> {
+        match self {
+            Body::Swimmer(s) => Some(s),
+            Body::Quadruped(_) => None,
+        }
+    }
+    /// The quadruped, if it is one.
+    pub fn as_quadruped(&self) -> Option<&quadruped::Quadruped> {
+        match self {
+            Body::Quadruped(q) => Some(q),
+            Body::Swimmer(_) => None,
         }
     }
 }

@@ -122,16 +122,25 @@ impl Quadruped {
         let splay = p.lower_leg_splay_rad as f32;
         // Height of the hips above ground: the foot's capsule end touches z = 0.
         let hip_z = seg * splay.cos() + r;
-        let ground = physics.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -0.5)));
+        let ground =
+            physics.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -0.5)));
         physics.colliders.insert_with_parent(
             ColliderBuilder::cuboid(500.0, 500.0, 0.5)
                 .friction(p.friction as f32)
-                .collision_groups(InteractionGroups::new(GROUND, ROBOT, InteractionTestMode::And)),
+                .collision_groups(InteractionGroups::new(
+                    GROUND,
+                    ROBOT,
+                    InteractionTestMode::And,
+                )),
             ground,
             &mut physics.bodies,
         );
         let torso_half = (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0) as f32;
-        let torso = physics.insert_body(RigidBodyBuilder::dynamic().translation(Vec3::new(0.0, 0.0, hip_z)).can_sleep(false));
+        let torso = physics.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(Vec3::new(0.0, 0.0, hip_z))
+                .can_sleep(false),
+        );
         physics.colliders.insert_with_parent(
             ColliderBuilder::capsule_x(torso_half, p.torso_radius_m as f32)
                 .mass(p.torso_mass_kg as f32)
@@ -147,12 +156,21 @@ impl Quadruped {
         for leg in 0..N_LEGS {
             let front = leg < 2;
             let left = leg % 2 == 0;
-            let psi = if left { std::f32::consts::FRAC_PI_2 } else { -std::f32::consts::FRAC_PI_2 };
+            let psi = if left {
+                std::f32::consts::FRAC_PI_2
+            } else {
+                -std::f32::consts::FRAC_PI_2
+            };
             let yaw = Quat::from_rotation_z(psi);
             let hip_local = Vec3::new(if front { p.hip_x_m } else { -p.hip_x_m } as f32, 0.0, 0.0)
                 + yaw * Vec3::X * p.torso_radius_m as f32;
             let hip_world = Vec3::new(0.0, 0.0, hip_z) + hip_local;
-            let u = physics.insert_body(RigidBodyBuilder::dynamic().translation(hip_world).rotation(yaw.to_scaled_axis()).can_sleep(false));
+            let u = physics.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(hip_world)
+                    .rotation(yaw.to_scaled_axis())
+                    .can_sleep(false),
+            );
             physics.colliders.insert_with_parent(
                 ColliderBuilder::capsule_x(0.5 * seg, r)
                     .translation(Vec3::X * 0.5 * seg)
@@ -167,7 +185,10 @@ impl Quadruped {
             let tilt = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2 - splay);
             let knee_world = hip_world + yaw * Vec3::X * seg;
             let l = physics.insert_body(
-                RigidBodyBuilder::dynamic().translation(knee_world).rotation((yaw * tilt).to_scaled_axis()).can_sleep(false),
+                RigidBodyBuilder::dynamic()
+                    .translation(knee_world)
+                    .rotation((yaw * tilt).to_scaled_axis())
+                    .can_sleep(false),
             );
             let lc = physics.colliders.insert_with_parent(
                 Self::lower_collider(p, 1.0),
@@ -184,7 +205,12 @@ impl Quadruped {
                 .into();
             hip.local_frame1.rotation = yaw * hip.local_frame1.rotation;
             let h = physics.impulse_joints.insert(torso, u, hip, true);
-            joints.push(Joint { parent: torso, child: u, handle: h, axis_parent: Vec3::Z });
+            joints.push(Joint {
+                parent: torso,
+                child: u,
+                handle: h,
+                axis_parent: Vec3::Z,
+            });
             let knee_limit = p.knee_limit_rad as f32;
             let mut knee: GenericJoint = RevoluteJointBuilder::new(Vec3::Y)
                 .local_anchor1(Vec3::X * seg)
@@ -196,7 +222,12 @@ impl Quadruped {
             knee.local_frame1.rotation = tilt * knee.local_frame1.rotation;
             let k = physics.impulse_joints.insert(u, l, knee, true);
             // A positive knee torque about −y (in the upper leg's frame) lifts the foot up and out.
-            joints.push(Joint { parent: u, child: l, handle: k, axis_parent: -Vec3::Y });
+            joints.push(Joint {
+                parent: u,
+                child: l,
+                handle: k,
+                axis_parent: -Vec3::Y,
+            });
             upper[leg] = u;
             lower[leg] = l;
             lower_collider[leg] = lc;
@@ -242,9 +273,19 @@ impl Quadruped {
         let r2 = *b2.rotation() * data.local_frame2.rotation;
         let rel = r1.inverse() * r2;
         // The revolute axis is the frames' local x; `axis_parent` gives the sign convention.
-        let sign = if jt.axis_parent == -Vec3::Y { -1.0 } else { 1.0 };
+        let sign = if jt.axis_parent == -Vec3::Y {
+            -1.0
+        } else {
+            1.0
+        };
         let angle = 2.0 * rel.x.atan2(rel.w);
-        let angle = if angle > std::f32::consts::PI { angle - std::f32::consts::TAU } else if angle < -std::f32::consts::PI { angle + std::f32::consts::TAU } else { angle };
+        let angle = if angle > std::f32::consts::PI {
+            angle - std::f32::consts::TAU
+        } else if angle < -std::f32::consts::PI {
+            angle + std::f32::consts::TAU
+        } else {
+            angle
+        };
         let axis_world = *b1.rotation() * (data.local_frame1.rotation * Vec3::X);
         let rate = (b2.angvel() - b1.angvel()).dot(axis_world);
         let (a, w) = (angle * sign, rate * sign);
@@ -270,10 +311,12 @@ impl Quadruped {
     /// Sets lower leg `leg` to `fraction` of its length (damage).
     pub fn set_lower_fraction(&mut self, leg: usize, fraction: f64) {
         self.lower_fraction[leg] = fraction;
-        let old = self.lower_collider[leg];
-        self.physics.colliders.remove(old, &mut self.physics.islands, &mut self.physics.bodies, true);
+        self.physics.remove_collider(self.lower_collider[leg]);
         let b = Self::lower_collider(&self.params, fraction);
-        self.lower_collider[leg] = self.physics.colliders.insert_with_parent(b, self.lower[leg], &mut self.physics.bodies);
+        self.lower_collider[leg] =
+            self.physics
+                .colliders
+                .insert_with_parent(b, self.lower[leg], &mut self.physics.bodies);
     }
 
     /// Applies muscle torque `torques_nm[j]` about each joint axis, equal and opposite on its two
@@ -299,7 +342,8 @@ impl Quadruped {
     }
 
     fn parts(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
-        std::iter::once(self.torso).chain((0..N_LEGS).flat_map(move |l| [self.upper[l], self.lower[l]]))
+        std::iter::once(self.torso)
+            .chain((0..N_LEGS).flat_map(move |l| [self.upper[l], self.lower[l]]))
     }
 
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
@@ -344,21 +388,35 @@ impl Quadruped {
         let p = &self.params;
         let b = &self.physics.bodies[self.torso];
         let half = (0.5 * p.torso_length_m - p.torso_radius_m) as f32;
-        out.push(SceneBody::from_body(b, Part::Torso, Shape::Capsule { half_height: half, radius: p.torso_radius_m as f32 }, Vec3::ZERO));
+        out.push(SceneBody::from_body(
+            b,
+            Part::Torso,
+            Shape::Capsule {
+                half_height: half,
+                radius: p.torso_radius_m as f32,
+            },
+            Vec3::ZERO,
+        ));
         let r = p.segment_radius_m as f32;
         for leg in 0..N_LEGS {
             let seg = p.segment_length_m as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[self.upper[leg]],
                 Part::Arm(leg as u8),
-                Shape::Capsule { half_height: 0.5 * seg, radius: r },
+                Shape::Capsule {
+                    half_height: 0.5 * seg,
+                    radius: r,
+                },
                 Vec3::X * 0.5 * seg,
             ));
             let ls = (p.segment_length_m * self.lower_fraction[leg]) as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[self.lower[leg]],
                 Part::Fin(leg as u8),
-                Shape::Capsule { half_height: 0.5 * ls, radius: r },
+                Shape::Capsule {
+                    half_height: 0.5 * ls,
+                    radius: r,
+                },
                 Vec3::X * 0.5 * ls,
             ));
         }
@@ -369,13 +427,17 @@ impl Quadruped {
         for h in self.parts() {
             let b = &self.physics.bodies[h];
             let (t, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
-            out.extend_from_slice(&[t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z]);
+            out.extend_from_slice(&[
+                t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z,
+            ]);
         }
     }
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        let names = ["x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz"];
+        let names = [
+            "x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
+        ];
         let mut words = Vec::with_capacity(9 * 13);
         self.state_words(&mut words);
         if words.iter().sum::<f32>().is_finite() {
@@ -384,7 +446,11 @@ impl Quadruped {
         let i = words.iter().position(|x| !x.is_finite())?;
         let body = match i / 13 {
             0 => "torso".to_string(),
-            b => format!("{} leg {}", if b % 2 == 1 { "upper" } else { "lower" }, (b - 1) / 2 + 1),
+            b => format!(
+                "{} leg {}",
+                if b % 2 == 1 { "upper" } else { "lower" },
+                (b - 1) / 2 + 1
+            ),
         };
         Some((body, names[i % 13], words[i] as f64))
     }
