@@ -43,6 +43,11 @@ pub struct RunSummary {
     pub settled_cycle: Option<f64>,
     /// Mean speed of the settled gait over those 100 cycles (m/s), or null.
     pub settled_speed_mps: Option<f64>,
+    /// Cycles after the first settle during which the gait kept ≥ 50 % of its settled speed
+    /// (10-cycle windows), or null if it never settled.
+    pub hold_cycles: Option<f64>,
+    /// True when the run ended while the gait still held (so `hold_cycles` is a lower bound).
+    pub hold_censored: bool,
     /// Mean speed over the last 100 whole cycles, from the net COM displacement within each
     /// cycle (m/s).
     pub mean_speed_last100: f64,
@@ -203,6 +208,23 @@ impl RunTracker {
         self.mean_speed_between(s, s + SETTLE_CYCLES as usize - 1, cycle_s)
     }
 
+    /// How many cycles after the first settle the gait kept ≥ 50 % of its settled speed (the
+    /// speed over 10-cycle windows), and whether the run ended first (a censored count).
+    pub fn hold_cycles(&self, cycle_s: f64) -> Option<(f64, bool)> {
+        let settled = self.settled_cycle?;
+        let v = self.settled_speed(cycle_s)?;
+        let s = settled.ceil() as usize;
+        let last = self.com_per_cycle.len().saturating_sub(1);
+        for c in (s + 10)..=last {
+            if let Some(w) = self.mean_speed_between(c - 10, c, cycle_s) {
+                if w < 0.5 * v {
+                    return Some((c as f64 - settled, false));
+                }
+            }
+        }
+        Some((last as f64 - settled, true))
+    }
+
     /// COM positions at each whole cycle.
     pub fn com_per_cycle(&self) -> &[[f64; 2]] {
         &self.com_per_cycle
@@ -230,6 +252,8 @@ impl RunTracker {
             steps: self.steps,
             settled_cycle: self.settled_cycle,
             settled_speed_mps: self.settled_speed(cycle_s),
+            hold_cycles: self.hold_cycles(cycle_s).map(|h| h.0),
+            hold_censored: self.hold_cycles(cycle_s).is_some_and(|h| h.1),
             mean_speed_last100: speed,
             net_speed_last100: self.net_speed_last(100, cycle_s),
             body_lengths_per_cycle_last100: speed * cycle_s / body_length_m,
@@ -287,6 +311,25 @@ mod tests {
         assert!((t.net_speed_last(100, 2.0) - 0.05).abs() < 1e-9);
         let settled = t.settled_speed(2.0).expect("settled gait measured");
         assert!((settled - 0.05).abs() < 1e-9, "{settled}");
+        // A steady gait holds to the end of the run: a censored count.
+        let (hold, censored) = t.hold_cycles(2.0).expect("settled");
+        assert!(censored && (hold - (300.0 - 50.1)).abs() < 1.0, "{hold}");
+    }
+
+    #[test]
+    fn hold_ends_when_speed_halves() {
+        let mut t = RunTracker::default();
+        let mut x = 0.0;
+        for i in 0..(600 * 10) {
+            let cycle = (i + 1) as f64 / 10.0;
+            // 0.1 m per cycle until cycle 400, then 0.02.
+            x += if cycle <= 400.0 { 0.01 } else { 0.002 };
+            t.record(cycle, cycle > 20.0, [x, 0.0]);
+        }
+        let (hold, censored) = t.hold_cycles(1.0).expect("settled");
+        assert!(!censored);
+        // The 10-cycle window falls below half speed about 6 cycles after the drop.
+        assert!((hold - (406.0 - 20.1)).abs() < 2.0, "{hold}");
     }
 
     #[test]

@@ -18,6 +18,9 @@ pub struct BenchArgs {
     /// Repeats (the median is printed).
     #[arg(long, default_value_t = 7)]
     pub repeats: usize,
+    /// Only this robot (`swimmer` or `quadruped`); default both.
+    #[arg(long)]
+    pub robot: Option<String>,
     /// Override scenario keys for the benchmarked worlds, e.g. `--set swimmer.solver_iterations=4`
     /// (each robot's scenario carries both bodies' sections, so any key applies to both runs).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -40,7 +43,16 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         args.steps > 0 && args.repeats > 0,
         "--steps and --repeats must be ≥ 1"
     );
+    if let Some(r) = &args.robot {
+        anyhow::ensure!(
+            RobotKind::ALL.iter().any(|k| k.name() == r),
+            "--robot `{r}`: allowed swimmer, quadruped"
+        );
+    }
     for robot in RobotKind::ALL {
+        if args.robot.as_deref().is_some_and(|r| r != robot.name()) {
+            continue;
+        }
         let scenario = super::load_scenario(robot.name(), Some(1), None, &args.sets)?;
         let mut world = World::new(&scenario);
         for _ in 0..2_000 {

@@ -82,8 +82,13 @@ pub struct Controller {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
     f_buf: Vec<f64>,
-    dev_buf: Vec<f64>,
-    bracket_buf: Vec<f64>,
+    pz_buf: Vec<f64>,
+    /// Per RK4 stage: r = γ·(dev − p·dev), so that that stage's dp/dt = r ⊗ dev (masked).
+    r_stage: [Vec<f64>; 4],
+    /// Per RK4 stage: dev = v − v̄.
+    dev_stage: [Vec<f64>; 4],
+    /// Per RK4 stage: whether γ ≠ 0 (p moves).
+    p_moves: [bool; 4],
 }
 
 impl Controller {
@@ -115,8 +120,10 @@ impl Controller {
             k: std::array::from_fn(|_| vec![0.0; layout.len]),
             tmp: vec![0.0; layout.len],
             f_buf: vec![0.0; nv],
-            dev_buf: vec![0.0; nv],
-            bracket_buf: vec![0.0; nv],
+            pz_buf: vec![0.0; nv],
+            r_stage: std::array::from_fn(|_| vec![0.0; nv]),
+            dev_stage: std::array::from_fn(|_| vec![0.0; nv]),
+            p_moves: [false; 4],
         };
         c.derived = Self::derive(&c.params);
         c
@@ -218,7 +225,14 @@ impl Controller {
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         let l = self.layout;
         // A NaN or inf anywhere makes the sum non-finite: one vectorisable pass in the common case.
-        if self.state.iter().sum::<f64>().is_finite() {
+        let ones = [1.0; 64];
+        if self
+            .state
+            .chunks(64)
+            .map(|c| learning::dot(c, &ones[..c.len()]))
+            .sum::<f64>()
+            .is_finite()
+        {
             return None;
         }
         let idx = self.state.iter().position(|v| !v.is_finite())?;
@@ -256,18 +270,27 @@ impl Controller {
         let mut k = std::mem::take(&mut self.k);
         let mut tmp = std::mem::take(&mut self.tmp);
         let mut state = std::mem::take(&mut self.state);
-        self.rhs(&state, inputs, &mut k[0]);
+        // The phase-lock matrix p is advanced by the same RK4 step, but without materialising its
+        // stage values: each stage's dp/dt is the masked outer product r ⊗ dev, so a stage value
+        // p + h·(r ⊗ dev) acts on a vector z as p·z + h·r·(dev·z) (own blocks excluded).
+        let fast = self.layout.learn + 1 + self.layout.n_vars();
+        let (state_fast, p_base) = state.split_at_mut(fast);
+        self.rhs(state_fast, p_base, 0, 0.0, inputs, &mut k[0][..fast]);
         for stage in 1..4 {
             let h = if stage == 3 { dt_s } else { 0.5 * dt_s };
             let (done, rest) = k.split_at_mut(stage);
-            for ((t, s), d) in tmp.iter_mut().zip(state.iter()).zip(done[stage - 1].iter()) {
+            for ((t, s), d) in tmp[..fast]
+                .iter_mut()
+                .zip(state_fast.iter())
+                .zip(done[stage - 1][..fast].iter())
+            {
                 *t = s + h * d;
             }
-            self.rhs(&tmp, inputs, &mut rest[0]);
+            self.rhs(&tmp[..fast], p_base, stage, h, inputs, &mut rest[0][..fast]);
         }
         let w = dt_s / 6.0;
         let [k0, k1, k2, k3] = &k;
-        for ((((s, a), b), c), d) in state
+        for ((((s, a), b), c), d) in state_fast
             .iter_mut()
             .zip(k0.iter())
             .zip(k1.iter())
@@ -275,6 +298,26 @@ impl Controller {
             .zip(k3.iter())
         {
             *s += w * (a + 2.0 * (b + c) + d);
+        }
+        if self.p_moves.iter().any(|&m| m) {
+            let nv = self.layout.n_vars();
+            let weights = [w, 2.0 * w, 2.0 * w, w];
+            for a in 0..nv {
+                let own = 2 * (a / 2);
+                let row = &mut p_base[a * nv..(a + 1) * nv];
+                for st in 0..4 {
+                    if !self.p_moves[st] {
+                        continue;
+                    }
+                    let ra = weights[st] * self.r_stage[st][a];
+                    for (pb, db) in row.iter_mut().zip(self.dev_stage[st].iter()) {
+                        *pb += ra * db;
+                    }
+                }
+                // Entries inside the oscillator's own block stay exactly zero.
+                row[own] = 0.0;
+                row[own + 1] = 0.0;
+            }
         }
         self.state = state;
         self.k = k;
@@ -297,10 +340,34 @@ impl Controller {
         }
     }
 
-    /// The time derivative of the whole state at `y` (all blocks).
-    fn rhs(&mut self, y: &[f64], inputs: &ControllerInputs<'_>, out: &mut [f64]) {
+    /// p_stage·z into `self.pz_buf`, where p_stage = p + h·(r ⊗ dev) of stage `stage − 1` (masked).
+    fn p_stage_times(&mut self, p_base: &[f64], stage: usize, h: f64, z: &[f64]) {
+        learning::couplings(p_base, z, 1.0, &mut self.pz_buf);
+        if stage > 0 && self.p_moves[stage - 1] {
+            let (r, w) = (&self.r_stage[stage - 1], &self.dev_stage[stage - 1]);
+            let wz = learning::dot(w, z);
+            for (a, pz) in self.pz_buf.iter_mut().enumerate() {
+                let own = 2 * (a / 2);
+                let masked = wz - w[own] * z[own] - w[own + 1] * z[own + 1];
+                *pz += h * r[a] * masked;
+            }
+        }
+    }
+
+    /// The time derivative of every block but p at `y` (stage `stage` of RK4, whose p is
+    /// `p_base` plus `h` times the previous stage's slope); records this stage's slope of p.
+    fn rhs(
+        &mut self,
+        y: &[f64],
+        p_base: &[f64],
+        stage: usize,
+        h: f64,
+        inputs: &ControllerInputs<'_>,
+        out: &mut [f64],
+    ) {
         let l = self.layout;
-        let p = &self.params;
+        let p = self.params.clone();
+        let p = &p;
         let d = self.derived;
         let nv = l.n_vars();
         let mu = y[l.eval + 3];
@@ -312,10 +379,11 @@ impl Controller {
             (0.0, 0.0)
         };
         let vars = &y[..nv];
-        let p_off = l.learn + 1 + nv;
-        let p_mat = &y[p_off..p_off + nv * nv];
         if p.learning && g != 0.0 {
-            learning::couplings(p_mat, vars, g, &mut self.f_buf);
+            self.p_stage_times(p_base, stage, h, vars);
+            for (f, pz) in self.f_buf.iter_mut().zip(self.pz_buf.iter()) {
+                *f = g * pz;
+            }
         } else {
             self.f_buf.iter_mut().for_each(|f| *f = 0.0);
         }
@@ -367,27 +435,27 @@ impl Controller {
         } else {
             0.0
         };
-        // Learning.
+        // Learning: η and the running means here; p's slope r ⊗ dev is recorded for `step`.
         let learn_out = &mut out[l.learn..];
+        self.p_moves[stage] = false;
         if p.learning {
             let target = if mu > p.mu_threshold { 1.0 } else { 0.0 };
             learn_out[0] = (target - eta) / d.tau_eta_s;
             let means = &y[l.learn + 1..l.learn + 1 + nv];
+            let mut dev = std::mem::take(&mut self.dev_stage[stage]);
             for a in 0..nv {
-                self.dev_buf[a] = vars[a] - means[a];
-                learn_out[1 + a] = self.dev_buf[a] / d.tau_e_s;
+                dev[a] = vars[a] - means[a];
+                learn_out[1 + a] = dev[a] / d.tau_e_s;
             }
             if gamma != 0.0 {
-                learning::rhs_p(
-                    p_mat,
-                    &self.dev_buf,
-                    gamma,
-                    &mut self.bracket_buf,
-                    &mut learn_out[1 + nv..],
-                );
-            } else {
-                learn_out[1 + nv..].iter_mut().for_each(|v| *v = 0.0);
+                self.p_stage_times(p_base, stage, h, &dev);
+                let r = &mut self.r_stage[stage];
+                for a in 0..nv {
+                    r[a] = gamma * (dev[a] - self.pz_buf[a]);
+                }
+                self.p_moves[stage] = true;
             }
+            self.dev_stage[stage] = dev;
         } else {
             learn_out.iter_mut().for_each(|v| *v = 0.0);
         }

@@ -13,17 +13,31 @@ pub fn alpha_gain() -> f64 {
     (super::bvp::DELTA * super::bvp::DELTA + super::bvp::EPSILON * super::bvp::EPSILON).sqrt()
 }
 
+/// Dot product with four running partial sums (a fixed order, so still deterministic), which lets
+/// the compiler use SIMD where a single running sum would force strictly sequential adds.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb.iter()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// Writes the learned couplings F = g·p·v into `f_out` (`p` is row-major n×n, n = `v.len()`).
 #[inline]
 pub fn couplings(p: &[f64], v: &[f64], g: f64, f_out: &mut [f64]) {
     let n = v.len();
     for (a, f) in f_out.iter_mut().enumerate().take(n) {
-        let row = &p[a * n..(a + 1) * n];
-        let mut acc = 0.0;
-        for (pb, vb) in row.iter().zip(v.iter()) {
-            acc += pb * vb;
-        }
-        *f = g * acc;
+        *f = g * dot(&p[a * n..(a + 1) * n], v);
     }
 }
 
@@ -33,11 +47,7 @@ pub fn couplings(p: &[f64], v: &[f64], g: f64, f_out: &mut [f64]) {
 pub fn rhs_p(p: &[f64], dev: &[f64], gamma: f64, bracket: &mut [f64], dp_out: &mut [f64]) {
     let n = dev.len();
     for a in 0..n {
-        let row = &p[a * n..(a + 1) * n];
-        let mut pred = 0.0;
-        for (pb, db) in row.iter().zip(dev.iter()) {
-            pred += pb * db;
-        }
+        let pred = dot(&p[a * n..(a + 1) * n], dev);
         bracket[a] = gamma * (dev[a] - pred);
     }
     for a in 0..n {

@@ -5,9 +5,9 @@
 //! Geometry ([choice], the paper gives only sizes, masses and ranges): the hips sit at the torso's
 //! surface, ±`hip_x_m` fore and aft of its centre. Each upper leg points straight out sideways,
 //! horizontal; its hip joint turns about the vertical (z), swinging the leg fore–aft. Each lower leg
-//! hangs from the knee, tilted `lower_leg_splay_rad` outward from vertical; its knee joint turns
-//! about the fore–aft axis, so that a positive knee angle lifts the foot up and out. The wide
-//! stance (feet 1 m apart across, 0.8 m along) keeps the centre of mass far inside the support
+//! hangs from the knee, tilted `lower_leg_splay_rad` outward from vertical (default 0: straight
+//! down); its knee joint turns about the fore–aft axis, swinging the foot sideways and up. The
+//! wide stance (feet 0.8 m apart across, 0.7 m along) keeps the centre of mass far inside the support
 //! polygon, so the robot cannot overturn within the joint ranges (tested). Robot parts collide
 //! only with the ground. Unit order: leg 1 front-left, 2 front-right, 3 rear-left, 4 rear-right;
 //! unit 2·(leg − 1) is that leg's hip, the next its knee.
@@ -42,18 +42,31 @@ pub struct QuadrupedParams {
     pub segment_mass_kg: f64,
     /// Hips at ±this along the torso from its centre (m). [choice] 0.35.
     pub hip_x_m: f64,
-    /// Lower leg tilt outward from vertical at rest (rad). [choice] 0.35 (20°).
+    /// Lower leg tilt outward from vertical at rest (rad). [choice] 0: the weight then puts no
+    /// torque on the knees at rest, and one solver iteration holds the knee range within 0.05
+    /// rad (with 0.35 rad of splay the knees overshoot their stops by up to 0.3 rad).
     pub lower_leg_splay_rad: f64,
     /// Hip range ±this (rad). Table 2: 0.15π.
     pub hip_limit_rad: f64,
     /// Knee range ±this (rad). Table 2: 0.1π.
     pub knee_limit_rad: f64,
+    /// How the ranges are enforced: rapier limits (`hard`), a stiff spring-damper beyond the
+    /// range (`soft`), or both. [choice]
+    pub joint_limit_mode: crate::sim::robot::swimmer::JointLimitMode,
+    /// Spring beyond the range in `soft` mode (Nm/rad). [choice]
+    pub soft_limit_stiffness_nm_per_rad: f64,
+    /// Damper beyond the range in `soft` mode (Nms/rad). [choice]
+    pub soft_limit_damping_nms: f64,
     /// Coulomb friction coefficient. Table 2: 1.0.
     pub friction: f64,
     /// Gravity (m/s²).
     pub gravity_m_s2: f64,
-    /// rapier solver iterations. [choice]
+    /// rapier solver iterations (substeps). [choice]
     pub solver_iterations: usize,
+    /// rapier PGS iterations inside each solver iteration. [choice]
+    pub pgs_iterations: usize,
+    /// Warm-start joint impulses from the previous step. [choice]
+    pub warmstart_joints: bool,
     /// Muscle constants (Table 2).
     pub muscle: MuscleParams,
 }
@@ -68,12 +81,17 @@ impl Default for QuadrupedParams {
             segment_length_m: 0.3,
             segment_mass_kg: 1.44,
             hip_x_m: 0.35,
-            lower_leg_splay_rad: 0.35,
+            lower_leg_splay_rad: 0.0,
             hip_limit_rad: 0.15 * std::f64::consts::PI,
             knee_limit_rad: 0.1 * std::f64::consts::PI,
+            joint_limit_mode: crate::sim::robot::swimmer::JointLimitMode::Hard,
+            soft_limit_stiffness_nm_per_rad: 400.0,
+            soft_limit_damping_nms: 4.0,
             friction: 1.0,
             gravity_m_s2: 9.81,
             solver_iterations: 1,
+            pgs_iterations: 1,
+            warmstart_joints: false,
             muscle: MuscleParams::quadruped(),
         }
     }
@@ -117,6 +135,10 @@ impl Quadruped {
         physics.gravity = Vec3::new(0.0, 0.0, -p.gravity_m_s2 as f32);
         physics.integration_parameters.dt = crate::sim::DT_S as f32;
         physics.integration_parameters.num_solver_iterations = p.solver_iterations.max(1);
+        physics.integration_parameters.num_internal_pgs_iterations = p.pgs_iterations.max(1);
+        physics.integration_parameters.warmstart_joints = p.warmstart_joints;
+        // Bodies move slowly over a thick ground: continuous collision detection is not needed.
+        physics.integration_parameters.max_ccd_substeps = 0;
         let r = p.segment_radius_m as f32;
         let seg = p.segment_length_m as f32;
         let splay = p.lower_leg_splay_rad as f32;
@@ -195,14 +217,16 @@ impl Quadruped {
                 l,
                 &mut physics.bodies,
             );
+            let hard = p.joint_limit_mode == crate::sim::robot::swimmer::JointLimitMode::Hard;
             let hip_limit = p.hip_limit_rad as f32;
-            let mut hip: GenericJoint = RevoluteJointBuilder::new(Vec3::Z)
+            let mut hip = RevoluteJointBuilder::new(Vec3::Z)
                 .local_anchor1(hip_local)
                 .local_anchor2(Vec3::ZERO)
-                .limits([-hip_limit, hip_limit])
-                .contacts_enabled(false)
-                .build()
-                .into();
+                .contacts_enabled(false);
+            if hard {
+                hip = hip.limits([-hip_limit, hip_limit]);
+            }
+            let mut hip: GenericJoint = hip.build().into();
             hip.local_frame1.rotation = yaw * hip.local_frame1.rotation;
             let h = physics.impulse_joints.insert(torso, u, hip, true);
             joints.push(Joint {
@@ -212,13 +236,14 @@ impl Quadruped {
                 axis_parent: Vec3::Z,
             });
             let knee_limit = p.knee_limit_rad as f32;
-            let mut knee: GenericJoint = RevoluteJointBuilder::new(Vec3::Y)
+            let mut knee = RevoluteJointBuilder::new(Vec3::Y)
                 .local_anchor1(Vec3::X * seg)
                 .local_anchor2(Vec3::ZERO)
-                .limits([-knee_limit, knee_limit])
-                .contacts_enabled(false)
-                .build()
-                .into();
+                .contacts_enabled(false);
+            if hard {
+                knee = knee.limits([-knee_limit, knee_limit]);
+            }
+            let mut knee: GenericJoint = knee.build().into();
             knee.local_frame1.rotation = tilt * knee.local_frame1.rotation;
             let k = physics.impulse_joints.insert(u, l, knee, true);
             // A positive knee torque about −y (in the upper leg's frame) lifts the foot up and out.
@@ -293,6 +318,24 @@ impl Quadruped {
         (a as f64, w as f64)
     }
 
+    /// rapier's own angle of joint `j` (for checking the sign and offset conventions).
+    pub fn rapier_angle(&self, j: usize) -> f64 {
+        let jt = &self.joints[j];
+        let (b1, b2) = (
+            &self.physics.bodies[jt.parent],
+            &self.physics.bodies[jt.child],
+        );
+        self.physics
+            .impulse_joints
+            .get(jt.handle)
+            .and_then(|ij| {
+                ij.data
+                    .as_revolute()
+                    .map(|r| r.angle(b1.rotation(), b2.rotation()) as f64)
+            })
+            .unwrap_or(0.0)
+    }
+
     /// Fraction of full length of lower leg `leg` (0-based).
     pub fn lower_fraction(&self, leg: usize) -> f64 {
         self.lower_fraction[leg]
@@ -325,12 +368,31 @@ impl Quadruped {
         for (_, b) in self.physics.bodies.iter_mut() {
             b.reset_torques(false);
         }
+        let p = &self.params;
+        let soft = p.joint_limit_mode == crate::sim::robot::swimmer::JointLimitMode::Soft;
         for (j, jt) in self.joints.iter().enumerate() {
-            if !self.muscles_on[j] {
+            let mut torque = if self.muscles_on[j] {
+                torques_nm[j]
+            } else {
+                0.0
+            };
+            if soft {
+                let limit = if j % 2 == 0 {
+                    p.hip_limit_rad
+                } else {
+                    p.knee_limit_rad
+                };
+                let (th, thd) = self.joint(j);
+                if th.abs() > limit {
+                    torque += -p.soft_limit_stiffness_nm_per_rad * (th - limit * th.signum())
+                        - p.soft_limit_damping_nms * thd;
+                }
+            }
+            if torque == 0.0 {
                 continue;
             }
             let axis = *self.physics.bodies[jt.parent].rotation() * jt.axis_parent;
-            let t = axis * torques_nm[j] as f32;
+            let t = axis * torque as f32;
             self.physics.bodies[jt.child].add_torque(t, false);
             self.physics.bodies[jt.parent].add_torque(-t, false);
         }

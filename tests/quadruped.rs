@@ -1,0 +1,168 @@
+//! Quadruped body facts: it stands on its four feet, never overturns under random muscle
+//! commands, holds its joint ranges, its muscle-stretch sensors stay in [−2, 2], and damage acts.
+
+use chaoslab::sim::muscle::MuscleParams;
+use chaoslab::sim::robot::quadruped::{Quadruped, QuadrupedParams, N_JOINTS};
+use chaoslab::sim::DT_S;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+/// Quadruped cycle at τ = 0.4 s (s).
+const CYCLE_S: f64 = 8.13 * 0.4;
+
+fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+}
+
+#[test]
+fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
+    let p = QuadrupedParams::default();
+    let mut q = Quadruped::new(&p);
+    let muscle = MuscleParams::quadruped();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut x = [[0.0f64; 2]; N_JOINTS];
+    let steps = (200.0 * CYCLE_S / DT_S) as usize;
+    let (mut min_up, mut min_z, mut max_z) = (f64::INFINITY, f64::INFINITY, 0.0f64);
+    let (mut max_hip, mut max_knee) = (0.0f64, 0.0f64);
+    for i in 0..steps {
+        // New random commands for every joint every ~0.1–0.5 s, full range of the oscillators.
+        if i % 80 == 0 {
+            for xj in x.iter_mut() {
+                *xj = [uniform(&mut rng, -2.0, 2.0), uniform(&mut rng, -2.0, 2.0)];
+            }
+        }
+        let mut torques = [0.0; N_JOINTS];
+        for (j, t) in torques.iter_mut().enumerate() {
+            let (th, thd) = q.joint(j);
+            let out = muscle.torque(x[j][0], x[j][1], th, thd);
+            *t = out.torque_nm;
+            let s_l = (out.sigma_l + 1.0) * (1.0 - th / muscle.phi_rad()) - 2.0;
+            let s_r = (out.sigma_r + 1.0) * (1.0 + th / muscle.phi_rad()) - 2.0;
+            // In [−2, 2] while |θ| ≤ Φ; beyond it (a joint stop overshooting) by at most 2·(|θ|/Φ − 1).
+            let bound = 2.0 + 2.0 * (th.abs() / muscle.phi_rad() - 1.0).max(0.0) + 1e-9;
+            assert!(
+                s_l.abs() <= bound && s_r.abs() <= bound,
+                "sensor out of range: {s_l}, {s_r} at θ = {th}"
+            );
+            if j % 2 == 0 {
+                max_hip = max_hip.max(th.abs());
+            } else {
+                max_knee = max_knee.max(th.abs());
+            }
+        }
+        q.apply_loads(&torques);
+        q.step_physics();
+        if i > 400 {
+            min_up = min_up.min(q.uprightness());
+            let mut w = Vec::new();
+            q.state_words(&mut w);
+            min_z = min_z.min(w[2] as f64);
+            max_z = max_z.max(w[2] as f64);
+        }
+    }
+    eprintln!("uprightness ≥ {min_up:.3}, torso z in [{min_z:.3}, {max_z:.3}] m, |hip| ≤ {max_hip:.3}, |knee| ≤ {max_knee:.3}");
+    assert!(min_up > 0.8, "the torso tilted to uprightness {min_up}");
+    assert!(
+        min_z > 0.1,
+        "the torso sank to {min_z} m: it is not standing"
+    );
+    assert!(
+        max_z < 0.6,
+        "the torso rose to {max_z} m: it left the ground"
+    );
+    // Abrupt full-range command steps overshoot the stops with one solver iteration; the
+    // controller's smooth outputs do far less (next test). Bound the worst case loosely here.
+    assert!(max_hip < p.hip_limit_rad + 0.15, "hip range: {max_hip}");
+    assert!(max_knee < p.knee_limit_rad + 0.3, "knee range: {max_knee}");
+    assert!(
+        max_hip > 0.5 * p.hip_limit_rad,
+        "the hips should swing: {max_hip}"
+    );
+}
+
+/// Under the controller at maximal chaos (μ = μ_c), the joint ranges hold within a stated
+/// tolerance: 0.03 rad at the hips (±0.471 rad), 0.05 rad at the knees (±0.314 rad).
+#[test]
+fn joint_ranges_hold_under_the_chaotic_controller() {
+    let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let sets = [
+        "seed=3",
+        "controller.search=false",
+        "controller.mu_fixed=0.32",
+    ]
+    .map(String::from);
+    let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
+    let mut w = chaoslab::World::new(&s);
+    let (mut hip, mut knee) = (0.0f64, 0.0f64);
+    while w.cycle() < 100.0 {
+        w.step().expect("finite");
+        for j in 0..N_JOINTS {
+            let th = w.body().joint(j).0.abs();
+            if j % 2 == 0 {
+                hip = hip.max(th);
+            } else {
+                knee = knee.max(th);
+            }
+        }
+    }
+    let up = w.body().as_quadruped().expect("quadruped").uprightness();
+    eprintln!("max |hip| {hip:.4} rad, max |knee| {knee:.4} rad, uprightness {up:.3}");
+    let p = &s.quadruped;
+    assert!(hip < p.hip_limit_rad + 0.03, "hip {hip}");
+    assert!(knee < p.knee_limit_rad + 0.05, "knee {knee}");
+    assert!(up > 0.8);
+}
+
+#[test]
+fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
+    let mut q = Quadruped::new(&QuadrupedParams::default());
+    let muscle = MuscleParams::quadruped();
+    for _ in 0..4000 {
+        // x_l = x_r = 0: no drive, only the muscles' tonic stiffness and damping.
+        let torques = std::array::from_fn(|j| {
+            let (th, thd) = q.joint(j);
+            muscle.torque(0.0, 0.0, th, thd).torque_nm
+        });
+        q.apply_loads(&torques);
+        q.step_physics();
+    }
+    let (_, v) = q.com();
+    assert!(v[0].hypot(v[1]) < 1e-3, "at rest: {v:?}");
+    assert!(q.uprightness() > 0.99);
+}
+
+#[test]
+fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
+    use chaoslab::sim::scene::{Part, Shape};
+    let text = "robot = \"quadruped\"\n\
+        [[events]]\nat_cycle = 0\ndamage = { kind = \"disable_joint\", joint = 3 }\n\
+        [[events]]\nat_cycle = 0\ndamage = { kind = \"shorten_lower_leg\", leg = 2, fraction = 0.5 }\n";
+    let s = chaoslab::Scenario::parse(text, "damaged.toml", &[]).expect("valid");
+    let mut w = chaoslab::World::new(&s);
+    for _ in 0..500 {
+        w.step().expect("finite");
+    }
+    assert_eq!(w.torques_nm()[2], 0.0);
+    assert!(w.torques_nm()[0] != 0.0);
+    let len = |leg: u8| {
+        w.scene()
+            .bodies
+            .iter()
+            .find(|b| b.part == Part::Fin(leg))
+            .map(|b| match b.shape {
+                Shape::Capsule { half_height, .. } => half_height,
+                Shape::Cuboid { half_extents } => half_extents[0],
+            })
+    };
+    let (full, short) = (len(0).expect("leg 1"), len(1).expect("leg 2"));
+    assert!((short / full - 0.5).abs() < 1e-6);
+    // Swimmer damage on a quadruped is refused with the field named.
+    let bad = "robot = \"quadruped\"\n[[events]]\nat_cycle = 0\ndamage = { kind = \"remove_arm\", arm = 1 }\n";
+    let e = chaoslab::Scenario::parse(bad, "bad.toml", &[])
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        e.contains("events[0].damage.kind") && e.contains("swimmer"),
+        "{e}"
+    );
+}
