@@ -183,3 +183,73 @@ fn bench_prints_one_line_per_robot() {
     let share: f64 = f[4].parse().expect("number");
     assert!((0.0..=1.0).contains(&share));
 }
+
+#[test]
+fn experiment_fig15_resumes_without_repeating_runs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("fig15");
+    let out_s = out.to_str().expect("utf8");
+    let args = [
+        "experiment",
+        "fig15",
+        "--runs",
+        "1",
+        "--cycles",
+        "3",
+        "--jobs",
+        "2",
+        "--out",
+        out_s,
+    ];
+    let o = chaoslab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines = |p: &Path| {
+        std::fs::read_to_string(p)
+            .expect("runs.jsonl")
+            .lines()
+            .count()
+    };
+    assert_eq!(lines(&out.join("runs.jsonl")), 4, "one run per condition");
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+    for c in [
+        "sam_off_learning_off",
+        "sam_off_learning_on",
+        "sam_on_learning_off",
+        "sam_on_learning_on",
+    ] {
+        assert!(report.contains(c), "{c} missing");
+    }
+    // A second call finds every run done: nothing is repeated.
+    let o = chaoslab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(lines(&out.join("runs.jsonl")), 4);
+    // The batch runs are the same runs as `chaoslab run`: same digest.
+    let single = dir.path().join("single");
+    let o = chaoslab(&[
+        "run",
+        "quadruped",
+        "--seed",
+        "1",
+        "--cycles",
+        "3",
+        "--quiet",
+        "--set",
+        "controller.sam=false",
+        "--set",
+        "controller.learning=false",
+        "--out",
+        single.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(single.join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    let jsonl = std::fs::read_to_string(out.join("runs.jsonl")).expect("runs");
+    let rec = jsonl
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("json line"))
+        .find(|r| r["condition"] == "sam_off_learning_off")
+        .expect("condition present");
+    assert_eq!(rec["summary"]["digest"], summary["digest"]);
+}

@@ -105,7 +105,15 @@ fn joint_ranges_hold_under_the_chaotic_controller() {
             }
         }
     }
-    let up = w.body().as_quadruped().expect("quadruped").uprightness();
+    let q = w.body().as_quadruped().expect("quadruped");
+    for j in 0..N_JOINTS {
+        // Our joint angle is rapier's own, up to the sign convention of the knee axis.
+        assert!(
+            (q.joint(j).0.abs() - q.rapier_angle(j).abs()).abs() < 1e-4,
+            "joint {j}"
+        );
+    }
+    let up = q.uprightness();
     eprintln!("max |hip| {hip:.4} rad, max |knee| {knee:.4} rad, uprightness {up:.3}");
     let p = &s.quadruped;
     assert!(hip < p.hip_limit_rad + 0.03, "hip {hip}");

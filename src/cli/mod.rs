@@ -2,6 +2,7 @@
 //! indicatif, files written here. This is an edge of the program, so errors are `anyhow`.
 
 pub mod bench;
+pub mod experiment;
 pub mod run;
 
 use std::path::{Path, PathBuf};
@@ -27,6 +28,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Print steps per second per robot (median over repeats) and the physics share.
     Bench(bench::BenchArgs),
+    /// Run a batch experiment of the paper over seeds, in parallel, resumable.
+    Experiment(experiment::ExperimentArgs),
     /// List the built-in scenarios.
     Scenarios,
 }
@@ -67,6 +70,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
+        Some(Command::Experiment(args)) => experiment::experiment(&args),
         Some(Command::Scenarios) => {
             for (name, text) in BUILTIN {
                 let s = Scenario::parse(text, name, &[])?;

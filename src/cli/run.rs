@@ -10,6 +10,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::analysis::summary::{RunSummary, RunTracker};
+use crate::sim::error::BlowUp;
 use crate::sim::DT_S;
 use crate::World;
 
@@ -93,6 +94,47 @@ pub fn limb_angles(w: &World) -> [f64; 4] {
     std::array::from_fn(|k| w.body().joint(k * stride).0)
 }
 
+/// Steps `world` to the end of its scenario, feeding a [`RunTracker`]; `each_step(world, i)` runs
+/// after step `i` (CSV rows, progress). Stops at the first blow-up and returns it.
+pub fn simulate(
+    world: &mut World,
+    mut each_step: impl FnMut(&World, u64) -> Result<()>,
+) -> Result<(RunTracker, Option<BlowUp>)> {
+    let s = world.scenario();
+    let total_steps = (s.cycles * s.controller.cycle_s() / DT_S).round() as u64;
+    let mut tracker = RunTracker::default();
+    for i in 0..total_steps {
+        if let Err(e) = world.step() {
+            return Ok((tracker, Some(e)));
+        }
+        let mu_zero = world.controller().mu_eff() == 0.0;
+        tracker.record_body(
+            world.cycle(),
+            limb_angles(world),
+            world.body().heading_rad(),
+        );
+        tracker.record(world.cycle(), mu_zero, world.body().com().0);
+        each_step(world, i)?;
+    }
+    Ok((tracker, None))
+}
+
+/// The summary of a finished (or stopped) run.
+pub fn summarize(world: &World, tracker: &RunTracker, error: Option<&BlowUp>) -> RunSummary {
+    let s = world.scenario();
+    let c = world.controller();
+    tracker.summary(
+        &s.name,
+        s.seed,
+        s.controller.cycle_s(),
+        world.body().body_length_m(),
+        c.e(),
+        c.e_d(),
+        world.digest(),
+        error.map(|e| e.to_string()),
+    )
+}
+
 /// Runs the scenario and writes its files.
 pub fn run(args: &RunArgs) -> Result<()> {
     anyhow::ensure!(
@@ -114,8 +156,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
     );
     header(&mut csv, scenario.robot.n_units())?;
     let mut world = World::new(&scenario);
-    let cycle_s = scenario.controller.cycle_s();
-    let total_steps = (scenario.cycles * cycle_s / DT_S).round() as u64;
     let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -128,24 +168,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut tracker = RunTracker::default();
     row(&mut csv, &world)?;
     let started = std::time::Instant::now();
-    let mut error = None;
-    for i in 0..total_steps {
-        if let Err(e) = world.step() {
-            error = Some(e);
-            break;
-        }
-        let mu_zero = world.controller().mu_eff() == 0.0;
-        tracker.record_body(
-            world.cycle(),
-            limb_angles(&world),
-            world.body().heading_rad(),
-        );
-        tracker.record(world.cycle(), mu_zero, world.body().com().0);
+    let (tracker, error) = simulate(&mut world, |world, i| {
         if (i + 1) % every == 0 {
-            row(&mut csv, &world)?;
+            row(&mut csv, world)?;
         }
         if (i + 1) % 4096 == 0 {
             bar.set_position(world.cycle() as u64);
@@ -157,20 +184,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 world.controller().e()
             ));
         }
-    }
+        Ok(())
+    })?;
     csv.flush()?;
     bar.finish_and_clear();
-    let c = world.controller();
-    let summary: RunSummary = tracker.summary(
-        &scenario.name,
-        scenario.seed,
-        cycle_s,
-        world.body().body_length_m(),
-        c.e(),
-        c.e_d(),
-        world.digest(),
-        error.as_ref().map(|e| e.to_string()),
-    );
+    let summary = summarize(&world, &tracker, error.as_ref());
     let json_path = out_dir.join("summary.json");
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
         .with_context(|| format!("cannot write `{}`", json_path.display()))?;
