@@ -104,10 +104,13 @@ impl RunTracker {
     /// Records the joint angles (rad) and the unwrapped heading (rad) after a step at `cycle`.
     /// Call before [`Self::record`] for the same step.
     pub fn record_body(&mut self, cycle: f64, theta_rad: [f64; 4], heading_rad: f64) {
-        for k in 0..4 {
-            let (a, b) = (self.last_theta[k], theta_rad[k]);
+        for ((&a, &b), c) in self
+            .last_theta
+            .iter()
+            .zip(theta_rad.iter())
+            .zip(self.crossings.iter_mut())
+        {
             if a < 0.0 && b >= 0.0 && self.steps > 0 {
-                let c = &mut self.crossings[k];
                 c.push(cycle);
                 if c.len() > KEEP_CROSSINGS {
                     c.remove(0);
@@ -362,9 +365,9 @@ mod tests {
             t.record_body(cycle, th, (2.0 * cycle).to_radians());
             t.record(cycle, true, [0.0, 0.0]);
         }
-        for k in 1..4 {
+        for (k, lag) in lags.iter().enumerate().skip(1) {
             let p = t.phase_diff_pi(k).expect("oscillating");
-            assert!((p - lags[k]).abs() < 0.02, "arm {k}: {p}");
+            assert!((p - lag).abs() < 0.02, "arm {k}: {p}");
         }
         let s = t.summary("x", 1, 1.0, 1.0, 0.0, 0.0, String::new(), None);
         assert!(

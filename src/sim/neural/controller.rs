@@ -305,11 +305,11 @@ impl Controller {
             for a in 0..nv {
                 let own = 2 * (a / 2);
                 let row = &mut p_base[a * nv..(a + 1) * nv];
-                for st in 0..4 {
+                for (st, weight) in weights.iter().enumerate() {
                     if !self.p_moves[st] {
                         continue;
                     }
-                    let ra = weights[st] * self.r_stage[st][a];
+                    let ra = weight * self.r_stage[st][a];
                     for (pb, db) in row.iter_mut().zip(self.dev_stage[st].iter()) {
                         *pb += ra * db;
                     }
