@@ -7,6 +7,8 @@
 
 pub mod analysis;
 pub mod cli;
+#[cfg(feature = "gui")]
+pub mod render;
 pub mod scenario;
 pub mod sim;
 

@@ -4,6 +4,8 @@
 pub mod bench;
 pub mod experiment;
 pub mod run;
+#[cfg(feature = "gui")]
+pub mod snapshot;
 
 use std::path::{Path, PathBuf};
 
@@ -30,6 +32,9 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Run a batch experiment of the paper over seeds, in parallel, resumable.
     Experiment(experiment::ExperimentArgs),
+    /// Simulate, then render the 3D view off-screen to a PNG (no window, no display).
+    #[cfg(feature = "gui")]
+    Snapshot(snapshot::SnapshotArgs),
     /// List the built-in scenarios.
     Scenarios,
 }
@@ -71,6 +76,8 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Experiment(args)) => experiment::experiment(&args),
+        #[cfg(feature = "gui")]
+        Some(Command::Snapshot(args)) => snapshot::snapshot(&args),
         Some(Command::Scenarios) => {
             for (name, text) in BUILTIN {
                 let s = Scenario::parse(text, name, &[])?;

@@ -1,0 +1,598 @@
+//! The wgpu renderer: draws the core's plain-data [`Scene`] into any texture view — the window's
+//! surface or an off-screen texture read back to a PNG — with our WGSL pipelines in `shaders/`.
+//!
+//! A long-lived [`Renderer`] holds the pipelines and unit meshes; each frame turns the scene into
+//! per-instance data (model and normal matrices, colour) and draws the floor, then the bodies.
+
+pub mod mesh;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat3, Mat4, Quat, Vec3};
+use thiserror::Error;
+use wgpu::util::DeviceExt;
+
+use crate::sim::scene::{Part, Scene, Shape};
+
+/// Colour format the renderer draws in.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Why rendering could not happen.
+#[derive(Debug, Error)]
+pub enum RenderError {
+    /// No adapter (GPU or software) was found.
+    #[error(
+        "no GPU adapter found ({0}). On a machine without a GPU install a software Vulkan/GL \
+         driver: `apt-get install -y mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libegl-mesa0` \
+         (force one with WGPU_BACKEND=vulkan or gl)"
+    )]
+    NoAdapter(String),
+    /// The device could not be created.
+    #[error("cannot create the GPU device: {0}")]
+    Device(String),
+    /// Reading the image back failed.
+    #[error("cannot read the rendered image back: {0}")]
+    Readback(String),
+    /// Bad image size.
+    #[error("image size {0}×{1} is out of range: allowed 16–8192 per side")]
+    Size(u32, u32),
+}
+
+/// An orbit camera around a target point, z up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitCamera {
+    /// Point looked at (m).
+    pub target: [f32; 3],
+    /// Azimuth about z (rad).
+    pub yaw_rad: f32,
+    /// Elevation above the ground plane (rad).
+    pub pitch_rad: f32,
+    /// Distance from the target (m).
+    pub distance_m: f32,
+    /// Vertical field of view (rad).
+    pub fov_rad: f32,
+}
+
+impl OrbitCamera {
+    /// A view that frames the robot of `scene`, centred on its centre of mass.
+    pub fn framing(scene: &Scene) -> Self {
+        Self {
+            target: scene.com,
+            yaw_rad: -0.9,
+            pitch_rad: if scene.in_water { 0.95 } else { 0.5 },
+            distance_m: if scene.in_water { 2.2 } else { 2.6 },
+            fov_rad: 0.8,
+        }
+    }
+    /// Camera position (m).
+    pub fn eye(&self) -> Vec3 {
+        let dir = Vec3::new(
+            self.pitch_rad.cos() * self.yaw_rad.cos(),
+            self.pitch_rad.cos() * self.yaw_rad.sin(),
+            self.pitch_rad.sin(),
+        );
+        Vec3::from(self.target) + dir * self.distance_m
+    }
+    /// Projection × view for an image of aspect `aspect`.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let view =
+            glam::camera::rh::view::look_at_mat4(self.eye(), Vec3::from(self.target), Vec3::Z);
+        let proj = glam::camera::rh::proj::directx::perspective(self.fov_rad, aspect, 0.02, 400.0);
+        proj * view
+    }
+    /// A world-space ray (origin, unit direction) through pixel (`x`, `y`) of a `w`×`h` image.
+    pub fn ray(&self, x: f32, y: f32, w: f32, h: f32) -> (Vec3, Vec3) {
+        let inv = self.view_proj(w / h).inverse();
+        let ndc = Vec3::new(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h, 0.0);
+        let near = inv.project_point3(ndc);
+        let far = inv.project_point3(Vec3::new(ndc.x, ndc.y, 1.0));
+        (near, (far - near).normalize())
+    }
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct CameraUniform {
+    view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    light_dir: [f32; 4],
+    env: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct Instance {
+    model: [[f32; 4]; 4],
+    normal: [[f32; 3]; 3],
+    colour: [f32; 4],
+}
+
+impl Instance {
+    fn new(translation: Vec3, rotation: Quat, scale: Vec3, colour: [f32; 4]) -> Self {
+        let model = Mat4::from_scale_rotation_translation(scale, rotation, translation);
+        let normal = Mat3::from_mat4(model).inverse().transpose();
+        Self {
+            model: model.to_cols_array_2d(),
+            normal: normal.to_cols_array_2d(),
+            colour,
+        }
+    }
+}
+
+struct MeshBuf {
+    vertices: wgpu::Buffer,
+    count: u32,
+}
+
+/// Pipelines and meshes; draws scenes.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    scene_pipeline: wgpu::RenderPipeline,
+    ground_pipeline: wgpu::RenderPipeline,
+    camera_buf: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    meshes: [MeshBuf; 3],
+    /// Parts drawn highlighted (hover or selection), brightened.
+    pub highlight: Option<Part>,
+}
+
+const CUBE: usize = 0;
+const CYLINDER: usize = 1;
+const SPHERE: usize = 2;
+
+impl Renderer {
+    /// A renderer on its own device, for off-screen images (no window, no display).
+    pub fn headless() -> Result<Self, RenderError> {
+        // Vulkan (or the platform's native API) first; GL only if that finds nothing, because the
+        // GL loader probes display servers and complains on machines that have none.
+        let env = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let forced = std::env::var_os("WGPU_BACKEND").is_some();
+        let mut tries = Vec::new();
+        if !forced {
+            let mut primary = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            primary.backends = wgpu::Backends::PRIMARY;
+            tries.push(primary);
+        }
+        tries.push(env);
+        let mut last_error = String::from("no backend tried");
+        for desc in tries {
+            let instance = wgpu::Instance::new(desc);
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    ..Default::default()
+                }));
+            let adapter = match adapter {
+                Ok(a) => a,
+                Err(e) => {
+                    last_error = e.to_string();
+                    continue;
+                }
+            };
+            let (device, queue) = pollster::block_on(
+                adapter.request_device(&wgpu::DeviceDescriptor {
+                    label: Some("chaoslab device"),
+                    required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                        .using_resolution(adapter.limits()),
+                    ..Default::default()
+                }),
+            )
+            .map_err(|e| RenderError::Device(e.to_string()))?;
+            return Ok(Self::new(device, queue, COLOR_FORMAT));
+        }
+        Err(RenderError::NoAdapter(last_error))
+    }
+
+    /// A renderer on a given device, drawing into textures of `format`.
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue, format: wgpu::TextureFormat) -> Self {
+        let camera_buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera uniform"),
+            size: std::mem::size_of::<CameraUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("camera layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("camera bind group"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: camera_buf.as_entire_binding(),
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
+        });
+        let ground_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ground.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ground.wgsl").into()),
+        });
+        let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let instance_attrs = wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+            6 => Float32x3, 7 => Float32x3, 8 => Float32x3, 9 => Float32x4
+        ];
+        let depth = Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        });
+        let target = [Some(wgpu::ColorTargetState {
+            format,
+            blend: Some(wgpu::BlendState::REPLACE),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let scene_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("scene pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &scene_shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<mesh::Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &vertex_attrs,
+                    }),
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Instance>() as u64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &instance_attrs,
+                    }),
+                ],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: depth.clone(),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &scene_shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let ground_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("ground pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &ground_shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: depth,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &ground_shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let upload = |name: &str, v: Vec<mesh::Vertex>| MeshBuf {
+            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(name),
+                contents: bytemuck::cast_slice(&v),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            count: v.len() as u32,
+        };
+        let meshes = [
+            upload("cube mesh", mesh::cube()),
+            upload("cylinder mesh", mesh::cylinder(24)),
+            upload("sphere mesh", mesh::sphere(12, 24)),
+        ];
+        Self {
+            device,
+            queue,
+            scene_pipeline,
+            ground_pipeline,
+            camera_buf,
+            bind_group,
+            meshes,
+            highlight: None,
+        }
+    }
+
+    /// The device (for callers that create their own targets).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    fn instances(&self, scene: &Scene) -> [Vec<Instance>; 3] {
+        let mut out: [Vec<Instance>; 3] = Default::default();
+        for b in &scene.bodies {
+            let t = Vec3::from(b.translation);
+            let r = Quat::from_array(b.rotation);
+            let mut colour = b.colour;
+            if self.highlight == Some(b.part) {
+                colour = [
+                    (colour[0] * 1.4).min(1.0),
+                    (colour[1] * 1.4).min(1.0),
+                    (colour[2] * 1.4).min(1.0),
+                    colour[3],
+                ];
+            }
+            match b.shape {
+                Shape::Cuboid { half_extents } => {
+                    out[CUBE].push(Instance::new(t, r, Vec3::from(half_extents), colour))
+                }
+                Shape::Capsule {
+                    half_height,
+                    radius,
+                } => {
+                    out[CYLINDER].push(Instance::new(
+                        t,
+                        r,
+                        Vec3::new(half_height, radius, radius),
+                        colour,
+                    ));
+                    for end in [-1.0f32, 1.0] {
+                        out[SPHERE].push(Instance::new(
+                            t + r * Vec3::X * (end * half_height),
+                            r,
+                            Vec3::splat(radius),
+                            colour,
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Draws `scene` seen by `camera` into `view` (a `width`×`height` texture of the renderer's
+    /// format), with its own depth buffer.
+    pub fn render(
+        &self,
+        view: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+        scene: &Scene,
+        camera: &OrbitCamera,
+    ) {
+        let ground_z = if scene.in_water { -0.5 } else { 0.0 };
+        let uniform = CameraUniform {
+            view_proj: camera
+                .view_proj(width as f32 / height as f32)
+                .to_cols_array_2d(),
+            eye: camera.eye().extend(1.0).to_array(),
+            light_dir: Vec3::new(-0.4, -0.3, -1.0)
+                .normalize()
+                .extend(0.0)
+                .to_array(),
+            env: [
+                if scene.in_water { 1.0 } else { 0.0 },
+                ground_z,
+                if scene.in_water { 0.5 } else { 1.0 },
+                12.0,
+            ],
+        };
+        self.queue
+            .write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&uniform));
+        let instances = self.instances(scene);
+        let buffers: Vec<Option<wgpu::Buffer>> = instances
+            .iter()
+            .map(|v| {
+                (!v.is_empty()).then(|| {
+                    self.device
+                        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                            label: Some("instances"),
+                            contents: bytemuck::cast_slice(v),
+                            usage: wgpu::BufferUsages::VERTEX,
+                        })
+                })
+            })
+            .collect();
+        let depth = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("scene encoder"),
+            });
+        {
+            let sky = if scene.in_water {
+                wgpu::Color {
+                    r: 0.004,
+                    g: 0.04,
+                    b: 0.08,
+                    a: 1.0,
+                }
+            } else {
+                wgpu::Color {
+                    r: 0.58,
+                    g: 0.64,
+                    b: 0.72,
+                    a: 1.0,
+                }
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(sky),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_pipeline(&self.ground_pipeline);
+            pass.draw(0..6, 0..1);
+            pass.set_pipeline(&self.scene_pipeline);
+            for (k, buf) in buffers.iter().enumerate() {
+                if let Some(buf) = buf {
+                    pass.set_vertex_buffer(0, self.meshes[k].vertices.slice(..));
+                    pass.set_vertex_buffer(1, buf.slice(..));
+                    pass.draw(0..self.meshes[k].count, 0..instances[k].len() as u32);
+                }
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+    }
+
+    /// Renders `scene` off-screen and returns `width`×`height` RGBA8 (sRGB) pixels, row-major.
+    pub fn render_to_rgba(
+        &self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+    ) -> Result<Vec<u8>, RenderError> {
+        if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
+            return Err(RenderError::Size(width, height));
+        }
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen colour"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.render(&view, width, height, scene, camera);
+        // Rows of a texture-to-buffer copy are padded to 256 bytes.
+        let row = 4 * width;
+        let padded = row.div_ceil(256) * 256;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (padded * height) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback encoder"),
+            });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut out = Vec::with_capacity((row * height) as usize);
+        for y in 0..height as usize {
+            let start = y * padded as usize;
+            out.extend_from_slice(&data[start..start + row as usize]);
+        }
+        drop(data);
+        buffer.unmap();
+        Ok(out)
+    }
+}
+
+/// Writes RGBA8 pixels to a PNG file.
+pub fn write_png(
+    path: &std::path::Path,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+) -> std::io::Result<()> {
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut enc = png::Encoder::new(file, width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(std::io::Error::other)?;
+    w.write_image_data(rgba).map_err(std::io::Error::other)?;
+    Ok(())
+}

@@ -1,0 +1,115 @@
+//! Off-screen rendering on whatever adapter wgpu finds (CI: the llvmpipe software adapter that
+//! `.ci/run` installs): a fixed scenario, seed and cycle renders to the committed reference image
+//! within a stated tolerance, and a damaged fin renders visibly shorter.
+//!
+//! Tolerance: at most 1 % of pixels may differ by more than 16/255 in any channel (software
+//! rasterisers differ in the last bit of edge coverage). `UPDATE_SNAPSHOTS=1` rewrites the
+//! reference; a failing comparison writes `*.new.png` beside it.
+#![cfg(feature = "gui")]
+
+use std::path::PathBuf;
+
+use chaoslab::render::{write_png, OrbitCamera, Renderer};
+use chaoslab::{Scenario, World};
+
+const W: u32 = 240;
+const H: u32 = 180;
+
+fn renderer() -> Renderer {
+    Renderer::headless().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn world(name: &str, cycles: f64) -> World {
+    let text = chaoslab::scenario::builtin(name).expect("built-in");
+    let mut w = World::new(&Scenario::parse(text, name, &["seed=1".to_string()]).expect("valid"));
+    while w.cycle() < cycles {
+        w.step().expect("finite");
+    }
+    w
+}
+
+fn shot(r: &Renderer, w: &World) -> Vec<u8> {
+    let scene = w.scene();
+    // A fixed camera (not following), so that only the bodies decide the pixels.
+    let mut cam = OrbitCamera::framing(&scene);
+    cam.target = [0.0, 0.0, 0.0];
+    r.render_to_rgba(&scene, &cam, W, H).expect("render")
+}
+
+fn read_png(path: &PathBuf) -> Option<Vec<u8>> {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).ok()?));
+    let mut reader = decoder.read_info().ok()?;
+    let mut buf = vec![0; reader.output_buffer_size()?];
+    let info = reader.next_frame(&mut buf).ok()?;
+    buf.truncate(info.buffer_size());
+    Some(buf)
+}
+
+fn check_snapshot(name: &str, rgba: &[u8]) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
+    let path = dir.join(format!("{name}.png"));
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        write_png(&path, W, H, rgba).expect("write reference");
+        return;
+    }
+    let reference = read_png(&path)
+        .unwrap_or_else(|| panic!("{} missing: run with UPDATE_SNAPSHOTS=1", path.display()));
+    assert_eq!(reference.len(), rgba.len(), "size changed");
+    let differing = reference
+        .chunks(4)
+        .zip(rgba.chunks(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 16))
+        .count();
+    let frac = differing as f64 / (W * H) as f64;
+    if frac > 0.01 {
+        let _ = write_png(&dir.join(format!("{name}.new.png")), W, H, rgba);
+        panic!(
+            "{name}: {:.2} % of pixels differ from the reference (allowed 1 %)",
+            100.0 * frac
+        );
+    }
+}
+
+/// Pixels whose colour is the lit, water-tinted yellow of arm/fin 4: green close to red, blue
+/// well below both (the red arm has green ≈ 0.6 red; the grey torso and blue seabed fail r − b).
+fn yellow_pixels(rgba: &[u8]) -> usize {
+    rgba.chunks(4)
+        .filter(|p| {
+            let (r, g, b) = (p[0] as f32, p[1] as f32, p[2] as f32);
+            r > 120.0 && g > 0.8 * r && g <= r && b < 0.75 * g && r - b > 50.0
+        })
+        .count()
+}
+
+#[test]
+fn swimmer_matches_the_reference_image() {
+    let r = renderer();
+    let rgba = shot(&r, &world("swimmer", 2.0));
+    // Not a blank frame: the torso, arms and fins cover part of the image.
+    let distinct: std::collections::BTreeSet<[u8; 4]> =
+        rgba.chunks(4).map(|p| [p[0], p[1], p[2], p[3]]).collect();
+    assert!(distinct.len() > 50, "only {} colours", distinct.len());
+    check_snapshot("swimmer-seed1-cycle2", &rgba);
+}
+
+#[test]
+fn quadruped_matches_the_reference_image() {
+    let r = renderer();
+    check_snapshot(
+        "quadruped-seed1-cycle2",
+        &shot(&r, &world("quadruped", 2.0)),
+    );
+}
+
+#[test]
+fn damaged_fin_renders_shorter() {
+    let r = renderer();
+    let whole = yellow_pixels(&shot(&r, &world("swimmer", 0.0)));
+    let damaged = yellow_pixels(&shot(&r, &world("swimmer-damaged-fin", 0.0)));
+    eprintln!("fin-4 colour pixels: whole {whole}, damaged {damaged}");
+    assert!(whole > 200, "arm and fin 4 should be visible: {whole}");
+    assert!(
+        (damaged as f64) < 0.6 * whole as f64,
+        "damaged {damaged} vs whole {whole}"
+    );
+}
