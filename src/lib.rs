@@ -6,11 +6,15 @@
 //! window on top; nothing below depends on it.
 
 pub mod analysis;
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 #[cfg(feature = "gui")]
 pub mod render;
 pub mod scenario;
 pub mod sim;
+#[cfg(feature = "gui")]
+pub mod ui;
 
 pub use scenario::Scenario;
 pub use sim::world::World;

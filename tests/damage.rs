@@ -23,6 +23,17 @@ fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
     let short = fin_half_length(&w, 3).expect("fin 4");
     assert!((short / full - 0.1).abs() < 1e-6, "{short} vs {full}");
     assert_eq!(w.body().as_swimmer().expect("swimmer").fin_fraction(3), 0.1);
+    // The short fin's tiny inertia stays stable: speeds and fin angles stay physical.
+    let mut w = w;
+    let (mut max_speed, mut max_phi) = (0.0f64, 0.0f64);
+    while w.cycle() < 20.0 {
+        w.step().expect("finite");
+        let (_, v) = w.body().com();
+        max_speed = max_speed.max(v[0].hypot(v[1]));
+        max_phi = max_phi.max(w.body().as_swimmer().expect("swimmer").fin(3).0.abs());
+    }
+    assert!(max_speed < 0.3, "COM speed {max_speed} m/s");
+    assert!(max_phi < 1.6, "short fin bent {max_phi} rad");
 }
 
 #[test]
@@ -46,8 +57,11 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
     let mut w = World::new(&s);
     let mut fin_cut_at = None;
     let mut arm_gone_at = None;
+    let mut max_speed = 0.0f64;
     while w.cycle() < 6.0 {
         w.step().expect("no blow-up after damage");
+        let (_, v) = w.body().com();
+        max_speed = max_speed.max(v[0].hypot(v[1]));
         if fin_cut_at.is_none() && w.body().as_swimmer().expect("swimmer").fin_fraction(3) < 1.0 {
             fin_cut_at = Some(w.cycle());
         }
@@ -60,6 +74,11 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
     let arm = arm_gone_at.expect("arm removed");
     assert!(fin >= 1.5 && fin < 1.5 + 2.0 * dt_cycles, "{fin}");
     assert!(arm >= 3.0 && arm < 3.0 + 2.0 * dt_cycles, "{arm}");
+    // Physically bounded: a shortened fin must not make the passive dynamics unstable.
+    assert!(
+        max_speed < 0.3,
+        "COM speed reached {max_speed} m/s after damage"
+    );
     // The unit of the removed arm drives nothing.
     assert_eq!(w.torques_nm()[1], 0.0);
     // Re-attaching works too.

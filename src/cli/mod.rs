@@ -85,15 +85,22 @@ pub fn main_with(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        None => {
-            println!(
-                "chaoslab: the live lab window is not built yet (it arrives with the window issue).\n\
-                 Headless commands:\n  chaoslab run swimmer --cycles 200 --out out/demo\n  chaoslab bench\n  chaoslab scenarios\n\
-                 See `chaoslab --help`."
-            );
-            Ok(())
-        }
+        None => open_lab(),
     }
+}
+
+#[cfg(feature = "gui")]
+fn open_lab() -> Result<()> {
+    let text = builtin("swimmer").context("the built-in swimmer scenario")?;
+    crate::app::run_window(Scenario::parse(text, "swimmer", &[])?)
+}
+
+#[cfg(not(feature = "gui"))]
+fn open_lab() -> Result<()> {
+    anyhow::bail!(
+        "this build has no window (built without the `gui` feature). Headless commands:\n  \
+         chaoslab run swimmer --cycles 200 --out out/demo\n  chaoslab bench\n  chaoslab scenarios"
+    )
 }
 
 /// Default output folder of a run.

@@ -5,6 +5,7 @@
 //! per-instance data (model and normal matrices, colour) and draws the floor, then the bodies.
 
 pub mod mesh;
+pub mod pick;
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Quat, Vec3};

@@ -302,9 +302,17 @@ impl Swimmer {
         self.physics
             .impulse_joints
             .insert(self.torso, arm, shoulder, true);
+        // The fin's linear spring and damper are the wrist joint's motor, which rapier solves
+        // implicitly: a shortened fin (inertia ÷ 1000) would make an explicit damper unstable.
         let wrist = RevoluteJointBuilder::new(Vec3::Z)
             .local_anchor1(Vec3::X * p.arm_length_m as f32)
-            .local_anchor2(Vec3::ZERO);
+            .local_anchor2(Vec3::ZERO)
+            .motor_model(MotorModel::ForceBased)
+            .motor_position(
+                0.0,
+                p.fin_stiffness_nm_per_rad as f32,
+                p.fin_damping_nms as f32,
+            );
         self.physics.impulse_joints.insert(arm, fin, wrist, true);
         let w = 0.5 * p.arm_width_m as f32;
         let arm_strips = hydro::box_strips(0.0, p.arm_length_m as f32, w, w, 0b1110, &p.hydro);
@@ -452,9 +460,10 @@ impl Swimmer {
                 t += -p.soft_limit_stiffness_nm_per_rad * over - p.soft_limit_damping_nms * thd;
             }
             joint_torque[k] = t as f32;
-            fin_torque[k] = (-p.fin_stiffness_nm_per_rad * phi
-                - p.fin_cubic_nm_per_rad3 * phi * phi * phi
-                - p.fin_damping_nms * phid) as f32;
+            // The linear spring and the damper act through the wrist motor; only the cubic part
+            // (zero by default) is applied here.
+            let _ = phid;
+            fin_torque[k] = (-p.fin_cubic_nm_per_rad3 * phi * phi * phi) as f32;
         }
         let bodies = &mut self.physics.bodies;
         for (_, b) in bodies.iter_mut() {

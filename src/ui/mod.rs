@@ -1,0 +1,248 @@
+//! egui panels of the lab. They read the app's state and return commands; they never change the
+//! simulation themselves (the app applies the commands in one place).
+
+use eframe::egui;
+use egui_plot::{Legend, Line, Plot, VLine};
+
+use crate::app::{LabApp, UiCommand};
+use crate::scenario::{Damage, BUILTIN};
+use crate::sim::scene::ARM_COLOURS;
+use crate::sim::world::Command;
+
+fn arm_colour(k: usize) -> egui::Color32 {
+    let c = ARM_COLOURS[k % 4];
+    egui::Color32::from_rgb(
+        (c[0] * 255.0) as u8,
+        (c[1] * 255.0) as u8,
+        (c[2] * 255.0) as u8,
+    )
+}
+
+/// The control panel: clock, speed, scenario, controller parameters and toggles, damage.
+pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
+    let mut out = Vec::new();
+    let w = &app.world;
+    let c = w.controller();
+    ui.heading("chaoslab");
+    ui.label(format!("t = {:.1} s, cycle {:.1}", w.time_s(), w.cycle()));
+    ui.label(format!(
+        "{:.0} fps, {:.0} steps/s, {:.1}× real time",
+        app.driver.fps, app.driver.steps_per_s, app.driver.real_time_factor
+    ));
+    ui.label(format!(
+        "E {:.4} m/s  E_d {:.4}  μ {:.2e}  η {:.2}",
+        c.e(),
+        c.e_d(),
+        c.mu(),
+        c.eta()
+    ));
+    if let Some(m) = &app.message {
+        ui.colored_label(egui::Color32::LIGHT_RED, m);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button(if app.driver.paused {
+                "Resume (Space)"
+            } else {
+                "Pause (Space)"
+            })
+            .clicked()
+        {
+            out.push(UiCommand::TogglePause);
+        }
+        if ui
+            .add_enabled(app.driver.paused, egui::Button::new("Step (Right)"))
+            .clicked()
+        {
+            out.push(UiCommand::Step);
+        }
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.label("speed");
+        for (label, s) in [
+            ("0.1×", Some(0.1)),
+            ("1×", Some(1.0)),
+            ("10×", Some(10.0)),
+            ("max", None),
+        ] {
+            if ui.selectable_label(app.driver.speed == s, label).clicked() {
+                out.push(UiCommand::SetSpeed(s));
+            }
+        }
+    });
+    let mut follow = app.follow;
+    if ui.checkbox(&mut follow, "follow robot").changed() {
+        out.push(UiCommand::SetFollow(follow));
+    }
+    ui.separator();
+    egui::ComboBox::from_label("scenario")
+        .selected_text(app.scenario.name.clone())
+        .show_ui(ui, |ui| {
+            for (name, _) in BUILTIN {
+                if ui
+                    .selectable_label(app.scenario.name == *name, *name)
+                    .clicked()
+                {
+                    out.push(UiCommand::Load(name.to_string()));
+                }
+            }
+        });
+    ui.horizontal(|ui| {
+        ui.label(format!("seed {}", app.scenario.seed));
+        if ui.button("reset").clicked() {
+            out.push(UiCommand::Reset(app.scenario.seed));
+        }
+        if ui.button("new seed").clicked() {
+            out.push(UiCommand::Reset(app.scenario.seed.wrapping_add(1)));
+        }
+    });
+    ui.separator();
+    ui.label("controller");
+    let mut p = c.params().clone();
+    let mut changed = false;
+    changed |= ui
+        .add(egui::Slider::new(&mut p.mu_c, 0.0..=crate::sim::neural::params::MU_C_MAX).text("μ_c"))
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut p.tau_s, 0.1..=2.0).text("τ (s)"))
+        .changed();
+    for (v, name) in [
+        (&mut p.tau_e_cycles, "τ_E (cycles)"),
+        (&mut p.tau_d_cycles, "τ_d (cycles)"),
+        (&mut p.tau_mu_cycles, "τ_μ (cycles)"),
+        (&mut p.tau_h_cycles, "τ_h (cycles)"),
+        (&mut p.tau_eta_cycles, "τ_η (cycles)"),
+    ] {
+        changed |= ui
+            .add(
+                egui::Slider::new(v, 0.1..=100.0)
+                    .logarithmic(true)
+                    .text(name),
+            )
+            .changed();
+    }
+    changed |= ui.checkbox(&mut p.search, "chaotic search").changed();
+    if !p.search {
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut p.mu_fixed, 0.0..=crate::sim::neural::params::MU_C_MAX)
+                    .text("fixed μ"),
+            )
+            .changed();
+    }
+    changed |= ui.checkbox(&mut p.sam, "sensor adaptation (SAM)").changed();
+    changed |= ui
+        .checkbox(&mut p.learning, "oscillator learning")
+        .changed();
+    if changed {
+        out.push(UiCommand::Sim(Command::SetController(p)));
+    }
+    if ui.button("reset E_d").clicked() {
+        out.push(UiCommand::Sim(Command::ResetEd));
+    }
+    ui.separator();
+    ui.label("damage (or click a fin / lower leg in the view)");
+    if let Some(s) = w.body().as_swimmer() {
+        for k in 0..4 {
+            ui.horizontal(|ui| {
+                ui.colored_label(arm_colour(k), format!("arm {}", k + 1));
+                let mut short = s.fin_fraction(k) < 1.0;
+                if ui.checkbox(&mut short, "fin 10 %").changed() {
+                    let fraction = if short { 0.1 } else { 1.0 };
+                    out.push(UiCommand::Sim(Command::Damage(Damage::ShortenFin {
+                        arm: k + 1,
+                        fraction,
+                    })));
+                }
+                let mut removed = !s.has_arm(k);
+                if ui.checkbox(&mut removed, "removed").changed() {
+                    let d = if removed {
+                        Damage::RemoveArm { arm: k + 1 }
+                    } else {
+                        Damage::RestoreArm { arm: k + 1 }
+                    };
+                    out.push(UiCommand::Sim(Command::Damage(d)));
+                }
+            });
+        }
+    }
+    if let Some(q) = w.body().as_quadruped() {
+        for leg in 0..4 {
+            ui.horizontal(|ui| {
+                ui.colored_label(arm_colour(leg), format!("leg {}", leg + 1));
+                let mut short = q.lower_fraction(leg) < 1.0;
+                if ui.checkbox(&mut short, "short").changed() {
+                    let fraction = if short { 0.5 } else { 1.0 };
+                    out.push(UiCommand::Sim(Command::Damage(Damage::ShortenLowerLeg {
+                        leg: leg + 1,
+                        fraction,
+                    })));
+                }
+                for (j, name) in [(2 * leg, "hip off"), (2 * leg + 1, "knee off")] {
+                    let mut off = !q.muscles_on(j);
+                    if ui.checkbox(&mut off, name).changed() {
+                        let d = if off {
+                            Damage::DisableJoint { joint: j + 1 }
+                        } else {
+                            Damage::EnableJoint { joint: j + 1 }
+                        };
+                        out.push(UiCommand::Sim(Command::Damage(d)));
+                    }
+                }
+            });
+        }
+    }
+    out
+}
+
+/// The plots: E, E_d, μ and η, and the joint angles, over a window of cycles; damage marked.
+pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
+    let end = app.history.back().map_or(0.0, |s| s.cycle);
+    let start = end - app.window_cycles;
+    let pts = |f: &dyn Fn(&crate::app::Sample) -> f64| -> Vec<[f64; 2]> {
+        app.history
+            .iter()
+            .filter(|s| s.cycle >= start)
+            .map(|s| [s.cycle, f(s)])
+            .collect()
+    };
+    let height = (ui.available_height() / 2.0 - 8.0).max(60.0);
+    let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
+        for &m in &app.damage_marks {
+            plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
+        }
+    };
+    ui.columns(2, |cols| {
+        Plot::new("performance")
+            .height(height)
+            .legend(Legend::default())
+            .show(&mut cols[0], |p| {
+                p.line(Line::new("E (m/s)", pts(&|s| s.e)));
+                p.line(Line::new("E_d (m/s)", pts(&|s| s.e_d)));
+                marks(p);
+            });
+        Plot::new("mu_eta")
+            .height(height)
+            .legend(Legend::default())
+            .show(&mut cols[0], |p| {
+                p.line(Line::new("μ", pts(&|s| s.mu)));
+                p.line(Line::new("η × 0.1", pts(&|s| 0.1 * s.eta)));
+                marks(p);
+            });
+        Plot::new("joints")
+            .height(2.0 * height + 8.0)
+            .legend(Legend::default())
+            .show(&mut cols[1], |p| {
+                for k in 0..4 {
+                    p.line(
+                        Line::new(
+                            format!("θ limb {}", k + 1),
+                            pts(&|s| s.theta[k] + 2.0 * k as f64),
+                        )
+                        .color(arm_colour(k)),
+                    );
+                }
+                marks(p);
+            });
+    });
+}

@@ -1,0 +1,99 @@
+//! The lab window's UI, driven headless with egui_kittest on the software adapter: clicking a
+//! damage toggle and clicking the fin in the 3D view change the simulated body; moving the μ_c
+//! slider changes the controller's μ_c. All changes go through the app's one command queue.
+#![cfg(feature = "gui")]
+
+use chaoslab::app::LabApp;
+use chaoslab::Scenario;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+
+fn harness() -> Harness<'static, LabApp> {
+    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
+    let scenario = Scenario::parse(text, "swimmer", &[]).expect("valid");
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 820.0))
+        .wgpu()
+        .build_eframe(move |_cc| LabApp::new(scenario));
+    h.state_mut().driver.paused = true;
+    h.run_steps(3);
+    h
+}
+
+fn fin4(h: &Harness<'_, LabApp>) -> f64 {
+    h.state()
+        .world
+        .body()
+        .as_swimmer()
+        .expect("swimmer")
+        .fin_fraction(3)
+}
+
+#[test]
+fn damage_toggle_shortens_the_fin() {
+    let mut h = harness();
+    assert_eq!(fin4(&h), 1.0);
+    h.query_all_by_label("fin 10 %")
+        .nth(3)
+        .expect("four fin toggles")
+        .click();
+    h.run_steps(3);
+    assert_eq!(fin4(&h), 0.1);
+    assert_eq!(h.state().damage_marks.len(), 1, "the plots mark the damage");
+}
+
+#[test]
+fn clicking_the_fin_in_the_view_damages_it() {
+    let mut h = harness();
+    let rect = h.state().view_rect.expect("the 3D view was drawn");
+    // Project fin 4's centre to the screen with the app's own camera.
+    let scene = h.state().world.scene();
+    let fin = scene
+        .bodies
+        .iter()
+        .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
+        .expect("fin 4");
+    let vp = h.state().camera.view_proj(rect.width() / rect.height());
+    let ndc = vp.project_point3(glam::Vec3::from(fin.translation));
+    let pos = egui::pos2(
+        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
+        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
+    );
+    h.hover_at(pos);
+    h.run_steps(2);
+    assert_eq!(
+        h.state().hover,
+        Some(chaoslab::sim::scene::Part::Fin(3)),
+        "hover highlights the fin"
+    );
+    h.drag_at(pos);
+    h.run_steps(1);
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(3);
+    assert_eq!(fin4(&h), 0.1, "the click shortened fin 4");
+}
+
+#[test]
+fn mu_c_slider_changes_the_controller() {
+    let mut h = harness();
+    let before = h.state().world.controller().params().mu_c;
+    // The slider and its value box share the label: the slider is the wider of the two.
+    let rect = h
+        .query_all_by_label("μ_c")
+        .map(|n| n.rect())
+        .max_by(|a, b| a.width().total_cmp(&b.width()))
+        .expect("μ_c slider");
+    // Click near the left end of the slider's track.
+    let pos = egui::pos2(rect.left() + 3.0, rect.center().y);
+    h.drag_at(pos);
+    h.run_steps(1);
+    h.drop_at(pos);
+    h.run_steps(3);
+    let after = h.state().world.controller().params().mu_c;
+    assert!(after < before - 0.1, "μ_c {before} → {after}");
+}
