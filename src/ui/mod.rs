@@ -195,7 +195,8 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     out
 }
 
-/// The plots: E, E_d, μ and η, and the joint angles, over a window of cycles; damage marked.
+/// The plots: E and E_d, μ and η, phase differences of limbs 1–2, 1–3, 1–4 (Hilbert), and the
+/// joint angles, over a window of cycles, each damage marked.
 pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
     let end = app.history.back().map_or(0.0, |s| s.cycle);
     let start = end - app.window_cycles;
@@ -229,8 +230,33 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
                 p.line(Line::new("η × 0.1", pts(&|s| 0.1 * s.eta)));
                 marks(p);
             });
+        // Phase differences from the analytic signal of each limb's angle over the window.
+        let samples: Vec<&crate::app::Sample> =
+            app.history.iter().filter(|s| s.cycle >= start).collect();
+        let phases: Vec<Vec<f64>> = (0..4)
+            .map(|k| {
+                crate::analysis::phase::instantaneous_phase(
+                    &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        Plot::new("phases")
+            .height(height)
+            .legend(Legend::default())
+            .show(&mut cols[1], |p| {
+                for k in 1..4 {
+                    let d = crate::analysis::phase::phase_difference(&phases[0], &phases[k]);
+                    let pts: Vec<[f64; 2]> = samples
+                        .iter()
+                        .zip(d.iter())
+                        .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
+                        .collect();
+                    p.line(Line::new(format!("phase 1–{} (π)", k + 1), pts).color(arm_colour(k)));
+                }
+                marks(p);
+            });
         Plot::new("joints")
-            .height(2.0 * height + 8.0)
+            .height(height)
             .legend(Legend::default())
             .show(&mut cols[1], |p| {
                 for k in 0..4 {
