@@ -303,21 +303,14 @@ impl LabApp {
                     crate::render::COLOR_FORMAT,
                 ),
             };
-            let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("3d view"),
-                size: wgpu::Extent3d {
-                    width: size[0],
-                    height: size[1],
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: crate::render::COLOR_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
+            let texture = crate::render::create_target(
+                &rs.device,
+                "3d view",
+                size[0],
+                size[1],
+                crate::render::COLOR_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            );
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             let id = rs.renderer.write().register_native_texture(
                 &rs.device,
