@@ -118,7 +118,8 @@ pub struct LabApp {
 
 struct View3d {
     renderer: Renderer,
-    texture: wgpu::Texture,
+    /// Kept alive for the view and the egui texture that sample it.
+    _texture: wgpu::Texture,
     view: wgpu::TextureView,
     id: egui::TextureId,
     size: [u32; 2],
@@ -319,7 +320,7 @@ impl LabApp {
             );
             self.view = Some(View3d {
                 renderer,
-                texture,
+                _texture: texture,
                 view,
                 id,
                 size,
@@ -335,7 +336,6 @@ impl LabApp {
         v.renderer.highlight = self.hover;
         v.renderer
             .render(&v.view, size[0], size[1], &scene, &self.camera);
-        let _ = &v.texture;
         let response = ui.add(
             egui::Image::new((v.id, egui::vec2(size[0] as f32 / ppp, size[1] as f32 / ppp)))
                 .sense(egui::Sense::click_and_drag()),

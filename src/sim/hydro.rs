@@ -59,7 +59,6 @@ pub fn box_strips(
     let half_rho_cd = (0.5 * params.density_kg_m3 * params.drag_coefficient) as f32;
     let depth = 2.0 * hz;
     let mut strips = Vec::with_capacity(4 * n);
-    let xc = 0.5 * (x0 + x1);
     let lx = x1 - x0;
     let ly = 2.0 * hy;
     // ±x faces: strips along y.
@@ -89,7 +88,6 @@ pub fn box_strips(
                 coeff: half_rho_cd * depth * lx / n as f32,
             });
         }
-        let _ = xc;
     }
     strips
 }

@@ -313,9 +313,7 @@ impl Quadruped {
         };
         let axis_world = *b1.rotation() * (data.local_frame1.rotation * Vec3::X);
         let rate = (b2.angvel() - b1.angvel()).dot(axis_world);
-        let (a, w) = (angle * sign, rate * sign);
-        let _ = sign;
-        (a as f64, w as f64)
+        ((angle * sign) as f64, (rate * sign) as f64)
     }
 
     /// rapier's own angle of joint `j` (for checking the sign and offset conventions).

@@ -452,7 +452,7 @@ impl Swimmer {
                 theta_rad: th,
                 theta_dot_rad_s: thd,
                 phi_rad: phi,
-                phi_dot_rad_s: phid,
+                ..
             } = states[k];
             let mut t = torques_nm[k];
             if p.joint_limit_mode == JointLimitMode::Soft && th.abs() > p.joint_limit_rad {
@@ -462,7 +462,6 @@ impl Swimmer {
             joint_torque[k] = t as f32;
             // The linear spring and the damper act through the wrist motor; only the cubic part
             // (zero by default) is applied here.
-            let _ = phid;
             fin_torque[k] = (-p.fin_cubic_nm_per_rad3 * phi * phi * phi) as f32;
         }
         let bodies = &mut self.physics.bodies;
