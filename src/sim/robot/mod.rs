@@ -11,6 +11,29 @@ use serde::{Deserialize, Serialize};
 use crate::sim::neural::BvpForm;
 use crate::sim::scene::SceneBody;
 
+/// Names of the 13 words [`body_words`] gives per body.
+pub const BODY_WORD_NAMES: [&str; 13] = [
+    "x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
+];
+
+/// A body's pose and velocity as 13 words: translation, rotation (x, y, z, w), linear and angular
+/// velocity. The one layout used for digests and blow-up checks.
+pub fn body_words(b: &rapier3d::dynamics::RigidBody) -> [f32; 13] {
+    let (t, r, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+    [
+        t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
+    ]
+}
+
+/// The first non-finite word of a body: its name and value.
+pub fn first_non_finite_word(b: &rapier3d::dynamics::RigidBody) -> Option<(&'static str, f64)> {
+    let words = body_words(b);
+    words
+        .iter()
+        .position(|x| !x.is_finite())
+        .map(|i| (BODY_WORD_NAMES[i], words[i] as f64))
+}
+
 /// Which robot a scenario builds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -485,33 +485,24 @@ impl Quadruped {
     /// Every body's pose and velocity in a fixed order, as f32s.
     pub fn state_words(&self, out: &mut Vec<f32>) {
         for h in self.parts() {
-            let b = &self.physics.bodies[h];
-            let (t, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
-            out.extend_from_slice(&[
-                t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z,
-            ]);
+            out.extend_from_slice(&super::body_words(&self.physics.bodies[h]));
         }
     }
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        let names = [
-            "x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
-        ];
-        let mut words = Vec::with_capacity(9 * 13);
-        self.state_words(&mut words);
-        if words.iter().sum::<f32>().is_finite() {
-            return None;
-        }
-        let i = words.iter().position(|x| !x.is_finite())?;
-        let body = match i / 13 {
-            0 => "torso".to_string(),
-            b => format!(
-                "{} leg {}",
-                if b % 2 == 1 { "upper" } else { "lower" },
-                (b - 1) / 2 + 1
-            ),
-        };
-        Some((body, names[i % 13], words[i] as f64))
+        self.parts().enumerate().find_map(|(b, h)| {
+            super::first_non_finite_word(&self.physics.bodies[h]).map(|(var, v)| {
+                let body = match b {
+                    0 => "torso".to_string(),
+                    b => format!(
+                        "{} leg {}",
+                        if b % 2 == 1 { "upper" } else { "lower" },
+                        (b - 1) / 2 + 1
+                    ),
+                };
+                (body, var, v)
+            })
+        })
     }
 }

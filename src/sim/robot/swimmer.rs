@@ -547,19 +547,8 @@ impl Swimmer {
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        let names = [
-            "x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
-        ];
         let check = |h: RigidBodyHandle, name: &dyn Fn() -> String| {
-            let b = &self.physics.bodies[h];
-            let (t, r, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
-            let words = [
-                t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
-            ];
-            words
-                .iter()
-                .position(|x| !x.is_finite())
-                .map(|i| (name(), names[i], words[i] as f64))
+            super::first_non_finite_word(&self.physics.bodies[h]).map(|(var, v)| (name(), var, v))
         };
         if let Some(e) = check(self.torso, &|| "torso".to_string()) {
             return Some(e);
@@ -578,20 +567,10 @@ impl Swimmer {
 
     /// Every body's pose and velocity, in a fixed order (torso, then per arm: arm, fin), as f32s.
     pub fn state_words(&self, out: &mut Vec<f32>) {
-        let mut push = |h: RigidBodyHandle| {
-            let b = &self.physics.bodies[h];
-            let t = b.translation();
-            let r = b.rotation();
-            let v = b.linvel();
-            let w = b.angvel();
-            out.extend_from_slice(&[
-                t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
-            ]);
-        };
-        push(self.torso);
+        out.extend_from_slice(&super::body_words(&self.physics.bodies[self.torso]));
         for a in self.arms.iter().flatten() {
-            push(a.arm);
-            push(a.fin);
+            out.extend_from_slice(&super::body_words(&self.physics.bodies[a.arm]));
+            out.extend_from_slice(&super::body_words(&self.physics.bodies[a.fin]));
         }
     }
 }
