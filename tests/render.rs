@@ -113,3 +113,58 @@ fn damaged_fin_renders_shorter() {
         "damaged {damaged} vs whole {whole}"
     );
 }
+
+/// Pixels with the hue of a saturated overlay colour, however brightly lit (no water tint on
+/// land). The image is sRGB: under lighting, channel ratios go as the linear ratios^(1/2.2).
+fn pixels_like(rgba: &[u8], colour: [f32; 4]) -> usize {
+    let cmax = colour[..3].iter().cloned().fold(0.0f32, f32::max);
+    let share: Vec<f32> = colour[..3].iter().map(|c| (c / cmax).powf(1.0 / 2.2)).collect();
+    rgba.chunks(4)
+        .filter(|p| {
+            let px = [p[0] as f32, p[1] as f32, p[2] as f32];
+            let bright = px.iter().cloned().fold(0.0f32, f32::max);
+            if bright < 60.0 {
+                return false;
+            }
+            // Same hue: each channel's share of the brightest matches the colour's within 0.12.
+            (0..3).all(|i| (px[i] / bright - share[i]).abs() < 0.12)
+        })
+        .count()
+}
+
+#[test]
+fn overlays_draw_the_loads_and_the_trail() {
+    use chaoslab::render::{Overlays, TORQUE_COLOUR};
+    let mut r = renderer();
+    let w = world("quadruped", 3.0);
+    r.overlays = Overlays {
+        trail: false,
+        fluid_forces: false,
+        joint_torques: false,
+        ..Overlays::default()
+    };
+    let bare = shot(&r, &w);
+    r.overlays.joint_torques = true;
+    let torques = shot(&r, &w);
+    if std::env::var_os("KEEP_RENDERS").is_some() {
+        let _ = write_png(&std::env::temp_dir().join("overlay-torques.png"), W, H, &torques);
+    }
+    let (before, after) = (
+        pixels_like(&bare, TORQUE_COLOUR),
+        pixels_like(&torques, TORQUE_COLOUR),
+    );
+    eprintln!("torque-colour pixels: off {before}, on {after}");
+    assert!(before < 5, "no magenta without the overlay: {before}");
+    assert!(after > 40, "torque arrows drawn: {after}");
+    // The trail of a walking quadruped is a light line on the grey ground (same hue as the
+    // ground, so count changed pixels rather than a colour).
+    r.overlays.joint_torques = false;
+    r.overlays.trail = true;
+    let trail = shot(&r, &w);
+    let changed = bare
+        .chunks(4)
+        .zip(trail.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 20, "the trail changes the image: {changed} pixels");
+}

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use crate::render::{write_png, OrbitCamera, Renderer};
+use crate::render::{write_png, OrbitCamera, Overlays, Renderer};
 use crate::World;
 
 /// Arguments of `snapshot`.
@@ -26,9 +26,35 @@ pub struct SnapshotArgs {
     /// Override scenario keys (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// Overlays to draw, comma-separated: trail, forces, torques, or none.
+    #[arg(long, value_delimiter = ',', default_value = "trail")]
+    pub overlay: Vec<Overlay>,
     /// Output PNG.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// An overlay of the 3D view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Overlay {
+    /// The centre-of-mass trail.
+    Trail,
+    /// Fluid-force arrows.
+    Forces,
+    /// Muscle-torque arrows.
+    Torques,
+    /// Nothing.
+    None,
+}
+
+/// The renderer's overlay switches for a list of overlays.
+pub fn overlays(list: &[Overlay]) -> Overlays {
+    Overlays {
+        trail: list.contains(&Overlay::Trail),
+        fluid_forces: list.contains(&Overlay::Forces),
+        joint_torques: list.contains(&Overlay::Torques),
+        ..Overlays::default()
+    }
 }
 
 /// Parses `WxH`.
@@ -70,7 +96,8 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<()> {
     let scenario = super::load_scenario(&args.scenario, args.seed, None, &args.sets)?;
     let mut world = World::new(&scenario);
     advance(&mut world, args.cycles)?;
-    let renderer = Renderer::headless()?;
+    let mut renderer = Renderer::headless()?;
+    renderer.overlays = overlays(&args.overlay);
     let scene = world.scene();
     let rgba = renderer.render_to_rgba(&scene, &OrbitCamera::framing(&scene), w, h)?;
     write_png(&args.out, w, h, &rgba)

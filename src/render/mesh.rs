@@ -94,3 +94,53 @@ pub fn sphere(rings: usize, segments: usize) -> Vec<Vertex> {
     }
     v
 }
+
+/// Triangle list of the cone along x: base disc of radius 1 at x = −1, apex at x = +1.
+pub fn cone(segments: usize) -> Vec<Vertex> {
+    let mut v = Vec::with_capacity(6 * segments);
+    let ring = |k: usize| {
+        let a = std::f32::consts::TAU * k as f32 / segments as f32;
+        (a.cos(), a.sin())
+    };
+    // Side normals lean forward: the slope is 2 along x per 1 of radius.
+    let side = |c: f32, s: f32| {
+        let n = [0.5f32, c, s];
+        let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        [n[0] / l, n[1] / l, n[2] / l]
+    };
+    for k in 0..segments {
+        let (c0, s0) = ring(k);
+        let (c1, s1) = ring(k + 1);
+        let (cm, sm) = (0.5 * (c0 + c1), 0.5 * (s0 + s1));
+        v.extend([
+            Vertex {
+                pos: [-1.0, c0, s0],
+                normal: side(c0, s0),
+            },
+            Vertex {
+                pos: [-1.0, c1, s1],
+                normal: side(c1, s1),
+            },
+            Vertex {
+                pos: [1.0, 0.0, 0.0],
+                normal: side(cm, sm),
+            },
+        ]);
+        let base = [-1.0f32, 0.0, 0.0];
+        v.extend([
+            Vertex {
+                pos: [-1.0, 0.0, 0.0],
+                normal: base,
+            },
+            Vertex {
+                pos: [-1.0, c1, s1],
+                normal: base,
+            },
+            Vertex {
+                pos: [-1.0, c0, s0],
+                normal: base,
+            },
+        ]);
+    }
+    v
+}

@@ -12,7 +12,7 @@ use glam::{Mat3, Mat4, Quat, Vec3};
 use thiserror::Error;
 use wgpu::util::DeviceExt;
 
-use crate::sim::scene::{Part, Scene, Shape};
+use crate::sim::scene::{LoadKind, Part, Scene, Shape};
 
 /// Colour format the renderer draws in.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -120,6 +120,46 @@ impl Instance {
     }
 }
 
+/// Optional overlays drawn over the bodies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Overlays {
+    /// The centre-of-mass trail (white).
+    pub trail: bool,
+    /// Fluid-force arrows (cyan), from each body's centre of mass.
+    pub fluid_forces: bool,
+    /// Muscle-torque arrows (magenta) along each joint axis, right-hand rule.
+    pub joint_torques: bool,
+    /// Multiplies the base arrow lengths ([`ARROW_M_PER_UNIT_WATER`], [`ARROW_M_PER_UNIT_LAND`]).
+    pub arrow_scale: f32,
+}
+
+/// Arrow length per N or Nm in water (the swimmer's loads: mean ≈ 0.1, peaks ≈ 1).
+pub const ARROW_M_PER_UNIT_WATER: f32 = 0.5;
+/// Arrow length per Nm on land (the quadruped's torques: mean ≈ 5, peaks ≈ 20).
+pub const ARROW_M_PER_UNIT_LAND: f32 = 0.03;
+
+impl Default for Overlays {
+    fn default() -> Self {
+        Self {
+            trail: true,
+            fluid_forces: false,
+            joint_torques: false,
+            arrow_scale: 1.0,
+        }
+    }
+}
+
+/// Colour of the centre-of-mass trail.
+pub const TRAIL_COLOUR: [f32; 4] = [0.95, 0.95, 0.92, 1.0];
+/// Colour of fluid-force arrows.
+pub const FORCE_COLOUR: [f32; 4] = [0.10, 0.95, 0.95, 1.0];
+/// Colour of muscle-torque arrows.
+pub const TORQUE_COLOUR: [f32; 4] = [0.95, 0.20, 0.95, 1.0];
+/// Longest arrow drawn (m); longer loads are clipped to it.
+pub const MAX_ARROW_M: f32 = 0.6;
+/// Most trail segments drawn; longer trails are thinned evenly.
+pub const MAX_TRAIL_SEGMENTS: usize = 400;
+
 struct MeshBuf {
     vertices: wgpu::Buffer,
     count: u32,
@@ -130,17 +170,36 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     scene_pipeline: wgpu::RenderPipeline,
+    /// The scene pipeline without depth test, for load arrows that must show through bodies.
+    arrow_pipeline: wgpu::RenderPipeline,
     ground_pipeline: wgpu::RenderPipeline,
     camera_buf: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    meshes: [MeshBuf; 3],
+    meshes: [MeshBuf; 4],
     /// Parts drawn highlighted (hover or selection), brightened.
     pub highlight: Option<Part>,
+    /// Which overlays to draw.
+    pub overlays: Overlays,
 }
 
 const CUBE: usize = 0;
 const CYLINDER: usize = 1;
 const SPHERE: usize = 2;
+const CONE: usize = 3;
+
+/// A rod (unit cylinder scaled) from `a` to `b` of radius `r`, or `None` if degenerate.
+fn rod(a: Vec3, b: Vec3, r: f32, colour: [f32; 4]) -> Option<Instance> {
+    let d = b - a;
+    let len = d.length();
+    (len > 1e-6 && len.is_finite()).then(|| {
+        Instance::new(
+            0.5 * (a + b),
+            Quat::from_rotation_arc(Vec3::X, d / len),
+            Vec3::new(0.5 * len, r, r),
+            colour,
+        )
+    })
+}
 
 impl Renderer {
     /// A renderer on its own device, for off-screen images (no window, no display).
@@ -246,41 +305,55 @@ impl Renderer {
             blend: Some(wgpu::BlendState::REPLACE),
             write_mask: wgpu::ColorWrites::ALL,
         })];
-        let scene_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("scene pipeline"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &scene_shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<mesh::Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &vertex_attrs,
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Instance>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &instance_attrs,
-                    }),
-                ],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: depth.clone(),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &scene_shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &target,
+        let scene_pipeline_with = |label: &str, depth: Option<wgpu::DepthStencilState>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &scene_shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[
+                        Some(wgpu::VertexBufferLayout {
+                            array_stride: std::mem::size_of::<mesh::Vertex>() as u64,
+                            step_mode: wgpu::VertexStepMode::Vertex,
+                            attributes: &vertex_attrs,
+                        }),
+                        Some(wgpu::VertexBufferLayout {
+                            array_stride: std::mem::size_of::<Instance>() as u64,
+                            step_mode: wgpu::VertexStepMode::Instance,
+                            attributes: &instance_attrs,
+                        }),
+                    ],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: depth,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &scene_shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &target,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let scene_pipeline = scene_pipeline_with("scene pipeline", depth.clone());
+        // Arrows test depth among themselves only: drawn last, they always show.
+        let arrow_pipeline = scene_pipeline_with(
+            "arrow pipeline",
+            Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::Always),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
             }),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         let ground_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("ground pipeline"),
             layout: Some(&pipeline_layout),
@@ -317,16 +390,19 @@ impl Renderer {
             upload("cube mesh", mesh::cube()),
             upload("cylinder mesh", mesh::cylinder(24)),
             upload("sphere mesh", mesh::sphere(12, 24)),
+            upload("cone mesh", mesh::cone(16)),
         ];
         Self {
             device,
             queue,
             scene_pipeline,
+            arrow_pipeline,
             ground_pipeline,
             camera_buf,
             bind_group,
             meshes,
             highlight: None,
+            overlays: Overlays::default(),
         }
     }
 
@@ -335,8 +411,59 @@ impl Renderer {
         &self.device
     }
 
-    fn instances(&self, scene: &Scene) -> [Vec<Instance>; 3] {
-        let mut out: [Vec<Instance>; 3] = Default::default();
+    /// Trail segments go with the bodies (`out`); load arrows into `arrows`.
+    fn overlay_instances(
+        &self,
+        scene: &Scene,
+        out: &mut [Vec<Instance>; 4],
+        arrows: &mut [Vec<Instance>; 4],
+    ) {
+        let o = &self.overlays;
+        // Slightly above the ground so the trail of a walker does not fight the grid.
+        let lift = if scene.in_water { 0.0 } else { 0.01 };
+        if o.trail && scene.trail.len() >= 2 {
+            let n = scene.trail.len();
+            let stride = (n - 1).div_ceil(MAX_TRAIL_SEGMENTS).max(1);
+            let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+            if idx.last() != Some(&(n - 1)) {
+                idx.push(n - 1);
+            }
+            for w in idx.windows(2) {
+                let a = Vec3::from(scene.trail[w[0]]) + Vec3::Z * lift;
+                let b = Vec3::from(scene.trail[w[1]]) + Vec3::Z * lift;
+                out[CYLINDER].extend(rod(a, b, 0.006, TRAIL_COLOUR));
+            }
+        }
+        let base = if scene.in_water {
+            ARROW_M_PER_UNIT_WATER
+        } else {
+            ARROW_M_PER_UNIT_LAND
+        };
+        let scale = base * o.arrow_scale;
+        for l in &scene.loads {
+            let (on, colour) = match l.kind {
+                LoadKind::FluidForce => (o.fluid_forces, FORCE_COLOUR),
+                LoadKind::JointTorque => (o.joint_torques, TORQUE_COLOUR),
+            };
+            let v = Vec3::from(l.vector) * scale;
+            let len = v.length();
+            if !on || !(len > 0.01) {
+                continue;
+            }
+            let dir = v / len;
+            let len = len.min(MAX_ARROW_M);
+            let a = Vec3::from(l.origin);
+            let head = (0.3 * len).min(0.06);
+            let neck = a + dir * (len - head);
+            arrows[CYLINDER].extend(rod(a, neck, 0.008, colour));
+            arrows[CONE].extend(rod(neck, a + dir * len, 0.022, colour));
+        }
+    }
+
+    /// Per-mesh instances of the bodies and trail, and of the load arrows.
+    fn instances(&self, scene: &Scene) -> [[Vec<Instance>; 4]; 2] {
+        let mut out: [Vec<Instance>; 4] = Default::default();
+        let mut arrows: [Vec<Instance>; 4] = Default::default();
         for b in &scene.bodies {
             let t = Vec3::from(b.translation);
             let r = Quat::from_array(b.rotation);
@@ -374,7 +501,8 @@ impl Renderer {
                 }
             }
         }
-        out
+        self.overlay_instances(scene, &mut out, &mut arrows);
+        [out, arrows]
     }
 
     /// Draws `scene` seen by `camera` into `view` (a `width`×`height` texture of the renderer's
@@ -409,6 +537,7 @@ impl Renderer {
         let instances = self.instances(scene);
         let buffers: Vec<Option<wgpu::Buffer>> = instances
             .iter()
+            .flatten()
             .map(|v| {
                 (!v.is_empty()).then(|| {
                     self.device
@@ -476,12 +605,17 @@ impl Renderer {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.set_pipeline(&self.ground_pipeline);
             pass.draw(0..6, 0..1);
-            pass.set_pipeline(&self.scene_pipeline);
-            for (k, buf) in buffers.iter().enumerate() {
-                if let Some(buf) = buf {
-                    pass.set_vertex_buffer(0, self.meshes[k].vertices.slice(..));
-                    pass.set_vertex_buffer(1, buf.slice(..));
-                    pass.draw(0..self.meshes[k].count, 0..instances[k].len() as u32);
+            for (group, pipeline) in [&self.scene_pipeline, &self.arrow_pipeline]
+                .into_iter()
+                .enumerate()
+            {
+                pass.set_pipeline(pipeline);
+                for k in 0..4 {
+                    if let Some(buf) = &buffers[4 * group + k] {
+                        pass.set_vertex_buffer(0, self.meshes[k].vertices.slice(..));
+                        pass.set_vertex_buffer(1, buf.slice(..));
+                        pass.draw(0..self.meshes[k].count, 0..instances[group][k].len() as u32);
+                    }
                 }
             }
         }

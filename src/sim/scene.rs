@@ -1,5 +1,6 @@
 //! A plain-data snapshot of what to draw: body poses, shapes and colours, the centre-of-mass
-//! trail point and the clock. Renderers (window, headless PNG) consume only this.
+//! trail, the loads for overlays (fluid forces, muscle torques) and the clock. Renderers (window,
+//! headless PNG) consume only this.
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -89,6 +90,28 @@ impl SceneBody {
     }
 }
 
+/// What a load arrow shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LoadKind {
+    /// Fluid force on a body (N), drawn from its centre of mass.
+    FluidForce,
+    /// Muscle torque about a joint axis (Nm), drawn from the joint, right-hand rule.
+    JointTorque,
+}
+
+/// One load, in physical units, for an overlay arrow.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Load {
+    /// What it is.
+    pub kind: LoadKind,
+    /// Which body (fluid force) or which limb's joint (torque).
+    pub part: Part,
+    /// Point of application (m).
+    pub origin: [f32; 3],
+    /// The force (N) or torque (Nm) vector.
+    pub vector: [f32; 3],
+}
+
 /// Everything a renderer needs for one frame.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
@@ -96,6 +119,10 @@ pub struct Scene {
     pub bodies: Vec<SceneBody>,
     /// Robot centre of mass (m).
     pub com: [f32; 3],
+    /// Past centre-of-mass positions, oldest first (m), ending at `com`.
+    pub trail: Vec<[f32; 3]>,
+    /// Fluid forces and muscle torques of the last step.
+    pub loads: Vec<Load>,
     /// Simulated time (s).
     pub time_s: f64,
     /// Oscillator cycles elapsed.

@@ -6,6 +6,8 @@
 //! here; nothing reads a clock, spawns a thread or touches a file, so the same scenario and seed
 //! give the same trajectory bit for bit.
 
+use std::collections::VecDeque;
+
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 use sha2::{Digest, Sha256};
@@ -18,6 +20,11 @@ use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
 use crate::sim::robot::{Body, RobotKind};
 use crate::sim::scene::Scene;
 use crate::sim::DT_S;
+
+/// Steps between centre-of-mass trail points (0.25 s).
+pub const TRAIL_EVERY_STEPS: u64 = 100;
+/// Trail points kept (the oldest are dropped): 500 s of simulated time.
+pub const TRAIL_LEN: usize = 2000;
 
 /// A change to the running simulation, from a scenario event or the UI.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +65,8 @@ pub struct World {
     next_event: usize,
     sensors: Vec<f64>,
     torques_nm: Vec<f64>,
+    /// Centre-of-mass trail for drawing (derived; not part of the digest).
+    trail: VecDeque<[f32; 3]>,
 }
 
 impl World {
@@ -84,7 +93,9 @@ impl World {
             next_event: 0,
             sensors: vec![0.0; 2 * n_units],
             torques_nm: vec![0.0; n_units],
+            trail: VecDeque::with_capacity(TRAIL_LEN),
         };
+        w.record_trail();
         w.apply_due_events();
         w
     }
@@ -250,6 +261,9 @@ impl World {
     pub fn post_physics(&mut self) -> Result<(), BlowUp> {
         self.step_index += 1;
         self.check_finite()?;
+        if self.step_index % TRAIL_EVERY_STEPS == 0 {
+            self.record_trail();
+        }
         self.apply_due_events();
         Ok(())
     }
@@ -282,14 +296,35 @@ impl World {
         Ok(())
     }
 
+    fn record_trail(&mut self) {
+        let (c, _) = self.body.com();
+        if self.trail.len() == TRAIL_LEN {
+            self.trail.pop_front();
+        }
+        self.trail.push_back([c[0] as f32, c[1] as f32, 0.0]);
+    }
+
+    /// The centre-of-mass trail, oldest first: one point every [`TRAIL_EVERY_STEPS`] steps, at
+    /// most [`TRAIL_LEN`].
+    pub fn trail(&self) -> impl ExactSizeIterator<Item = &[f32; 3]> {
+        self.trail.iter()
+    }
+
     /// A plain-data snapshot for renderers.
     pub fn scene(&self) -> Scene {
         let mut bodies = Vec::with_capacity(9);
         self.body.scene_bodies(&mut bodies);
         let (c, _) = self.body.com();
+        let com = [c[0] as f32, c[1] as f32, 0.0];
+        let mut trail: Vec<[f32; 3]> = self.trail.iter().copied().collect();
+        trail.push(com);
+        let mut loads = Vec::with_capacity(20);
+        self.body.loads(&self.torques_nm, &mut loads);
         Scene {
             bodies,
-            com: [c[0] as f32, c[1] as f32, 0.0],
+            com,
+            trail,
+            loads,
             time_s: self.time_s(),
             cycle: self.cycle(),
             in_water: matches!(self.body, Body::Swimmer(_)),

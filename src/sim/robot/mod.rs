@@ -9,7 +9,7 @@ pub mod swimmer;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::neural::BvpForm;
-use crate::sim::scene::SceneBody;
+use crate::sim::scene::{Load, SceneBody};
 
 /// Names of the 13 words [`body_words`] gives per body.
 pub const BODY_WORD_NAMES: [&str; 13] = [
@@ -116,6 +116,13 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.scene_bodies(out),
             Body::Quadruped(q) => q.scene_bodies(out),
+        }
+    }
+    /// Fluid forces and muscle torques for overlays, given the last step's muscle torques.
+    pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
+        match self {
+            Body::Swimmer(s) => s.loads(torques_nm, out),
+            Body::Quadruped(q) => q.loads(torques_nm, out),
         }
     }
     /// Every body's pose and velocity, fixed order.

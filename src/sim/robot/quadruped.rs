@@ -17,7 +17,7 @@ use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::muscle::MuscleParams;
-use crate::sim::scene::{Part, SceneBody, Shape};
+use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
 
 /// Number of legs.
 pub const N_LEGS: usize = 4;
@@ -393,6 +393,25 @@ impl Quadruped {
             let t = axis * torque as f32;
             self.physics.bodies[jt.child].add_torque(t, false);
             self.physics.bodies[jt.parent].add_torque(-t, false);
+        }
+    }
+
+    /// The loads to draw: muscle torque `torques_nm[j]` about each joint axis, at the joint.
+    pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
+        for (j, jt) in self.joints.iter().enumerate() {
+            let t = if self.muscles_on[j] {
+                torques_nm.get(j).copied().unwrap_or(0.0) as f32
+            } else {
+                0.0
+            };
+            let axis = *self.physics.bodies[jt.parent].rotation() * jt.axis_parent;
+            let leg = (j / 2) as u8;
+            out.push(Load {
+                kind: LoadKind::JointTorque,
+                part: if j % 2 == 0 { Part::Arm(leg) } else { Part::Fin(leg) },
+                origin: self.physics.bodies[jt.child].translation().to_array(),
+                vector: (axis * t).to_array(),
+            });
         }
     }
 

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::hydro::{self, HydroParams, Strip};
 use crate::sim::muscle::MuscleParams;
-use crate::sim::scene::{Part, SceneBody, Shape};
+use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
 
 /// How the ±0.25π joint range is enforced ([choice], FINDINGS trap 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -497,6 +497,45 @@ impl Swimmer {
         let tb = &mut bodies[torso];
         tb.add_force(f, false);
         tb.add_torque(torso_torque, false);
+    }
+
+    /// The loads to draw: the fluid force on every body at its present velocity (from its centre
+    /// of mass) and muscle torque `torques_nm[k]` about each shoulder (+z).
+    pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
+        let bodies = &self.physics.bodies;
+        let mut fluid = |h: RigidBodyHandle, strips: &[Strip], part: Part| {
+            let b = &bodies[h];
+            let (f, _) = hydro::body_load(
+                strips,
+                b.translation(),
+                *b.rotation(),
+                b.center_of_mass(),
+                b.linvel(),
+                b.angvel(),
+            );
+            out.push(Load {
+                kind: LoadKind::FluidForce,
+                part,
+                origin: b.center_of_mass().to_array(),
+                vector: f.to_array(),
+            });
+        };
+        fluid(self.torso, &self.torso_strips, Part::Torso);
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            fluid(a.arm, &a.arm_strips, Part::Arm(k as u8));
+            fluid(a.fin, &a.fin_strips, Part::Fin(k as u8));
+        }
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            let t = torques_nm.get(k).copied().unwrap_or(0.0) as f32;
+            out.push(Load {
+                kind: LoadKind::JointTorque,
+                part: Part::Arm(k as u8),
+                origin: bodies[a.arm].translation().to_array(),
+                vector: (Vec3::Z * t).to_array(),
+            });
+        }
     }
 
     /// Advances the rapier world one step.
