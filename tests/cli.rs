@@ -135,6 +135,28 @@ fn bad_input_is_named_not_panicked() {
     );
     let syntax = write(d, "syntax.toml", "[controller\n");
     assert_clean_error(&chaoslab(&["run", &syntax]), &["syntax.toml", "TOML"]);
+    #[cfg(feature = "gui")]
+    {
+        assert_clean_error(
+            &chaoslab(&["lab", "swimmer", "--speed", "0"]),
+            &["speed `0`", "0.01–1000", "max"],
+        );
+        assert_clean_error(
+            &chaoslab(&["lab", "no-such-scenario"]),
+            &["no-such-scenario", "built-in scenarios"],
+        );
+        assert_clean_error(
+            &chaoslab(&[
+                "snapshot",
+                "swimmer",
+                "--overlay",
+                "sparks",
+                "--out",
+                "x.png",
+            ]),
+            &["sparks", "trail"],
+        );
+    }
 }
 
 #[test]

@@ -18,7 +18,11 @@ fn trail_is_bounded_and_ends_at_the_centre_of_mass() {
     for _ in 0..steps {
         w.step().expect("finite");
     }
-    assert_eq!(w.trail().len(), TRAIL_LEN, "the ring keeps at most TRAIL_LEN points");
+    assert_eq!(
+        w.trail().len(),
+        TRAIL_LEN,
+        "the ring keeps at most TRAIL_LEN points"
+    );
     let scene = w.scene();
     assert_eq!(scene.trail.len(), TRAIL_LEN + 1);
     assert_eq!(scene.trail.last(), Some(&scene.com));
@@ -52,13 +56,31 @@ fn fluid_forces_oppose_a_uniform_drift() {
         assert_eq!(forces.len(), 9, "torso, four arms, four fins");
         let total: f32 = forces.iter().map(|l| l.vector[0]).sum();
         for l in &forces {
-            assert!(l.vector[0] * vx <= 0.0, "{:?} is pushed along the drift", l.part);
-            assert!(l.vector[1].abs() < 1e-4 && l.vector[2].abs() < 1e-4, "{:?}", l.part);
+            assert!(
+                l.vector[0] * vx <= 0.0,
+                "{:?} is pushed along the drift",
+                l.part
+            );
+            assert!(
+                l.vector[1].abs() < 1e-4 && l.vector[2].abs() < 1e-4,
+                "{:?}",
+                l.part
+            );
         }
         // The torso cube (0.2 m) meets the flow broadside: ½ ρ C_d A v² = ½·1000·1.2·0.04·0.09 = 2.16 N.
-        let torso = forces.iter().find(|l| l.part == Part::Torso).expect("torso");
-        assert!((torso.vector[0].abs() - 2.16).abs() < 0.05, "{:?}", torso.vector);
-        assert!(total.abs() > torso.vector[0].abs(), "arms and fins add drag");
+        let torso = forces
+            .iter()
+            .find(|l| l.part == Part::Torso)
+            .expect("torso");
+        assert!(
+            (torso.vector[0].abs() - 2.16).abs() < 0.05,
+            "{:?}",
+            torso.vector
+        );
+        assert!(
+            total.abs() > torso.vector[0].abs(),
+            "arms and fins add drag"
+        );
     }
 }
 
@@ -75,7 +97,10 @@ fn drawn_muscle_torques_are_the_applied_ones() {
         .filter(|l| l.kind == LoadKind::JointTorque)
         .collect();
     assert_eq!(torques.len(), 4);
-    assert!(torques.iter().any(|l| l.vector[2].abs() > 1e-3), "the muscles work");
+    assert!(
+        torques.iter().any(|l| l.vector[2].abs() > 1e-3),
+        "the muscles work"
+    );
     for (k, l) in torques.iter().enumerate() {
         assert_eq!(l.part, Part::Arm(k as u8));
         assert_eq!(l.vector[0], 0.0);
@@ -97,10 +122,16 @@ fn quadruped_torques_lie_along_the_joint_axes() {
         .filter(|l| l.kind == LoadKind::JointTorque)
         .collect();
     assert_eq!(torques.len(), 8);
-    assert!(scene.loads.iter().all(|l| l.kind == LoadKind::JointTorque), "no fluid on land");
+    assert!(
+        scene.loads.iter().all(|l| l.kind == LoadKind::JointTorque),
+        "no fluid on land"
+    );
     for (j, l) in torques.iter().enumerate() {
         let m = (l.vector[0].powi(2) + l.vector[1].powi(2) + l.vector[2].powi(2)).sqrt();
-        assert!((m - w.torques_nm()[j].abs() as f32).abs() < 1e-4 * (1.0 + m), "joint {j}");
+        assert!(
+            (m - w.torques_nm()[j].abs() as f32).abs() < 1e-4 * (1.0 + m),
+            "joint {j}"
+        );
         // Hips turn about (near-)vertical axes, knees about horizontal ones.
         let vertical = l.vector[2].abs() / m.max(1e-9);
         if m > 1e-3 {

@@ -118,7 +118,10 @@ fn damaged_fin_renders_shorter() {
 /// land). The image is sRGB: under lighting, channel ratios go as the linear ratios^(1/2.2).
 fn pixels_like(rgba: &[u8], colour: [f32; 4]) -> usize {
     let cmax = colour[..3].iter().cloned().fold(0.0f32, f32::max);
-    let share: Vec<f32> = colour[..3].iter().map(|c| (c / cmax).powf(1.0 / 2.2)).collect();
+    let share: Vec<f32> = colour[..3]
+        .iter()
+        .map(|c| (c / cmax).powf(1.0 / 2.2))
+        .collect();
     rgba.chunks(4)
         .filter(|p| {
             let px = [p[0] as f32, p[1] as f32, p[2] as f32];
@@ -147,7 +150,12 @@ fn overlays_draw_the_loads_and_the_trail() {
     r.overlays.joint_torques = true;
     let torques = shot(&r, &w);
     if std::env::var_os("KEEP_RENDERS").is_some() {
-        let _ = write_png(&std::env::temp_dir().join("overlay-torques.png"), W, H, &torques);
+        let _ = write_png(
+            &std::env::temp_dir().join("overlay-torques.png"),
+            W,
+            H,
+            &torques,
+        );
     }
     let (before, after) = (
         pixels_like(&bare, TORQUE_COLOUR),
@@ -166,5 +174,8 @@ fn overlays_draw_the_loads_and_the_trail() {
         .zip(trail.chunks(4))
         .filter(|(a, b)| a != b)
         .count();
-    assert!(changed > 20, "the trail changes the image: {changed} pixels");
+    assert!(
+        changed > 20,
+        "the trail changes the image: {changed} pixels"
+    );
 }

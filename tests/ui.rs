@@ -1,6 +1,7 @@
 //! The lab window's UI, driven headless with egui_kittest on the software adapter: clicking a
 //! damage toggle and clicking the fin in the 3D view change the simulated body; moving the μ_c
-//! slider changes the controller's μ_c. All changes go through the app's one command queue.
+//! slider changes the controller's μ_c; the plot window and the overlays are selectable. All
+//! changes go through the app's one command queue.
 #![cfg(feature = "gui")]
 
 use chaoslab::app::LabApp;
@@ -96,4 +97,38 @@ fn mu_c_slider_changes_the_controller() {
     h.run_steps(3);
     let after = h.state().world.controller().params().mu_c;
     assert!(after < before - 0.1, "μ_c {before} → {after}");
+}
+
+#[test]
+fn plot_window_and_overlays_are_selectable() {
+    let mut h = harness();
+    assert_eq!(h.state().window_cycles, Some(200.0));
+    h.get_by_label("50 cycles").click();
+    h.run_steps(2);
+    assert_eq!(h.state().window_cycles, Some(50.0));
+    h.get_by_label("all").click();
+    h.run_steps(2);
+    assert_eq!(h.state().window_cycles, None);
+    assert!(!h.state().overlays.fluid_forces);
+    h.get_by_label("fluid forces").click();
+    h.run_steps(2);
+    assert!(
+        h.state().overlays.fluid_forces,
+        "the overlay switch reaches the app"
+    );
+    assert!(h.state().overlays.trail, "other overlays unchanged");
+}
+
+#[test]
+fn fast_forward_gives_the_simulation_most_of_each_frame() {
+    use chaoslab::app::{
+        fast_budget_s, FAST_SHARE, MAX_FAST_SIM_WALL_PER_FRAME_S, MAX_SIM_WALL_PER_FRAME_S,
+    };
+    // A cheap frame (real GPU): the floor keeps steps batched.
+    assert_eq!(fast_budget_s(0.001), MAX_SIM_WALL_PER_FRAME_S);
+    // A 15 ms frame: 60 ms of simulation, a 0.8 share.
+    let b = fast_budget_s(0.015);
+    assert!((b / (b + 0.015) - FAST_SHARE).abs() < 1e-9);
+    // A software rasteriser's 100 ms frame: capped so the UI keeps ≥ 5 fps.
+    assert_eq!(fast_budget_s(0.1), MAX_FAST_SIM_WALL_PER_FRAME_S);
 }

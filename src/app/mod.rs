@@ -9,14 +9,27 @@ use std::collections::VecDeque;
 use eframe::egui;
 use std::time::Instant;
 
-use crate::render::{pick, OrbitCamera, Renderer};
+use crate::render::{pick, OrbitCamera, Overlays, Renderer};
 use crate::scenario::{Damage, Scenario};
 use crate::sim::scene::Part;
 use crate::sim::world::Command;
 use crate::World;
 
-/// Longest stretch of wall time spent simulating in one frame (s), so the UI never freezes.
+/// Wall time spent simulating in one frame at a set speed (s), so the UI never freezes.
 pub const MAX_SIM_WALL_PER_FRAME_S: f64 = 0.025;
+/// At "as fast as possible" the simulation gets [`FAST_SHARE`] / (1 − share) times the frame's
+/// drawing time, between [`MAX_SIM_WALL_PER_FRAME_S`] and this (s): the UI keeps ≥ ~5 fps.
+pub const MAX_FAST_SIM_WALL_PER_FRAME_S: f64 = 0.1;
+/// Longest wall time one frame is credited with (s): slow frames (a software rasteriser draws at
+/// ~8 fps) still keep 1× in step with the clock; a stall longer than this is not made up.
+pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
+/// Share of wall time the simulation aims for at "as fast as possible".
+pub const FAST_SHARE: f64 = 0.8;
+/// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
+pub const MAX_SENSORS: usize = 16;
+/// Plot windows offered, in cycles (`None` = all the history).
+pub const PLOT_WINDOWS: [Option<f64>; 5] =
+    [Some(10.0), Some(50.0), Some(200.0), Some(1000.0), None];
 /// History length (samples); one sample every [`SAMPLE_EVERY`] steps.
 pub const HISTORY_LEN: usize = 20_000;
 /// Steps between history samples (0.1 s of simulated time).
@@ -39,6 +52,12 @@ pub enum UiCommand {
     Load(String),
     /// Follow the robot with the camera, or not.
     SetFollow(bool),
+    /// Which overlays the 3D view draws.
+    SetOverlays(Overlays),
+    /// Plot window in cycles (`None` = all the history).
+    SetWindow(Option<f64>),
+    /// Show or hide the plots panel.
+    ShowPlots(bool),
 }
 
 /// One history sample.
@@ -56,6 +75,10 @@ pub struct Sample {
     pub eta: f64,
     /// Joint angles of the first four limbs (rad).
     pub theta: [f64; 4],
+    /// SAM gain A of each sensor (first [`MAX_SENSORS`]).
+    pub sam_a: [f64; MAX_SENSORS],
+    /// SAM bias B of each sensor.
+    pub sam_b: [f64; MAX_SENSORS],
 }
 
 /// Frame-rate-independent stepping.
@@ -73,6 +96,10 @@ pub struct Driver {
     pub real_time_factor: f64,
     /// Measured frames per second.
     pub fps: f64,
+    /// Wall time of the last frame not spent simulating: drawing, UI, plots (s, smoothed).
+    pub draw_s: f64,
+    /// Wall time spent simulating in the last frame (s).
+    pub sim_s: f64,
 }
 
 impl Default for Driver {
@@ -84,6 +111,8 @@ impl Default for Driver {
             steps_per_s: 0.0,
             real_time_factor: 0.0,
             fps: 0.0,
+            draw_s: 0.0,
+            sim_s: 0.0,
         }
     }
 }
@@ -108,8 +137,14 @@ pub struct LabApp {
     pub hover: Option<Part>,
     /// Last error to show.
     pub message: Option<String>,
-    /// Plot window in cycles.
-    pub window_cycles: f64,
+    /// Plot window in cycles (`None` = all the history).
+    pub window_cycles: Option<f64>,
+    /// Overlays of the 3D view.
+    pub overlays: Overlays,
+    /// The plots panel is shown.
+    pub show_plots: bool,
+    /// When set, the driver's figures are printed once a second (time of the last print).
+    pub perf_log: Option<Instant>,
     view: Option<View3d>,
     last_frame: Option<Instant>,
     /// Where the 3D view was drawn last frame (screen points).
@@ -140,7 +175,10 @@ impl LabApp {
             follow: true,
             hover: None,
             message: None,
-            window_cycles: 200.0,
+            window_cycles: Some(200.0),
+            overlays: Overlays::default(),
+            perf_log: None,
+            show_plots: true,
             view: None,
             last_frame: None,
             view_rect: None,
@@ -151,6 +189,7 @@ impl LabApp {
         let c = self.world.controller();
         let n_units = c.n_osc() / 2;
         let stride = (n_units / 4).max(1);
+        let n_sensors = c.n_osc().min(MAX_SENSORS);
         let s = Sample {
             cycle: self.world.cycle(),
             e: c.e(),
@@ -158,6 +197,8 @@ impl LabApp {
             mu: c.mu(),
             eta: c.eta(),
             theta: std::array::from_fn(|k| self.world.body().joint(k * stride).0),
+            sam_a: std::array::from_fn(|i| if i < n_sensors { c.sam_a(i) } else { 0.0 }),
+            sam_b: std::array::from_fn(|i| if i < n_sensors { c.sam_b(i) } else { 0.0 }),
         };
         if self.history.len() == HISTORY_LEN {
             self.history.pop_front();
@@ -169,19 +210,29 @@ impl LabApp {
     pub fn advance(&mut self, wall_dt_s: f64) {
         if wall_dt_s > 0.0 {
             self.driver.fps = 0.9 * self.driver.fps + 0.1 / wall_dt_s;
+            let draw = (wall_dt_s - self.driver.sim_s).max(0.0);
+            self.driver.draw_s = if self.driver.draw_s == 0.0 {
+                draw
+            } else {
+                0.9 * self.driver.draw_s + 0.1 * draw
+            };
         }
+        self.driver.sim_s = 0.0;
         if self.driver.paused {
             self.driver.debt_s = 0.0;
             return;
         }
         let dt = crate::sim::DT_S;
         let started = Instant::now();
-        let target_steps = match self.driver.speed {
+        let (target_steps, budget_s) = match self.driver.speed {
             Some(s) => {
-                self.driver.debt_s += wall_dt_s.min(0.1) * s;
-                (self.driver.debt_s / dt).floor() as u64
+                self.driver.debt_s += wall_dt_s.min(MAX_FRAME_CREDIT_S) * s;
+                (
+                    (self.driver.debt_s / dt).floor() as u64,
+                    MAX_SIM_WALL_PER_FRAME_S,
+                )
             }
-            None => u64::MAX,
+            None => (u64::MAX, fast_budget_s(self.driver.draw_s)),
         };
         let mut done = 0u64;
         while done < target_steps {
@@ -194,14 +245,18 @@ impl LabApp {
             if self.world.step_index() % SAMPLE_EVERY == 0 {
                 self.sample();
             }
-            if done % 64 == 0 && started.elapsed().as_secs_f64() > MAX_SIM_WALL_PER_FRAME_S {
+            if done % 64 == 0 && started.elapsed().as_secs_f64() > budget_s {
                 break;
             }
         }
+        self.driver.sim_s = started.elapsed().as_secs_f64();
         if self.driver.speed.is_some() {
             self.driver.debt_s = (self.driver.debt_s - done as f64 * dt).max(0.0);
             // Do not build up a backlog that the cap cannot pay.
-            self.driver.debt_s = self.driver.debt_s.min(0.1);
+            self.driver.debt_s = self
+                .driver
+                .debt_s
+                .min(MAX_FRAME_CREDIT_S * s_or_one(self.driver.speed));
         }
         if wall_dt_s > 0.0 {
             let rate = done as f64 / wall_dt_s;
@@ -254,6 +309,9 @@ impl LabApp {
                     }
                 }
                 UiCommand::SetFollow(f) => self.follow = f,
+                UiCommand::SetOverlays(o) => self.overlays = o,
+                UiCommand::SetWindow(w) => self.window_cycles = w,
+                UiCommand::ShowPlots(v) => self.show_plots = v,
             }
         }
     }
@@ -334,6 +392,7 @@ impl LabApp {
             return out;
         };
         v.renderer.highlight = self.hover;
+        v.renderer.overlays = self.overlays;
         v.renderer
             .render(&v.view, size[0], size[1], &scene, &self.camera);
         let response = ui.add(
@@ -393,22 +452,79 @@ impl eframe::App for LabApp {
             .show(ui, |ui| {
                 commands.extend(crate::ui::controls_ui(ui, self));
             });
-        egui::Panel::bottom("plots")
-            .resizable(true)
-            .default_size(260.0)
-            .show(ui, |ui| {
-                crate::ui::plots_ui(ui, self);
-            });
+        if self.show_plots {
+            egui::Panel::bottom("plots")
+                .resizable(true)
+                .default_size(300.0)
+                .min_size(180.0)
+                .show(ui, |ui| {
+                    commands.extend(crate::ui::plots_ui(ui, self));
+                });
+        }
         egui::CentralPanel::no_frame().show(ui, |ui| {
             commands.extend(self.view_ui(ui, frame));
         });
         self.apply(commands);
+        if let Some(last) = self.perf_log {
+            if now.duration_since(last).as_secs_f64() >= 1.0 {
+                let d = &self.driver;
+                println!(
+                    "lab: cycle {:.1} fps {:.1} steps_per_s {:.0} real_time {:.2} draw_ms {:.1} sim_ms {:.1}",
+                    self.world.cycle(),
+                    d.fps,
+                    d.steps_per_s,
+                    d.real_time_factor,
+                    1e3 * d.draw_s,
+                    1e3 * d.sim_s
+                );
+                self.perf_log = Some(now);
+            }
+        }
         ui.ctx().request_repaint();
     }
 }
 
-/// Opens the lab window on `scenario`. Fails with a clear message when there is no display.
-pub fn run_window(scenario: Scenario) -> anyhow::Result<()> {
+/// Simulation wall time per frame at "as fast as possible", given the frame's drawing time: the
+/// simulation's share of the frame is [`FAST_SHARE`], within the per-frame limits.
+pub fn fast_budget_s(draw_s: f64) -> f64 {
+    (draw_s * FAST_SHARE / (1.0 - FAST_SHARE))
+        .clamp(MAX_SIM_WALL_PER_FRAME_S, MAX_FAST_SIM_WALL_PER_FRAME_S)
+}
+
+fn s_or_one(speed: Option<f64>) -> f64 {
+    speed.unwrap_or(1.0)
+}
+
+/// Parses a speed: simulated seconds per wall second in 0.01–1000, or `max` (as fast as
+/// possible, `None`).
+pub fn parse_speed(text: &str) -> Result<Option<f64>, String> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("max") {
+        return Ok(None);
+    }
+    match t.parse::<f64>() {
+        Ok(v) if (0.01..=1000.0).contains(&v) => Ok(Some(v)),
+        _ => Err(format!(
+            "speed `{text}` is out of range: give simulated seconds per wall second in 0.01–1000, or `max`"
+        )),
+    }
+}
+
+/// How the lab window starts.
+#[derive(Debug, Clone)]
+pub struct LabStart {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Initial speed (`None` = as fast as possible).
+    pub speed: Option<f64>,
+    /// Print the driver's figures once a second.
+    pub perf_log: bool,
+    /// Show the plots panel.
+    pub plots: bool,
+}
+
+/// Opens the lab window. Fails with a clear message when there is no display.
+pub fn run_window(start: LabStart) -> anyhow::Result<()> {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         anyhow::bail!(
             "no display: neither DISPLAY nor WAYLAND_DISPLAY is set, so the lab window cannot open.\n\
@@ -427,7 +543,13 @@ pub fn run_window(scenario: Scenario) -> anyhow::Result<()> {
     eframe::run_native(
         "chaoslab",
         options,
-        Box::new(move |_cc| Ok(Box::new(LabApp::new(scenario)))),
+        Box::new(move |_cc| {
+            let mut app = LabApp::new(start.scenario);
+            app.driver.speed = start.speed;
+            app.perf_log = start.perf_log.then(Instant::now);
+            app.show_plots = start.plots;
+            Ok(Box::new(app))
+        }),
     )
     .map_err(|e| anyhow::anyhow!("the lab window failed: {e}"))
 }

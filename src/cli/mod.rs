@@ -35,8 +35,35 @@ pub enum Command {
     /// Simulate, then render the 3D view off-screen to a PNG (no window, no display).
     #[cfg(feature = "gui")]
     Snapshot(snapshot::SnapshotArgs),
+    /// Open the lab window on a scenario (what running with no command does, with options).
+    #[cfg(feature = "gui")]
+    Lab(LabArgs),
     /// List the built-in scenarios.
     Scenarios,
+}
+
+/// Arguments of `lab`.
+#[cfg(feature = "gui")]
+#[derive(Debug, clap::Args)]
+pub struct LabArgs {
+    /// Built-in scenario name or path to a .toml file.
+    #[arg(default_value = "swimmer")]
+    pub scenario: String,
+    /// RNG seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Simulated seconds per wall second (0.01–1000), or `max` for as fast as possible.
+    #[arg(long, default_value = "1")]
+    pub speed: String,
+    /// Override scenario keys (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Print fps, steps/s, the real-time factor and the per-frame costs once a second.
+    #[arg(long)]
+    pub perf_log: bool,
+    /// Start with the plots panel hidden.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// Loads a scenario by built-in name or `.toml` path, with `seed`, `cycles` and `--set` overrides.
@@ -78,6 +105,17 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Some(Command::Experiment(args)) => experiment::experiment(&args),
         #[cfg(feature = "gui")]
         Some(Command::Snapshot(args)) => snapshot::snapshot(&args),
+        #[cfg(feature = "gui")]
+        Some(Command::Lab(args)) => {
+            let speed = crate::app::parse_speed(&args.speed).map_err(anyhow::Error::msg)?;
+            let scenario = load_scenario(&args.scenario, args.seed, None, &args.sets)?;
+            crate::app::run_window(crate::app::LabStart {
+                scenario,
+                speed,
+                perf_log: args.perf_log,
+                plots: !args.no_plots,
+            })
+        }
         Some(Command::Scenarios) => {
             for (name, text) in BUILTIN {
                 let s = Scenario::parse(text, name, &[])?;
@@ -92,7 +130,12 @@ pub fn main_with(cli: Cli) -> Result<()> {
 #[cfg(feature = "gui")]
 fn open_lab() -> Result<()> {
     let text = builtin("swimmer").context("the built-in swimmer scenario")?;
-    crate::app::run_window(Scenario::parse(text, "swimmer", &[])?)
+    crate::app::run_window(crate::app::LabStart {
+        scenario: Scenario::parse(text, "swimmer", &[])?,
+        speed: Some(1.0),
+        perf_log: false,
+        plots: true,
+    })
 }
 
 #[cfg(not(feature = "gui"))]

@@ -447,7 +447,7 @@ impl Renderer {
             };
             let v = Vec3::from(l.vector) * scale;
             let len = v.length();
-            if !on || !(len > 0.01) {
+            if !on || !len.is_finite() || len <= 0.01 {
                 continue;
             }
             let dir = v / len;

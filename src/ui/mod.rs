@@ -30,6 +30,11 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
         app.driver.fps, app.driver.steps_per_s, app.driver.real_time_factor
     ));
     ui.label(format!(
+        "per frame: draw {:.1} ms, simulate {:.1} ms",
+        1e3 * app.driver.draw_s,
+        1e3 * app.driver.sim_s
+    ));
+    ui.label(format!(
         "E {:.4} m/s  E_d {:.4}  μ {:.2e}  η {:.2}",
         c.e(),
         c.e_d(),
@@ -70,9 +75,36 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             }
         }
     });
+    let mut show = app.show_plots;
+    if ui.checkbox(&mut show, "plots").changed() {
+        out.push(UiCommand::ShowPlots(show));
+    }
     let mut follow = app.follow;
     if ui.checkbox(&mut follow, "follow robot").changed() {
         out.push(UiCommand::SetFollow(follow));
+    }
+    let mut o = app.overlays;
+    let mut changed = false;
+    ui.horizontal_wrapped(|ui| {
+        changed |= ui.checkbox(&mut o.trail, "COM trail").changed();
+        if w.body().as_swimmer().is_some() {
+            changed |= ui.checkbox(&mut o.fluid_forces, "fluid forces").changed();
+        }
+        changed |= ui
+            .checkbox(&mut o.joint_torques, "muscle torques")
+            .changed();
+    });
+    if o.fluid_forces || o.joint_torques {
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut o.arrow_scale, 0.1..=10.0)
+                    .logarithmic(true)
+                    .text("arrow scale"),
+            )
+            .changed();
+    }
+    if changed {
+        out.push(UiCommand::SetOverlays(o));
     }
     ui.separator();
     egui::ComboBox::from_label("scenario")
@@ -195,25 +227,57 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     out
 }
 
-/// The plots: E and E_d, μ and η, phase differences of limbs 1–2, 1–3, 1–4 (Hilbert), and the
-/// joint angles, over a window of cycles, each damage marked.
-pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
+/// Most points drawn per plot line.
+pub const MAX_PLOT_POINTS: usize = 1000;
+
+fn window_label(w: Option<f64>) -> String {
+    w.map_or("all".to_string(), |c| format!("{c:.0} cycles"))
+}
+
+/// The plots: E and E_d, μ and η, phase differences of limbs 1–2, 1–3, 1–4 (Hilbert), the joint
+/// angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of cycles, each
+/// damage marked. Returns the window the user picked, if changed.
+pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
+    let mut out = Vec::new();
+    ui.horizontal(|ui| {
+        ui.label("plot window");
+        for w in crate::app::PLOT_WINDOWS {
+            if ui
+                .selectable_label(app.window_cycles == w, window_label(w))
+                .clicked()
+            {
+                out.push(UiCommand::SetWindow(w));
+            }
+        }
+        ui.label(format!("({} samples kept)", app.history.len()));
+    });
     let end = app.history.back().map_or(0.0, |s| s.cycle);
-    let start = end - app.window_cycles;
+    let start = app.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
+    // Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be seen, and drawing
+    // them is most of a frame's cost on a software rasteriser.
+    let in_window = app.history.iter().filter(|s| s.cycle >= start).count();
+    let stride = in_window.div_ceil(MAX_PLOT_POINTS).max(1);
     let pts = |f: &dyn Fn(&crate::app::Sample) -> f64| -> Vec<[f64; 2]> {
         app.history
             .iter()
             .filter(|s| s.cycle >= start)
+            .step_by(stride)
             .map(|s| [s.cycle, f(s)])
             .collect()
     };
-    let height = (ui.available_height() / 2.0 - 8.0).max(60.0);
+    // Two plots per column fill the panel exactly, so the panel keeps the height the user gave it.
+    let spacing = ui.spacing().item_spacing.y;
+    let height = ((ui.available_height() - spacing) / 2.0).floor().max(60.0);
     let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
         for &m in &app.damage_marks {
             plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
         }
     };
-    ui.columns(2, |cols| {
+    let n_sensors = app.world.controller().n_osc().min(crate::app::MAX_SENSORS);
+    // Sensor i belongs to unit i / 2; units are spread evenly over the four limbs.
+    let units_per_limb = (n_sensors / 2 / 4).max(1);
+    let sensor_limb = |i: usize| (i / 2 / units_per_limb).min(3);
+    ui.columns(3, |cols| {
         Plot::new("performance")
             .height(height)
             .legend(Legend::default())
@@ -249,6 +313,7 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
                     let pts: Vec<[f64; 2]> = samples
                         .iter()
                         .zip(d.iter())
+                        .step_by(stride)
                         .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
                         .collect();
                     p.line(Line::new(format!("phase 1–{} (π)", k + 1), pts).color(arm_colour(k)));
@@ -270,5 +335,33 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) {
                 }
                 marks(p);
             });
+        // Lines of one limb's sensors share a name, so the legend has one entry per limb.
+        Plot::new("sam_a")
+            .height(height)
+            .legend(Legend::default())
+            .show(&mut cols[2], |p| {
+                for i in 0..n_sensors {
+                    let limb = sensor_limb(i);
+                    p.line(
+                        Line::new(format!("SAM A, limb {}", limb + 1), pts(&|s| s.sam_a[i]))
+                            .color(arm_colour(limb)),
+                    );
+                }
+                marks(p);
+            });
+        Plot::new("sam_b")
+            .height(height)
+            .legend(Legend::default())
+            .show(&mut cols[2], |p| {
+                for i in 0..n_sensors {
+                    let limb = sensor_limb(i);
+                    p.line(
+                        Line::new(format!("SAM B, limb {}", limb + 1), pts(&|s| s.sam_b[i]))
+                            .color(arm_colour(limb)),
+                    );
+                }
+                marks(p);
+            });
     });
+    out
 }

@@ -408,7 +408,11 @@ impl Quadruped {
             let leg = (j / 2) as u8;
             out.push(Load {
                 kind: LoadKind::JointTorque,
-                part: if j % 2 == 0 { Part::Arm(leg) } else { Part::Fin(leg) },
+                part: if j % 2 == 0 {
+                    Part::Arm(leg)
+                } else {
+                    Part::Fin(leg)
+                },
                 origin: self.physics.bodies[jt.child].translation().to_array(),
                 vector: (axis * t).to_array(),
             });
