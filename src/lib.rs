@@ -2,12 +2,14 @@
 //!
 //! Layers (see ARCHITECTURE.md): [`sim`] is the pure deterministic core (controller, muscles,
 //! robots, fluid, world step, scene snapshot); [`analysis`] measures runs; [`scenario`] loads and
-//! validates run descriptions; [`cli`] holds the headless commands. The `gui` feature will add the
-//! window on top; nothing below depends on it.
+//! validates run descriptions; `cli` holds the headless commands (native only). The `gui` feature
+//! adds the renderer, the window's UI and app, and `web` (the browser entry, wasm32 only) on top;
+//! nothing below depends on them.
 
 pub mod analysis;
 #[cfg(feature = "gui")]
 pub mod app;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 #[cfg(feature = "gui")]
 pub mod render;
@@ -15,6 +17,8 @@ pub mod scenario;
 pub mod sim;
 #[cfg(feature = "gui")]
 pub mod ui;
+#[cfg(all(feature = "gui", target_arch = "wasm32"))]
+pub mod web;
 
 pub use scenario::Scenario;
 pub use sim::world::World;

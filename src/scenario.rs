@@ -147,6 +147,11 @@ pub fn builtin(name: &str) -> Option<&'static str> {
 }
 
 impl Scenario {
+    /// Steps a whole run takes: `cycles` oscillator cycles at the controller's τ, rounded.
+    pub fn total_steps(&self) -> u64 {
+        (self.cycles * self.controller.cycle_s() / crate::sim::DT_S).round() as u64
+    }
+
     /// The robot's defaults: 2000 cycles, seed 1, no damage.
     pub fn defaults(robot: RobotKind) -> Self {
         Self {

@@ -80,17 +80,16 @@ fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
     );
 }
 
-/// Under the controller at maximal chaos (μ = μ_c), the joint ranges hold within a stated
-/// tolerance: 0.03 rad at the hips (±0.471 rad), 0.05 rad at the knees (±0.314 rad).
-#[test]
-fn joint_ranges_hold_under_the_chaotic_controller() {
+/// Max |hip| and |knee| angle over 100 cycles at maximal chaos, with `iterations` solver
+/// iterations; checks on the way that our joint angle is rapier's own and the robot stays up.
+fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
     let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
     let sets = [
-        "seed=3",
-        "controller.search=false",
-        "controller.mu_fixed=0.32",
-    ]
-    .map(String::from);
+        "seed=3".to_string(),
+        "controller.search=false".to_string(),
+        "controller.mu_fixed=0.32".to_string(),
+        format!("quadruped.solver_iterations={iterations}"),
+    ];
     let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
     let mut w = chaoslab::World::new(&s);
     let (mut hip, mut knee) = (0.0f64, 0.0f64);
@@ -114,11 +113,27 @@ fn joint_ranges_hold_under_the_chaotic_controller() {
         );
     }
     let up = q.uprightness();
-    eprintln!("max |hip| {hip:.4} rad, max |knee| {knee:.4} rad, uprightness {up:.3}");
+    eprintln!(
+        "{iterations} iteration(s): max |hip| {hip:.4} rad, max |knee| {knee:.4} rad, uprightness {up:.3}"
+    );
+    assert!(up > 0.8);
+    (hip, knee, s)
+}
+
+/// Under the controller at maximal chaos (μ = μ_c) the joint ranges hold within a stated
+/// tolerance. With the default single solver iteration (for speed) the hard knee stop gives way
+/// by up to ≈ 0.07 rad (seeds 1–6 measured 0.02–0.068), the hips by < 0.01; two iterations
+/// hold the knees within 0.015. Tolerances: hips 0.03, knees 0.08 (1 iteration) and 0.03
+/// (2 iterations), on ±0.471 and ±0.314 rad.
+#[test]
+fn joint_ranges_hold_under_the_chaotic_controller() {
+    let (hip, knee, s) = chaotic_joint_ranges(1);
     let p = &s.quadruped;
     assert!(hip < p.hip_limit_rad + 0.03, "hip {hip}");
-    assert!(knee < p.knee_limit_rad + 0.05, "knee {knee}");
-    assert!(up > 0.8);
+    assert!(knee < p.knee_limit_rad + 0.08, "knee {knee}");
+    let (hip2, knee2, _) = chaotic_joint_ranges(2);
+    assert!(hip2 < p.hip_limit_rad + 0.03, "hip {hip2}");
+    assert!(knee2 < p.knee_limit_rad + 0.03, "knee {knee2} with 2 iterations");
 }
 
 #[test]

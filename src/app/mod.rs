@@ -4,10 +4,12 @@
 //!
 //! The UI (`crate::ui`) only reads state and returns [`UiCommand`]s; [`LabApp::apply`] applies them.
 
+pub mod link;
+
 use std::collections::VecDeque;
 
 use eframe::egui;
-use std::time::Instant;
+use web_time::Instant;
 
 use crate::render::{pick, OrbitCamera, Overlays, Renderer};
 use crate::scenario::{Damage, Scenario};
@@ -23,6 +25,9 @@ pub const MAX_FAST_SIM_WALL_PER_FRAME_S: f64 = 0.1;
 /// Longest wall time one frame is credited with (s): slow frames (a software rasteriser draws at
 /// ~8 fps) still keep 1× in step with the clock; a stall longer than this is not made up.
 pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
+/// Most steps one frame may take whatever the clock says (25 s of simulated time): a safety net
+/// for clocks that do not advance while a frame runs (a browser's virtual time).
+pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
 /// Share of wall time the simulation aims for at "as fast as possible".
 pub const FAST_SHARE: f64 = 0.8;
 /// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
@@ -235,6 +240,7 @@ impl LabApp {
             None => (u64::MAX, fast_budget_s(self.driver.draw_s)),
         };
         let mut done = 0u64;
+        let target_steps = target_steps.min(MAX_STEPS_PER_FRAME);
         while done < target_steps {
             if let Err(e) = self.world.step() {
                 self.message = Some(e.to_string());
@@ -524,6 +530,7 @@ pub struct LabStart {
 }
 
 /// Opens the lab window. Fails with a clear message when there is no display.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run_window(start: LabStart) -> anyhow::Result<()> {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         anyhow::bail!(

@@ -101,7 +101,7 @@ pub fn simulate(
     mut each_step: impl FnMut(&World, u64) -> Result<()>,
 ) -> Result<(RunTracker, Option<BlowUp>)> {
     let s = world.scenario();
-    let total_steps = (s.cycles * s.controller.cycle_s() / DT_S).round() as u64;
+    let total_steps = s.total_steps();
     let mut tracker = RunTracker::default();
     for i in 0..total_steps {
         if let Err(e) = world.step() {

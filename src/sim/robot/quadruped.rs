@@ -143,7 +143,7 @@ impl Quadruped {
         let seg = p.segment_length_m as f32;
         let splay = p.lower_leg_splay_rad as f32;
         // Height of the hips above ground: the foot's capsule end touches z = 0.
-        let hip_z = seg * splay.cos() + r;
+        let hip_z = seg * libm::cosf(splay) + r;
         let ground =
             physics.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -0.5)));
         physics.colliders.insert_with_parent(
@@ -303,7 +303,7 @@ impl Quadruped {
         } else {
             1.0
         };
-        let angle = 2.0 * rel.x.atan2(rel.w);
+        let angle = 2.0 * libm::atan2f(rel.x, rel.w);
         let angle = if angle > std::f32::consts::PI {
             angle - std::f32::consts::TAU
         } else if angle < -std::f32::consts::PI {
@@ -453,7 +453,7 @@ impl Quadruped {
     /// Heading: yaw of the torso's long axis (rad).
     pub fn heading_rad(&self) -> f64 {
         let x = *self.physics.bodies[self.torso].rotation() * Vec3::X;
-        x.y.atan2(x.x) as f64
+        libm::atan2f(x.y, x.x) as f64
     }
 
     /// z component of the torso's up axis (1 upright, < 0 overturned).

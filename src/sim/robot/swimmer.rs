@@ -138,7 +138,7 @@ pub struct Swimmer {
 }
 
 fn yaw(q: Quat) -> f32 {
-    2.0 * q.z.atan2(q.w)
+    2.0 * libm::atan2f(q.z, q.w)
 }
 
 fn wrap(a: f32) -> f32 {

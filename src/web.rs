@@ -1,0 +1,189 @@
+//! The lab in a web page (wasm32 only): reads the URL parameters (`scenario`, `seed`, `speed`,
+//! or `digest_cycles` for a headless digest, `bench_steps` for a headless speed figure), starts the same [`LabApp`] the native window runs
+//! on the page's canvas through eframe's web runner (WebGPU where the browser has it, WebGL2
+//! otherwise), and keeps a status line and an error box in the page up to date. Panics and start
+//! failures are shown in the error box as readable text.
+
+use wasm_bindgen::JsCast;
+
+use crate::app::link::{parse_query, scenario_of};
+use crate::app::LabApp;
+use crate::{Scenario, World};
+
+fn document() -> Option<web_sys::Document> {
+    web_sys::window()?.document()
+}
+
+fn set_text(id: &str, text: &str) {
+    if let Some(el) = document().and_then(|d| d.get_element_by_id(id)) {
+        el.set_text_content(Some(text));
+    }
+}
+
+fn set_hidden(id: &str, hidden: bool) {
+    if let Some(el) = document().and_then(|d| d.get_element_by_id(id)) {
+        if hidden {
+            let _ = el.set_attribute("hidden", "");
+        } else {
+            let _ = el.remove_attribute("hidden");
+        }
+    }
+}
+
+/// Shows `message` in the page's error box (and the console).
+pub fn show_error(message: &str) {
+    web_sys::console::error_1(&message.into());
+    set_hidden("loading", true);
+    set_text("error", message);
+    set_hidden("error", false);
+}
+
+/// The native [`LabApp`] plus the page's status line.
+struct WebLab {
+    lab: LabApp,
+    backend: String,
+    frames: u64,
+}
+
+impl eframe::App for WebLab {
+    fn ui(&mut self, ui: &mut eframe::egui::Ui, frame: &mut eframe::Frame) {
+        if self.backend.is_empty() {
+            self.backend = frame.wgpu_render_state().map_or("none".to_string(), |rs| {
+                match rs.adapter.get_info().backend {
+                    wgpu::Backend::BrowserWebGpu => "WebGPU".to_string(),
+                    wgpu::Backend::Gl => "WebGL2".to_string(),
+                    other => format!("{other:?}"),
+                }
+            });
+        }
+        self.lab.ui(ui, frame);
+        self.frames += 1;
+        let w = &self.lab.world;
+        let d = &self.lab.driver;
+        set_text(
+            "status",
+            &format!(
+                "running · {} · {} seed {} · step {} · cycle {:.2} · frame {} · {:.0} steps/s · {:.2}× real time",
+                self.backend,
+                self.lab.scenario.name,
+                self.lab.scenario.seed,
+                w.step_index(),
+                w.cycle(),
+                self.frames,
+                d.steps_per_s,
+                d.real_time_factor
+            ),
+        );
+    }
+}
+
+/// Digest of a headless run of the scenario's `cycles`: the `digest` that the native
+/// `chaoslab run` writes to summary.json for the same scenario, seed and cycles.
+pub fn headless_digest(scenario: &Scenario) -> Result<(u64, String), String> {
+    let mut world = World::new(scenario);
+    for _ in 0..scenario.total_steps() {
+        world.step().map_err(|e| e.to_string())?;
+    }
+    Ok((world.step_index(), world.digest()))
+}
+
+/// Starts the page: the lab on the canvas `#lab`, or the headless digest.
+pub fn start() {
+    std::panic::set_hook(Box::new(|info| {
+        show_error(&format!(
+            "The lab stopped with an internal error (a bug; please report it): {info}"
+        ));
+    }));
+    let query = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .unwrap_or_default();
+    let params = match parse_query(&query).and_then(|p| scenario_of(&p).map(|s| (p, s))) {
+        Ok(v) => v,
+        Err(e) => {
+            show_error(&e);
+            return;
+        }
+    };
+    let (params, scenario) = params;
+    if let Some(n) = params.bench_steps {
+        let mut world = World::new(&scenario);
+        let warm = 2000.min(n);
+        for _ in 0..warm {
+            if let Err(e) = world.step() {
+                show_error(&e.to_string());
+                return;
+            }
+        }
+        let t0 = web_time::Instant::now();
+        for _ in 0..n {
+            if let Err(e) = world.step() {
+                show_error(&e.to_string());
+                return;
+            }
+        }
+        let s = t0.elapsed().as_secs_f64();
+        set_text(
+            "status",
+            &format!(
+                "bench · {} · {n} steps · {:.0} steps/s",
+                scenario.name,
+                n as f64 / s.max(1e-9)
+            ),
+        );
+        set_hidden("loading", true);
+        return;
+    }
+    if params.digest_cycles.is_some() {
+        match headless_digest(&scenario) {
+            Ok((steps, digest)) => {
+                set_text(
+                    "status",
+                    &format!(
+                        "digest · {} seed {} · step {steps}",
+                        scenario.name, scenario.seed
+                    ),
+                );
+                set_text("digest", &digest);
+                set_hidden("loading", true);
+            }
+            Err(e) => show_error(&e),
+        }
+        return;
+    }
+    let Some(canvas) = document()
+        .and_then(|d| d.get_element_by_id("lab"))
+        .and_then(|e| e.dyn_into::<web_sys::HtmlCanvasElement>().ok())
+    else {
+        show_error("the page has no <canvas id=\"lab\">");
+        return;
+    };
+    let speed = params.speed;
+    wasm_bindgen_futures::spawn_local(async move {
+        let runner = eframe::WebRunner::new();
+        let started = runner
+            .start(
+                canvas,
+                eframe::WebOptions::default(),
+                Box::new(move |_cc| {
+                    let mut lab = LabApp::new(scenario);
+                    lab.driver.speed = speed;
+                    Ok(Box::new(WebLab {
+                        lab,
+                        backend: String::new(),
+                        frames: 0,
+                    }))
+                }),
+            )
+            .await;
+        match started {
+            Ok(()) => set_hidden("loading", true),
+            Err(e) => show_error(&format!(
+                "The lab could not start: {}. It needs WebGPU or WebGL2; try a current Chrome, \
+                 Edge or Firefox, or enable hardware acceleration.",
+                e.as_string().unwrap_or_else(|| format!("{e:?}"))
+            )),
+        }
+        // The runner must live as long as the page.
+        std::mem::forget(runner);
+    });
+}
