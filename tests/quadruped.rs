@@ -133,7 +133,10 @@ fn joint_ranges_hold_under_the_chaotic_controller() {
     assert!(knee < p.knee_limit_rad + 0.08, "knee {knee}");
     let (hip2, knee2, _) = chaotic_joint_ranges(2);
     assert!(hip2 < p.hip_limit_rad + 0.03, "hip {hip2}");
-    assert!(knee2 < p.knee_limit_rad + 0.03, "knee {knee2} with 2 iterations");
+    assert!(
+        knee2 < p.knee_limit_rad + 0.03,
+        "knee {knee2} with 2 iterations"
+    );
 }
 
 #[test]

@@ -132,3 +132,35 @@ fn fast_forward_gives_the_simulation_most_of_each_frame() {
     // A software rasteriser's 100 ms frame: capped so the UI keeps ≥ 5 fps.
     assert_eq!(fast_budget_s(0.1), MAX_FAST_SIM_WALL_PER_FRAME_S);
 }
+
+#[test]
+fn right_drag_pans_the_camera_and_stops_following() {
+    let mut h = harness();
+    let rect = h.state().view_rect.expect("the 3D view was drawn");
+    let before = h.state().camera.target;
+    assert!(h.state().follow);
+    let start = rect.center();
+    let end = start + egui::vec2(120.0, 40.0);
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Secondary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.hover_at(start);
+    h.event(button(start, true));
+    h.run_steps(1);
+    for k in 1..=6 {
+        h.event(egui::Event::PointerMoved(
+            start + (end - start) * (k as f32 / 6.0),
+        ));
+        h.run_steps(1);
+    }
+    h.event(button(end, false));
+    h.run_steps(2);
+    let after = h.state().camera.target;
+    assert!(!h.state().follow, "panning stops following the robot");
+    let moved = ((after[0] - before[0]).powi(2) + (after[1] - before[1]).powi(2)).sqrt();
+    assert!(moved > 0.05, "the target moved {moved} m");
+    assert_eq!(after[2], before[2], "panning stays in the ground plane");
+}

@@ -406,7 +406,24 @@ impl LabApp {
                 .sense(egui::Sense::click_and_drag()),
         );
         self.view_rect = Some(response.rect);
-        if response.dragged() {
+        let pan = response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+            || (response.dragged_by(egui::PointerButton::Primary)
+                && ui.input(|i| i.modifiers.shift));
+        if pan {
+            // Move the target in the ground plane, as far as the mouse moved at that distance.
+            let d = response.drag_delta();
+            let scale = self.camera.distance_m * 0.0015;
+            let (sy, cy) = self.camera.yaw_rad.sin_cos();
+            let right = glam::Vec3::new(-sy, cy, 0.0);
+            let toward = glam::Vec3::new(-cy, -sy, 0.0);
+            let t =
+                glam::Vec3::from(self.camera.target) - right * d.x * scale + toward * d.y * scale;
+            self.camera.target = t.to_array();
+            if self.follow {
+                out.push(UiCommand::SetFollow(false));
+            }
+        } else if response.dragged() {
             let d = response.drag_delta();
             self.camera.yaw_rad -= d.x * 0.01;
             self.camera.pitch_rad = (self.camera.pitch_rad + d.y * 0.01).clamp(0.05, 1.5);
