@@ -1,5 +1,6 @@
-//! Pure analysis of runs: settling, speed and displacement over whole periods, and instantaneous
-//! phases from the analytic signal.
+//! Pure analysis of runs: settling, speed and displacement over whole periods, instantaneous
+//! phases from the analytic signal, and the swimmer's behaviour classes.
 
+pub mod classify;
 pub mod phase;
 pub mod summary;

@@ -23,6 +23,10 @@ pub struct RunTracker {
     crossings: [Vec<f64>; 4],
     heading_per_cycle: Vec<f64>,
     last_heading: f64,
+    /// Per whole cycle: half the peak-to-peak joint angle of each limb (rad).
+    amp_per_cycle: Vec<[f64; 4]>,
+    theta_min: [f64; 4],
+    theta_max: [f64; 4],
 }
 
 /// Upward zero crossings kept per joint for the phase estimate.
@@ -71,6 +75,10 @@ pub struct RunSummary {
     pub phase_diffs_pi: [Option<f64>; 3],
     /// Mean turning of the heading per cycle over the last 100 cycles (degrees).
     pub turn_deg_per_cycle_last100: f64,
+    /// The swimmer's behaviour class over the last 100 cycles (ST, STC, R, PL, VB, BA or
+    /// unsettled; see `analysis::classify`), null for the quadruped.
+    #[serde(default)]
+    pub behaviour: Option<String>,
     /// Set when the run stopped early on a non-finite value.
     pub error: Option<String>,
 }
@@ -96,6 +104,11 @@ impl RunTracker {
         if cycle.floor() > self.last_cycle.floor() {
             self.com_per_cycle.push(com);
             self.heading_per_cycle.push(self.last_heading);
+            self.amp_per_cycle.push(std::array::from_fn(|k| {
+                0.5 * (self.theta_max[k] - self.theta_min[k]).max(0.0)
+            }));
+            self.theta_min = self.last_theta;
+            self.theta_max = self.last_theta;
         }
         self.last = com;
         self.last_cycle = cycle;
@@ -118,6 +131,14 @@ impl RunTracker {
             }
         }
         self.last_theta = theta_rad;
+        if self.steps == 0 {
+            self.theta_min = theta_rad;
+            self.theta_max = theta_rad;
+        }
+        for k in 0..4 {
+            self.theta_min[k] = self.theta_min[k].min(theta_rad[k]);
+            self.theta_max[k] = self.theta_max[k].max(theta_rad[k]);
+        }
         let mut d = heading_rad - self.last_heading;
         while d > std::f64::consts::PI {
             d -= std::f64::consts::TAU;
@@ -228,6 +249,56 @@ impl RunTracker {
         Some((last as f64 - settled, true))
     }
 
+    /// Mean turning of the heading per cycle over the last `n` whole cycles (degrees).
+    pub fn turn_deg_per_cycle_last(&self, n: usize) -> f64 {
+        let h = &self.heading_per_cycle;
+        let n = n.min(h.len().saturating_sub(1));
+        if n == 0 {
+            0.0
+        } else {
+            (h[h.len() - 1] - h[h.len() - 1 - n]).to_degrees() / n as f64
+        }
+    }
+
+    /// Mean per-cycle amplitude (half peak-to-peak, rad) of each limb over the last `n` cycles.
+    pub fn amplitude_last(&self, n: usize) -> [f64; 4] {
+        let a = &self.amp_per_cycle;
+        let n = n.min(a.len());
+        if n == 0 {
+            return [0.0; 4];
+        }
+        let tail = &a[a.len() - n..];
+        std::array::from_fn(|k| tail.iter().map(|c| c[k]).sum::<f64>() / n as f64)
+    }
+
+    /// Whether μ has been zero for at least the last `n` cycles.
+    pub fn mu_zero_for(&self, n: f64) -> bool {
+        self.zero_since
+            .is_some_and(|since| self.last_cycle - since >= n)
+    }
+
+    /// The behaviour features of the last `n` whole cycles, for [`crate::analysis::classify`].
+    pub fn features(
+        &self,
+        n: usize,
+        cycle_s: f64,
+        body_length_m: f64,
+    ) -> super::classify::Features {
+        let bl_per_cycle = |speed_mps: f64| speed_mps * cycle_s / body_length_m;
+        super::classify::Features {
+            settled: self.mu_zero_for(n as f64),
+            path_bl_per_cycle: bl_per_cycle(self.mean_speed_last(n, cycle_s)),
+            net_bl_per_cycle: bl_per_cycle(self.net_speed_last(n, cycle_s)),
+            turn_deg_per_cycle: self.turn_deg_per_cycle_last(n),
+            amplitude_rad: self.amplitude_last(n),
+            phase_diffs_pi: [
+                self.phase_diff_pi(1),
+                self.phase_diff_pi(2),
+                self.phase_diff_pi(3),
+            ],
+        }
+    }
+
     /// COM positions at each whole cycle.
     pub fn com_per_cycle(&self) -> &[[f64; 2]] {
         &self.com_per_cycle
@@ -274,15 +345,8 @@ impl RunTracker {
                 self.phase_diff_pi(2),
                 self.phase_diff_pi(3),
             ],
-            turn_deg_per_cycle_last100: {
-                let h = &self.heading_per_cycle;
-                let n = 100.min(h.len().saturating_sub(1));
-                if n == 0 {
-                    0.0
-                } else {
-                    (h[h.len() - 1] - h[h.len() - 1 - n]).to_degrees() / n as f64
-                }
-            },
+            turn_deg_per_cycle_last100: self.turn_deg_per_cycle_last(100),
+            behaviour: None,
             error,
         }
     }

@@ -11,6 +11,8 @@ use std::collections::VecDeque;
 use eframe::egui;
 use web_time::Instant;
 
+use crate::analysis::classify::{classify, Behaviour, Thresholds};
+use crate::analysis::summary::RunTracker;
 use crate::render::{pick, OrbitCamera, Overlays, Renderer};
 use crate::scenario::{Damage, Scenario};
 use crate::sim::scene::Part;
@@ -30,6 +32,8 @@ pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
 pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
 /// Share of wall time the simulation aims for at "as fast as possible".
 pub const FAST_SHARE: f64 = 0.8;
+/// Cycles the live behaviour label looks back over.
+pub const LABEL_WINDOW_CYCLES: usize = 20;
 /// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
 pub const MAX_SENSORS: usize = 16;
 /// Plot windows offered, in cycles (`None` = all the history).
@@ -148,6 +152,8 @@ pub struct LabApp {
     pub overlays: Overlays,
     /// The plots panel is shown.
     pub show_plots: bool,
+    /// What the run did so far, for the live behaviour label.
+    pub tracker: RunTracker,
     /// When set, the driver's figures are printed once a second (time of the last print).
     pub perf_log: Option<Instant>,
     view: Option<View3d>,
@@ -184,6 +190,7 @@ impl LabApp {
             overlays: Overlays::default(),
             perf_log: None,
             show_plots: true,
+            tracker: RunTracker::default(),
             view: None,
             last_frame: None,
             view_rect: None,
@@ -209,6 +216,30 @@ impl LabApp {
             self.history.pop_front();
         }
         self.history.push_back(s);
+    }
+
+    fn track(&mut self) {
+        let w = &self.world;
+        let cycle = w.cycle();
+        let mu_zero = w.controller().mu_eff() == 0.0;
+        let n_units = w.controller().n_osc() / 2;
+        let stride = (n_units / 4).max(1);
+        let theta = std::array::from_fn(|k| w.body().joint(k * stride).0);
+        self.tracker
+            .record_body(cycle, theta, w.body().heading_rad());
+        self.tracker.record(cycle, mu_zero, w.body().com().0);
+    }
+
+    /// The swimmer's behaviour class over the last [`LABEL_WINDOW_CYCLES`] cycles (`None` for
+    /// the quadruped, whose classes the paper does not define).
+    pub fn behaviour(&self) -> Option<Behaviour> {
+        self.world.body().as_swimmer()?;
+        let f = self.tracker.features(
+            LABEL_WINDOW_CYCLES,
+            self.world.controller().params().cycle_s(),
+            self.world.body().body_length_m(),
+        );
+        Some(classify(&f, &Thresholds::default()))
     }
 
     /// Advances the simulation for one frame of `wall_dt_s` seconds.
@@ -248,6 +279,7 @@ impl LabApp {
                 break;
             }
             done += 1;
+            self.track();
             if self.world.step_index() % SAMPLE_EVERY == 0 {
                 self.sample();
             }
@@ -289,15 +321,15 @@ impl LabApp {
                     self.world.apply(&c);
                 }
                 UiCommand::TogglePause => self.driver.paused = !self.driver.paused,
-                UiCommand::Step => {
-                    if let Err(e) = self.world.step() {
-                        self.message = Some(e.to_string());
-                    }
-                }
+                UiCommand::Step => match self.world.step() {
+                    Ok(()) => self.track(),
+                    Err(e) => self.message = Some(e.to_string()),
+                },
                 UiCommand::SetSpeed(s) => self.driver.speed = s,
                 UiCommand::Reset(seed) => {
                     self.scenario.seed = seed;
                     self.world = World::new(&self.scenario);
+                    self.tracker = RunTracker::default();
                     self.history.clear();
                     self.damage_marks.clear();
                 }
@@ -306,6 +338,7 @@ impl LabApp {
                         Some(Ok(s)) => {
                             self.scenario = s;
                             self.world = World::new(&self.scenario);
+                            self.tracker = RunTracker::default();
                             self.history.clear();
                             self.damage_marks.clear();
                             self.camera = OrbitCamera::framing(&self.world.scene());

@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::analysis::classify::{classify, Thresholds};
 use crate::analysis::summary::{RunSummary, RunTracker};
 use crate::sim::error::BlowUp;
 use crate::sim::DT_S;
@@ -123,7 +124,7 @@ pub fn simulate(
 pub fn summarize(world: &World, tracker: &RunTracker, error: Option<&BlowUp>) -> RunSummary {
     let s = world.scenario();
     let c = world.controller();
-    tracker.summary(
+    let mut summary = tracker.summary(
         &s.name,
         s.seed,
         s.controller.cycle_s(),
@@ -132,7 +133,12 @@ pub fn summarize(world: &World, tracker: &RunTracker, error: Option<&BlowUp>) ->
         c.e_d(),
         world.digest(),
         error.map(|e| e.to_string()),
-    )
+    );
+    if world.body().as_swimmer().is_some() {
+        let f = tracker.features(100, s.controller.cycle_s(), world.body().body_length_m());
+        summary.behaviour = Some(classify(&f, &Thresholds::default()).label().to_string());
+    }
+    summary
 }
 
 /// Runs the scenario and writes its files.

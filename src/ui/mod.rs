@@ -41,6 +41,13 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
         c.mu(),
         c.eta()
     ));
+    if let Some(b) = app.behaviour() {
+        ui.label(format!(
+            "behaviour (last {} cycles): {}",
+            crate::app::LABEL_WINDOW_CYCLES,
+            b.label()
+        ));
+    }
     if let Some(m) = &app.message {
         ui.colored_label(egui::Color32::LIGHT_RED, m);
     }
