@@ -275,3 +275,59 @@ fn experiment_fig15_resumes_without_repeating_runs() {
         .expect("condition present");
     assert_eq!(rec["summary"]["digest"], summary["digest"]);
 }
+
+#[test]
+fn experiment_shards_merge_into_the_whole() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |shard: &str, out: &Path| {
+        let o = chaoslab(&[
+            "experiment",
+            "table1",
+            "--runs",
+            "3",
+            "--cycles",
+            "2",
+            "--quiet",
+            "--shard",
+            shard,
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(out.join("runs.jsonl")).expect("runs.jsonl")
+    };
+    let a = run("1/2", &dir.path().join("a"));
+    let b = run("2/2", &dir.path().join("b"));
+    let seeds = |text: &str| -> Vec<u64> {
+        let mut v: Vec<u64> = text
+            .lines()
+            .map(|l| {
+                serde_json::from_str::<serde_json::Value>(l).expect("json")["summary"]["seed"]
+                    .as_u64()
+                    .expect("seed")
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    // Two conditions: shard 1/2 has seeds 1 and 3, shard 2/2 seed 2.
+    assert_eq!(seeds(&a), vec![1, 1, 3, 3]);
+    assert_eq!(seeds(&b), vec![2, 2]);
+    // Concatenated, they are the whole experiment: nothing left to run.
+    let merged = dir.path().join("merged");
+    std::fs::create_dir_all(&merged).expect("mkdir");
+    std::fs::write(merged.join("runs.jsonl"), format!("{a}{b}")).expect("write");
+    let whole = run("1/1", &merged);
+    assert_eq!(seeds(&whole), vec![1, 1, 2, 2, 3, 3]);
+    let csv = std::fs::read_to_string(merged.join("runs.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 7, "header and six runs");
+    let report = std::fs::read_to_string(merged.join("report.md")).expect("report");
+    assert!(
+        report.contains("| mu0_sam | 3 |") && report.contains("Table 1"),
+        "{report}"
+    );
+    assert_clean_error(
+        &chaoslab(&["experiment", "fig6", "--shard", "3/2", "--out", "x"]),
+        &["--shard `3/2`", "I/N"],
+    );
+}

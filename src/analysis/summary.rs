@@ -271,6 +271,16 @@ impl RunTracker {
         std::array::from_fn(|k| tail.iter().map(|c| c[k]).sum::<f64>() / n as f64)
     }
 
+    /// The cycle since which μ has been zero without a break, if it is zero now.
+    pub fn zero_since(&self) -> Option<f64> {
+        self.zero_since
+    }
+
+    /// The cycle reached.
+    pub fn last_cycle(&self) -> f64 {
+        self.last_cycle
+    }
+
     /// Whether μ has been zero for at least the last `n` cycles.
     pub fn mu_zero_for(&self, n: f64) -> bool {
         self.zero_since

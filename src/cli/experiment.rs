@@ -1,9 +1,14 @@
 //! `chaoslab experiment`: batches of headless runs over seeds and conditions, in parallel (rayon),
 //! each finished run appended as one JSON line so an interrupted batch resumes without losing or
-//! repeating a run, and a markdown table of the result.
+//! repeating a run (`--shard i/n` takes every n-th seed; the shards' `runs.jsonl` concatenate),
+//! a CSV of per-run results and a markdown report beside the paper's numbers, with 95 %
+//! intervals.
 //!
-//! Experiments so far: `fig15` — the quadruped with SAM off/on × learning off/on (paper Fig. 15):
-//! after the first settle, how many cycles the gait keeps ≥ 50 % of its settled speed.
+//! Experiments: `table1` (μ fixed at 0: which behaviours the swimmer falls into, with and without
+//! SAM), `fig6` (without vs with chaotic search), `fig10` (SAM vs a fixed sensor gain: how long
+//! the search takes), `fig11` (damaged fin, learning off/on), `fig13` (fin damaged mid-run: how
+//! long recovery takes), `fig15` (quadruped, SAM × learning: how long a gait holds). Runs that
+//! only need their settled behaviour stop once μ has stayed 0 for [`STOP_AFTER_MU0_CYCLES`].
 
 use std::collections::BTreeSet;
 use std::io::Write;
@@ -22,8 +27,154 @@ use crate::World;
 /// Which experiment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Which {
+    /// Swimmer, μ fixed at 0, SAM on/off: the stable behaviours and their speeds.
+    Table1,
+    /// Swimmer without vs with chaotic search: where it settles.
+    Fig6,
+    /// Swimmer with SAM vs a fixed sensor gain: how long the search takes.
+    Fig10,
+    /// Swimmer with fin 4 at 10 %, learning off/on: what it settles on.
+    Fig11,
+    /// Swimmer whose fin 4 is shortened at cycle 600: how long recovery takes.
+    Fig13,
     /// Quadruped: SAM off/on × learning off/on; how long each settled gait holds.
     Fig15,
+}
+
+/// Cycles of μ = 0 after which a run that only needs its settled behaviour stops.
+pub const STOP_AFTER_MU0_CYCLES: f64 = 200.0;
+/// Cycle at which fig13 damages fin 4.
+pub const FIG13_DAMAGE_CYCLE: f64 = 600.0;
+
+/// One condition of an experiment.
+#[derive(Debug, Clone)]
+pub struct Condition {
+    /// Its name in the results.
+    pub name: &'static str,
+    /// Built-in scenario.
+    pub scenario: &'static str,
+    /// `--set` overrides.
+    pub sets: Vec<String>,
+    /// Stop once μ has stayed 0 this long (cycles), counting from `not_before` at the earliest.
+    pub stop_after_mu0: Option<(f64, f64)>,
+    /// Cycles per run for this condition, instead of the experiment's.
+    pub cycles: Option<f64>,
+}
+
+fn cond(
+    name: &'static str,
+    scenario: &'static str,
+    sets: &[&str],
+    stop: Option<(f64, f64)>,
+) -> Condition {
+    Condition {
+        name,
+        scenario,
+        sets: sets.iter().map(|s| s.to_string()).collect(),
+        stop_after_mu0: stop,
+        cycles: None,
+    }
+}
+
+impl Which {
+    /// The experiment's conditions.
+    pub fn conditions(self) -> Vec<Condition> {
+        let settle = Some((STOP_AFTER_MU0_CYCLES, 0.0));
+        let mu0 = ["controller.search=false", "controller.mu_fixed=0"];
+        match self {
+            Which::Table1 => vec![
+                cond(
+                    "mu0_sam",
+                    "swimmer",
+                    &[mu0[0], mu0[1], "controller.learning=false"],
+                    None,
+                ),
+                cond(
+                    "mu0_fixed_gain",
+                    "swimmer",
+                    &[
+                        mu0[0],
+                        mu0[1],
+                        "controller.learning=false",
+                        "controller.sam=false",
+                    ],
+                    None,
+                ),
+            ],
+            Which::Fig6 => vec![
+                Condition {
+                    cycles: Some(Which::Table1.default_cycles()),
+                    ..cond(
+                        "no_search",
+                        "swimmer",
+                        &[mu0[0], mu0[1], "controller.learning=false"],
+                        None,
+                    )
+                },
+                cond("search", "swimmer", &["controller.learning=false"], settle),
+            ],
+            Which::Fig10 => vec![
+                cond("sam", "swimmer", &["controller.learning=false"], settle),
+                cond(
+                    "fixed_gain",
+                    "swimmer",
+                    &["controller.learning=false", "controller.sam=false"],
+                    settle,
+                ),
+            ],
+            Which::Fig11 => vec![
+                cond(
+                    "damaged_learning_off",
+                    "swimmer-damaged-fin",
+                    &["controller.learning=false"],
+                    settle,
+                ),
+                cond("damaged_learning_on", "swimmer-damaged-fin", &[], settle),
+            ],
+            Which::Fig13 => vec![cond(
+                "fin4_damaged_at_600",
+                "swimmer",
+                &["events=[{at_cycle=600.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}]"],
+                Some((STOP_AFTER_MU0_CYCLES, FIG13_DAMAGE_CYCLE)),
+            )],
+            Which::Fig15 => FIG15_CONDITIONS
+                .iter()
+                .map(|&(name, sam, learning)| Condition {
+                    name,
+                    scenario: "quadruped",
+                    sets: vec![
+                        format!("controller.sam={sam}"),
+                        format!("controller.learning={learning}"),
+                    ],
+                    stop_after_mu0: None,
+                    cycles: None,
+                })
+                .collect(),
+        }
+    }
+
+    /// Default cycles per run.
+    pub fn default_cycles(self) -> f64 {
+        match self {
+            Which::Table1 => 300.0,
+            Which::Fig6 | Which::Fig11 => 1500.0,
+            Which::Fig10 => 3000.0,
+            Which::Fig13 => 2000.0,
+            Which::Fig15 => 1500.0,
+        }
+    }
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Which::Table1 => "table1",
+            Which::Fig6 => "fig6",
+            Which::Fig10 => "fig10",
+            Which::Fig11 => "fig11",
+            Which::Fig13 => "fig13",
+            Which::Fig15 => "fig15",
+        }
+    }
 }
 
 /// Arguments of `experiment`.
@@ -37,12 +188,30 @@ pub struct ExperimentArgs {
     /// Parallel runs (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Cycles per run.
-    #[arg(long, default_value_t = 1500.0)]
-    pub cycles: f64,
-    /// Output folder (runs.jsonl, report.md).
-    #[arg(long, default_value = "out/fig15")]
-    pub out: PathBuf,
+    /// Cycles per run (default: the experiment's own, see EXPERIMENTS.md).
+    #[arg(long)]
+    pub cycles: Option<f64>,
+    /// Output folder (runs.jsonl, runs.csv, report.md); default out/<experiment>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard i of n (1-based): the seeds s with (s − 1) mod n = i − 1.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Parses `--shard i/n`.
+pub fn parse_shard(text: &str) -> Result<(u64, u64)> {
+    let bad = || anyhow::anyhow!("--shard `{text}`: expected I/N with 1 ≤ I ≤ N, e.g. 2/4");
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (u64, u64) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    anyhow::ensure!(n >= 1 && (1..=n).contains(&i), bad());
+    Ok((i, n))
 }
 
 /// One finished run of an experiment.
@@ -52,6 +221,194 @@ pub struct RunRecord {
     pub condition: String,
     /// The run's summary.
     pub summary: RunSummary,
+    /// Mid-run damage only: cycles from the damage to the start of the μ = 0 stretch that
+    /// ended the run (null if it never re-settled).
+    #[serde(default)]
+    pub recovery_cycles: Option<f64>,
+    /// Mid-run damage only: mean speed over the 100 cycles before the damage (m/s).
+    #[serde(default)]
+    pub speed_before_mps: Option<f64>,
+    /// Mid-run damage only: mean speed over the last 100 cycles (m/s).
+    #[serde(default)]
+    pub speed_after_mps: Option<f64>,
+}
+
+/// Wilson 95 % interval of a proportion k/n (as fractions).
+pub fn wilson(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n, z) = (k as f64, n as f64, 1.96f64);
+    let p = k / n;
+    let centre = (p + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / (1.0 + z * z / n);
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The median and its distribution-free 95 % interval (order statistics), of unsorted values.
+pub fn median_ci(values: &[f64]) -> Option<(f64, f64, f64)> {
+    let mut v = values.to_vec();
+    let m = median(&mut v)?;
+    let n = v.len() as f64;
+    let half = 0.98 * n.sqrt();
+    let lo = ((n / 2.0 - half).floor().max(1.0) as usize).min(v.len()) - 1;
+    let hi = ((n / 2.0 + 1.0 + half).ceil() as usize).clamp(1, v.len()) - 1;
+    Some((m, v[lo], v[hi]))
+}
+
+/// The paper's result that each experiment is compared with (SPEC §5).
+pub fn paper_says(which: Which) -> &'static str {
+    match which {
+        Which::Table1 => "Table 1 (μ = 0, > 1000 runs): six stable behaviours — ST (4 variants, E 0.7), STC (8, 0.6), R (2, 0.06), PL (4, 0.04), VB (2, 0.03), BA (1, 0.0); PL only with sensor adaptation.",
+        Which::Fig6 => "Fig. 6 (100 runs each): with chaotic search the swimmer settles far more often on ST/STC than without; R is never stabilised by search.",
+        Which::Fig10 => "Fig. 10: with sensor adaptation it stabilises within ~1000 cycles; with a fixed gain (H = 7.4·s) some runs take up to 10× longer and some bad-lock on rotation or vibration.",
+        Which::Fig11 => "Fig. 11: with the damaged fin only BA is stable without search; with learning a high-performing transient pattern is captured after a few trials.",
+        Which::Fig13 => "Fig. 13: after damage mid-run the speed drops, the search restarts and a new gait is found within a few hundred cycles.",
+        Which::Fig15 => "Fig. 15: without adaptation gaits degrade fast, with adaptation slowly; adaptation plus learning holds them; learning without adaptation does not.",
+    }
+}
+
+/// The general report: per condition, settling, behaviour classes and speeds, with 95 % intervals.
+pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
+    use crate::analysis::classify::Behaviour;
+    let mut out = format!(
+        "# Experiment {}\n\nPaper: {}\n\n",
+        which.name(),
+        paper_says(which)
+    );
+    out += "| condition | runs | settled (95 % CI) | median settle cycle [95 % CI] |";
+    for b in Behaviour::ALL {
+        out += &format!(" {} |", b.label());
+    }
+    out += " mean speed last 100 cycles, m/s (± 95 %) |\n|---|---|---|---|";
+    for _ in Behaviour::ALL {
+        out += "---|";
+    }
+    out += "---|\n";
+    for c in which.conditions() {
+        let rs: Vec<&RunRecord> = records.iter().filter(|r| r.condition == c.name).collect();
+        if rs.is_empty() {
+            continue;
+        }
+        let n = rs.len();
+        let settled: Vec<f64> = rs.iter().filter_map(|r| r.summary.settled_cycle).collect();
+        let (lo, hi) = wilson(settled.len(), n);
+        let med = median_ci(&settled).map_or("—".to_string(), |(m, a, b)| {
+            format!("{m:.0} [{a:.0}, {b:.0}]")
+        });
+        out += &format!(
+            "| {} | {n} | {} ({:.0}–{:.0} %) | {med} |",
+            c.name,
+            settled.len(),
+            100.0 * lo,
+            100.0 * hi
+        );
+        for b in Behaviour::ALL {
+            let k = rs
+                .iter()
+                .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
+                .count();
+            let (lo, hi) = wilson(k, n);
+            out += &if k == 0 {
+                " 0 |".to_string()
+            } else {
+                format!(" {k} ({:.0}–{:.0} %) |", 100.0 * lo, 100.0 * hi)
+            };
+        }
+        let speeds: Vec<f64> = rs.iter().map(|r| r.summary.mean_speed_last100).collect();
+        let mean = speeds.iter().sum::<f64>() / n as f64;
+        let sd =
+            (speeds.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64).sqrt();
+        out += &format!(" {mean:.4} ± {:.4} |\n", 1.96 * sd / (n as f64).sqrt());
+    }
+    out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n| condition |";
+    for b in Behaviour::ALL {
+        out += &format!(" {} |", b.label());
+    }
+    out += "\n|---|";
+    for _ in Behaviour::ALL {
+        out += "---|";
+    }
+    out += "\n";
+    for c in which.conditions() {
+        let rs: Vec<&RunRecord> = records.iter().filter(|r| r.condition == c.name).collect();
+        if rs.is_empty() {
+            continue;
+        }
+        out += &format!("| {} |", c.name);
+        for b in Behaviour::ALL {
+            let v: Vec<f64> = rs
+                .iter()
+                .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
+                .map(|r| r.summary.mean_speed_last100)
+                .collect();
+            out += &if v.is_empty() {
+                " — |".to_string()
+            } else {
+                format!(
+                    " {:.4} ({}) |",
+                    v.iter().sum::<f64>() / v.len() as f64,
+                    v.len()
+                )
+            };
+        }
+        out += "\n";
+    }
+    if which == Which::Fig13 {
+        let rec: Vec<f64> = records.iter().filter_map(|r| r.recovery_cycles).collect();
+        let before: Vec<f64> = records.iter().filter_map(|r| r.speed_before_mps).collect();
+        let after: Vec<f64> = records.iter().filter_map(|r| r.speed_after_mps).collect();
+        let fmt = |v: &[f64]| {
+            median_ci(v).map_or("—".to_string(), |(m, a, b)| {
+                format!("{m:.4} [{a:.4}, {b:.4}]")
+            })
+        };
+        out += &format!(
+            "\nRecovered (μ = 0 again for {STOP_AFTER_MU0_CYCLES} cycles after the damage at cycle {FIG13_DAMAGE_CYCLE}): {} of {} runs; median recovery {} cycles; median speed before {} m/s, after {} m/s.\n",
+            rec.len(),
+            records.len(),
+            median_ci(&rec).map_or("—".to_string(), |(m, a, b)| format!("{m:.0} [{a:.0}, {b:.0}]")),
+            fmt(&before),
+            fmt(&after)
+        );
+    }
+    if which == Which::Fig15 {
+        out += "\n";
+        out += &fig15_report(records, cycles);
+    }
+    out += &format!(
+        "\nRuns of at most {cycles} cycles (conditions that only need the settled behaviour stop after {STOP_AFTER_MU0_CYCLES} cycles of μ = 0); behaviour over the last 100 cycles (`analysis::classify`); intervals: Wilson for shares, order statistics for medians, normal for means.\n"
+    );
+    out
+}
+
+/// The per-run CSV.
+pub fn csv(records: &[RunRecord]) -> String {
+    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,recovery_cycles,speed_before_mps,speed_after_mps\n");
+    let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
+    for r in records {
+        let s = &r.summary;
+        out += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.condition,
+            s.seed,
+            s.cycles,
+            o(s.settled_cycle),
+            s.behaviour.as_deref().unwrap_or(""),
+            s.mean_speed_last100,
+            s.net_speed_last100,
+            o(s.settled_speed_mps),
+            o(s.hold_cycles),
+            s.turn_deg_per_cycle_last100,
+            o(s.phase_diffs_pi[0]),
+            o(s.phase_diffs_pi[1]),
+            o(s.phase_diffs_pi[2]),
+            o(r.recovery_cycles),
+            o(r.speed_before_mps),
+            o(r.speed_after_mps),
+        );
+    }
+    out
 }
 
 /// The four conditions of Fig. 15: (name, sam, learning).
@@ -106,12 +463,67 @@ pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
     out
 }
 
+/// One run of a condition.
+fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
+    let scenario = super::load_scenario(
+        c.scenario,
+        Some(seed),
+        Some(c.cycles.unwrap_or(cycles)),
+        &c.sets,
+    )?;
+    let mut world = World::new(&scenario);
+    let stop = c.stop_after_mu0;
+    let (tracker, error) = super::run::simulate_until(
+        &mut world,
+        |t| {
+            stop.is_some_and(|(len, not_before)| {
+                t.zero_since()
+                    .is_some_and(|since| since >= not_before && t.last_cycle() - since >= len)
+            })
+        },
+        |_, _| Ok(()),
+    )?;
+    let summary = super::run::summarize(&world, &tracker, error.as_ref());
+    let mut record = RunRecord {
+        condition: c.name.to_string(),
+        summary,
+        recovery_cycles: None,
+        speed_before_mps: None,
+        speed_after_mps: None,
+    };
+    if let Some((len, not_before)) = stop.filter(|&(_, nb)| nb > 0.0) {
+        let cycle_s = scenario.controller.cycle_s();
+        let d = not_before as usize;
+        record.speed_before_mps = tracker.mean_speed_between(d.saturating_sub(100), d, cycle_s);
+        record.speed_after_mps = Some(tracker.mean_speed_last(100, cycle_s));
+        record.recovery_cycles = tracker
+            .zero_since()
+            .filter(|&since| since >= not_before && tracker.last_cycle() - since >= len)
+            .map(|since| since - not_before);
+    }
+    Ok(record)
+}
+
 /// Runs the experiment.
 pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     anyhow::ensure!(args.runs >= 1, "--runs must be ≥ 1");
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create `{}`", args.out.display()))?;
-    let jsonl = args.out.join("runs.jsonl");
+    let which = args.which;
+    let cycles = args.cycles.unwrap_or(which.default_cycles());
+    anyhow::ensure!(
+        cycles.is_finite() && cycles > 0.0,
+        "--cycles {cycles} is out of range: allowed > 0"
+    );
+    let (shard_i, shard_n) = match &args.shard {
+        Some(s) => parse_shard(s)?,
+        None => (1, 1),
+    };
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(which.name()));
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create `{}`", out_dir.display()))?;
+    let jsonl = out_dir.join("runs.jsonl");
     let mut records: Vec<RunRecord> = Vec::new();
     if jsonl.exists() {
         let text = std::fs::read_to_string(&jsonl)
@@ -131,15 +543,20 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .iter()
         .map(|r| (r.condition.clone(), r.summary.seed))
         .collect();
+    let conditions = which.conditions();
     let mut todo = Vec::new();
-    for (name, sam, learning) in FIG15_CONDITIONS {
-        for seed in 1..=args.runs {
-            if !done.contains(&(name.to_string(), seed)) {
-                todo.push((name, sam, learning, seed));
+    for c in &conditions {
+        for seed in (1..=args.runs).filter(|s| (s - 1) % shard_n == shard_i - 1) {
+            if !done.contains(&(c.name.to_string(), seed)) {
+                todo.push((c, seed));
             }
         }
     }
-    let bar = ProgressBar::new(todo.len() as u64);
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(todo.len() as u64)
+    };
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs  ETA {eta}",
@@ -157,36 +574,23 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
     pool.install(|| {
-        todo.par_iter()
-            .try_for_each(|&(name, sam, learning, seed)| -> Result<()> {
-                let sets = [
-                    format!("controller.sam={sam}"),
-                    format!("controller.learning={learning}"),
-                ];
-                let scenario =
-                    super::load_scenario("quadruped", Some(seed), Some(args.cycles), &sets)?;
-                let mut world = World::new(&scenario);
-                let (tracker, error) = super::run::simulate(&mut world, |_, _| Ok(()))?;
-                let summary = super::run::summarize(&world, &tracker, error.as_ref());
-                let record = RunRecord {
-                    condition: name.to_string(),
-                    summary,
-                };
-                let line = serde_json::to_string(&record)?;
-                {
-                    let mut f = file
-                        .lock()
-                        .map_err(|_| anyhow::anyhow!("results file lock poisoned"))?;
-                    writeln!(f, "{line}")?;
-                    f.flush()?;
-                }
-                new_records
+        todo.par_iter().try_for_each(|&(c, seed)| -> Result<()> {
+            let record = run_one(c, seed, cycles)?;
+            let line = serde_json::to_string(&record)?;
+            {
+                let mut f = file
                     .lock()
-                    .map_err(|_| anyhow::anyhow!("lock poisoned"))?
-                    .push(record);
-                bar.inc(1);
-                Ok(())
-            })
+                    .map_err(|_| anyhow::anyhow!("results file lock poisoned"))?;
+                writeln!(f, "{line}")?;
+                f.flush()?;
+            }
+            new_records
+                .lock()
+                .map_err(|_| anyhow::anyhow!("lock poisoned"))?
+                .push(record);
+            bar.inc(1);
+            Ok(())
+        })
     })?;
     bar.finish_and_clear();
     records.extend(
@@ -197,8 +601,9 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     records.sort_by(|a, b| {
         (a.condition.as_str(), a.summary.seed).cmp(&(b.condition.as_str(), b.summary.seed))
     });
-    let report = fig15_report(&records, args.cycles);
-    std::fs::write(args.out.join("report.md"), &report)?;
+    std::fs::write(out_dir.join("runs.csv"), csv(&records))?;
+    let report = report(which, &records, cycles);
+    std::fs::write(out_dir.join("report.md"), &report)?;
     print!("{report}");
     Ok(())
 }

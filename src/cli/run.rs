@@ -99,12 +99,26 @@ pub fn limb_angles(w: &World) -> [f64; 4] {
 /// after step `i` (CSV rows, progress). Stops at the first blow-up and returns it.
 pub fn simulate(
     world: &mut World,
+    each_step: impl FnMut(&World, u64) -> Result<()>,
+) -> Result<(RunTracker, Option<BlowUp>)> {
+    simulate_until(world, |_| false, each_step)
+}
+
+/// As [`simulate`], but also stops after the first whole step at which `stop(tracker)` holds
+/// (checked once per cycle), e.g. once μ has stayed 0 long enough.
+pub fn simulate_until(
+    world: &mut World,
+    stop: impl Fn(&RunTracker) -> bool,
     mut each_step: impl FnMut(&World, u64) -> Result<()>,
 ) -> Result<(RunTracker, Option<BlowUp>)> {
     let s = world.scenario();
     let total_steps = s.total_steps();
+    let steps_per_cycle = (s.controller.cycle_s() / DT_S).round().max(1.0) as u64;
     let mut tracker = RunTracker::default();
     for i in 0..total_steps {
+        if i % steps_per_cycle == 0 && i > 0 && stop(&tracker) {
+            break;
+        }
         if let Err(e) = world.step() {
             return Ok((tracker, Some(e)));
         }
