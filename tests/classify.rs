@@ -60,7 +60,9 @@ const BOUND_ANTIPHASE: [f64; 4] = [0.0, PI, 0.0, PI];
 #[test]
 fn recorded_runs_are_classified_as_constructed() {
     let full = [2.0; 4];
-    let cases: Vec<(&str, Behaviour, f64, [f64; 4], [f64; 4])> = vec![
+    // (name, expected class, fin 4 fraction, phases, command amplitudes)
+    type Case = (&'static str, Behaviour, f64, [f64; 4], [f64; 4]);
+    let cases: Vec<Case> = vec![
         ("frog-like", Behaviour::St, 1.0, FROG, full),
         ("frog-like, fin 4 at 10 %", Behaviour::St, 0.1, FROG, full),
         (

@@ -135,9 +135,14 @@ impl RunTracker {
             self.theta_min = theta_rad;
             self.theta_max = theta_rad;
         }
-        for k in 0..4 {
-            self.theta_min[k] = self.theta_min[k].min(theta_rad[k]);
-            self.theta_max[k] = self.theta_max[k].max(theta_rad[k]);
+        for ((lo, hi), &th) in self
+            .theta_min
+            .iter_mut()
+            .zip(self.theta_max.iter_mut())
+            .zip(theta_rad.iter())
+        {
+            *lo = lo.min(th);
+            *hi = hi.max(th);
         }
         let mut d = heading_rad - self.last_heading;
         while d > std::f64::consts::PI {
