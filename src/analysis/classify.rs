@@ -10,9 +10,9 @@
 //! 4. **R** (rotation) — the heading turns by at least [`Thresholds::rotate_deg`] per cycle on a
 //!    turning radius (path per cycle ÷ turn per cycle) below [`Thresholds::rotate_radius_bl`]
 //!    body lengths: it spins on the spot (its centre of mass may wobble on a small circle).
-//! 5. **BA** (bound antiphase) — the path per cycle is below [`Thresholds::travel_bl`] body
-//!    lengths and the phases are the bound-antiphase pattern (1–3 ≈ 0, 1–2 ≈ 1–4 ≈ π within
-//!    [`Thresholds::phase_tol_pi`]).
+//! 5. **BA** (bound antiphase) — the phases are the bound-antiphase pattern (1–3 ≈ 0,
+//!    1–2 ≈ 1–4 ≈ π within [`Thresholds::phase_tol_pi`]) and the path per cycle is below
+//!    [`Thresholds::ba_drift_bl`] body lengths: the strokes cancel, up to a slow drift.
 //! 6. A body that strokes, does not travel and is neither R nor BA is also **VB**: it oscillates
 //!    in place.
 //! 7. **STC** (circling) — it travels and turns by at least [`Thresholds::circle_deg`] per cycle.
@@ -99,6 +99,9 @@ pub struct Thresholds {
     pub circle_deg: f64,
     /// Tolerance on the bound-antiphase phases (units of π).
     pub phase_tol_pi: f64,
+    /// Path per cycle below which a bound-antiphase-phased body counts as BA (body lengths):
+    /// 0.6 of the prescribed frog-like gait's 0.17.
+    pub ba_drift_bl: f64,
 }
 
 impl Default for Thresholds {
@@ -111,6 +114,7 @@ impl Default for Thresholds {
             rotate_radius_bl: 0.25,
             circle_deg: 1.5,
             phase_tol_pi: 0.25,
+            ba_drift_bl: 0.1,
         }
     }
 }
@@ -143,14 +147,13 @@ pub fn classify(f: &Features, t: &Thresholds) -> Behaviour {
     if turn >= t.rotate_deg && radius_bl < t.rotate_radius_bl {
         return Behaviour::R;
     }
+    let near =
+        |p: Option<f64>, target: f64| p.is_some_and(|p| phase_gap_pi(p, target) <= t.phase_tol_pi);
+    let [p12, p13, p14] = f.phase_diffs_pi;
+    if near(p12, 1.0) && near(p13, 0.0) && near(p14, 1.0) && f.path_bl_per_cycle < t.ba_drift_bl {
+        return Behaviour::Ba;
+    }
     if !travels {
-        let near = |p: Option<f64>, target: f64| {
-            p.is_some_and(|p| phase_gap_pi(p, target) <= t.phase_tol_pi)
-        };
-        let [p12, p13, p14] = f.phase_diffs_pi;
-        if near(p12, 1.0) && near(p13, 0.0) && near(p14, 1.0) {
-            return Behaviour::Ba;
-        }
         return Behaviour::Vb;
     }
     if turn >= t.circle_deg {
@@ -238,6 +241,19 @@ mod tests {
             ..still
         };
         assert_eq!(c(ba), Behaviour::Ba);
+        // A slow drift on the bound-antiphase phases (seen in the search's settled gaits).
+        let drift = Features {
+            path_bl_per_cycle: 0.05,
+            ..ba
+        };
+        assert_eq!(c(drift), Behaviour::Ba);
+        assert_eq!(
+            c(Features {
+                path_bl_per_cycle: 0.15,
+                ..ba
+            }),
+            Behaviour::St
+        );
         assert_eq!(c(still), Behaviour::Vb, "strokes in place, not BA-phased");
         assert_eq!(
             c(Features {

@@ -75,6 +75,9 @@ pub struct RunSummary {
     pub phase_diffs_pi: [Option<f64>; 3],
     /// Mean turning of the heading per cycle over the last 100 cycles (degrees).
     pub turn_deg_per_cycle_last100: f64,
+    /// Mean per-cycle amplitude of limbs 1–4 over the last 100 cycles (half peak-to-peak, rad).
+    #[serde(default)]
+    pub amplitude_rad_last100: [f64; 4],
     /// The swimmer's behaviour class over the last 100 cycles (ST, STC, R, PL, VB, BA or
     /// unsettled; see `analysis::classify`), null for the quadruped.
     #[serde(default)]
@@ -361,6 +364,7 @@ impl RunTracker {
                 self.phase_diff_pi(3),
             ],
             turn_deg_per_cycle_last100: self.turn_deg_per_cycle_last(100),
+            amplitude_rad_last100: self.amplitude_last(100),
             behaviour: None,
             error,
         }
