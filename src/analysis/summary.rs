@@ -87,6 +87,17 @@ pub struct RunSummary {
 }
 
 impl RunTracker {
+    /// Records the step `world` just took: limb angles, heading, μ, centre of mass.
+    pub fn observe(&mut self, world: &crate::World) {
+        let cycle = world.cycle();
+        self.record_body(cycle, world.limb_angles(), world.body().heading_rad());
+        self.record(
+            cycle,
+            world.controller().mu_eff() == 0.0,
+            world.body().com().0,
+        );
+    }
+
     /// Records one step: the cycle count after it, whether μ_eff was zero, and the COM.
     pub fn record(&mut self, cycle: f64, mu_is_zero: bool, com: [f64; 2]) {
         if self.start.is_none() {

@@ -199,8 +199,6 @@ impl LabApp {
 
     fn sample(&mut self) {
         let c = self.world.controller();
-        let n_units = c.n_osc() / 2;
-        let stride = (n_units / 4).max(1);
         let n_sensors = c.n_osc().min(MAX_SENSORS);
         let s = Sample {
             cycle: self.world.cycle(),
@@ -208,7 +206,7 @@ impl LabApp {
             e_d: c.e_d(),
             mu: c.mu(),
             eta: c.eta(),
-            theta: std::array::from_fn(|k| self.world.body().joint(k * stride).0),
+            theta: self.world.limb_angles(),
             sam_a: std::array::from_fn(|i| if i < n_sensors { c.sam_a(i) } else { 0.0 }),
             sam_b: std::array::from_fn(|i| if i < n_sensors { c.sam_b(i) } else { 0.0 }),
         };
@@ -219,15 +217,7 @@ impl LabApp {
     }
 
     fn track(&mut self) {
-        let w = &self.world;
-        let cycle = w.cycle();
-        let mu_zero = w.controller().mu_eff() == 0.0;
-        let n_units = w.controller().n_osc() / 2;
-        let stride = (n_units / 4).max(1);
-        let theta = std::array::from_fn(|k| w.body().joint(k * stride).0);
-        self.tracker
-            .record_body(cycle, theta, w.body().heading_rad());
-        self.tracker.record(cycle, mu_zero, w.body().com().0);
+        self.tracker.observe(&self.world);
     }
 
     /// The swimmer's behaviour class over the last [`LABEL_WINDOW_CYCLES`] cycles (`None` for

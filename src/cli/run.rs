@@ -88,13 +88,6 @@ fn row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
     )
 }
 
-/// The four limbs whose phases the summary reports: the swimmer's arms, the quadruped's hips.
-pub fn limb_angles(w: &World) -> [f64; 4] {
-    let n_units = w.controller().n_osc() / 2;
-    let stride = (n_units / 4).max(1);
-    std::array::from_fn(|k| w.body().joint(k * stride).0)
-}
-
 /// Steps `world` to the end of its scenario, feeding a [`RunTracker`]; `each_step(world, i)` runs
 /// after step `i` (CSV rows, progress). Stops at the first blow-up and returns it.
 pub fn simulate(
@@ -122,13 +115,7 @@ pub fn simulate_until(
         if let Err(e) = world.step() {
             return Ok((tracker, Some(e)));
         }
-        let mu_zero = world.controller().mu_eff() == 0.0;
-        tracker.record_body(
-            world.cycle(),
-            limb_angles(world),
-            world.body().heading_rad(),
-        );
-        tracker.record(world.cycle(), mu_zero, world.body().com().0);
+        tracker.observe(world);
         each_step(world, i)?;
     }
     Ok((tracker, None))

@@ -128,6 +128,13 @@ impl World {
     pub fn sensors(&self) -> &[f64] {
         &self.sensors
     }
+    /// Joint angles of the four limbs whose phases are reported (rad): the swimmer's arms, the
+    /// quadruped's hips.
+    pub fn limb_angles(&self) -> [f64; 4] {
+        let n_units = self.controller.n_osc() / 2;
+        let stride = (n_units / 4).max(1);
+        std::array::from_fn(|k| self.body.joint(k * stride).0)
+    }
     /// Muscle torques of the last step (Nm), one per unit.
     pub fn torques_nm(&self) -> &[f64] {
         &self.torques_nm
