@@ -343,32 +343,29 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
                 marks(p);
             });
         // Lines of one limb's sensors share a name, so the legend has one entry per limb.
-        Plot::new("sam_a")
-            .height(height)
-            .legend(Legend::default())
-            .show(&mut cols[2], |p| {
-                for i in 0..n_sensors {
-                    let limb = sensor_limb(i);
-                    p.line(
-                        Line::new(format!("SAM A, limb {}", limb + 1), pts(&|s| s.sam_a[i]))
+        type Param = fn(&crate::app::Sample, usize) -> f64;
+        let params: [(&str, &str, Param); 2] = [
+            ("sam_a", "A", |s, i| s.sam_a[i]),
+            ("sam_b", "B", |s, i| s.sam_b[i]),
+        ];
+        for (id, name, value) in params {
+            Plot::new(id)
+                .height(height)
+                .legend(Legend::default())
+                .show(&mut cols[2], |p| {
+                    for i in 0..n_sensors {
+                        let limb = sensor_limb(i);
+                        p.line(
+                            Line::new(
+                                format!("SAM {name}, limb {}", limb + 1),
+                                pts(&|s| value(s, i)),
+                            )
                             .color(arm_colour(limb)),
-                    );
-                }
-                marks(p);
-            });
-        Plot::new("sam_b")
-            .height(height)
-            .legend(Legend::default())
-            .show(&mut cols[2], |p| {
-                for i in 0..n_sensors {
-                    let limb = sensor_limb(i);
-                    p.line(
-                        Line::new(format!("SAM B, limb {}", limb + 1), pts(&|s| s.sam_b[i]))
-                            .color(arm_colour(limb)),
-                    );
-                }
-                marks(p);
-            });
+                        );
+                    }
+                    marks(p);
+                });
+        }
     });
     out
 }
