@@ -81,10 +81,22 @@ impl eframe::App for WebLab {
 /// `chaoslab run` writes to summary.json for the same scenario, seed and cycles.
 pub fn headless_digest(scenario: &Scenario) -> Result<(u64, String), String> {
     let mut world = World::new(scenario);
-    for _ in 0..scenario.total_steps() {
-        world.step().map_err(|e| e.to_string())?;
-    }
+    steps(&mut world, scenario.total_steps())?;
     Ok((world.step_index(), world.digest()))
+}
+
+/// `n` steps of `world`, stopping at the first blow-up with its message.
+fn steps(world: &mut World, n: u64) -> Result<(), String> {
+    (0..n).try_for_each(|_| world.step().map_err(|e| e.to_string()))
+}
+
+/// Steps per second of `n` headless steps of `scenario`, after a 2000-step warm-up.
+fn bench(scenario: &Scenario, n: u64) -> Result<f64, String> {
+    let mut world = World::new(scenario);
+    steps(&mut world, 2000.min(n))?;
+    let t0 = web_time::Instant::now();
+    steps(&mut world, n)?;
+    Ok(n as f64 / t0.elapsed().as_secs_f64().max(1e-9))
 }
 
 /// Starts the page: the lab on the canvas `#lab`, or the headless digest.
@@ -106,31 +118,16 @@ pub fn start() {
     };
     let (params, scenario) = params;
     if let Some(n) = params.bench_steps {
-        let mut world = World::new(&scenario);
-        let warm = 2000.min(n);
-        for _ in 0..warm {
-            if let Err(e) = world.step() {
-                show_error(&e.to_string());
-                return;
+        match bench(&scenario, n) {
+            Ok(rate) => {
+                set_text(
+                    "status",
+                    &format!("bench · {} · {n} steps · {rate:.0} steps/s", scenario.name),
+                );
+                set_hidden("loading", true);
             }
+            Err(e) => show_error(&e),
         }
-        let t0 = web_time::Instant::now();
-        for _ in 0..n {
-            if let Err(e) = world.step() {
-                show_error(&e.to_string());
-                return;
-            }
-        }
-        let s = t0.elapsed().as_secs_f64();
-        set_text(
-            "status",
-            &format!(
-                "bench · {} · {n} steps · {:.0} steps/s",
-                scenario.name,
-                n as f64 / s.max(1e-9)
-            ),
-        );
-        set_hidden("loading", true);
         return;
     }
     if params.digest_cycles.is_some() {

@@ -2,7 +2,7 @@
 //! fluid forces oppose the motion of the body they act on, and the drawn muscle torques are the
 //! ones the world applied, about the joint axes.
 
-use chaoslab::sim::scene::{LoadKind, Part};
+use chaoslab::sim::scene::{Load, LoadKind, Part, Scene};
 use chaoslab::sim::world::{TRAIL_EVERY_STEPS, TRAIL_LEN};
 use chaoslab::{Scenario, World};
 
@@ -84,18 +84,25 @@ fn fluid_forces_oppose_a_uniform_drift() {
     }
 }
 
-#[test]
-fn drawn_muscle_torques_are_the_applied_ones() {
-    let mut w = world("swimmer");
-    for _ in 0..4000 {
+/// Steps `w` `steps` times and returns its scene and the joint-torque loads in it.
+fn stepped_torques(w: &mut World, steps: usize) -> (Scene, Vec<Load>) {
+    for _ in 0..steps {
         w.step().expect("finite");
     }
     let scene = w.scene();
-    let torques: Vec<_> = scene
+    let torques = scene
         .loads
         .iter()
         .filter(|l| l.kind == LoadKind::JointTorque)
+        .copied()
         .collect();
+    (scene, torques)
+}
+
+#[test]
+fn drawn_muscle_torques_are_the_applied_ones() {
+    let mut w = world("swimmer");
+    let (_, torques) = stepped_torques(&mut w, 4000);
     assert_eq!(torques.len(), 4);
     assert!(
         torques.iter().any(|l| l.vector[2].abs() > 1e-3),
@@ -112,15 +119,7 @@ fn drawn_muscle_torques_are_the_applied_ones() {
 #[test]
 fn quadruped_torques_lie_along_the_joint_axes() {
     let mut w = world("quadruped");
-    for _ in 0..2000 {
-        w.step().expect("finite");
-    }
-    let scene = w.scene();
-    let torques: Vec<_> = scene
-        .loads
-        .iter()
-        .filter(|l| l.kind == LoadKind::JointTorque)
-        .collect();
+    let (scene, torques) = stepped_torques(&mut w, 2000);
     assert_eq!(torques.len(), 8);
     assert!(
         scene.loads.iter().all(|l| l.kind == LoadKind::JointTorque),

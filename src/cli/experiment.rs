@@ -268,6 +268,27 @@ pub fn paper_says(which: Which) -> &'static str {
     }
 }
 
+/// A markdown header row: `lead` columns, one per behaviour class, then `tail` columns.
+fn behaviour_header(lead: &[&str], tail: &[&str]) -> String {
+    use crate::analysis::classify::Behaviour;
+    let labels = Behaviour::ALL.iter().map(|b| b.label());
+    let cols: Vec<&str> = lead
+        .iter()
+        .copied()
+        .chain(labels)
+        .chain(tail.iter().copied())
+        .collect();
+    format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()))
+}
+
+/// The records of one condition.
+fn runs_of<'a>(records: &'a [RunRecord], condition: &str) -> Vec<&'a RunRecord> {
+    records
+        .iter()
+        .filter(|r| r.condition == condition)
+        .collect()
+}
+
 /// The general report: per condition, settling, behaviour classes and speeds, with 95 % intervals.
 pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
     use crate::analysis::classify::Behaviour;
@@ -276,17 +297,17 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         which.name(),
         paper_says(which)
     );
-    out += "| condition | runs | settled (95 % CI) | median settle cycle [95 % CI] |";
-    for b in Behaviour::ALL {
-        out += &format!(" {} |", b.label());
-    }
-    out += " mean speed last 100 cycles, m/s (± 95 %) |\n|---|---|---|---|";
-    for _ in Behaviour::ALL {
-        out += "---|";
-    }
-    out += "---|\n";
+    out += &behaviour_header(
+        &[
+            "condition",
+            "runs",
+            "settled (95 % CI)",
+            "median settle cycle [95 % CI]",
+        ],
+        &["mean speed last 100 cycles, m/s (± 95 %)"],
+    );
     for c in which.conditions() {
-        let rs: Vec<&RunRecord> = records.iter().filter(|r| r.condition == c.name).collect();
+        let rs = runs_of(records, c.name);
         if rs.is_empty() {
             continue;
         }
@@ -321,17 +342,10 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
             (speeds.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64).sqrt();
         out += &format!(" {mean:.4} ± {:.4} |\n", 1.96 * sd / (n as f64).sqrt());
     }
-    out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n| condition |";
-    for b in Behaviour::ALL {
-        out += &format!(" {} |", b.label());
-    }
-    out += "\n|---|";
-    for _ in Behaviour::ALL {
-        out += "---|";
-    }
-    out += "\n";
+    out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n";
+    out += &behaviour_header(&["condition"], &[]);
     for c in which.conditions() {
-        let rs: Vec<&RunRecord> = records.iter().filter(|r| r.condition == c.name).collect();
+        let rs = runs_of(records, c.name);
         if rs.is_empty() {
             continue;
         }
