@@ -241,10 +241,24 @@ fn experiment_fig15_resumes_without_repeating_runs() {
     ] {
         assert!(report.contains(c), "{c} missing");
     }
-    // A second call finds every run done: nothing is repeated.
-    let o = chaoslab(&args);
+    // Figures: sorted hold times, one speed trace per condition, a phase trace per condition.
+    let mut figs = vec!["hold_times.png".to_string(), "speed.png".to_string()];
+    figs.extend(
+        ["sam_off_learning_off", "sam_on_learning_on"]
+            .iter()
+            .map(|c| format!("phase_{c}.png")),
+    );
+    for f in &figs {
+        assert_eq!(png_size(&out.join(f)), (960, 540), "{f}");
+        std::fs::remove_file(out.join(f)).expect("remove");
+    }
+    // A second call finds every run done: nothing is repeated; `--no-figures` draws none.
+    let mut again = args.to_vec();
+    again.push("--no-figures");
+    let o = chaoslab(&again);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(lines(&out.join("runs.jsonl")), 4);
+    assert!(figs.iter().all(|f| !out.join(f).exists()));
     // The batch runs are the same runs as `chaoslab run`: same digest.
     let single = dir.path().join("single");
     let o = chaoslab(&[
@@ -326,8 +340,19 @@ fn experiment_shards_merge_into_the_whole() {
         report.contains("| mu0_sam | 3 |") && report.contains("Table 1"),
         "{report}"
     );
+    assert_eq!(png_size(&merged.join("behaviours.png")), (960, 540));
     assert_clean_error(
         &chaoslab(&["experiment", "fig6", "--shard", "3/2", "--out", "x"]),
         &["--shard `3/2`", "I/N"],
     );
+}
+
+/// Width and height of a PNG file.
+fn png_size(path: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .expect("a PNG");
+    let info = reader.info();
+    (info.width, info.height)
 }

@@ -12,7 +12,7 @@
 
 use std::collections::BTreeSet;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{Context, Result};
@@ -21,7 +21,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::summary::RunSummary;
+use super::figures::{self, RunTrace};
+use crate::analysis::summary::{RunSummary, RunTracker};
+use crate::sim::error::BlowUp;
 use crate::World;
 
 /// Which experiment.
@@ -200,6 +202,10 @@ pub struct ExperimentArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Skip the PNG figures (which re-simulate one seed per condition for the traces of fig11,
+    /// fig13 and fig15).
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Parses `--shard i/n`.
@@ -477,8 +483,14 @@ pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
     out
 }
 
-/// One run of a condition.
-fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
+/// Simulates one run of a condition to its end or its stop rule, calling `each_step` after
+/// every step.
+fn simulate_condition(
+    c: &Condition,
+    seed: u64,
+    cycles: f64,
+    each_step: impl FnMut(&World, u64) -> Result<()>,
+) -> Result<(World, RunTracker, Option<BlowUp>)> {
     let scenario = super::load_scenario(
         c.scenario,
         Some(seed),
@@ -495,8 +507,14 @@ fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
                     .is_some_and(|since| since >= not_before && t.last_cycle() - since >= len)
             })
         },
-        |_, _| Ok(()),
+        each_step,
     )?;
+    Ok((world, tracker, error))
+}
+
+/// One run of a condition.
+fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
+    let (world, tracker, error) = simulate_condition(c, seed, cycles, |_, _| Ok(()))?;
     let summary = super::run::summarize(&world, &tracker, error.as_ref());
     let mut record = RunRecord {
         condition: c.name.to_string(),
@@ -505,8 +523,8 @@ fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
         speed_before_mps: None,
         speed_after_mps: None,
     };
-    if let Some((len, not_before)) = stop.filter(|&(_, nb)| nb > 0.0) {
-        let cycle_s = scenario.controller.cycle_s();
+    if let Some((len, not_before)) = c.stop_after_mu0.filter(|&(_, nb)| nb > 0.0) {
+        let cycle_s = world.scenario().controller.cycle_s();
         let d = not_before as usize;
         record.speed_before_mps = tracker.mean_speed_between(d.saturating_sub(100), d, cycle_s);
         record.speed_after_mps = Some(tracker.mean_speed_last(100, cycle_s));
@@ -516,6 +534,157 @@ fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
             .map(|since| since - not_before);
     }
     Ok(record)
+}
+
+/// Joint-angle samples per cycle in a [`RunTrace`].
+pub const TRACE_SAMPLES_PER_CYCLE: usize = 16;
+
+/// Re-simulates one run of a condition (bit for bit the run of its record, if the same build
+/// made it) and records its trace for the figures; also returns the final state's digest.
+pub fn trace_run(c: &Condition, seed: u64, cycles: f64) -> Result<(RunTrace, String)> {
+    let m = TRACE_SAMPLES_PER_CYCLE;
+    let mut trace = RunTrace {
+        samples_per_cycle: m,
+        ..RunTrace::default()
+    };
+    let mut next_sample = 1.0;
+    let mut next_cycle = 1.0;
+    let (world, tracker, _) = simulate_condition(c, seed, cycles, |w, _| {
+        let cycle = w.cycle();
+        while cycle * m as f64 >= next_sample {
+            trace.theta_rad.push(w.limb_angles());
+            next_sample += 1.0;
+        }
+        if cycle >= next_cycle {
+            trace.mu_per_cycle.push(w.controller().mu_eff());
+            next_cycle += 1.0;
+        }
+        Ok(())
+    })?;
+    let cycle_s = world.scenario().controller.cycle_s();
+    trace.speed_mps_per_cycle = tracker
+        .com_per_cycle()
+        .windows(2)
+        .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]) / cycle_s)
+        .collect();
+    Ok((trace, world.digest()))
+}
+
+/// Writes the experiment's figures into `out_dir` (re-simulating the first seed of a condition
+/// where a figure needs its trace) and returns their file names.
+pub fn write_figures(
+    which: Which,
+    records: &[RunRecord],
+    cycles: f64,
+    out_dir: &Path,
+) -> Result<Vec<String>> {
+    use crate::analysis::classify::Behaviour;
+    let conditions = which.conditions();
+    let present: Vec<&Condition> = conditions
+        .iter()
+        .filter(|c| !runs_of(records, c.name).is_empty())
+        .collect();
+    let mut written = Vec::new();
+    let mut put = |name: &str| -> std::path::PathBuf {
+        written.push(name.to_string());
+        out_dir.join(name)
+    };
+    let title = |what: &str| format!("{}: {what}", which.name());
+    if which != Which::Fig15 {
+        let bars: Vec<(String, [usize; 7])> = present
+            .iter()
+            .map(|c| {
+                let rs = runs_of(records, c.name);
+                let counts = std::array::from_fn(|b| {
+                    rs.iter()
+                        .filter(|r| r.summary.behaviour.as_deref() == Some(Behaviour::ALL[b].label()))
+                        .count()
+                });
+                (c.name.to_string(), counts)
+            })
+            .collect();
+        figures::behaviour_bars(&put("behaviours.png"), &title("behaviour over the last 100 cycles"), &bars)?;
+    }
+    let cap = |c: &Condition| c.cycles.unwrap_or(cycles);
+    let searching: Vec<&&Condition> = present.iter().filter(|c| c.stop_after_mu0.is_some()).collect();
+    if !searching.is_empty() {
+        let series: Vec<(String, Vec<(Option<f64>, bool)>)> = searching
+            .iter()
+            .map(|c| {
+                let v = runs_of(records, c.name)
+                    .iter()
+                    .map(|r| (r.summary.settled_cycle, r.summary.settled_cycle.is_none()))
+                    .collect();
+                (c.name.to_string(), v)
+            })
+            .collect();
+        let top = searching.iter().map(|c| cap(c)).fold(0.0, f64::max);
+        figures::sorted_times(
+            &put("settle_times.png"),
+            &title("exploration time (first cycle of 100 with μ = 0), sorted"),
+            "cycles to settle",
+            &series,
+            top,
+        )?;
+    }
+    if which == Which::Fig15 {
+        let series: Vec<(String, Vec<(Option<f64>, bool)>)> = present
+            .iter()
+            .map(|c| {
+                let v = runs_of(records, c.name)
+                    .iter()
+                    .map(|r| (r.summary.hold_cycles, r.summary.hold_censored))
+                    .collect();
+                (c.name.to_string(), v)
+            })
+            .collect();
+        figures::sorted_times(
+            &put("hold_times.png"),
+            &title("cycles the settled gait keeps ≥ 50 % of its speed, sorted (hollow: censored or never settled)"),
+            "hold (cycles)",
+            &series,
+            cycles,
+        )?;
+    }
+    // Traces of the first seed of each condition that needs one.
+    let traced: Vec<&Condition> = match which {
+        Which::Fig11 | Which::Fig13 | Which::Fig15 => present.clone(),
+        _ => Vec::new(),
+    };
+    let traces: Vec<(String, u64, RunTrace)> = traced
+        .par_iter()
+        .map(|c| {
+            let first = runs_of(records, c.name)
+                .into_iter()
+                .min_by_key(|r| r.summary.seed);
+            let seed = first.map_or(1, |r| r.summary.seed);
+            let (trace, digest) = trace_run(c, seed, cycles)?;
+            if first.is_some_and(|r| r.summary.digest != digest) {
+                eprintln!(
+                    "warning: {} seed {seed} re-simulated for its trace ends in another state than its record in runs.jsonl (made by another build?): the trace figures show the re-simulated run",
+                    c.name
+                );
+            }
+            Ok((c.name.to_string(), seed, trace))
+        })
+        .collect::<Result<_>>()?;
+    let mark = (which == Which::Fig13).then_some(FIG13_DAMAGE_CYCLE);
+    for (name, seed, t) in &traces {
+        figures::phase_trace(
+            &put(&format!("phase_{name}.png")),
+            &title(&format!("{name}, seed {seed}: phase differences")),
+            t,
+            mark,
+        )?;
+    }
+    if !traces.is_empty() {
+        let lines: Vec<(String, RunTrace)> = traces
+            .iter()
+            .map(|(n, s, t)| (format!("{n}, seed {s}"), t.clone()))
+            .collect();
+        figures::speed_traces(&put("speed.png"), &title("speed of one run per condition"), &lines, mark)?;
+    }
+    Ok(written)
 }
 
 /// Runs the experiment.
@@ -619,5 +788,9 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let report = report(which, &records, cycles);
     std::fs::write(out_dir.join("report.md"), &report)?;
     print!("{report}");
+    if !args.no_figures {
+        let figs = write_figures(which, &records, cycles, &out_dir)?;
+        println!("\nFigures in {}: {}", out_dir.display(), figs.join(", "));
+    }
     Ok(())
 }

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod experiment;
+pub mod figures;
 pub mod run;
 #[cfg(feature = "gui")]
 pub mod snapshot;

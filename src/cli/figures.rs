@@ -1,0 +1,495 @@
+//! PNG figures of `chaoslab experiment`, in the manner of the paper's: visit-ratio bars of the
+//! behaviour classes per condition (Figs. 6, 11), sorted exploration times (Fig. 10), sorted
+//! hold times (Fig. 15), phase-difference traces of one run from the analytic signal (Figs. 11,
+//! 13) and speed traces (Figs. 13, 15). Drawn with plotters into an RGB buffer, text through
+//! ab_glyph with egui's bundled Ubuntu-Light font (no system fonts needed), written by `png`.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+
+use crate::analysis::classify::Behaviour;
+
+/// Figure size in pixels.
+pub const FIG_SIZE_PX: (u32, u32) = (960, 540);
+
+/// One colour per condition, in the order the experiment lists them.
+pub const CONDITION_COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+/// Colours of the phase differences 1–2, 1–3, 1–4.
+pub const PHASE_COLOURS: [RGBColor; 3] = [
+    RGBColor(230, 120, 0),
+    RGBColor(0, 140, 200),
+    RGBColor(120, 120, 120),
+];
+
+const FONT: &str = "sans-serif";
+
+fn font_ready() -> Result<()> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| {
+        plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )
+        .is_ok()
+    });
+    anyhow::ensure!(ok, "the bundled figure font could not be loaded");
+    Ok(())
+}
+
+fn colour(list: &[RGBColor], i: usize) -> RGBColor {
+    list[i % list.len()]
+}
+
+/// Draws into a fresh white RGB buffer and writes it to `path` as PNG.
+fn draw_png(
+    path: &Path,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    font_ready()?;
+    let (w, h) = FIG_SIZE_PX;
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        draw(&root)?;
+        root.present()
+            .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+    }
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header()?.write_image_data(&rgb)?;
+    Ok(())
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("figure: {e}")
+}
+
+/// Visit-ratio bars: for each condition (name, runs per behaviour class in
+/// [`Behaviour::ALL`] order), the share of its runs in each class.
+pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7])]) -> Result<()> {
+    draw_png(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(-0.5f64..6.5f64, 0f64..1.05f64)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(7)
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && (0.0..7.0).contains(&i) {
+                    Behaviour::ALL[i as usize].label().to_string()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("visit ratio (share of runs)")
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(plot_err)?;
+        let k = conditions.len().max(1) as f64;
+        let width = 0.8 / k;
+        for (ci, (name, counts)) in conditions.iter().enumerate() {
+            let n = counts.iter().sum::<usize>().max(1) as f64;
+            let c = colour(&CONDITION_COLOURS, ci);
+            chart
+                .draw_series(counts.iter().enumerate().map(|(b, &count)| {
+                    let x0 = b as f64 - 0.4 + ci as f64 * width;
+                    Rectangle::new([(x0, 0.0), (x0 + width * 0.9, count as f64 / n)], c.filled())
+                }))
+                .map_err(plot_err)?
+                .label(format!("{name} ({} runs)", n as usize))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        Ok(())
+    })
+}
+
+/// Sorted times per condition (Fig. 10's exploration times, Fig. 15's hold times): each run's
+/// value, ascending, against its rank; `None` (never happened) is drawn at `cap` as a hollow
+/// marker, and a censored value (the run ended first) too.
+pub fn sorted_times(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    series: &[(String, Vec<(Option<f64>, bool)>)],
+    cap: f64,
+) -> Result<()> {
+    draw_png(path, |root| {
+        let runs = series.iter().map(|s| s.1.len()).max().unwrap_or(1).max(1);
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0f64..(runs as f64 + 1.0), 0f64..(cap * 1.05))
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("run, sorted")
+            .y_desc(y_desc)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(plot_err)?;
+        for (ci, (name, values)) in series.iter().enumerate() {
+            let c = colour(&CONDITION_COLOURS, ci);
+            let mut v: Vec<(f64, bool)> = values
+                .iter()
+                .map(|&(t, censored)| match t {
+                    Some(t) => (t.min(cap), censored),
+                    None => (cap, true),
+                })
+                .collect();
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let pts: Vec<(f64, f64)> = v
+                .iter()
+                .enumerate()
+                .map(|(i, &(t, _))| (i as f64 + 1.0, t))
+                .collect();
+            let done = v.iter().filter(|p| !p.1).count();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(format!("{name} ({done} of {} within {cap:.0})", v.len()))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            chart
+                .draw_series(pts.iter().zip(v.iter()).map(|(&p, &(_, open))| {
+                    if open {
+                        Circle::new(p, 5, c.stroke_width(2))
+                    } else {
+                        Circle::new(p, 4, c.filled())
+                    }
+                }))
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        Ok(())
+    })
+}
+
+/// One run's recorded joint angles, sampled a fixed number of times per cycle, and its μ and
+/// speed per whole cycle.
+#[derive(Debug, Clone, Default)]
+pub struct RunTrace {
+    /// Samples of the joint angles per cycle.
+    pub samples_per_cycle: usize,
+    /// Joint angles of limbs 1–4 (rad), `samples_per_cycle` per cycle.
+    pub theta_rad: Vec<[f64; 4]>,
+    /// μ_eff at the end of each whole cycle.
+    pub mu_per_cycle: Vec<f64>,
+    /// Net COM displacement within each whole cycle, divided by the cycle (m/s).
+    pub speed_mps_per_cycle: Vec<f64>,
+}
+
+impl RunTrace {
+    /// The phase differences of limbs 2, 3, 4 against limb 1 (units of π, 0…2) per whole cycle:
+    /// the instantaneous phase of each joint angle over the whole run (analytic signal), their
+    /// difference per sample, and the circular mean within each cycle.
+    pub fn phase_diffs_pi_per_cycle(&self) -> Vec<[f64; 3]> {
+        use crate::analysis::phase::{instantaneous_phase, phase_difference};
+        let m = self.samples_per_cycle.max(1);
+        let phases: Vec<Vec<f64>> = (0..4)
+            .map(|k| {
+                let s: Vec<f64> = self.theta_rad.iter().map(|t| t[k]).collect();
+                instantaneous_phase(&s)
+            })
+            .collect();
+        let diffs: Vec<Vec<f64>> = (1..4)
+            .map(|k| phase_difference(&phases[0], &phases[k]))
+            .collect();
+        (0..self.theta_rad.len() / m)
+            .map(|c| {
+                std::array::from_fn(|j| {
+                    let w = &diffs[j][c * m..(c + 1) * m];
+                    let (sx, sy) = w
+                        .iter()
+                        .fold((0.0, 0.0), |(x, y), d| (x + d.cos(), y + d.sin()));
+                    sy.atan2(sx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::PI
+                })
+            })
+            .collect()
+    }
+}
+
+/// Phase-difference trace of one run (the paper's Figs. 11 and 13): the three differences per
+/// cycle as dots, cycles with μ = 0 shaded, an optional marked cycle (the damage).
+pub fn phase_trace(path: &Path, title: &str, trace: &RunTrace, mark_cycle: Option<f64>) -> Result<()> {
+    let diffs = trace.phase_diffs_pi_per_cycle();
+    draw_png(path, |root| {
+        let cycles = diffs.len().max(1) as f64;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .x_label_area_size(40)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0f64..cycles, 0f64..2f64)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("cycle")
+            .y_desc("phase difference (× π)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(plot_err)?;
+        let shade = RGBColor(225, 240, 225);
+        chart
+            .draw_series(
+                trace
+                    .mu_per_cycle
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &mu)| mu == 0.0)
+                    .map(|(c, _)| {
+                        Rectangle::new([(c as f64, 0.0), (c as f64 + 1.0, 2.0)], shade.filled())
+                    }),
+            )
+            .map_err(plot_err)?
+            .label("μ = 0 (no search)")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], shade.filled()));
+        for (j, name) in ["1–2", "1–3", "1–4"].iter().enumerate() {
+            let c = colour(&PHASE_COLOURS, j);
+            chart
+                .draw_series(
+                    diffs
+                        .iter()
+                        .enumerate()
+                        .map(|(i, d)| Circle::new((i as f64 + 0.5, d[j]), 2, c.filled())),
+                )
+                .map_err(plot_err)?
+                .label(format!("limbs {name}"))
+                .legend(move |(x, y)| Circle::new((x + 7, y), 4, c.filled()));
+        }
+        if let Some(m) = mark_cycle {
+            chart
+                .draw_series(LineSeries::new(vec![(m, 0.0), (m, 2.0)], BLACK.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(format!("damage (cycle {m:.0})"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        Ok(())
+    })
+}
+
+/// Speed over cycles of one run per condition (10-cycle means), with an optional marked cycle.
+pub fn speed_traces(
+    path: &Path,
+    title: &str,
+    traces: &[(String, RunTrace)],
+    mark_cycle: Option<f64>,
+) -> Result<()> {
+    const WINDOW: usize = 10;
+    let lines: Vec<(String, Vec<(f64, f64)>)> = traces
+        .iter()
+        .map(|(name, t)| {
+            let pts = t
+                .speed_mps_per_cycle
+                .chunks(WINDOW)
+                .enumerate()
+                .map(|(i, w)| {
+                    (
+                        (i * WINDOW) as f64 + 0.5 * w.len() as f64,
+                        w.iter().sum::<f64>() / w.len() as f64,
+                    )
+                })
+                .collect();
+            (name.clone(), pts)
+        })
+        .collect();
+    let cycles = lines
+        .iter()
+        .flat_map(|l| l.1.last().map(|p| p.0))
+        .fold(1.0f64, f64::max);
+    let top = lines
+        .iter()
+        .flat_map(|l| l.1.iter().map(|p| p.1))
+        .fold(1e-3f64, f64::max);
+    draw_png(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .x_label_area_size(40)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0f64..cycles, 0f64..(top * 1.1))
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("cycle")
+            .y_desc("speed, 10-cycle mean (m/s)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(plot_err)?;
+        for (ci, (name, pts)) in lines.iter().enumerate() {
+            let c = colour(&CONDITION_COLOURS, ci);
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        }
+        if let Some(m) = mark_cycle {
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(m, 0.0), (m, top * 1.1)],
+                    BLACK.stroke_width(2),
+                ))
+                .map_err(plot_err)?
+                .label(format!("damage (cycle {m:.0})"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read_rgb(path: &Path) -> (u32, u32, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(path).expect("figure written"),
+        ));
+        let mut reader = dec.read_info().expect("a PNG");
+        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+        let info = reader.next_frame(&mut buf).expect("one frame");
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        (info.width, info.height, buf)
+    }
+
+    /// Pixels of exactly colour `c` per image column.
+    fn column_counts(img: &(u32, u32, Vec<u8>), c: RGBColor) -> Vec<usize> {
+        let (w, h, px) = img;
+        (0..*w)
+            .map(|x| {
+                (0..*h)
+                    .filter(|&y| {
+                        let i = 3 * (y * w + x) as usize;
+                        px[i..i + 3] == [c.0, c.1, c.2]
+                    })
+                    .count()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn visit_ratio_bars_are_as_tall_as_the_shares() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("bars.png");
+        // Condition A: 3 ST, 1 BA of 4 runs; B: 4 ST of 4.
+        let a = [3, 0, 0, 0, 0, 1, 0];
+        let b = [4, 0, 0, 0, 0, 0, 0];
+        behaviour_bars(&path, "test", &[("A".into(), a), ("B".into(), b)]).expect("drawn");
+        let img = read_rgb(&path);
+        assert_eq!((img.0, img.1), FIG_SIZE_PX);
+        let ca = column_counts(&img, CONDITION_COLOURS[0]);
+        let cb = column_counts(&img, CONDITION_COLOURS[1]);
+        // Bar heights: the tallest column of each colour left of the middle (the ST group) and,
+        // for A, in the BA group (x > 2/3 of the width).
+        let (w, _) = FIG_SIZE_PX;
+        let third = (w / 3) as usize;
+        let st_a = *ca[..third].iter().max().expect("columns") as f64;
+        let st_b = *cb[..third].iter().max().expect("columns") as f64;
+        let ba_a = *ca[2 * third..].iter().max().expect("columns") as f64;
+        assert!(st_b > 100.0, "B's ST bar is drawn: {st_b} px");
+        assert!((st_a / st_b - 0.75).abs() < 0.03, "ST bars 3/4 : 4/4, got {st_a}/{st_b}");
+        assert!((ba_a / st_b - 0.25).abs() < 0.03, "BA bar 1/4, got {ba_a}/{st_b}");
+        // B has no BA runs: no B-coloured bar there (the legend box sits top right, so count
+        // only columns with a tall run of the colour).
+        assert!(cb[2 * third..].iter().all(|&n| n < 20), "no BA bar for B");
+        // Text is drawn (dark pixels in the caption strip at the top).
+        let (w, _, px) = &img;
+        let dark = (0..40u32)
+            .flat_map(|y| (0..*w).map(move |x| 3 * (y * w + x) as usize))
+            .filter(|&i| px[i] < 100 && px[i + 1] < 100 && px[i + 2] < 100)
+            .count();
+        assert!(dark > 30, "caption text drawn: {dark} dark pixels");
+    }
+
+    #[test]
+    fn phase_trace_recovers_prescribed_lags() {
+        // Limbs lag limb 1 by 0.5π, π, 1.5π; 16 samples per cycle, 200 cycles.
+        let m = 16;
+        let lags = [0.0, 0.5, 1.0, 1.5];
+        let theta: Vec<[f64; 4]> = (0..200 * m)
+            .map(|i| {
+                let t = i as f64 / m as f64;
+                std::array::from_fn(|k| {
+                    (std::f64::consts::TAU * t - lags[k] * std::f64::consts::PI).sin()
+                })
+            })
+            .collect();
+        let trace = RunTrace {
+            samples_per_cycle: m,
+            theta_rad: theta,
+            mu_per_cycle: vec![0.0; 200],
+            speed_mps_per_cycle: vec![0.01; 200],
+        };
+        let d = trace.phase_diffs_pi_per_cycle();
+        assert_eq!(d.len(), 200);
+        for row in &d[10..190] {
+            for j in 0..3 {
+                assert!((row[j] - lags[j + 1]).abs() < 0.02, "{row:?}");
+            }
+        }
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("phase.png");
+        phase_trace(&path, "test", &trace, Some(100.0)).expect("drawn");
+        let img = read_rgb(&path);
+        // The three differences are drawn as horizontal bands of their colours.
+        for c in PHASE_COLOURS {
+            let n: usize = column_counts(&img, c).iter().sum();
+            assert!(n > 500, "colour {c:?}: {n} px");
+        }
+    }
+}
