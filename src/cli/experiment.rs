@@ -597,16 +597,25 @@ pub fn write_figures(
                 let rs = runs_of(records, c.name);
                 let counts = std::array::from_fn(|b| {
                     rs.iter()
-                        .filter(|r| r.summary.behaviour.as_deref() == Some(Behaviour::ALL[b].label()))
+                        .filter(|r| {
+                            r.summary.behaviour.as_deref() == Some(Behaviour::ALL[b].label())
+                        })
                         .count()
                 });
                 (c.name.to_string(), counts)
             })
             .collect();
-        figures::behaviour_bars(&put("behaviours.png"), &title("behaviour over the last 100 cycles"), &bars)?;
+        figures::behaviour_bars(
+            &put("behaviours.png"),
+            &title("behaviour over the last 100 cycles"),
+            &bars,
+        )?;
     }
     let cap = |c: &Condition| c.cycles.unwrap_or(cycles);
-    let searching: Vec<&&Condition> = present.iter().filter(|c| c.stop_after_mu0.is_some()).collect();
+    let searching: Vec<&&Condition> = present
+        .iter()
+        .filter(|c| c.stop_after_mu0.is_some())
+        .collect();
     if !searching.is_empty() {
         let series: Vec<(String, Vec<(Option<f64>, bool)>)> = searching
             .iter()
@@ -682,7 +691,12 @@ pub fn write_figures(
             .iter()
             .map(|(n, s, t)| (format!("{n}, seed {s}"), t.clone()))
             .collect();
-        figures::speed_traces(&put("speed.png"), &title("speed of one run per condition"), &lines, mark)?;
+        figures::speed_traces(
+            &put("speed.png"),
+            &title("speed of one run per condition"),
+            &lines,
+            mark,
+        )?;
     }
     Ok(written)
 }

@@ -35,12 +35,8 @@ const FONT: &str = "sans-serif";
 fn font_ready() -> Result<()> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE.get_or_init(|| {
-        plotters::style::register_font(
-            FONT,
-            FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        )
-        .is_ok()
+        plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
+            .is_ok()
     });
     anyhow::ensure!(ok, "the bundled figure font could not be loaded");
     Ok(())
@@ -112,7 +108,10 @@ pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7
             chart
                 .draw_series(counts.iter().enumerate().map(|(b, &count)| {
                     let x0 = b as f64 - 0.4 + ci as f64 * width;
-                    Rectangle::new([(x0, 0.0), (x0 + width * 0.9, count as f64 / n)], c.filled())
+                    Rectangle::new(
+                        [(x0, 0.0), (x0 + width * 0.9, count as f64 / n)],
+                        c.filled(),
+                    )
                 }))
                 .map_err(plot_err)?
                 .label(format!("{name} ({} runs)", n as usize))
@@ -178,7 +177,9 @@ pub fn sorted_times(
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(plot_err)?
                 .label(format!("{name} ({done} of {} within {cap:.0})", v.len()))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
             chart
                 .draw_series(pts.iter().zip(v.iter()).map(|(&p, &(_, open))| {
                     if open {
@@ -247,7 +248,12 @@ impl RunTrace {
 
 /// Phase-difference trace of one run (the paper's Figs. 11 and 13): the three differences per
 /// cycle as dots, cycles with μ = 0 shaded, an optional marked cycle (the damage).
-pub fn phase_trace(path: &Path, title: &str, trace: &RunTrace, mark_cycle: Option<f64>) -> Result<()> {
+pub fn phase_trace(
+    path: &Path,
+    title: &str,
+    trace: &RunTrace,
+    mark_cycle: Option<f64>,
+) -> Result<()> {
     let diffs = trace.phase_diffs_pi_per_cycle();
     draw_png(path, |root| {
         let cycles = diffs.len().max(1) as f64;
@@ -296,10 +302,15 @@ pub fn phase_trace(path: &Path, title: &str, trace: &RunTrace, mark_cycle: Optio
         }
         if let Some(m) = mark_cycle {
             chart
-                .draw_series(LineSeries::new(vec![(m, 0.0), (m, 2.0)], BLACK.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    vec![(m, 0.0), (m, 2.0)],
+                    BLACK.stroke_width(2),
+                ))
                 .map_err(plot_err)?
                 .label(format!("damage (cycle {m:.0})"))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2))
+                });
         }
         chart
             .configure_series_labels()
@@ -368,7 +379,9 @@ pub fn speed_traces(
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(plot_err)?
                 .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
         }
         if let Some(m) = mark_cycle {
             chart
@@ -378,7 +391,9 @@ pub fn speed_traces(
                 ))
                 .map_err(plot_err)?
                 .label(format!("damage (cycle {m:.0})"))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2))
+                });
         }
         chart
             .configure_series_labels()
@@ -442,8 +457,14 @@ mod tests {
         let st_b = *cb[..third].iter().max().expect("columns") as f64;
         let ba_a = *ca[2 * third..].iter().max().expect("columns") as f64;
         assert!(st_b > 100.0, "B's ST bar is drawn: {st_b} px");
-        assert!((st_a / st_b - 0.75).abs() < 0.03, "ST bars 3/4 : 4/4, got {st_a}/{st_b}");
-        assert!((ba_a / st_b - 0.25).abs() < 0.03, "BA bar 1/4, got {ba_a}/{st_b}");
+        assert!(
+            (st_a / st_b - 0.75).abs() < 0.03,
+            "ST bars 3/4 : 4/4, got {st_a}/{st_b}"
+        );
+        assert!(
+            (ba_a / st_b - 0.25).abs() < 0.03,
+            "BA bar 1/4, got {ba_a}/{st_b}"
+        );
         // B has no BA runs: no B-coloured bar there (the legend box sits top right, so count
         // only columns with a tall run of the colour).
         assert!(cb[2 * third..].iter().all(|&n| n < 20), "no BA bar for B");

@@ -302,16 +302,36 @@ impl Controller {
         if self.p_moves.iter().any(|&m| m) {
             let nv = self.layout.n_vars();
             let weights = [w, 2.0 * w, 2.0 * w, w];
+            let all_move = self.p_moves.iter().all(|&m| m);
             for a in 0..nv {
                 let own = 2 * (a / 2);
                 let row = &mut p_base[a * nv..(a + 1) * nv];
-                for (st, weight) in weights.iter().enumerate() {
-                    if !self.p_moves[st] {
-                        continue;
+                if all_move {
+                    // One pass over the row, the four stages added to each entry in stage order
+                    // (the same sums as the loop below).
+                    let ra: [f64; 4] = std::array::from_fn(|st| weights[st] * self.r_stage[st][a]);
+                    let [d0, d1, d2, d3] = &self.dev_stage;
+                    for ((((pb, x0), x1), x2), x3) in row
+                        .iter_mut()
+                        .zip(d0.iter())
+                        .zip(d1.iter())
+                        .zip(d2.iter())
+                        .zip(d3.iter())
+                    {
+                        *pb += ra[0] * x0;
+                        *pb += ra[1] * x1;
+                        *pb += ra[2] * x2;
+                        *pb += ra[3] * x3;
                     }
-                    let ra = weight * self.r_stage[st][a];
-                    for (pb, db) in row.iter_mut().zip(self.dev_stage[st].iter()) {
-                        *pb += ra * db;
+                } else {
+                    for (st, weight) in weights.iter().enumerate() {
+                        if !self.p_moves[st] {
+                            continue;
+                        }
+                        let ra = weight * self.r_stage[st][a];
+                        for (pb, db) in row.iter_mut().zip(self.dev_stage[st].iter()) {
+                            *pb += ra * db;
+                        }
                     }
                 }
                 // Entries inside the oscillator's own block stay exactly zero.
@@ -342,7 +362,7 @@ impl Controller {
 
     /// p_stage·z into `self.pz_buf`, where p_stage = p + h·(r ⊗ dev) of stage `stage − 1` (masked).
     fn p_stage_times(&mut self, p_base: &[f64], stage: usize, h: f64, z: &[f64]) {
-        learning::couplings(p_base, z, 1.0, &mut self.pz_buf);
+        learning::mat_vec(p_base, z, &mut self.pz_buf);
         if stage > 0 && self.p_moves[stage - 1] {
             let (r, w) = (&self.r_stage[stage - 1], &self.dev_stage[stage - 1]);
             let wz = learning::dot(w, z);

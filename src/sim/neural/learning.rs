@@ -32,6 +32,41 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+/// p·v into `out` for row-major n×n `p` (n = `v.len()`), four rows at a time. Each row's sum is
+/// formed in exactly [`dot`]'s order, so every entry is bit-identical to `dot(row, v)`; the four
+/// rows' sixteen independent partial sums only let the CPU overlap what one row would do in
+/// sequence (the product is latency-bound row by row).
+#[inline]
+pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
+    let n = v.len();
+    let body = n - n % 4;
+    let mut a = 0;
+    while a + 4 <= n.min(out.len()) {
+        let rows: [&[f64]; 4] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
+        let mut acc = [[0.0f64; 4]; 4];
+        for j in (0..body).step_by(4) {
+            let vv = &v[j..j + 4];
+            for (row, acc) in rows.iter().zip(acc.iter_mut()) {
+                let x = &row[j..j + 4];
+                for k in 0..4 {
+                    acc[k] += x[k] * vv[k];
+                }
+            }
+        }
+        for (r, (row, acc)) in rows.iter().zip(acc.iter()).enumerate() {
+            let mut tail = 0.0;
+            for (x, y) in row[body..].iter().zip(v[body..].iter()) {
+                tail += x * y;
+            }
+            out[a + r] = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
+        }
+        a += 4;
+    }
+    for (r, o) in out.iter_mut().enumerate().take(n).skip(a) {
+        *o = dot(&p[r * n..(r + 1) * n], v);
+    }
+}
+
 /// Writes the learned couplings F = g·p·v into `f_out` (`p` is row-major n×n, n = `v.len()`).
 #[inline]
 pub fn couplings(p: &[f64], v: &[f64], g: f64, f_out: &mut [f64]) {
@@ -64,6 +99,23 @@ pub fn rhs_p(p: &[f64], dev: &[f64], gamma: f64, bracket: &mut [f64], dp_out: &m
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn mat_vec_is_bit_identical_to_row_dots() {
+        // Sizes with and without a remainder, and fewer rows than four.
+        for n in [1usize, 3, 4, 7, 16, 32, 33] {
+            let p: Vec<f64> = (0..n * n)
+                .map(|i| ((i as f64) * 0.7311).sin() * 1e3f64.powf(((i % 5) as f64) - 2.0))
+                .collect();
+            let v: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.37).cos()).collect();
+            let mut out = vec![0.0; n];
+            mat_vec(&p, &v, &mut out);
+            for (a, o) in out.iter().enumerate() {
+                let want = dot(&p[a * n..(a + 1) * n], &v);
+                assert_eq!(o.to_bits(), want.to_bits(), "n {n} row {a}");
+            }
+        }
+    }
+
     use super::super::bvp::{bare_rhs, PERIOD_PER_TAU};
     use super::*;
 
