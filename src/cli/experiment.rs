@@ -21,7 +21,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::figures::{self, RunTrace};
+use super::figures::{self, RunTrace, TimesOfRuns};
 use crate::analysis::summary::{RunSummary, RunTracker};
 use crate::sim::error::BlowUp;
 use crate::World;
@@ -612,20 +612,21 @@ pub fn write_figures(
         )?;
     }
     let cap = |c: &Condition| c.cycles.unwrap_or(cycles);
+    let times_of = |c: &Condition, time: fn(&RunSummary) -> (Option<f64>, bool)| -> TimesOfRuns {
+        let v = runs_of(records, c.name)
+            .iter()
+            .map(|r| time(&r.summary))
+            .collect();
+        (c.name.to_string(), v)
+    };
     let searching: Vec<&&Condition> = present
         .iter()
         .filter(|c| c.stop_after_mu0.is_some())
         .collect();
     if !searching.is_empty() {
-        let series: Vec<(String, Vec<(Option<f64>, bool)>)> = searching
+        let series: Vec<TimesOfRuns> = searching
             .iter()
-            .map(|c| {
-                let v = runs_of(records, c.name)
-                    .iter()
-                    .map(|r| (r.summary.settled_cycle, r.summary.settled_cycle.is_none()))
-                    .collect();
-                (c.name.to_string(), v)
-            })
+            .map(|c| times_of(c, |s| (s.settled_cycle, s.settled_cycle.is_none())))
             .collect();
         let top = searching.iter().map(|c| cap(c)).fold(0.0, f64::max);
         figures::sorted_times(
@@ -637,15 +638,9 @@ pub fn write_figures(
         )?;
     }
     if which == Which::Fig15 {
-        let series: Vec<(String, Vec<(Option<f64>, bool)>)> = present
+        let series: Vec<TimesOfRuns> = present
             .iter()
-            .map(|c| {
-                let v = runs_of(records, c.name)
-                    .iter()
-                    .map(|r| (r.summary.hold_cycles, r.summary.hold_censored))
-                    .collect();
-                (c.name.to_string(), v)
-            })
+            .map(|c| times_of(c, |s| (s.hold_cycles, s.hold_censored)))
             .collect();
         figures::sorted_times(
             &put("hold_times.png"),

@@ -129,6 +129,10 @@ pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7
     })
 }
 
+/// One condition's runs for [`sorted_times`]: its name and, per run, the time (`None`: it never
+/// happened) and whether the run ended first (censored).
+pub type TimesOfRuns = (String, Vec<(Option<f64>, bool)>);
+
 /// Sorted times per condition (Fig. 10's exploration times, Fig. 15's hold times): each run's
 /// value, ascending, against its rank; `None` (never happened) is drawn at `cap` as a hollow
 /// marker, and a censored value (the run ended first) too.
@@ -136,7 +140,7 @@ pub fn sorted_times(
     path: &Path,
     title: &str,
     y_desc: &str,
-    series: &[(String, Vec<(Option<f64>, bool)>)],
+    series: &[TimesOfRuns],
     cap: f64,
 ) -> Result<()> {
     draw_png(path, |root| {
