@@ -241,6 +241,8 @@ fn experiment_fig15_resumes_without_repeating_runs() {
     ] {
         assert!(report.contains(c), "{c} missing");
     }
+    // The traces re-simulate seed 1 of each condition: the same runs as the records.
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     // Figures: sorted hold times, one speed trace per condition, a phase trace per condition.
     let mut figs = vec!["hold_times.png".to_string(), "speed.png".to_string()];
     figs.extend(
