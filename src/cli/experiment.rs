@@ -455,7 +455,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
 /// The markdown table of Fig. 15 from finished runs.
 pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
     let mut out = String::from(
-        "| condition | runs | settled | hold ≥ 500 cycles | median hold (cycles, settled runs) | still holding at the end | median settled speed (m/s) |\n|---|---|---|---|---|---|---|\n",
+        "| condition | runs | settled | hold ≥ 500 cycles | median hold (cycles, settled runs) | still holding at the end | median settled speed (m/s) | median share of time with μ = 0 | median speed, last 100 cycles (m/s) |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, _, _) in FIG15_CONDITIONS {
         let rs: Vec<&RunSummary> = records
@@ -469,12 +469,16 @@ pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
         let censored = settled.iter().filter(|s| s.hold_censored).count();
         let mut speeds: Vec<f64> = settled.iter().filter_map(|s| s.settled_speed_mps).collect();
         let fmt = |v: Option<f64>, p: usize| v.map_or("—".to_string(), |x| format!("{x:.p$}"));
+        let mut mu0: Vec<f64> = rs.iter().map(|s| s.mu_zero_fraction).collect();
+        let mut last: Vec<f64> = rs.iter().map(|s| s.mean_speed_last100).collect();
         out += &format!(
-            "| {name} | {} | {} | {long} | {} | {censored} | {} |\n",
+            "| {name} | {} | {} | {long} | {} | {censored} | {} | {} | {} |\n",
             rs.len(),
             settled.len(),
             fmt(median(&mut holds), 0),
-            fmt(median(&mut speeds), 4)
+            fmt(median(&mut speeds), 4),
+            fmt(median(&mut mu0), 2),
+            fmt(median(&mut last), 4)
         );
     }
     out += &format!(
