@@ -35,7 +35,8 @@ pub enum Which {
     Fig6,
     /// Swimmer with SAM vs a fixed sensor gain: how long the search takes.
     Fig10,
-    /// Swimmer with fin 4 at 10 %, learning off/on: what it settles on.
+    /// Swimmer with fin 4 at 10 %: μ fixed at 0 (what is stable), and search with learning
+    /// off/on (what it settles on).
     Fig11,
     /// Swimmer whose fin 4 is shortened at cycle 600: how long recovery takes.
     Fig13,
@@ -125,6 +126,15 @@ impl Which {
                 ),
             ],
             Which::Fig11 => vec![
+                Condition {
+                    cycles: Some(Which::Table1.default_cycles()),
+                    ..cond(
+                        "damaged_no_search",
+                        "swimmer-damaged-fin",
+                        &[mu0[0], mu0[1], "controller.learning=false"],
+                        None,
+                    )
+                },
                 cond(
                     "damaged_learning_off",
                     "swimmer-damaged-fin",
