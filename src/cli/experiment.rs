@@ -284,10 +284,14 @@ pub fn paper_says(which: Which) -> &'static str {
     }
 }
 
-/// A markdown header row: `lead` columns, one per behaviour class, then `tail` columns.
-fn behaviour_header(lead: &[&str], tail: &[&str]) -> String {
-    use crate::analysis::classify::Behaviour;
-    let labels = Behaviour::ALL.iter().map(|b| b.label());
+/// A markdown header row: `lead` columns, one per behaviour class in `classes`, then `tail`
+/// columns.
+fn behaviour_header(
+    lead: &[&str],
+    classes: &[crate::analysis::classify::Behaviour],
+    tail: &[&str],
+) -> String {
+    let labels = classes.iter().map(|b| b.label());
     let cols: Vec<&str> = lead
         .iter()
         .copied()
@@ -313,6 +317,12 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         which.name(),
         paper_says(which)
     );
+    // The behaviour classes are the swimmer's; the quadruped (fig15) has none.
+    let classes: &[Behaviour] = if which == Which::Fig15 {
+        &[]
+    } else {
+        &Behaviour::ALL
+    };
     out += &behaviour_header(
         &[
             "condition",
@@ -320,6 +330,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
             "settled (95 % CI)",
             "median settle cycle [95 % CI]",
         ],
+        classes,
         &["mean speed last 100 cycles, m/s (± 95 %)"],
     );
     for c in which.conditions() {
@@ -340,7 +351,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
             100.0 * lo,
             100.0 * hi
         );
-        for b in Behaviour::ALL {
+        for &b in classes {
             let k = rs
                 .iter()
                 .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
@@ -358,15 +369,17 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
             (speeds.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64).sqrt();
         out += &format!(" {mean:.4} ± {:.4} |\n", 1.96 * sd / (n as f64).sqrt());
     }
-    out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n";
-    out += &behaviour_header(&["condition"], &[]);
+    if !classes.is_empty() {
+        out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n";
+        out += &behaviour_header(&["condition"], classes, &[]);
+    }
     for c in which.conditions() {
         let rs = runs_of(records, c.name);
-        if rs.is_empty() {
+        if rs.is_empty() || classes.is_empty() {
             continue;
         }
         out += &format!("| {} |", c.name);
-        for b in Behaviour::ALL {
+        for &b in classes {
             let v: Vec<f64> = rs
                 .iter()
                 .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
