@@ -73,17 +73,68 @@ fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow::anyhow!("figure: {e}")
 }
 
+type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A titled chart over `x` × `y` with room for the axis labels.
+fn new_chart<'a, 'b>(
+    root: &'a Area<'b>,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    y_label_px: u32,
+) -> Result<Chart<'a, 'b>> {
+    ChartBuilder::on(root)
+        .caption(title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(y_label_px)
+        .build_cartesian_2d(x, y)
+        .map_err(plot_err)
+}
+
+/// Draws the legend of the labelled series at `at`.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, at: SeriesLabelPosition) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(at)
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_err)
+}
+
+/// A legend swatch for a line of colour `c`.
+fn line_swatch(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+}
+
+/// A vertical black line at `cycle` from 0 to `top`, labelled as the damage.
+fn mark_damage<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, cycle: f64, top: f64) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(
+            vec![(cycle, 0.0), (cycle, top)],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(plot_err)?
+        .label(format!("damage (cycle {cycle:.0})"))
+        .legend(line_swatch(BLACK));
+    Ok(())
+}
+
 /// Visit-ratio bars: for each condition (name, runs per behaviour class in
 /// [`Behaviour::ALL`] order), the share of its runs in each class.
 pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7])]) -> Result<()> {
     draw_png(path, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(16)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
-            .build_cartesian_2d(-0.5f64..6.5f64, 0f64..1.05f64)
-            .map_err(plot_err)?;
+        let mut chart = new_chart(root, title, -0.5f64..6.5f64, 0f64..1.05f64, 56)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
@@ -117,15 +168,7 @@ pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7
                 .label(format!("{name} ({} runs)", n as usize))
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], c.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 
@@ -145,13 +188,13 @@ pub fn sorted_times(
 ) -> Result<()> {
     draw_png(path, |root| {
         let runs = series.iter().map(|s| s.1.len()).max().unwrap_or(1).max(1);
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(16)
-            .x_label_area_size(40)
-            .y_label_area_size(64)
-            .build_cartesian_2d(0f64..(runs as f64 + 1.0), 0f64..(cap * 1.05))
-            .map_err(plot_err)?;
+        let mut chart = new_chart(
+            root,
+            title,
+            0f64..(runs as f64 + 1.0),
+            0f64..(cap * 1.05),
+            64,
+        )?;
         chart
             .configure_mesh()
             .x_desc("run, sorted")
@@ -181,9 +224,7 @@ pub fn sorted_times(
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(plot_err)?
                 .label(format!("{name} ({done} of {} within {cap:.0})", v.len()))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                });
+                .legend(line_swatch(c));
             chart
                 .draw_series(pts.iter().zip(v.iter()).map(|(&p, &(_, open))| {
                     if open {
@@ -194,15 +235,7 @@ pub fn sorted_times(
                 }))
                 .map_err(plot_err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
@@ -261,13 +294,7 @@ pub fn phase_trace(
     let diffs = trace.phase_diffs_pi_per_cycle();
     draw_png(path, |root| {
         let cycles = diffs.len().max(1) as f64;
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(16)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0f64..cycles, 0f64..2f64)
-            .map_err(plot_err)?;
+        let mut chart = new_chart(root, title, 0f64..cycles, 0f64..2f64, 56)?;
         chart
             .configure_mesh()
             .x_desc("cycle")
@@ -305,26 +332,9 @@ pub fn phase_trace(
                 .legend(move |(x, y)| Circle::new((x + 7, y), 4, c.filled()));
         }
         if let Some(m) = mark_cycle {
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(m, 0.0), (m, 2.0)],
-                    BLACK.stroke_width(2),
-                ))
-                .map_err(plot_err)?
-                .label(format!("damage (cycle {m:.0})"))
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2))
-                });
+            mark_damage(&mut chart, m, 2.0)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
     })
 }
 
@@ -362,13 +372,7 @@ pub fn speed_traces(
         .flat_map(|l| l.1.iter().map(|p| p.1))
         .fold(1e-3f64, f64::max);
     draw_png(path, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(16)
-            .x_label_area_size(40)
-            .y_label_area_size(72)
-            .build_cartesian_2d(0f64..cycles, 0f64..(top * 1.1))
-            .map_err(plot_err)?;
+        let mut chart = new_chart(root, title, 0f64..cycles, 0f64..(top * 1.1), 72)?;
         chart
             .configure_mesh()
             .x_desc("cycle")
@@ -383,31 +387,12 @@ pub fn speed_traces(
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(plot_err)?
                 .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                });
+                .legend(line_swatch(c));
         }
         if let Some(m) = mark_cycle {
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(m, 0.0), (m, top * 1.1)],
-                    BLACK.stroke_width(2),
-                ))
-                .map_err(plot_err)?
-                .label(format!("damage (cycle {m:.0})"))
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2))
-                });
+            mark_damage(&mut chart, m, top * 1.1)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
