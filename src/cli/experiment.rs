@@ -662,19 +662,22 @@ pub fn write_figures(
             "cycles to settle",
             &series,
             top,
+            &format!("settled within {top:.0} cycles"),
         )?;
     }
     if which == Which::Fig15 {
         let series: Vec<TimesOfRuns> = present
             .iter()
             .map(|c| times_of(c, |s| (s.hold_cycles, s.hold_censored)))
+            .map(|(name, v)| (name, v.into_iter().filter(|t| t.0.is_some()).collect()))
             .collect();
         figures::sorted_times(
             &put("hold_times.png"),
-            &title("cycles the settled gait keeps ≥ 50 % of its speed, sorted (hollow: censored or never settled)"),
+            &title("settled runs: cycles the gait keeps ≥ 50 % of its speed, sorted (hollow: still holding at the end)"),
             "hold (cycles)",
             &series,
             cycles,
+            "lost the gait",
         )?;
     }
     // Traces of the first seed of each condition that needs one.

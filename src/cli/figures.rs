@@ -177,14 +177,16 @@ pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7
 pub type TimesOfRuns = (String, Vec<(Option<f64>, bool)>);
 
 /// Sorted times per condition (Fig. 10's exploration times, Fig. 15's hold times): each run's
-/// value, ascending, against its rank; `None` (never happened) is drawn at `cap` as a hollow
-/// marker, and a censored value (the run ended first) too.
+/// value, ascending, against its rank; `None` (never happened within the run) is drawn at `cap`
+/// as a hollow marker, and a censored value (the run ended first) too. The legend counts the
+/// runs with a value that is not censored as `done_label`, e.g. "settled".
 pub fn sorted_times(
     path: &Path,
     title: &str,
     y_desc: &str,
     series: &[TimesOfRuns],
     cap: f64,
+    done_label: &str,
 ) -> Result<()> {
     draw_png(path, |root| {
         let runs = series.iter().map(|s| s.1.len()).max().unwrap_or(1).max(1);
@@ -223,7 +225,7 @@ pub fn sorted_times(
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(plot_err)?
-                .label(format!("{name} ({done} of {} within {cap:.0})", v.len()))
+                .label(format!("{name}: {done} of {} {done_label}", v.len()))
                 .legend(line_swatch(c));
             chart
                 .draw_series(pts.iter().zip(v.iter()).map(|(&p, &(_, open))| {
