@@ -46,6 +46,37 @@ pub fn phase_difference(a: &[f64], b: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// Phase differences of limbs 2, 3, 4 against limb 1 (units of π, 0…2) per window of
+/// `samples_per_window` samples (e.g. one oscillator cycle): the instantaneous phase of each
+/// limb's angle over the whole record, their difference per sample, and the circular mean within
+/// each window (so that 0 and 2π average correctly).
+pub fn phase_diffs_pi_per_window(
+    theta_rad: &[[f64; 4]],
+    samples_per_window: usize,
+) -> Vec<[f64; 3]> {
+    let m = samples_per_window.max(1);
+    let phases: Vec<Vec<f64>> = (0..4)
+        .map(|k| {
+            let s: Vec<f64> = theta_rad.iter().map(|t| t[k]).collect();
+            instantaneous_phase(&s)
+        })
+        .collect();
+    let diffs: Vec<Vec<f64>> = (1..4)
+        .map(|k| phase_difference(&phases[0], &phases[k]))
+        .collect();
+    (0..theta_rad.len() / m)
+        .map(|c| {
+            std::array::from_fn(|j| {
+                let w = &diffs[j][c * m..(c + 1) * m];
+                let (sx, sy) = w
+                    .iter()
+                    .fold((0.0, 0.0), |(x, y), d| (x + d.cos(), y + d.sin()));
+                sy.atan2(sx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::PI
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

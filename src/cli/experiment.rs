@@ -176,6 +176,14 @@ impl Which {
         }
     }
 
+    /// The behaviour classes its runs are sorted into: the swimmer's, none for the quadruped.
+    pub fn classes(self) -> &'static [crate::analysis::classify::Behaviour] {
+        match self {
+            Which::Fig15 => &[],
+            _ => &crate::analysis::classify::Behaviour::ALL,
+        }
+    }
+
     /// Its name on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -309,20 +317,24 @@ fn runs_of<'a>(records: &'a [RunRecord], condition: &str) -> Vec<&'a RunRecord> 
         .collect()
 }
 
+/// The runs among `rs` whose behaviour over the last 100 cycles is `b`.
+fn in_class<'a>(
+    rs: &'a [&'a RunRecord],
+    b: crate::analysis::classify::Behaviour,
+) -> impl Iterator<Item = &'a RunRecord> + 'a {
+    rs.iter()
+        .copied()
+        .filter(move |r| r.summary.behaviour.as_deref() == Some(b.label()))
+}
+
 /// The general report: per condition, settling, behaviour classes and speeds, with 95 % intervals.
 pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
-    use crate::analysis::classify::Behaviour;
     let mut out = format!(
         "# Experiment {}\n\nPaper: {}\n\n",
         which.name(),
         paper_says(which)
     );
-    // The behaviour classes are the swimmer's; the quadruped (fig15) has none.
-    let classes: &[Behaviour] = if which == Which::Fig15 {
-        &[]
-    } else {
-        &Behaviour::ALL
-    };
+    let classes = which.classes();
     out += &behaviour_header(
         &[
             "condition",
@@ -352,10 +364,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
             100.0 * hi
         );
         for &b in classes {
-            let k = rs
-                .iter()
-                .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
-                .count();
+            let k = in_class(&rs, b).count();
             let (lo, hi) = wilson(k, n);
             out += &if k == 0 {
                 " 0 |".to_string()
@@ -373,16 +382,14 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         out += "\nMean speed by behaviour (m/s, last 100 cycles; n):\n\n";
         out += &behaviour_header(&["condition"], classes, &[]);
     }
-    for c in which.conditions() {
+    for c in which.conditions().iter().filter(|_| !classes.is_empty()) {
         let rs = runs_of(records, c.name);
-        if rs.is_empty() || classes.is_empty() {
+        if rs.is_empty() {
             continue;
         }
         out += &format!("| {} |", c.name);
         for &b in classes {
-            let v: Vec<f64> = rs
-                .iter()
-                .filter(|r| r.summary.behaviour.as_deref() == Some(b.label()))
+            let v: Vec<f64> = in_class(&rs, b)
                 .map(|r| r.summary.mean_speed_last100)
                 .collect();
             out += &if v.is_empty() {
@@ -617,18 +624,12 @@ pub fn write_figures(
         out_dir.join(name)
     };
     let title = |what: &str| format!("{}: {what}", which.name());
-    if which != Which::Fig15 {
+    if !which.classes().is_empty() {
         let bars: Vec<(String, [usize; 7])> = present
             .iter()
             .map(|c| {
                 let rs = runs_of(records, c.name);
-                let counts = std::array::from_fn(|b| {
-                    rs.iter()
-                        .filter(|r| {
-                            r.summary.behaviour.as_deref() == Some(Behaviour::ALL[b].label())
-                        })
-                        .count()
-                });
+                let counts = std::array::from_fn(|b| in_class(&rs, Behaviour::ALL[b]).count());
                 (c.name.to_string(), counts)
             })
             .collect();

@@ -256,32 +256,10 @@ pub struct RunTrace {
 }
 
 impl RunTrace {
-    /// The phase differences of limbs 2, 3, 4 against limb 1 (units of π, 0…2) per whole cycle:
-    /// the instantaneous phase of each joint angle over the whole run (analytic signal), their
-    /// difference per sample, and the circular mean within each cycle.
+    /// The phase differences of limbs 2, 3, 4 against limb 1 (units of π, 0…2) per whole cycle
+    /// ([`crate::analysis::phase::phase_diffs_pi_per_window`]).
     pub fn phase_diffs_pi_per_cycle(&self) -> Vec<[f64; 3]> {
-        use crate::analysis::phase::{instantaneous_phase, phase_difference};
-        let m = self.samples_per_cycle.max(1);
-        let phases: Vec<Vec<f64>> = (0..4)
-            .map(|k| {
-                let s: Vec<f64> = self.theta_rad.iter().map(|t| t[k]).collect();
-                instantaneous_phase(&s)
-            })
-            .collect();
-        let diffs: Vec<Vec<f64>> = (1..4)
-            .map(|k| phase_difference(&phases[0], &phases[k]))
-            .collect();
-        (0..self.theta_rad.len() / m)
-            .map(|c| {
-                std::array::from_fn(|j| {
-                    let w = &diffs[j][c * m..(c + 1) * m];
-                    let (sx, sy) = w
-                        .iter()
-                        .fold((0.0, 0.0), |(x, y), d| (x + d.cos(), y + d.sin()));
-                    sy.atan2(sx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::PI
-                })
-            })
-            .collect()
+        crate::analysis::phase::phase_diffs_pi_per_window(&self.theta_rad, self.samples_per_cycle)
     }
 }
 
