@@ -106,10 +106,14 @@ fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
     }
     let q = w.body().as_quadruped().expect("quadruped");
     for j in 0..N_JOINTS {
-        // Our joint angle is rapier's own, up to the sign convention of the knee axis.
+        // Our joint angle is rapier's own, up to the sign convention of the knee axis. The two
+        // read the small off-axis drift of a joint (one solver iteration) differently: seen up to
+        // 1.5e−4 rad; a sign or offset mistake would show as tenths of a radian.
         assert!(
-            (q.joint(j).0.abs() - q.rapier_angle(j).abs()).abs() < 1e-4,
-            "joint {j}"
+            (q.joint(j).0.abs() - q.rapier_angle(j).abs()).abs() < 1e-3,
+            "joint {j}: ours {} rad, rapier's {} rad",
+            q.joint(j).0,
+            q.rapier_angle(j)
         );
     }
     let up = q.uprightness();

@@ -17,6 +17,8 @@ pub struct RunTracker {
     last: [f64; 2],
     last_cycle: f64,
     mu_zero_steps: u64,
+    /// Longest stretch of μ = 0 so far (cycles).
+    longest_zero: f64,
     steps: u64,
     last_theta: [f64; 4],
     /// Upward zero crossings of each joint angle (cycle), the last [`KEEP_CROSSINGS`] kept.
@@ -64,6 +66,10 @@ pub struct RunSummary {
     pub displacement_m: f64,
     /// Fraction of steps with μ below the threshold.
     pub mu_zero_fraction: f64,
+    /// Longest stretch during which μ stayed 0 (cycles): how long the steadiest gait of the run
+    /// kept the search off, settled or not.
+    #[serde(default)]
+    pub longest_mu_zero_cycles: f64,
     /// Final performance E (m/s).
     pub final_e: f64,
     /// Final E_d (m/s).
@@ -109,6 +115,7 @@ impl RunTracker {
         if mu_is_zero {
             self.mu_zero_steps += 1;
             let since = *self.zero_since.get_or_insert(cycle);
+            self.longest_zero = self.longest_zero.max(cycle - since);
             if self.settled_cycle.is_none() && cycle - since >= SETTLE_CYCLES {
                 self.settled_cycle = Some(since);
             }
@@ -366,6 +373,7 @@ impl RunTracker {
             } else {
                 self.mu_zero_steps as f64 / self.steps as f64
             },
+            longest_mu_zero_cycles: self.longest_zero,
             final_e,
             final_e_d,
             digest,

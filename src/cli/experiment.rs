@@ -170,9 +170,8 @@ impl Which {
         match self {
             Which::Table1 => 300.0,
             Which::Fig6 | Which::Fig11 => 1500.0,
-            Which::Fig10 => 3000.0,
+            Which::Fig10 | Which::Fig15 => 3000.0,
             Which::Fig13 => 2000.0,
-            Which::Fig15 => 1500.0,
         }
     }
 
@@ -434,12 +433,12 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
 
 /// The per-run CSV.
 pub fn csv(records: &[RunRecord]) -> String {
-    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,recovery_cycles,speed_before_mps,speed_after_mps\n");
+    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,mu_zero_fraction,longest_mu_zero_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,recovery_cycles,speed_before_mps,speed_after_mps\n");
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
     for r in records {
         let s = &r.summary;
         out += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.condition,
             s.seed,
             s.cycles,
@@ -449,6 +448,8 @@ pub fn csv(records: &[RunRecord]) -> String {
             s.net_speed_last100,
             o(s.settled_speed_mps),
             o(s.hold_cycles),
+            s.mu_zero_fraction,
+            s.longest_mu_zero_cycles,
             s.turn_deg_per_cycle_last100,
             o(s.phase_diffs_pi[0]),
             o(s.phase_diffs_pi[1]),
@@ -485,7 +486,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
 /// The markdown table of Fig. 15 from finished runs.
 pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
     let mut out = String::from(
-        "| condition | runs | settled | hold ≥ 500 cycles | median hold (cycles, settled runs) | still holding at the end | median settled speed (m/s) | median share of time with μ = 0 | median speed, last 100 cycles (m/s) |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| condition | runs | settled | hold ≥ 500 cycles | median hold (cycles, settled runs) | still holding at the end | median settled speed (m/s) | median share of time with μ = 0 | median longest μ = 0 stretch (cycles) | median speed, last 100 cycles (m/s) |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, _, _) in FIG15_CONDITIONS {
         let rs: Vec<&RunSummary> = records
@@ -500,14 +501,16 @@ pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
         let mut speeds: Vec<f64> = settled.iter().filter_map(|s| s.settled_speed_mps).collect();
         let fmt = |v: Option<f64>, p: usize| v.map_or("—".to_string(), |x| format!("{x:.p$}"));
         let mut mu0: Vec<f64> = rs.iter().map(|s| s.mu_zero_fraction).collect();
+        let mut stretch: Vec<f64> = rs.iter().map(|s| s.longest_mu_zero_cycles).collect();
         let mut last: Vec<f64> = rs.iter().map(|s| s.mean_speed_last100).collect();
         out += &format!(
-            "| {name} | {} | {} | {long} | {} | {censored} | {} | {} | {} |\n",
+            "| {name} | {} | {} | {long} | {} | {censored} | {} | {} | {} | {} |\n",
             rs.len(),
             settled.len(),
             fmt(median(&mut holds), 0),
             fmt(median(&mut speeds), 4),
             fmt(median(&mut mu0), 2),
+            fmt(median(&mut stretch), 0),
             fmt(median(&mut last), 4)
         );
     }

@@ -537,6 +537,54 @@ mod tests {
         assert_eq!(c.mu_eff(), 0.0, "μ = {}", c.mu());
     }
 
+    /// Runs `c` at `speed` m/s for `cycles` cycles; returns the largest μ seen.
+    fn cruise(c: &mut Controller, speed: f64, cycles: f64) -> f64 {
+        let sensors = vec![0.0; c.n_osc()];
+        let mut mu_max: f64 = 0.0;
+        for _ in 0..(cycles * c.params().cycle_s() / 0.0025) as usize {
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [speed, 0.0],
+                },
+            );
+            mu_max = mu_max.max(c.mu_eff());
+        }
+        mu_max
+    }
+
+    #[test]
+    fn quadruped_threshold_tolerates_small_slowdowns_but_not_large_ones() {
+        // Speed up from 0.02 to 0.03 m/s and cruise until E_d has caught up from below and
+        // μ = 0, then slow down by a step.
+        let settled = |p: &ControllerParams| {
+            let mut c = controller(p);
+            cruise(&mut c, 0.02, 100.0);
+            cruise(&mut c, 0.03, 200.0);
+            assert_eq!(c.mu_eff(), 0.0);
+            assert!((c.e_d() / c.e() - 1.0).abs() < 1e-3, "E_d {} E {}", c.e_d(), c.e());
+            c
+        };
+        let quad = ControllerParams {
+            learning: false,
+            ..ControllerParams::quadruped()
+        };
+        // 5 % slower: E/E_d dips to ≈ 0.95 and recovers as E_d follows; μ never counts.
+        let mut c = settled(&quad);
+        assert_eq!(cruise(&mut c, 0.0285, 100.0), 0.0);
+        // 15 % slower: μ passes the threshold and the search restarts.
+        let mut c = settled(&quad);
+        assert!(cruise(&mut c, 0.0255, 100.0) > quad.mu_threshold);
+        // The swimmer's 1e−4 threshold has no margin: the same 5 % ends its μ = 0.
+        let swim = ControllerParams {
+            learning: false,
+            ..ControllerParams::swimmer()
+        };
+        let mut c = settled(&swim);
+        assert!(cruise(&mut c, 0.0285, 100.0) > 0.0);
+    }
+
     #[test]
     fn eta_switches_couplings_on_when_mu_is_zero() {
         let p = ControllerParams {

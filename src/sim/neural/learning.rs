@@ -44,10 +44,15 @@ pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
     while a + 4 <= n.min(out.len()) {
         let rows: [&[f64]; 4] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
         let mut acc = [[0.0f64; 4]; 4];
-        for j in (0..body).step_by(4) {
-            let vv = &v[j..j + 4];
-            for (row, acc) in rows.iter().zip(acc.iter_mut()) {
-                let x = &row[j..j + 4];
+        // Fixed-size chunks: no bounds checks inside the loop, so it vectorises.
+        let chunks = v
+            .chunks_exact(4)
+            .zip(rows[0].chunks_exact(4))
+            .zip(rows[1].chunks_exact(4))
+            .zip(rows[2].chunks_exact(4))
+            .zip(rows[3].chunks_exact(4));
+        for ((((vv, x0), x1), x2), x3) in chunks {
+            for (acc, x) in acc.iter_mut().zip([x0, x1, x2, x3]) {
                 for k in 0..4 {
                     acc[k] += x[k] * vv[k];
                 }

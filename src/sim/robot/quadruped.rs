@@ -137,17 +137,18 @@ impl Quadruped {
         physics.integration_parameters.num_solver_iterations = p.solver_iterations.max(1);
         physics.integration_parameters.num_internal_pgs_iterations = p.pgs_iterations.max(1);
         physics.integration_parameters.warmstart_joints = p.warmstart_joints;
-        // Bodies move slowly over a thick ground: continuous collision detection is not needed.
+        // Bodies move slowly over a half-space ground: continuous collision detection is not needed.
         physics.integration_parameters.max_ccd_substeps = 0;
         let r = p.segment_radius_m as f32;
         let seg = p.segment_length_m as f32;
         let splay = p.lower_leg_splay_rad as f32;
         // Height of the hips above ground: the foot's capsule end touches z = 0.
         let hip_z = seg * libm::cosf(splay) + r;
-        let ground =
-            physics.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -0.5)));
+        // The ground is the half-space z ≤ 0: capsule–plane contacts are a support-point query,
+        // several times cheaper than capsule–box (which goes through GJK), and it has no edge.
+        let ground = physics.insert_body(RigidBodyBuilder::fixed());
         physics.colliders.insert_with_parent(
-            ColliderBuilder::cuboid(500.0, 500.0, 0.5)
+            ColliderBuilder::new(SharedShape::halfspace(Vec3::Z))
                 .friction(p.friction as f32)
                 .collision_groups(InteractionGroups::new(
                     GROUND,
