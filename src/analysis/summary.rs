@@ -251,6 +251,11 @@ impl RunTracker {
         Some(path / ((to - from) as f64 * cycle_s))
     }
 
+    /// The longest stretch so far during which μ stayed 0 (cycles).
+    pub fn longest_mu_zero_cycles(&self) -> f64 {
+        self.longest_zero
+    }
+
     /// Mean speed (m/s) of the gait the search settled on: over the 100 cycles during which μ
     /// stayed 0 that made it count as settled.
     pub fn settled_speed(&self, cycle_s: f64) -> Option<f64> {
@@ -373,7 +378,7 @@ impl RunTracker {
             } else {
                 self.mu_zero_steps as f64 / self.steps as f64
             },
-            longest_mu_zero_cycles: self.longest_zero,
+            longest_mu_zero_cycles: self.longest_mu_zero_cycles(),
             final_e,
             final_e_d,
             digest,
@@ -419,6 +424,20 @@ mod tests {
         // A steady gait holds to the end of the run: a censored count.
         let (hold, censored) = t.hold_cycles(2.0).expect("settled");
         assert!(censored && (hold - (300.0 - 50.1)).abs() < 1.0, "{hold}");
+    }
+
+    #[test]
+    fn longest_mu_zero_stretch_counts_unsettled_gaits() {
+        let mut t = RunTracker::default();
+        for i in 0..(200 * 10) {
+            let cycle = (i + 1) as f64 / 10.0;
+            // μ = 0 over cycles 10–40 and 50–120: 30 and 70 cycles, neither a settle.
+            let zero = (10.0..40.0).contains(&cycle) || (50.0..120.0).contains(&cycle);
+            t.record(cycle, zero, [0.0, 0.0]);
+        }
+        assert!(t.settled_cycle().is_none());
+        let l = t.longest_mu_zero_cycles();
+        assert!((l - 70.0).abs() < 0.2, "{l}");
     }
 
     #[test]

@@ -423,10 +423,24 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
     }
     if which == Which::Fig15 {
         out += "\n";
-        out += &fig15_report(records, cycles);
+        out += &fig15_report(records);
     }
+    let early = if which
+        .conditions()
+        .iter()
+        .any(|c| c.stop_after_mu0.is_some())
+    {
+        format!("at most {cycles} cycles (conditions that only need the settled behaviour stop after {STOP_AFTER_MU0_CYCLES} cycles of μ = 0)")
+    } else {
+        format!("{cycles} cycles, none stopped early")
+    };
+    let behaviour = if classes.is_empty() {
+        ""
+    } else {
+        "; behaviour over the last 100 cycles (`analysis::classify`)"
+    };
     out += &format!(
-        "\nRuns of at most {cycles} cycles (conditions that only need the settled behaviour stop after {STOP_AFTER_MU0_CYCLES} cycles of μ = 0); behaviour over the last 100 cycles (`analysis::classify`); intervals: Wilson for shares, order statistics for medians, normal for means.\n"
+        "\nRuns of {early}{behaviour}; intervals: Wilson for shares, order statistics for medians, normal for means.\n"
     );
     out
 }
@@ -484,7 +498,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
 }
 
 /// The markdown table of Fig. 15 from finished runs.
-pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
+pub fn fig15_report(records: &[RunRecord]) -> String {
     let mut out = String::from(
         "| condition | runs | settled | hold ≥ 500 cycles | median hold (cycles, settled runs) | still holding at the end | median settled speed (m/s) | median share of time with μ = 0 | median longest μ = 0 stretch (cycles) | median speed, last 100 cycles (m/s) |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -514,9 +528,7 @@ pub fn fig15_report(records: &[RunRecord], cycles: f64) -> String {
             fmt(median(&mut last), 4)
         );
     }
-    out += &format!(
-        "\nRuns of {cycles} cycles; a hold still going at the end counts its length so far.\n"
-    );
+    out += "\nHold: cycles from the first settle (the start of 100 cycles with μ = 0) during which the 10-cycle speed kept ≥ 50 % of the settled speed; a hold still going at the end counts its length so far.\n";
     out
 }
 

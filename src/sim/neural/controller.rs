@@ -563,7 +563,12 @@ mod tests {
             cruise(&mut c, 0.02, 100.0);
             cruise(&mut c, 0.03, 200.0);
             assert_eq!(c.mu_eff(), 0.0);
-            assert!((c.e_d() / c.e() - 1.0).abs() < 1e-3, "E_d {} E {}", c.e_d(), c.e());
+            assert!(
+                (c.e_d() / c.e() - 1.0).abs() < 1e-3,
+                "E_d {} E {}",
+                c.e_d(),
+                c.e()
+            );
             c
         };
         let quad = ControllerParams {

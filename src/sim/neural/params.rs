@@ -35,9 +35,10 @@ pub struct ControllerParams {
     /// some margin for the system to stay in the stable regime (μ = 0) despite the small
     /// oscillation of E/E_d near unity"). [choice] per robot. μ relaxes toward μ_c·G(E/E_d) and
     /// μ_c·G(1⁻) is already 1.17e−4 (swimmer) and 1.07e−4 (quadruped), so at 1e−4 there is no
-    /// margin: any E < E_d that lasts a few cycles ends μ = 0. The swimmer keeps 1e−4 (its
-    /// μ = 0 gaits are steady). The quadruped uses 3e−4 = μ_c·G(0.936): μ stays zero while
-    /// E ≥ 0.936·E_d, so its ±5 % swings in speed (stick–slip feet) do not end a gait.
+    /// margin: any E < E_d that lasts a few cycles ends μ = 0. The swimmer keeps 1e−4 (all its
+    /// experiments were measured so). The quadruped uses 3e−4 = μ_c·G(0.936): μ stays zero
+    /// while E ≥ 0.936·E_d, so the few-per-cent dips of E below E_d that its gaits show every
+    /// few tens of cycles do not end a gait (EXPERIMENTS.md, Fig. 15, has the measurements).
     pub mu_threshold: f64,
     /// Initial desired performance E_d(0) (m/s). [choice] Above what a robot reaches at first,
     /// so that the search starts.
