@@ -38,7 +38,7 @@ pub struct ControllerParams {
     /// margin: any E < E_d that lasts a few cycles ends μ = 0. The swimmer keeps 1e−4 (all its
     /// experiments were measured so). The quadruped uses 3e−4 = μ_c·G(0.936): μ stays zero
     /// while E ≥ 0.936·E_d, so the few-per-cent dips of E below E_d that its gaits show every
-    /// few tens of cycles do not end a gait (EXPERIMENTS.md, Fig. 15, has the measurements).
+    /// few tens of cycles do not end a gait (measured: README, "The quadruped and Fig. 15").
     pub mu_threshold: f64,
     /// Initial desired performance E_d(0) (m/s). [choice] Above what a robot reaches at first,
     /// so that the search starts.
