@@ -100,6 +100,18 @@ fn new_chart<'a, 'b>(
         .map_err(plot_err)
 }
 
+/// Draws the grid and axes of a chart over cycles (whole-number x labels).
+fn cycle_axes<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, y_desc: &str) -> Result<()> {
+    chart
+        .configure_mesh()
+        .x_desc("cycle")
+        .y_desc(y_desc)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .label_style((FONT, 16))
+        .draw()
+        .map_err(plot_err)
+}
+
 /// Draws the legend of the labelled series at `at`.
 fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, at: SeriesLabelPosition) -> Result<()> {
     chart
@@ -275,14 +287,7 @@ pub fn phase_trace(
     draw_png(path, |root| {
         let cycles = diffs.len().max(1) as f64;
         let mut chart = new_chart(root, title, 0f64..cycles, 0f64..2f64, 56)?;
-        chart
-            .configure_mesh()
-            .x_desc("cycle")
-            .y_desc("phase difference (× π)")
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .label_style((FONT, 16))
-            .draw()
-            .map_err(plot_err)?;
+        cycle_axes(&mut chart, "phase difference (× π)")?;
         let shade = RGBColor(225, 240, 225);
         chart
             .draw_series(
@@ -353,14 +358,7 @@ pub fn speed_traces(
         .fold(1e-3f64, f64::max);
     draw_png(path, |root| {
         let mut chart = new_chart(root, title, 0f64..cycles, 0f64..(top * 1.1), 72)?;
-        chart
-            .configure_mesh()
-            .x_desc("cycle")
-            .y_desc("speed, 10-cycle mean (m/s)")
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .label_style((FONT, 16))
-            .draw()
-            .map_err(plot_err)?;
+        cycle_axes(&mut chart, "speed, 10-cycle mean (m/s)")?;
         for (ci, (name, pts)) in lines.iter().enumerate() {
             let c = colour(&CONDITION_COLOURS, ci);
             chart
