@@ -249,7 +249,7 @@ impl Scenario {
             self.cycles > 0.0 && self.cycles <= 1e6,
             "0 < cycles ≤ 1e6",
         )?;
-        self.controller.validate("controller.")?;
+        self.controller.validate("controller.", self.robot.form())?;
         let s = &self.swimmer;
         for (name, v) in [
             ("torso_size_m", s.torso_size_m),
@@ -300,6 +300,23 @@ impl Scenario {
             iters,
             (1..=64).contains(&s.solver_iterations),
             "1 ≤ solver_iterations ≤ 64",
+        )?;
+        for (name, n) in [
+            ("pgs_iterations", s.pgs_iterations),
+            ("stabilization_iterations", s.stabilization_iterations),
+        ] {
+            range(
+                &format!("swimmer.{name}"),
+                n as f64,
+                (1..=64).contains(&n),
+                "1 ≤ value ≤ 64",
+            )?;
+        }
+        range(
+            "swimmer.joint_natural_frequency_hz",
+            s.joint_natural_frequency_hz,
+            s.joint_natural_frequency_hz >= 1.0 && s.joint_natural_frequency_hz <= 1e7,
+            "1 ≤ joint_natural_frequency_hz ≤ 1e7",
         )?;
         let samples = s.hydro.samples_per_face as f64;
         range(

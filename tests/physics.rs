@@ -3,74 +3,11 @@
 //! limits hold, and one rapier solver iteration (the default, for speed) stays within a stated
 //! tolerance of four.
 
-use chaoslab::sim::muscle::MuscleParams;
-use chaoslab::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
-use chaoslab::sim::DT_S;
-
-/// Swimmer cycle at τ = 0.8 s (s).
-const CYCLE_S: f64 = 8.13 * 0.8;
-
-struct Outcome {
-    /// Net COM displacement over the last `n` whole cycles, per cycle (m).
-    per_cycle_m: f64,
-    /// Largest |θ| seen (rad).
-    max_theta: f64,
-    /// Largest out-of-plane coordinate seen (z, or rotation about x/y as a quaternion part).
-    max_out_of_plane: f64,
-    /// Smallest per-arm stroke amplitude seen over the last cycles (rad).
-    min_amplitude: f64,
-}
-
-/// Drives arm k with x_l = amp·sin(ωt + phase_k), x_r = −x_l for `cycles` cycles.
-fn drive(params: &SwimmerParams, phases: [f64; N_ARMS], amp: f64, cycles: usize) -> Outcome {
-    let mut s = Swimmer::new(params);
-    let muscle = MuscleParams::swimmer();
-    let steps_per_cycle = (CYCLE_S / DT_S).round() as usize;
-    let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
-    let mut coms = Vec::new();
-    let (mut max_theta, mut max_oop) = (0.0f64, 0.0f64);
-    let mut amp_seen = [0.0f64; N_ARMS];
-    for i in 0..steps_per_cycle * cycles {
-        if i % steps_per_cycle == 0 {
-            coms.push(s.com().0);
-        }
-        let t = i as f64 * DT_S;
-        let mut torques = [0.0; N_ARMS];
-        let states = s.arm_states();
-        for k in 0..N_ARMS {
-            let x_l = amp * (omega * t + phases[k]).sin();
-            let (th, thd) = (states[k].theta_rad, states[k].theta_dot_rad_s);
-            torques[k] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
-            max_theta = max_theta.max(th.abs());
-            if i > steps_per_cycle * (cycles - 3) {
-                amp_seen[k] = amp_seen[k].max(th.abs());
-            }
-        }
-        s.apply_loads(&torques, &states);
-        s.step_physics();
-        let mut words = Vec::new();
-        s.state_words(&mut words);
-        for b in words.chunks(13) {
-            max_oop = max_oop.max((b[2].abs()).max(b[3].abs()).max(b[4].abs()) as f64);
-        }
-    }
-    coms.push(s.com().0);
-    let n = cycles / 2;
-    let a = coms[coms.len() - 1 - n];
-    let b = coms[coms.len() - 1];
-    Outcome {
-        per_cycle_m: (b[0] - a[0]).hypot(b[1] - a[1]) / n as f64,
-        max_theta,
-        max_out_of_plane: max_oop,
-        min_amplitude: amp_seen.iter().copied().fold(f64::INFINITY, f64::min),
-    }
-}
+use chaoslab::analysis::convergence::{prescribed_strokes as drive, FROG};
+use chaoslab::sim::robot::swimmer::SwimmerParams;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// Frog-like gait (phase differences 1–2, 1–3, 1–4 of −π/2, 0, π: one opposite pair in phase,
-/// the other in antiphase).
-const FROG: [f64; 4] = [0.0, FRAC_PI_2, 0.0, -FRAC_PI_2];
 /// 90° steps around the body.
 const WAVE: [f64; 4] = [0.0, FRAC_PI_2, PI, 1.5 * PI];
 /// Bound antiphase: 1–2, 1–3, 1–4 = π, 0, π.
@@ -98,9 +35,9 @@ fn prescribed_gaits_move_and_bound_antiphase_does_not() {
     );
     for o in [&frog, &wave, &ba] {
         assert!(
-            o.min_amplitude > 0.5,
+            o.min_amplitude_rad > 0.5,
             "every arm strokes: {}",
-            o.min_amplitude
+            o.min_amplitude_rad
         );
     }
 }
@@ -118,14 +55,14 @@ fn body_stays_in_the_plane_and_hard_joint_limits_hold() {
             o.max_out_of_plane
         );
         assert!(
-            o.max_theta < limit + 0.02,
+            o.max_theta_rad < limit + 0.02,
             "joint limit exceeded: {} > {limit}",
-            o.max_theta
+            o.max_theta_rad
         );
         assert!(
-            o.max_theta > limit - 0.02,
+            o.max_theta_rad > limit - 0.02,
             "the drive should reach the stop: {}",
-            o.max_theta
+            o.max_theta_rad
         );
     }
 }
@@ -146,10 +83,10 @@ fn one_solver_iteration_stays_within_tolerance_of_four() {
     let b = drive(&p4, FROG, 2.0, 12);
     eprintln!(
         "1 iteration {:.4} m/cycle, max θ {:.4}; 4 iterations {:.4} m/cycle, max θ {:.4}",
-        a.per_cycle_m, a.max_theta, b.per_cycle_m, b.max_theta
+        a.per_cycle_m, a.max_theta_rad, b.per_cycle_m, b.max_theta_rad
     );
     assert!((a.per_cycle_m / b.per_cycle_m - 1.0).abs() < 0.10);
-    assert!(a.max_theta < p1.joint_limit_rad + 0.02 && b.max_theta < p1.joint_limit_rad + 0.02);
+    assert!(a.max_theta_rad < p1.joint_limit_rad + 0.02 && b.max_theta_rad < p1.joint_limit_rad + 0.02);
 }
 
 #[test]
@@ -168,10 +105,10 @@ fn soft_and_no_limit_modes_let_the_muscle_bound_the_swing() {
     // Without a limit the muscle's resting swing (Φ ≈ 1 rad) shows; the soft limit holds it near
     // the range.
     assert!(
-        n.max_theta > s.max_theta,
+        n.max_theta_rad > s.max_theta_rad,
         "{} vs {}",
-        n.max_theta,
-        s.max_theta
+        n.max_theta_rad,
+        s.max_theta_rad
     );
-    assert!(s.max_theta < soft.joint_limit_rad + 0.15, "{}", s.max_theta);
+    assert!(s.max_theta_rad < soft.joint_limit_rad + 0.15, "{}", s.max_theta_rad);
 }

@@ -2,5 +2,6 @@
 //! phases from the analytic signal, and the swimmer's behaviour classes.
 
 pub mod classify;
+pub mod convergence;
 pub mod phase;
 pub mod summary;

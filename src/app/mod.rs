@@ -302,7 +302,7 @@ impl LabApp {
                         self.damage_marks.push(self.world.cycle());
                     }
                     if let Command::SetController(p) = &c {
-                        if let Err(e) = p.validate("controller.") {
+                        if let Err(e) = p.validate("controller.", self.scenario.robot.form()) {
                             self.message = Some(e.to_string());
                             continue;
                         }

@@ -2,6 +2,7 @@
 //! indicatif, files written here. This is an edge of the program, so errors are `anyhow`.
 
 pub mod bench;
+pub mod converge;
 pub mod experiment;
 pub mod figures;
 pub mod run;
@@ -31,6 +32,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Print steps per second per robot (median over repeats) and the physics share.
     Bench(bench::BenchArgs),
+    /// Compare the swimmer's solver settings with a fine reference (closed-loop cost × error).
+    Converge(converge::ConvergeArgs),
     /// Run a batch experiment of the paper over seeds, in parallel, resumable.
     Experiment(experiment::ExperimentArgs),
     /// Simulate, then render the 3D view off-screen to a PNG (no window, no display).
@@ -104,6 +107,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Experiment(args)) => experiment::experiment(&args),
+        Some(Command::Converge(args)) => converge::converge(&args),
         #[cfg(feature = "gui")]
         Some(Command::Snapshot(args)) => snapshot::snapshot(&args),
         #[cfg(feature = "gui")]

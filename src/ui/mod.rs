@@ -138,9 +138,10 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     ui.separator();
     ui.label("controller");
     let mut p = c.params().clone();
+    let mu_max = crate::sim::neural::bvp::mu_c_max(app.scenario.robot.form());
     let mut changed = false;
     changed |= ui
-        .add(egui::Slider::new(&mut p.mu_c, 0.0..=crate::sim::neural::params::MU_C_MAX).text("μ_c"))
+        .add(egui::Slider::new(&mut p.mu_c, 0.0..=mu_max).text("μ_c"))
         .changed();
     changed |= ui
         .add(egui::Slider::new(&mut p.tau_s, 0.1..=2.0).text("τ (s)"))
@@ -164,7 +165,7 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     if !p.search {
         changed |= ui
             .add(
-                egui::Slider::new(&mut p.mu_fixed, 0.0..=crate::sim::neural::params::MU_C_MAX)
+                egui::Slider::new(&mut p.mu_fixed, 0.0..=mu_max)
                     .text("fixed μ"),
             )
             .changed();

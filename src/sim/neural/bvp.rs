@@ -63,6 +63,46 @@ pub fn hopf_z_lower() -> f64 {
     -x + x * x * x / 3.0 + (x + A) / B
 }
 
+/// Lower Hopf point of a form (H = F = 0): the z at which the trace of the Jacobian at the rest
+/// state vanishes on the branch x < 0. The swimmer's +εx term in ẏ moves it from 0.3812 (the
+/// quadruped's form, with its −δx decay) to 0.3321; the bare field's is [`hopf_z_lower`].
+pub fn hopf_z(form: BvpForm) -> f64 {
+    match form {
+        BvpForm::Quadruped => {
+            // trace c(1 − x²) − δ − b/c = 0; rest state on ẏ = 0: y = (x + a)/b; ẋ = 0 gives z.
+            let x = -(1.0 - (DELTA + B / C) / C).sqrt();
+            (x + A) / B - x + x * x * x / 3.0 + DELTA * x / C
+        }
+        BvpForm::Swimmer => {
+            // trace c(1 − x²) − b/c = 0; ẏ = 0: y = (x(1 + cε) + a)/b.
+            let x = -(1.0 - B / (C * C)).sqrt();
+            (x * (1.0 + C * EPSILON) + A) / B - x + x * x * x / 3.0
+        }
+    }
+}
+
+/// Where a running cycle of a form dies (H = F = 0), found by integration (tested below): the
+/// Hopf is subcritical, so between this z and [`hopf_z`] the rest state and the cycle coexist.
+pub fn cycle_death_z(form: BvpForm) -> f64 {
+    match form {
+        BvpForm::Quadruped => 0.37293,
+        BvpForm::Swimmer => 0.32753,
+    }
+}
+
+/// Largest μ_c for a form at which the l oscillator (z1 = z2 − μ_c) keeps oscillating: 0.357
+/// for the quadruped's form, 0.402 for the swimmer's (z2 minus the cycle-death point, rounded
+/// down).
+pub fn mu_c_max(form: BvpForm) -> f64 {
+    ((Z2 - cycle_death_z(form)) * 1000.0).floor() / 1000.0
+}
+
+/// The μ at which the rest state of the l oscillator turns unstable (z1 = the form's Hopf
+/// point): the form's criticality, 0.349 (quadruped form) and 0.398 (swimmer form).
+pub fn mu_hopf(form: BvpForm) -> f64 {
+    Z2 - hopf_z(form)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,5 +193,76 @@ mod tests {
         // Above the Hopf point the cycle lives; well below 0.37389 it dies into the rest state.
         assert!(late_amplitude(0.40) > 1.0);
         assert!(late_amplitude(0.36) < 0.9, "rest state x' ≈ −0.67 expected");
+    }
+
+    /// Peak-to-peak x' late in a run that starts on the cycle at z2 and then holds `z` (RK4).
+    fn form_amplitude(form: BvpForm, z: f64) -> f64 {
+        let dt = 0.01;
+        let field = |x: f64, y: f64, z: f64| rhs(form, x, y, z, 0.0, 0.0, 0.0);
+        let (mut x, mut y) = (2.0_f64, 0.0_f64);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let n = (500.0 / dt) as usize;
+        for i in 0..n {
+            let zz = if i < (100.0 / dt) as usize { Z2 } else { z };
+            let (k1x, k1y) = field(x, y, zz);
+            let (k2x, k2y) = field(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y, zz);
+            let (k3x, k3y) = field(x + 0.5 * dt * k2x, y + 0.5 * dt * k2y, zz);
+            let (k4x, k4y) = field(x + dt * k3x, y + dt * k3y, zz);
+            x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            y += dt / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
+            if i > n - (60.0 / dt) as usize {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        hi - lo
+    }
+
+    /// Largest eigenvalue real part at the rest state of a form (numerical Jacobian).
+    fn rest_trace(form: BvpForm, z: f64) -> f64 {
+        // Rest state by Newton on the two nullclines, from the left branch.
+        let (mut x, mut y) = (-1.2_f64, 0.0_f64);
+        let f = |x: f64, y: f64| rhs(form, x - X_BAR, y - Y_BAR, z, 0.0, 0.0, 0.0);
+        let e = 1e-7;
+        let jac = |x: f64, y: f64| {
+            let (fx, fy) = f(x, y);
+            let (ax, ay) = f(x + e, y);
+            let (bx, by) = f(x, y + e);
+            ((ax - fx) / e, (bx - fx) / e, (ay - fy) / e, (by - fy) / e)
+        };
+        for _ in 0..100 {
+            let (fx, fy) = f(x, y);
+            let (a, b, c, d) = jac(x, y);
+            let det = a * d - b * c;
+            x -= (d * fx - b * fy) / det;
+            y -= (-c * fx + a * fy) / det;
+        }
+        let (a, _, _, d) = jac(x, y);
+        a + d
+    }
+
+    #[test]
+    fn each_form_has_its_own_hopf_and_cycle_death_point() {
+        for (form, hopf, death) in [
+            (BvpForm::Quadruped, 0.38124, 0.37293),
+            (BvpForm::Swimmer, 0.33211, 0.32753),
+        ] {
+            // The analytic Hopf point is where the rest state's trace changes sign.
+            let zh = hopf_z(form);
+            assert!((zh - hopf).abs() < 1e-4, "{form:?}: Hopf {zh}");
+            assert!(rest_trace(form, zh - 0.002) < 0.0 && rest_trace(form, zh + 0.002) > 0.0);
+            // A running cycle survives just above the death point and dies just below it.
+            let zd = cycle_death_z(form);
+            assert!((zd - death).abs() < 1e-4);
+            assert!(form_amplitude(form, zd + 0.001) > 1.5, "{form:?} dies above {zd}");
+            assert!(form_amplitude(form, zd - 0.001) < 0.1, "{form:?} lives below {zd}");
+            // Subcritical: between death and Hopf the cycle lives though the rest is stable.
+            assert!(zd < zh);
+            // μ_c's cap keeps the l oscillator on its cycle.
+            assert!(form_amplitude(form, Z2 - mu_c_max(form)) > 1.5);
+        }
+        assert!((mu_c_max(BvpForm::Quadruped) - 0.357).abs() < 1e-12);
+        assert!((mu_c_max(BvpForm::Swimmer) - 0.402).abs() < 1e-12);
+        assert!((mu_hopf(BvpForm::Swimmer) - 0.3979).abs() < 1e-3);
     }
 }

@@ -11,7 +11,7 @@ use rand_core::RngCore;
 use super::bvp::{self, BvpForm};
 use super::evaluation::{g_sigmoid, mu_effective, performance_ratio};
 use super::learning;
-use super::params::ControllerParams;
+use super::params::{ControllerParams, MuZeroRule};
 use super::sam::{self, SamState, SAM_STATE_LEN};
 
 /// Offsets of each block in the controller state vector.
@@ -346,7 +346,13 @@ impl Controller {
         let p = &self.params;
         self.state[l.eval + 2] = self.state[l.eval + 2].max(p.e_d_floor_mps);
         self.state[l.eval + 3] = if p.search {
-            self.state[l.eval + 3].clamp(0.0, p.mu_c)
+            let mu = self.state[l.eval + 3].clamp(0.0, p.mu_c);
+            // The literal reading of "μ was set to zero when it fell below a small threshold".
+            if p.mu_zero_rule == MuZeroRule::Reset && mu < p.mu_threshold {
+                0.0
+            } else {
+                mu
+            }
         } else {
             p.mu_fixed
         };
@@ -588,6 +594,41 @@ mod tests {
         };
         let mut c = settled(&swim);
         assert!(cruise(&mut c, 0.0285, 100.0) > 0.0);
+    }
+
+    #[test]
+    fn reset_rule_keeps_a_settled_gait_until_performance_halves() {
+        // Settle at 0.03 m/s, then slow down. Under `reset` μ's state is put back to 0 after every
+        // step below the threshold, so it can only leave 0 when one step's increment
+        // dt·μ_c·G(E/E_d)/τ_μ exceeds 1e−4, i.e. E/E_d < ≈ 0.43 for the swimmer.
+        let settled = |rule: MuZeroRule| {
+            let p = ControllerParams {
+                learning: false,
+                mu_zero_rule: rule,
+                ..ControllerParams::swimmer()
+            };
+            let mut c = controller(&p);
+            cruise(&mut c, 0.02, 100.0);
+            cruise(&mut c, 0.03, 200.0);
+            assert_eq!(c.mu_eff(), 0.0);
+            c
+        };
+        // 15 % and 40 % slower: `effect` restarts the search, `reset` holds μ at exactly 0.
+        for slower in [0.0255, 0.018] {
+            let mut c = settled(MuZeroRule::Effect);
+            assert!(cruise(&mut c, slower, 100.0) > 0.0);
+            let mut c = settled(MuZeroRule::Reset);
+            assert_eq!(cruise(&mut c, slower, 100.0), 0.0, "speed {slower}");
+            assert_eq!(c.mu(), 0.0);
+        }
+        // Stopping dead: E/E_d falls through 0.43 and `reset` restarts the search too.
+        let mut c = settled(MuZeroRule::Reset);
+        assert!(cruise(&mut c, 0.0, 100.0) > 0.1);
+        // The rule's margin, from the formula: G(E/E_d) > τ_μ·threshold/(dt·μ_c).
+        let p = ControllerParams::swimmer();
+        let g_needed = p.tau_mu_cycles * p.cycle_s() * p.mu_threshold / (0.0025 * p.mu_c);
+        let ratio = (8.0 + (1.0 / g_needed - 1.0).ln()) / 16.0;
+        assert!((ratio - 0.434).abs() < 0.005, "{ratio}");
     }
 
     #[test]

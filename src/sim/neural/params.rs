@@ -9,9 +9,24 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::error::ConfigError;
 
-/// Largest μ_c at which both oscillators of a pair keep oscillating: z1 = z2 − μ_c must stay above
-/// the point where a running cycle of the subcritical Hopf dies (z = 0.37389, SPEC §2).
-pub const MU_C_MAX: f64 = 0.356;
+use super::bvp::{self, BvpForm};
+
+/// How the paper's "μ was set to zero when it fell below a small threshold (≈ 0.0001), which also
+/// allows some margin for the system to stay in the stable regime despite the small oscillation
+/// of E/E_d near unity" is read ([choice]; both are offered, for both robots).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MuZeroRule {
+    /// Only μ's *effect* is zeroed: the oscillators and η see 0 while μ < threshold, and the state
+    /// μ keeps relaxing toward μ_c·G(E/E_d). Since μ_c·G(1⁻) ≈ 1.1e−4, any E < E_d lasting a few
+    /// cycles lifts μ over 1e−4.
+    Effect,
+    /// The state itself is set to 0 after every step in which it is below the threshold. μ can
+    /// then only leave 0 when one step's increment dt·μ_c·G(E/E_d)/τ_μ exceeds the threshold
+    /// (E/E_d below ≈ 0.43 for the swimmer, ≈ 0.52 for the quadruped at dt = 2.5 ms): a settled
+    /// gait is sticky. Note that this margin depends on dt.
+    Reset,
+}
 
 /// Parameters of the neural controller (motor units, SAM, evaluation, learning).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -19,7 +34,8 @@ pub const MU_C_MAX: f64 = 0.356;
 pub struct ControllerParams {
     /// Oscillator time constant τ (s). Swimmer 0.8, quadruped 0.4.
     pub tau_s: f64,
-    /// Maximum chaoticity μ_c (dimensionless). Swimmer 0.35, quadruped 0.32; at most 0.356.
+    /// Maximum chaoticity μ_c (dimensionless). Swimmer 0.35, quadruped 0.32; at most
+    /// [`bvp::mu_c_max`] of the robot's form.
     pub mu_c: f64,
     /// Evaluation time constant τ_E in cycles (paper: 5).
     pub tau_e_cycles: f64,
@@ -40,6 +56,8 @@ pub struct ControllerParams {
     /// while E ≥ 0.936·E_d, so the few-per-cent dips of E below E_d that its gaits show every
     /// few tens of cycles do not end a gait (measured: README, "The quadruped and Fig. 15").
     pub mu_threshold: f64,
+    /// How μ is zeroed below `mu_threshold`: `effect` or `reset` ([`MuZeroRule`]). [choice]
+    pub mu_zero_rule: MuZeroRule,
     /// Initial desired performance E_d(0) (m/s). [choice] Above what a robot reaches at first,
     /// so that the search starts.
     pub e_d_initial_mps: f64,
@@ -78,6 +96,7 @@ impl ControllerParams {
             tau_h_cycles: 5.0,
             tau_eta_cycles: 1.0,
             mu_threshold: 1e-4,
+            mu_zero_rule: MuZeroRule::Effect,
             e_d_initial_mps: 0.05,
             e_d_floor_mps: 0.005,
             search: true,
@@ -104,9 +123,21 @@ impl ControllerParams {
         super::bvp::PERIOD_PER_TAU * self.tau_s
     }
 
-    /// Checks every field against its allowed range; the error names the field (prefixed by
-    /// `prefix`, e.g. `controller.`), the value and the range.
-    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+    /// Checks every field against its allowed range for a robot whose motor units use `form`;
+    /// the error names the field (prefixed by `prefix`, e.g. `controller.`), the value and the
+    /// range. μ_c and μ_fixed are capped by the form's own cycle-death point
+    /// ([`bvp::mu_c_max`]: 0.357 quadruped form, 0.402 swimmer form).
+    pub fn validate(&self, prefix: &str, form: BvpForm) -> Result<(), ConfigError> {
+        let mu_max = bvp::mu_c_max(form);
+        let mu_range = format!(
+            "0 ≤ value ≤ {mu_max} (above it the l oscillator of each pair stops: the {} form's \
+             subcritical Hopf, cycle death at z = {})",
+            match form {
+                BvpForm::Quadruped => "quadruped",
+                BvpForm::Swimmer => "swimmer",
+            },
+            bvp::cycle_death_z(form)
+        );
         let check = |name: &str, v: f64, lo: f64, hi: f64, range: &str| {
             if v.is_finite() && v >= lo && v <= hi {
                 Ok(())
@@ -120,13 +151,7 @@ impl ControllerParams {
         };
         let pos = |name: &str, v: f64| check(name, v, 1e-9, 1e9, "> 0");
         pos("tau_s", self.tau_s)?;
-        check(
-            "mu_c",
-            self.mu_c,
-            0.0,
-            MU_C_MAX,
-            "0 ≤ mu_c ≤ 0.356 (above ≈0.356 the l oscillator of each pair stops: subcritical Hopf)",
-        )?;
+        check("mu_c", self.mu_c, 0.0, mu_max, &mu_range)?;
         pos("tau_e_cycles", self.tau_e_cycles)?;
         pos("tau_d_cycles", self.tau_d_cycles)?;
         pos("tau_mu_cycles", self.tau_mu_cycles)?;
@@ -153,13 +178,7 @@ impl ControllerParams {
             100.0,
             "0 < e_d_floor_mps ≤ 100",
         )?;
-        check(
-            "mu_fixed",
-            self.mu_fixed,
-            0.0,
-            MU_C_MAX,
-            "0 ≤ mu_fixed ≤ 0.356",
-        )?;
+        check("mu_fixed", self.mu_fixed, 0.0, mu_max, &mu_range)?;
         check(
             "fixed_sensor_gain",
             self.fixed_sensor_gain,

@@ -32,6 +32,19 @@ pub enum JointLimitMode {
     None,
 }
 
+/// How rapier represents the swimmer's hinges ([choice], measured in the README's convergence
+/// table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointModel {
+    /// Impulse joints: every body has 6 coordinates and the hinge is a constraint solved
+    /// iteratively (its error shrinks with `solver_iterations`).
+    Impulse,
+    /// Multibody (reduced-coordinate) joints: the tree of hinges has exactly one coordinate per
+    /// hinge, so the hinge itself has no constraint error.
+    Multibody,
+}
+
 /// Geometry, masses, passive dynamics and solver settings of the swimmer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -68,8 +81,20 @@ pub struct SwimmerParams {
     pub fin_cubic_nm_per_rad3: f64,
     /// Fin hinge damping (Nms/rad). Table 2: 0.045.
     pub fin_damping_nms: f64,
-    /// rapier solver iterations. [choice] See the README's speed section.
+    /// rapier solver iterations (substeps of its TGS-soft solver). [choice] Chosen by the
+    /// closed-loop convergence criterion of the README ("Converged physics").
     pub solver_iterations: usize,
+    /// rapier PGS iterations inside each solver iteration (rapier default 1).
+    pub pgs_iterations: usize,
+    /// rapier stabilisation iterations inside each solver iteration (rapier default 1).
+    pub stabilization_iterations: usize,
+    /// Warm-start joint impulses from the previous step (rapier default off).
+    pub warmstart_joints: bool,
+    /// Natural frequency of the joints' constraint regularisation (Hz; rapier default 1e6, i.e.
+    /// as stiff as the solver allows). Lower values make the hinges soft.
+    pub joint_natural_frequency_hz: f64,
+    /// Impulse or multibody hinges.
+    pub joint_model: JointModel,
     /// Muscle constants.
     pub muscle: MuscleParams,
     /// Fluid.
@@ -96,6 +121,11 @@ impl Default for SwimmerParams {
             fin_cubic_nm_per_rad3: 0.0,
             fin_damping_nms: 0.045,
             solver_iterations: 1,
+            pgs_iterations: 1,
+            stabilization_iterations: 1,
+            warmstart_joints: false,
+            joint_natural_frequency_hz: 1.0e6,
+            joint_model: JointModel::Impulse,
             muscle: MuscleParams::swimmer(),
             hydro: HydroParams::default(),
         }
@@ -175,7 +205,11 @@ impl Swimmer {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vec3::ZERO;
         physics.integration_parameters.dt = crate::sim::DT_S as f32;
-        physics.integration_parameters.num_solver_iterations = params.solver_iterations.max(1);
+        let ip = &mut physics.integration_parameters;
+        ip.num_solver_iterations = params.solver_iterations.max(1);
+        ip.num_internal_pgs_iterations = params.pgs_iterations.max(1);
+        ip.num_internal_stabilization_iterations = params.stabilization_iterations.max(1);
+        ip.warmstart_joints = params.warmstart_joints;
         // No colliders, so no continuous collision detection is needed.
         physics.integration_parameters.max_ccd_substeps = 0;
         let h = 0.5 * params.torso_size_m;
@@ -297,11 +331,10 @@ impl Swimmer {
             let l = p.joint_limit_rad as f32;
             shoulder = shoulder.limits([-l, l]);
         }
-        let mut shoulder: GenericJoint = shoulder.build().into();
+        let softness = SpringCoefficients::new(p.joint_natural_frequency_hz as f32, 1.0);
+        let mut shoulder: GenericJoint = shoulder.softness(softness).build().into();
         shoulder.local_frame1.rotation = local_rot * shoulder.local_frame1.rotation;
-        self.physics
-            .impulse_joints
-            .insert(self.torso, arm, shoulder, true);
+        self.insert_joint(self.torso, arm, shoulder);
         // The fin's linear spring and damper are the wrist joint's motor, which rapier solves
         // implicitly: a shortened fin (inertia ÷ 1000) would make an explicit damper unstable.
         let wrist = RevoluteJointBuilder::new(Vec3::Z)
@@ -312,8 +345,9 @@ impl Swimmer {
                 0.0,
                 p.fin_stiffness_nm_per_rad as f32,
                 p.fin_damping_nms as f32,
-            );
-        self.physics.impulse_joints.insert(arm, fin, wrist, true);
+            )
+            .softness(softness);
+        self.insert_joint(arm, fin, wrist.build().into());
         let w = 0.5 * p.arm_width_m as f32;
         let arm_strips = hydro::box_strips(0.0, p.arm_length_m as f32, w, w, 0b1110, &p.hydro);
         let fin_strips = self.fin_strips(frac);
@@ -323,6 +357,24 @@ impl Swimmer {
             arm_strips,
             fin_strips,
         });
+    }
+
+    /// Adds a hinge between `parent` and `child` in the chosen joint model.
+    fn insert_joint(&mut self, parent: RigidBodyHandle, child: RigidBodyHandle, joint: GenericJoint) {
+        match self.params.joint_model {
+            JointModel::Impulse => {
+                self.physics
+                    .impulse_joints
+                    .insert(parent, child, joint, true);
+            }
+            JointModel::Multibody => {
+                // The swimmer is a tree rooted at the torso, so every insertion succeeds.
+                let _ = self
+                    .physics
+                    .multibody_joints
+                    .insert(parent, child, joint, true);
+            }
+        }
     }
 
     /// Whether arm `k` (0-based) is attached.

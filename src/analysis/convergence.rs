@@ -1,0 +1,157 @@
+//! Numerical convergence of the body: the quantities that decide the swimmer's closed-loop
+//! results, measured at a given solver setting so that settings can be compared with a much finer
+//! reference.
+//!
+//! Three probes: the drift of bound antiphase (BA) at μ = 0 (a gait that should not move), the
+//! bending of a damaged fin at μ = 0 (its sensor is what SAM and the search see) and the distance
+//! per cycle of a prescribed stroke pattern (oscillators without feedback). The first two are
+//! closed-loop: the neural controller, SAM and the body run together, so solver error that feeds
+//! back through the sensors shows. Pure: no clock, no I/O.
+
+use crate::analysis::classify::{classify, Thresholds};
+use crate::analysis::summary::RunTracker;
+use crate::scenario::Scenario;
+use crate::sim::error::BlowUp;
+use crate::sim::muscle::MuscleParams;
+use crate::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
+use crate::sim::DT_S;
+use crate::World;
+
+/// What a prescribed stroke pattern did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrescribedOutcome {
+    /// Net COM displacement over the last half of the cycles, per cycle (m).
+    pub per_cycle_m: f64,
+    /// Largest |θ| seen (rad).
+    pub max_theta_rad: f64,
+    /// Largest out-of-plane coordinate seen (z, or rotation about x/y as a quaternion part).
+    pub max_out_of_plane: f64,
+    /// Smallest per-arm stroke amplitude over the last 3 cycles (rad).
+    pub min_amplitude_rad: f64,
+}
+
+/// Frog-like gait (phase differences 1–2, 1–3, 1–4 of −π/2, 0, π: one opposite pair in phase,
+/// the other in antiphase).
+pub const FROG: [f64; 4] = [
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    0.0,
+    -std::f64::consts::FRAC_PI_2,
+];
+
+/// Drives arm k with x_l = amp·sin(ωt + phase_k), x_r = −x_l (ω of one swimmer cycle,
+/// T = 8.13 × 0.8 s) for `cycles` cycles through the paper's muscles; no neural feedback.
+pub fn prescribed_strokes(
+    params: &SwimmerParams,
+    phases: [f64; N_ARMS],
+    amp: f64,
+    cycles: usize,
+) -> PrescribedOutcome {
+    let cycle_s = 8.13 * 0.8;
+    let mut s = Swimmer::new(params);
+    let muscle = MuscleParams::swimmer();
+    let steps_per_cycle = (cycle_s / DT_S).round() as usize;
+    let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
+    let mut coms = Vec::with_capacity(cycles + 1);
+    let (mut max_theta, mut max_oop) = (0.0f64, 0.0f64);
+    let mut amp_seen = [0.0f64; N_ARMS];
+    let mut words = Vec::new();
+    for i in 0..steps_per_cycle * cycles {
+        if i % steps_per_cycle == 0 {
+            coms.push(s.com().0);
+        }
+        let t = i as f64 * DT_S;
+        let mut torques = [0.0; N_ARMS];
+        let states = s.arm_states();
+        for k in 0..N_ARMS {
+            let x_l = amp * (omega * t + phases[k]).sin();
+            let (th, thd) = (states[k].theta_rad, states[k].theta_dot_rad_s);
+            torques[k] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
+            max_theta = max_theta.max(th.abs());
+            if i + 3 * steps_per_cycle > steps_per_cycle * cycles {
+                amp_seen[k] = amp_seen[k].max(th.abs());
+            }
+        }
+        s.apply_loads(&torques, &states);
+        s.step_physics();
+        words.clear();
+        s.state_words(&mut words);
+        for b in words.chunks(13) {
+            max_oop = max_oop.max((b[2].abs()).max(b[3].abs()).max(b[4].abs()) as f64);
+        }
+    }
+    coms.push(s.com().0);
+    let n = (cycles / 2).max(1);
+    let a = coms[coms.len() - 1 - n];
+    let b = coms[coms.len() - 1];
+    PrescribedOutcome {
+        per_cycle_m: (b[0] - a[0]).hypot(b[1] - a[1]) / n as f64,
+        max_theta_rad: max_theta,
+        max_out_of_plane: max_oop,
+        min_amplitude_rad: amp_seen.iter().copied().fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// What a closed-loop swimmer run did over its last cycles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoopOutcome {
+    /// Mean path speed over the last `window` whole cycles (m/s).
+    pub mean_speed_mps: f64,
+    /// Phase differences 1–2, 1–3, 1–4 (units of π) from zero crossings.
+    pub phase_diffs_pi: [Option<f64>; 3],
+    /// Behaviour class of the last `window` cycles.
+    pub behaviour: String,
+    /// RMS fin bending φ of each arm over the last `window` cycles (rad).
+    pub fin_bending_rms_rad: [f64; N_ARMS],
+    /// Largest |θ| over the last `window` cycles (rad).
+    pub max_theta_rad: f64,
+    /// Mean SAM gain e^A of the l sensor of each arm at the end.
+    pub sam_gain: [f64; N_ARMS],
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// Runs a swimmer scenario to its end and measures its last `window` cycles.
+pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutcome, BlowUp> {
+    let mut world = World::new(scenario);
+    let mut tracker = RunTracker::default();
+    let cycle_s = scenario.controller.cycle_s();
+    let total = (scenario.cycles * cycle_s / DT_S).round() as u64;
+    let from = total.saturating_sub((window as f64 * cycle_s / DT_S).round() as u64);
+    let (mut sq, mut n) = ([0.0f64; N_ARMS], 0u64);
+    let mut max_theta = 0.0f64;
+    for i in 0..total {
+        world.step()?;
+        tracker.observe(&world);
+        if i >= from {
+            if let Some(s) = world.body().as_swimmer() {
+                for (k, v) in sq.iter_mut().enumerate() {
+                    let phi = s.fin(k).0;
+                    *v += phi * phi;
+                    max_theta = max_theta.max(s.joint(k).0.abs());
+                }
+                n += 1;
+            }
+        }
+    }
+    let f = tracker.features(window, cycle_s, world.body().body_length_m());
+    let c = world.controller();
+    Ok(ClosedLoopOutcome {
+        mean_speed_mps: tracker.mean_speed_last(window, cycle_s),
+        phase_diffs_pi: [
+            tracker.phase_diff_pi(1),
+            tracker.phase_diff_pi(2),
+            tracker.phase_diff_pi(3),
+        ],
+        behaviour: classify(&f, &Thresholds::default()).label().to_string(),
+        fin_bending_rms_rad: sq.map(|v| (v / n.max(1) as f64).sqrt()),
+        max_theta_rad: max_theta,
+        sam_gain: std::array::from_fn(|k| c.sam_a(2 * k).exp()),
+        steps: world.step_index(),
+    })
+}
+
+/// A relative difference |a/b − 1|, with b guarded against 0.
+pub fn relative_error(a: f64, b: f64) -> f64 {
+    (a / b.abs().max(1e-12) - 1.0).abs()
+}

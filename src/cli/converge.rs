@@ -1,0 +1,215 @@
+//! `chaoslab converge`: the swimmer's solver settings against a fine reference, as a cost × error
+//! table. For each setting it runs the closed-loop probes of [`crate::analysis::convergence`]
+//! (bound antiphase drift at μ = 0, damaged-fin bending at μ = 0) on the given seeds and the
+//! prescribed frog-like stroke, and prints the errors against the reference setting with the
+//! steps per second each run achieved. Wall-clock timing lives here, never in the core.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use rayon::prelude::*;
+
+use crate::analysis::convergence::{self, ClosedLoopOutcome, FROG};
+
+/// Arguments of `converge`.
+#[derive(Debug, Args)]
+pub struct ConvergeArgs {
+    /// Seeds of the closed-loop probes (comma-separated).
+    #[arg(long, default_value = "1,2", value_delimiter = ',')]
+    pub seeds: Vec<u64>,
+    /// Cycles of each closed-loop probe (the last 100 are measured).
+    #[arg(long, default_value_t = 300.0)]
+    pub cycles: f64,
+    /// A setting to compare, as `label:key=value,key=value` over `swimmer.` keys (repeatable).
+    /// Without any, a built-in list: solver iterations 1–16, PGS and stabilisation iterations,
+    /// warm-starting, soft joints, multibody joints.
+    #[arg(long = "setting")]
+    pub settings: Vec<String>,
+    /// The reference setting, in the same form.
+    #[arg(long, default_value = "it16:solver_iterations=16")]
+    pub reference: String,
+    /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+const BUILTIN: &[&str] = &[
+    "it1:solver_iterations=1",
+    "it2:solver_iterations=2",
+    "it4:solver_iterations=4",
+    "it8:solver_iterations=8",
+    "it1-pgs4:solver_iterations=1,pgs_iterations=4",
+    "it1-stab4:solver_iterations=1,stabilization_iterations=4",
+    "it4-warm:solver_iterations=4,warmstart_joints=true",
+    "it4-soft100:solver_iterations=4,joint_natural_frequency_hz=100",
+    "mb-it1:joint_model=\"multibody\",solver_iterations=1",
+    "mb-it4:joint_model=\"multibody\",solver_iterations=4",
+];
+
+struct Setting {
+    label: String,
+    sets: Vec<String>,
+}
+
+fn parse_setting(text: &str) -> Result<Setting> {
+    let (label, keys) = text
+        .split_once(':')
+        .with_context(|| format!("--setting `{text}`: expected label:key=value,key=value"))?;
+    let sets = keys
+        .split(',')
+        .filter(|k| !k.trim().is_empty())
+        .map(|k| format!("swimmer.{}", k.trim()))
+        .collect();
+    Ok(Setting {
+        label: label.to_string(),
+        sets,
+    })
+}
+
+/// One setting's measurements.
+struct Row {
+    label: String,
+    ba: Vec<ClosedLoopOutcome>,
+    damaged: Vec<ClosedLoopOutcome>,
+    frog_m_per_cycle: f64,
+    steps_per_s: f64,
+}
+
+fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
+    let mut sets = args.sets.clone();
+    sets.extend(setting.sets.iter().cloned());
+    sets.extend(
+        [
+            "controller.search=false",
+            "controller.mu_fixed=0.0",
+            "controller.learning=false",
+        ]
+        .map(String::from),
+    );
+    let mut damaged_sets = sets.clone();
+    damaged_sets.push(
+        "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]"
+            .to_string(),
+    );
+    let started = Instant::now();
+    let mut steps = 0u64;
+    let (mut ba, mut damaged) = (Vec::new(), Vec::new());
+    for &seed in &args.seeds {
+        let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &sets)?;
+        let o = convergence::closed_loop(&s, 100)?;
+        steps += o.steps;
+        ba.push(o);
+        let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &damaged_sets)?;
+        let o = convergence::closed_loop(&s, 100)?;
+        steps += o.steps;
+        damaged.push(o);
+    }
+    let body = super::load_scenario("swimmer", Some(1), None, &sets)?.swimmer;
+    let frog = convergence::prescribed_strokes(&body, FROG, 2.0, 12);
+    steps += (12.0 * 8.13 * 0.8 / crate::sim::DT_S).round() as u64;
+    Ok(Row {
+        label: setting.label.clone(),
+        ba,
+        damaged,
+        frog_m_per_cycle: frog.per_cycle_m,
+        steps_per_s: steps as f64 / started.elapsed().as_secs_f64().max(1e-9),
+    })
+}
+
+fn phases(o: &ClosedLoopOutcome) -> String {
+    o.phase_diffs_pi
+        .iter()
+        .map(|p| p.map_or("—".to_string(), |v| format!("{v:.2}")))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Runs every setting and prints the table.
+pub fn converge(args: &ConvergeArgs) -> Result<()> {
+    anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
+    anyhow::ensure!(
+        args.cycles >= 110.0 && args.cycles <= 1e5,
+        "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
+        args.cycles
+    );
+    let mut settings = vec![parse_setting(&args.reference)?];
+    let list: Vec<String> = if args.settings.is_empty() {
+        BUILTIN.iter().map(|s| s.to_string()).collect()
+    } else {
+        args.settings.clone()
+    };
+    for s in &list {
+        settings.push(parse_setting(s)?);
+    }
+    // Every setting must parse before anything runs.
+    for s in &settings {
+        let mut sets = args.sets.clone();
+        sets.extend(s.sets.iter().cloned());
+        super::load_scenario("swimmer", Some(1), None, &sets)
+            .with_context(|| format!("setting `{}`", s.label))?;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()?;
+    eprintln!(
+        "{} settings × {} seeds × 2 closed-loop probes of {} cycles, and a 12-cycle prescribed stroke…",
+        settings.len(),
+        args.seeds.len(),
+        args.cycles
+    );
+    let rows: Vec<Result<Row>> =
+        pool.install(|| settings.par_iter().map(|s| measure(s, args)).collect());
+    let rows: Vec<Row> = rows.into_iter().collect::<Result<_>>()?;
+    let reference = &rows[0];
+    println!(
+        "| setting | steps/s | BA probe: behaviour, speed m/s, phases (π) per seed | damaged fin φ rms (rad), rel. to ref | intact fin 1 φ rms | frog m/cycle, rel. to ref |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for r in &rows {
+        let ba: Vec<String> = r
+            .ba
+            .iter()
+            .zip(&args.seeds)
+            .map(|(o, s)| {
+                format!(
+                    "s{s}: {} {:.4} ({})",
+                    o.behaviour,
+                    o.mean_speed_mps,
+                    phases(o)
+                )
+            })
+            .collect();
+        let dmg: Vec<String> = r
+            .damaged
+            .iter()
+            .zip(&reference.damaged)
+            .map(|(o, refo)| {
+                format!(
+                    "{:.3} ({:+.0} %)",
+                    o.fin_bending_rms_rad[3],
+                    100.0 * (o.fin_bending_rms_rad[3] / refo.fin_bending_rms_rad[3] - 1.0)
+                )
+            })
+            .collect();
+        let intact: Vec<String> = r
+            .ba
+            .iter()
+            .map(|o| format!("{:.3}", o.fin_bending_rms_rad[0]))
+            .collect();
+        println!(
+            "| {} | {:.0} | {} | {} | {} | {:.4} ({:+.1} %) |",
+            r.label,
+            r.steps_per_s,
+            ba.join("; "),
+            dmg.join(", "),
+            intact.join(", "),
+            r.frog_m_per_cycle,
+            100.0 * (r.frog_m_per_cycle / reference.frog_m_per_cycle - 1.0)
+        );
+    }
+    Ok(())
+}
