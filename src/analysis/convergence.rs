@@ -107,8 +107,32 @@ pub struct ClosedLoopOutcome {
     pub max_theta_rad: f64,
     /// Mean SAM gain e^A of the l sensor of each arm at the end.
     pub sam_gain: [f64; N_ARMS],
+    /// Phase-locking index of the opposite arms 1–3 and 2–4 over the last `window` cycles:
+    /// |mean of e^{iΔφ}| of the per-cycle phase differences (1: locked, 0: drifting uniformly).
+    pub locking_index: [f64; 2],
+    /// Circular mean of the per-cycle phase difference 1–3 and 2–4 (units of π, 0…2).
+    pub opposite_phase_pi: [f64; 2],
     /// Steps taken.
     pub steps: u64,
+}
+
+/// Locking index and circular mean (units of π) of phase differences given in units of π.
+pub fn locking(diffs_pi: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
+    for d in diffs_pi {
+        let a = d * std::f64::consts::PI;
+        sx += a.cos();
+        sy += a.sin();
+        n += 1;
+    }
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let (mx, my) = (sx / n as f64, sy / n as f64);
+    (
+        mx.hypot(my),
+        my.atan2(mx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::PI,
+    )
 }
 
 /// Runs a swimmer scenario to its end and measures its last `window` cycles.
@@ -120,6 +144,8 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
     let from = total.saturating_sub((window as f64 * cycle_s / DT_S).round() as u64);
     let (mut sq, mut n) = ([0.0f64; N_ARMS], 0u64);
     let mut max_theta = 0.0f64;
+    let sample_every = (cycle_s / DT_S / 16.0).round().max(1.0) as u64;
+    let mut thetas: Vec<[f64; 4]> = Vec::new();
     for i in 0..total {
         world.step()?;
         tracker.observe(&world);
@@ -132,8 +158,14 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
                 }
                 n += 1;
             }
+            if (i - from) % sample_every == 0 {
+                thetas.push(world.limb_angles());
+            }
         }
     }
+    let per_cycle = crate::analysis::phase::phase_diffs_pi_per_window(&thetas, 16);
+    let (li13, m13) = locking(per_cycle.iter().map(|d| d[1]));
+    let (li24, m24) = locking(per_cycle.iter().map(|d| d[2] - d[0]));
     let f = tracker.features(window, cycle_s, world.body().body_length_m());
     let c = world.controller();
     Ok(ClosedLoopOutcome {
@@ -147,6 +179,8 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
         fin_bending_rms_rad: sq.map(|v| (v / n.max(1) as f64).sqrt()),
         max_theta_rad: max_theta,
         sam_gain: std::array::from_fn(|k| c.sam_a(2 * k).exp()),
+        locking_index: [li13, li24],
+        opposite_phase_pi: [m13, m24],
         steps: world.step_index(),
     })
 }

@@ -213,3 +213,105 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// Arguments of `probe`.
+#[derive(Debug, Args)]
+pub struct ProbeArgs {
+    /// Seeds (comma-separated).
+    #[arg(long, default_value = "1,2", value_delimiter = ',')]
+    pub seeds: Vec<u64>,
+    /// Cycles of each run (the last 100 are measured).
+    #[arg(long, default_value_t = 200.0)]
+    pub cycles: f64,
+    /// A condition, as `label:key=value,key=value` over full scenario keys (repeatable), e.g.
+    /// `mu0.37:controller.mu_fixed=0.37`.
+    #[arg(long = "setting", required = true)]
+    pub settings: Vec<String>,
+    /// Overrides for every run. Without any `controller.search`, runs hold μ at `mu_fixed`
+    /// (default 0) with learning off.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Also run each condition with the fin of arm 4 at 10 % from the start.
+    #[arg(long)]
+    pub damaged: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+/// Runs closed-loop probes of conditions × seeds and prints the intermediate quantities the
+/// paper states or implies: SAM log gain A of intact and damaged fins, joint range, speed, phases
+/// and the opposite-arm locking index.
+pub fn probe(args: &ProbeArgs) -> Result<()> {
+    anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
+    anyhow::ensure!(
+        args.cycles >= 110.0 && args.cycles <= 1e5,
+        "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
+        args.cycles
+    );
+    let mut jobs = Vec::new();
+    for text in &args.settings {
+        let (label, keys) = text
+            .split_once(':')
+            .with_context(|| format!("--setting `{text}`: expected label:key=value,key=value"))?;
+        let mut sets = vec![
+            "controller.search=false".to_string(),
+            "controller.learning=false".to_string(),
+        ];
+        sets.extend(args.sets.iter().cloned());
+        sets.extend(
+            keys.split(',')
+                .filter(|k| !k.trim().is_empty())
+                .map(|k| k.trim().to_string()),
+        );
+        for damaged in [false, true] {
+            if damaged && !args.damaged {
+                continue;
+            }
+            let mut sets = sets.clone();
+            if damaged {
+                sets.push("events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]".to_string());
+            }
+            for &seed in &args.seeds {
+                let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &sets)
+                    .with_context(|| format!("setting `{label}`"))?;
+                jobs.push((label.to_string(), damaged, seed, s));
+            }
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()?;
+    let started = Instant::now();
+    let results: Vec<Result<ClosedLoopOutcome, crate::sim::error::BlowUp>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|(_, _, _, s)| convergence::closed_loop(s, 100))
+            .collect()
+    });
+    eprintln!("{} runs in {:.0} s", jobs.len(), started.elapsed().as_secs_f64());
+    println!("| condition | fin 4 | seed | behaviour | speed m/s | phases 1–2, 1–3, 1–4 (π) | A arm 1–4 | φ rms arm 1, 4 (rad) | max θ (rad) | lock 1–3, 2–4 |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for ((label, damaged, seed, _), r) in jobs.iter().zip(&results) {
+        match r {
+            Ok(o) => println!(
+                "| {label} | {} | {seed} | {} | {:.4} | {} | {} | {:.3}, {:.3} | {:.3} | {:.2}, {:.2} |",
+                if *damaged { "10 %" } else { "full" },
+                o.behaviour,
+                o.mean_speed_mps,
+                phases(o),
+                o.sam_gain
+                    .iter()
+                    .map(|g| format!("{:.2}", g.ln()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                o.fin_bending_rms_rad[0],
+                o.fin_bending_rms_rad[3],
+                o.max_theta_rad,
+                o.locking_index[0],
+                o.locking_index[1]
+            ),
+            Err(e) => println!("| {label} | {damaged} | {seed} | blew up: {e} | | | | | | |"),
+        }
+    }
+    Ok(())
+}

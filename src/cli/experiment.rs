@@ -81,6 +81,16 @@ fn cond(
 
 impl Which {
     /// The experiment's conditions.
+    /// The conditions with `extra` overrides appended to each (`experiment --set`).
+    pub fn conditions_with(self, extra: &[String]) -> Vec<Condition> {
+        let mut cs = self.conditions();
+        for c in &mut cs {
+            c.sets.extend(extra.iter().cloned());
+        }
+        cs
+    }
+
+    /// The experiment's conditions.
     pub fn conditions(self) -> Vec<Condition> {
         let settle = Some((STOP_AFTER_MU0_CYCLES, 0.0));
         let mu0 = ["controller.search=false", "controller.mu_fixed=0"];
@@ -201,9 +211,16 @@ impl Which {
 pub struct ExperimentArgs {
     /// The experiment.
     pub which: Which,
-    /// Seeds per condition (1..=N).
+    /// Seeds per condition (first_seed, first_seed + 1, …: N of them).
     #[arg(long, default_value_t = 10)]
     pub runs: u64,
+    /// The first seed (default 1). Confirmation runs use seeds never used before (EXPERIMENTS.md).
+    #[arg(long, default_value_t = 1)]
+    pub first_seed: u64,
+    /// Override scenario keys in every condition (appended after the condition's own), e.g.
+    /// `--set controller.mu_zero_rule=reset`. Record them with the results.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Parallel runs (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -213,7 +230,7 @@ pub struct ExperimentArgs {
     /// Output folder (runs.jsonl, runs.csv, report.md); default out/<experiment>.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run only shard i of n (1-based): the seeds s with (s − 1) mod n = i − 1.
+    /// Run only shard i of n (1-based): the seeds s with (s − first_seed) mod n = i − 1.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// No progress bar.
@@ -626,9 +643,10 @@ pub fn write_figures(
     records: &[RunRecord],
     cycles: f64,
     out_dir: &Path,
+    extra_sets: &[String],
 ) -> Result<Vec<String>> {
     use crate::analysis::classify::Behaviour;
-    let conditions = which.conditions();
+    let conditions = which.conditions_with(extra_sets);
     let present: Vec<&Condition> = conditions
         .iter()
         .filter(|c| !runs_of(records, c.name).is_empty())
@@ -781,10 +799,14 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .iter()
         .map(|r| (r.condition.clone(), r.summary.seed))
         .collect();
-    let conditions = which.conditions();
+    let conditions = which.conditions_with(&args.sets);
     let mut todo = Vec::new();
+    let seeds = args.first_seed..args.first_seed.saturating_add(args.runs);
     for c in &conditions {
-        for seed in (1..=args.runs).filter(|s| (s - 1) % shard_n == shard_i - 1) {
+        for seed in seeds
+            .clone()
+            .filter(|s| (s - args.first_seed) % shard_n == shard_i - 1)
+        {
             if !done.contains(&(c.name.to_string(), seed)) {
                 todo.push((c, seed));
             }
@@ -844,7 +866,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     std::fs::write(out_dir.join("report.md"), &report)?;
     print!("{report}");
     if !args.no_figures {
-        let figs = write_figures(which, &records, cycles, &out_dir)?;
+        let figs = write_figures(which, &records, cycles, &out_dir, &args.sets)?;
         println!("\nFigures in {}: {}", out_dir.display(), figs.join(", "));
     }
     Ok(())

@@ -34,6 +34,9 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Compare the swimmer's solver settings with a fine reference (closed-loop cost × error).
     Converge(converge::ConvergeArgs),
+    /// Closed-loop probes of conditions × seeds: SAM gains, fin bending, joint range, phases,
+    /// opposite-arm locking (for calibration and sensitivity screens).
+    Probe(converge::ProbeArgs),
     /// Run a batch experiment of the paper over seeds, in parallel, resumable.
     Experiment(experiment::ExperimentArgs),
     /// Simulate, then render the 3D view off-screen to a PNG (no window, no display).
@@ -108,6 +111,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Experiment(args)) => experiment::experiment(&args),
         Some(Command::Converge(args)) => converge::converge(&args),
+        Some(Command::Probe(args)) => converge::probe(&args),
         #[cfg(feature = "gui")]
         Some(Command::Snapshot(args)) => snapshot::snapshot(&args),
         #[cfg(feature = "gui")]
