@@ -304,6 +304,7 @@ impl Scenario {
         for (name, n) in [
             ("pgs_iterations", s.pgs_iterations),
             ("stabilization_iterations", s.stabilization_iterations),
+            ("physics_substeps", s.physics_substeps),
         ] {
             range(
                 &format!("swimmer.{name}"),

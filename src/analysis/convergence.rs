@@ -28,7 +28,14 @@ pub struct PrescribedOutcome {
     pub max_out_of_plane: f64,
     /// Smallest per-arm stroke amplitude over the last 3 cycles (rad).
     pub min_amplitude_rad: f64,
+    /// RMS fin bending φ of each arm over the last half of the cycles (rad).
+    pub fin_bending_rms_rad: [f64; N_ARMS],
+    /// RMS torso yaw rate over the last half of the cycles (rad/s).
+    pub torso_yaw_rate_rms: f64,
 }
+
+/// Bound antiphase: phase differences 1–2, 1–3, 1–4 of π, 0, π.
+pub const BOUND_ANTIPHASE: [f64; 4] = [0.0, std::f64::consts::PI, 0.0, std::f64::consts::PI];
 
 /// Frog-like gait (phase differences 1–2, 1–3, 1–4 of −π/2, 0, π: one opposite pair in phase,
 /// the other in antiphase).
@@ -47,8 +54,22 @@ pub fn prescribed_strokes(
     amp: f64,
     cycles: usize,
 ) -> PrescribedOutcome {
+    prescribed_strokes_with_fin(params, phases, amp, cycles, 1.0)
+}
+
+/// As [`prescribed_strokes`], with the fin of arm 4 at `fin4_fraction` of its length.
+pub fn prescribed_strokes_with_fin(
+    params: &SwimmerParams,
+    phases: [f64; N_ARMS],
+    amp: f64,
+    cycles: usize,
+    fin4_fraction: f64,
+) -> PrescribedOutcome {
     let cycle_s = 8.13 * 0.8;
     let mut s = Swimmer::new(params);
+    if fin4_fraction != 1.0 {
+        s.set_fin_fraction(3, fin4_fraction);
+    }
     let muscle = MuscleParams::swimmer();
     let steps_per_cycle = (cycle_s / DT_S).round() as usize;
     let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
@@ -56,6 +77,8 @@ pub fn prescribed_strokes(
     let (mut max_theta, mut max_oop) = (0.0f64, 0.0f64);
     let mut amp_seen = [0.0f64; N_ARMS];
     let mut words = Vec::new();
+    let (mut phi_sq, mut yaw_sq, mut n_sq) = ([0.0f64; N_ARMS], 0.0f64, 0usize);
+    let mut last_heading = s.heading_rad();
     for i in 0..steps_per_cycle * cycles {
         if i % steps_per_cycle == 0 {
             coms.push(s.com().0);
@@ -72,6 +95,17 @@ pub fn prescribed_strokes(
                 amp_seen[k] = amp_seen[k].max(th.abs());
             }
         }
+        if 2 * i >= steps_per_cycle * cycles {
+            for (v, st) in phi_sq.iter_mut().zip(&states) {
+                *v += st.phi_rad * st.phi_rad;
+            }
+            let h = s.heading_rad();
+            let dh = (h - last_heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            yaw_sq += (dh / DT_S) * (dh / DT_S);
+            n_sq += 1;
+        }
+        last_heading = s.heading_rad();
         s.apply_loads(&torques, &states);
         s.step_physics();
         words.clear();
@@ -89,6 +123,8 @@ pub fn prescribed_strokes(
         max_theta_rad: max_theta,
         max_out_of_plane: max_oop,
         min_amplitude_rad: amp_seen.iter().copied().fold(f64::INFINITY, f64::min),
+        fin_bending_rms_rad: phi_sq.map(|v| (v / n_sq.max(1) as f64).sqrt()),
+        torso_yaw_rate_rms: (yaw_sq / n_sq.max(1) as f64).sqrt(),
     }
 }
 

@@ -32,6 +32,10 @@ pub struct ConvergeArgs {
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// Only the prescribed strokes (frog-like, and bound antiphase with fin 4 at 10 %): no
+    /// closed-loop probes. Fast; for screening joint models and sub-steps.
+    #[arg(long)]
+    pub prescribed_only: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -76,6 +80,8 @@ struct Row {
     ba: Vec<ClosedLoopOutcome>,
     damaged: Vec<ClosedLoopOutcome>,
     frog_m_per_cycle: f64,
+    frog: convergence::PrescribedOutcome,
+    ba_damaged: convergence::PrescribedOutcome,
     steps_per_s: f64,
 }
 
@@ -98,7 +104,7 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
     let started = Instant::now();
     let mut steps = 0u64;
     let (mut ba, mut damaged) = (Vec::new(), Vec::new());
-    for &seed in &args.seeds {
+    for &seed in args.seeds.iter().filter(|_| !args.prescribed_only) {
         let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &sets)?;
         let o = convergence::closed_loop(&s, 100)?;
         steps += o.steps;
@@ -110,12 +116,21 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
     }
     let body = super::load_scenario("swimmer", Some(1), None, &sets)?.swimmer;
     let frog = convergence::prescribed_strokes(&body, FROG, 2.0, 12);
-    steps += (12.0 * 8.13 * 0.8 / crate::sim::DT_S).round() as u64;
+    let ba_damaged = convergence::prescribed_strokes_with_fin(
+        &body,
+        convergence::BOUND_ANTIPHASE,
+        2.0,
+        12,
+        0.1,
+    );
+    steps += 2 * (12.0 * 8.13 * 0.8 / crate::sim::DT_S).round() as u64;
     Ok(Row {
         label: setting.label.clone(),
         ba,
         damaged,
         frog_m_per_cycle: frog.per_cycle_m,
+        frog,
+        ba_damaged,
         steps_per_s: steps as f64 / started.elapsed().as_secs_f64().max(1e-9),
     })
 }
@@ -165,6 +180,25 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
         pool.install(|| settings.par_iter().map(|s| measure(s, args)).collect());
     let rows: Vec<Row> = rows.into_iter().collect::<Result<_>>()?;
     let reference = &rows[0];
+    if args.prescribed_only {
+        println!("| setting | steps/s | frog m/cycle (rel.) | frog fin 1 φ rms | frog torso yaw-rate rms (rad/s) | BA, fin 4 at 10 %: fin 4 φ rms | fin 1 φ rms | m/cycle |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for r in &rows {
+            println!(
+                "| {} | {:.0} | {:.4} ({:+.1} %) | {:.3} | {:.3} | {:.4} | {:.3} | {:.4} |",
+                r.label,
+                r.steps_per_s,
+                r.frog.per_cycle_m,
+                100.0 * (r.frog.per_cycle_m / reference.frog.per_cycle_m - 1.0),
+                r.frog.fin_bending_rms_rad[0],
+                r.frog.torso_yaw_rate_rms,
+                r.ba_damaged.fin_bending_rms_rad[3],
+                r.ba_damaged.fin_bending_rms_rad[0],
+                r.ba_damaged.per_cycle_m
+            );
+        }
+        return Ok(());
+    }
     println!(
         "| setting | steps/s | BA probe: behaviour, speed m/s, phases (π) per seed | damaged fin φ rms (rad), rel. to ref | intact fin 1 φ rms | frog m/cycle, rel. to ref |"
     );

@@ -45,6 +45,16 @@ pub enum JointModel {
     Multibody,
 }
 
+/// How the fin hinge's linear spring and damper are applied ([`SwimmerParams::fin_spring_model`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FinSpringModel {
+    /// rapier's force-based joint motor (implicit).
+    Motor,
+    /// Explicit torques −kφ − cφ̇, recomputed at every physics sub-step.
+    Explicit,
+}
+
 /// Geometry, masses, passive dynamics and solver settings of the swimmer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -95,6 +105,13 @@ pub struct SwimmerParams {
     pub joint_natural_frequency_hz: f64,
     /// Impulse or multibody hinges.
     pub joint_model: JointModel,
+    /// How the fin's linear spring and damper act: through the wrist joint's motor (implicit in
+    /// rapier, stable for any fin) or as explicit torques (a check of the motor; needs
+    /// sub-steps for a shortened fin, whose damper is stiff).
+    pub fin_spring_model: FinSpringModel,
+    /// rapier steps of dt/n per control step of dt, loads held (n = 1: one step). A reference
+    /// for convergence checks; the paper's dt is kept for the controller.
+    pub physics_substeps: usize,
     /// Muscle constants.
     pub muscle: MuscleParams,
     /// Fluid.
@@ -126,6 +143,8 @@ impl Default for SwimmerParams {
             warmstart_joints: false,
             joint_natural_frequency_hz: 1.0e6,
             joint_model: JointModel::Impulse,
+            physics_substeps: 1,
+            fin_spring_model: FinSpringModel::Motor,
             muscle: MuscleParams::swimmer(),
             hydro: HydroParams::default(),
         }
@@ -204,8 +223,8 @@ impl Swimmer {
     pub fn new(params: &SwimmerParams) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vec3::ZERO;
-        physics.integration_parameters.dt = crate::sim::DT_S as f32;
         let ip = &mut physics.integration_parameters;
+        ip.dt = (crate::sim::DT_S / params.physics_substeps.max(1) as f64) as f32;
         ip.num_solver_iterations = params.solver_iterations.max(1);
         ip.num_internal_pgs_iterations = params.pgs_iterations.max(1);
         ip.num_internal_stabilization_iterations = params.stabilization_iterations.max(1);
@@ -337,16 +356,17 @@ impl Swimmer {
         self.insert_joint(self.torso, arm, shoulder);
         // The fin's linear spring and damper are the wrist joint's motor, which rapier solves
         // implicitly: a shortened fin (inertia ÷ 1000) would make an explicit damper unstable.
-        let wrist = RevoluteJointBuilder::new(Vec3::Z)
+        let mut wrist = RevoluteJointBuilder::new(Vec3::Z)
             .local_anchor1(Vec3::X * p.arm_length_m as f32)
             .local_anchor2(Vec3::ZERO)
-            .motor_model(MotorModel::ForceBased)
-            .motor_position(
+            .softness(softness);
+        if p.fin_spring_model == FinSpringModel::Motor {
+            wrist = wrist.motor_model(MotorModel::ForceBased).motor_position(
                 0.0,
                 p.fin_stiffness_nm_per_rad as f32,
                 p.fin_damping_nms as f32,
-            )
-            .softness(softness);
+            );
+        }
         self.insert_joint(arm, fin, wrist.build().into());
         let w = 0.5 * p.arm_width_m as f32;
         let arm_strips = hydro::box_strips(0.0, p.arm_length_m as f32, w, w, 0b1110, &p.hydro);
@@ -369,10 +389,18 @@ impl Swimmer {
             }
             JointModel::Multibody => {
                 // The swimmer is a tree rooted at the torso, so every insertion succeeds.
-                let _ = self
+                let handle = self
                     .physics
                     .multibody_joints
                     .insert(parent, child, joint, true);
+                // rapier gives every free angular DOF of a multibody a default damping of
+                // 0.1 Nms/rad; Table 2 has no such damper (the fin's 0.045 is the wrist motor's),
+                // so it is removed.
+                if let Some((mb, _)) =
+                    handle.and_then(|h| self.physics.multibody_joints.get_mut(h))
+                {
+                    mb.damping_mut().fill(0.0);
+                }
             }
         }
     }
@@ -592,7 +620,34 @@ impl Swimmer {
 
     /// Advances the rapier world one step.
     pub fn step_physics(&mut self) {
-        self.physics.step();
+        let explicit = self.params.fin_spring_model == FinSpringModel::Explicit;
+        for _ in 0..self.params.physics_substeps.max(1) {
+            let mut spring = [0.0f32; N_ARMS];
+            if explicit {
+                let (k, c) = (
+                    self.params.fin_stiffness_nm_per_rad,
+                    self.params.fin_damping_nms,
+                );
+                for (j, t) in spring.iter_mut().enumerate() {
+                    let (phi, phi_dot) = self.fin(j);
+                    *t = (-k * phi - c * phi_dot) as f32;
+                }
+                self.add_fin_torques(spring);
+            }
+            self.physics.step();
+            if explicit {
+                self.add_fin_torques(spring.map(|t| -t));
+            }
+        }
+    }
+
+    /// Adds torque `t[k]` about +z to fin k and its reaction to arm k.
+    fn add_fin_torques(&mut self, t: [f32; N_ARMS]) {
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            self.physics.bodies[a.fin].add_torque(Vec3::Z * t[k], false);
+            self.physics.bodies[a.arm].add_torque(-Vec3::Z * t[k], false);
+        }
     }
 
     /// Body poses and shapes for a renderer.
