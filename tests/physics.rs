@@ -1,7 +1,6 @@
 //! Dynamics facts of the swimmer body under prescribed muscle commands (no neural feedback):
 //! a travelling-phase gait moves it, bound antiphase does not, it stays in the plane, joint
-//! limits hold, and one rapier solver iteration (the default, for speed) stays within a stated
-//! tolerance of four.
+//! limits hold. The solver setting's convergence is `tests/convergence.rs`.
 
 use chaoslab::analysis::convergence::{prescribed_strokes as drive, FROG};
 use chaoslab::sim::robot::swimmer::SwimmerParams;
@@ -65,28 +64,6 @@ fn body_stays_in_the_plane_and_hard_joint_limits_hold() {
             o.max_theta_rad
         );
     }
-}
-
-/// The default of one solver iteration against four: joint limits within 0.02 rad of the range
-/// and the swimming distance per cycle within 10 %.
-#[test]
-fn one_solver_iteration_stays_within_tolerance_of_four() {
-    let p1 = SwimmerParams {
-        solver_iterations: 1,
-        ..SwimmerParams::default()
-    };
-    let p4 = SwimmerParams {
-        solver_iterations: 4,
-        ..SwimmerParams::default()
-    };
-    let a = drive(&p1, FROG, 2.0, 12);
-    let b = drive(&p4, FROG, 2.0, 12);
-    eprintln!(
-        "1 iteration {:.4} m/cycle, max θ {:.4}; 4 iterations {:.4} m/cycle, max θ {:.4}",
-        a.per_cycle_m, a.max_theta_rad, b.per_cycle_m, b.max_theta_rad
-    );
-    assert!((a.per_cycle_m / b.per_cycle_m - 1.0).abs() < 0.10);
-    assert!(a.max_theta_rad < p1.joint_limit_rad + 0.02 && b.max_theta_rad < p1.joint_limit_rad + 0.02);
 }
 
 #[test]

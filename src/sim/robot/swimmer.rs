@@ -137,7 +137,7 @@ impl Default for SwimmerParams {
             fin_stiffness_nm_per_rad: 0.1,
             fin_cubic_nm_per_rad3: 0.0,
             fin_damping_nms: 0.045,
-            solver_iterations: 1,
+            solver_iterations: 4,
             pgs_iterations: 1,
             stabilization_iterations: 1,
             warmstart_joints: false,
