@@ -225,3 +225,61 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
 pub fn relative_error(a: f64, b: f64) -> f64 {
     (a / b.abs().max(1e-12) - 1.0).abs()
 }
+
+/// What a prescribed quadruped gait did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadrupedPrescribed {
+    /// Net COM displacement over the last half of the cycles, per cycle (m).
+    pub per_cycle_m: f64,
+    /// Largest excess of |θ| over its joint's range, any joint (rad).
+    pub max_limit_excess_rad: f64,
+}
+
+/// Drives the quadruped's hips in a trot (legs 1 and 4 in phase, 2 and 3 in antiphase) and each
+/// knee a quarter cycle later, x_l = amp·sin(ωt + phase), x_r = −x_l, through the paper's
+/// muscles, for `cycles` cycles of T = 8.13 × 0.4 s; no neural feedback.
+pub fn prescribed_trot(
+    params: &crate::sim::robot::quadruped::QuadrupedParams,
+    amp: f64,
+    cycles: usize,
+) -> QuadrupedPrescribed {
+    use crate::sim::robot::quadruped::{Quadruped, N_JOINTS, N_LEGS};
+    let cycle_s = 8.13 * 0.4;
+    let mut q = Quadruped::new(params);
+    let muscle = params.muscle;
+    let steps_per_cycle = (cycle_s / DT_S).round() as usize;
+    let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
+    let leg_phase = [0.0, std::f64::consts::PI, std::f64::consts::PI, 0.0];
+    let mut coms = Vec::with_capacity(cycles + 1);
+    let mut excess = 0.0f64;
+    for i in 0..steps_per_cycle * cycles {
+        if i % steps_per_cycle == 0 {
+            coms.push(q.com().0);
+        }
+        let t = i as f64 * DT_S;
+        let mut torques = [0.0; N_JOINTS];
+        for leg in 0..N_LEGS {
+            for (j, lag) in [(2 * leg, 0.0), (2 * leg + 1, std::f64::consts::FRAC_PI_2)] {
+                let x_l = amp * (omega * t + leg_phase[leg] + lag).sin();
+                let (th, thd) = q.joint(j);
+                torques[j] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
+                let limit = if j % 2 == 0 {
+                    params.hip_limit_rad
+                } else {
+                    params.knee_limit_rad
+                };
+                excess = excess.max(th.abs() - limit);
+            }
+        }
+        q.apply_loads(&torques);
+        q.step_physics();
+    }
+    coms.push(q.com().0);
+    let n = (cycles / 2).max(1);
+    let a = coms[coms.len() - 1 - n];
+    let b = coms[coms.len() - 1];
+    QuadrupedPrescribed {
+        per_cycle_m: (b[0] - a[0]).hypot(b[1] - a[1]) / n as f64,
+        max_limit_excess_rad: excess.max(0.0),
+    }
+}

@@ -36,9 +36,50 @@ pub struct ConvergeArgs {
     /// closed-loop probes. Fast; for screening joint models and sub-steps.
     #[arg(long)]
     pub prescribed_only: bool,
+    /// The quadruped instead: a prescribed trot at each `quadruped.` setting (keys in the
+    /// setting are then `quadruped.` keys), default list solver iterations 1, 2, 4, 8 against 16.
+    #[arg(long)]
+    pub quadruped: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+}
+
+fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
+    let mut list = vec![if args.reference.starts_with("it16:solver_iterations=16") {
+        "it16:solver_iterations=16".to_string()
+    } else {
+        args.reference.clone()
+    }];
+    if args.settings.is_empty() {
+        list.extend((0..4).map(|i| format!("it{0}:solver_iterations={0}", 1 << i)));
+    } else {
+        list.extend(args.settings.iter().cloned());
+    }
+    println!("| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |", list[0].split(':').next().unwrap_or(""));
+    println!("|---|---|---|---|");
+    let mut reference = None;
+    for text in &list {
+        let setting = parse_setting(text)?;
+        let mut sets = args.sets.clone();
+        sets.extend(setting.sets.iter().map(|k| k.replacen("swimmer.", "quadruped.", 1)));
+        let params = super::load_scenario("quadruped", Some(1), None, &sets)
+            .with_context(|| format!("setting `{}`", setting.label))?
+            .quadruped;
+        let started = Instant::now();
+        let o = convergence::prescribed_trot(&params, 2.0, 12);
+        let steps = 12.0 * 8.13 * 0.4 / crate::sim::DT_S;
+        let r = *reference.get_or_insert(o.per_cycle_m);
+        println!(
+            "| {} | {:.0} | {:.4} ({:+.1} %) | {:.3} |",
+            setting.label,
+            steps / started.elapsed().as_secs_f64().max(1e-9),
+            o.per_cycle_m,
+            100.0 * (o.per_cycle_m / r - 1.0),
+            o.max_limit_excess_rad
+        );
+    }
+    Ok(())
 }
 
 const BUILTIN: &[&str] = &[
@@ -145,6 +186,9 @@ fn phases(o: &ClosedLoopOutcome) -> String {
 
 /// Runs every setting and prints the table.
 pub fn converge(args: &ConvergeArgs) -> Result<()> {
+    if args.quadruped {
+        return converge_quadruped(args);
+    }
     anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
     anyhow::ensure!(
         args.cycles >= 110.0 && args.cycles <= 1e5,
