@@ -115,9 +115,20 @@ fn bad_input_is_named_not_panicked() {
         "--cycles",
         "1",
         "--set",
-        "controller.mu_c=0.4",
+        "controller.mu_c=0.45",
     ]);
-    assert_clean_error(&mu_c, &["swimmer", "controller.mu_c", "0.4", "0.356"]);
+    // μ_c's cap is the form's own cycle-death point: 0.403 for the swimmer, 0.356 for the
+    // quadruped.
+    assert_clean_error(&mu_c, &["swimmer", "controller.mu_c", "0.45", "0.403"]);
+    let mu_c_quad = chaoslab(&[
+        "run",
+        "quadruped",
+        "--cycles",
+        "1",
+        "--set",
+        "controller.mu_c=0.38",
+    ]);
+    assert_clean_error(&mu_c_quad, &["quadruped", "controller.mu_c", "0.38", "0.356"]);
     let missing = d.join("nope.toml").display().to_string();
     assert_clean_error(&chaoslab(&["run", &missing]), &["nope.toml", "cannot read"]);
     assert_clean_error(

@@ -81,20 +81,21 @@ pub fn hopf_z(form: BvpForm) -> f64 {
     }
 }
 
-/// Where a running cycle of a form dies (H = F = 0), found by integration (tested below): the
-/// Hopf is subcritical, so between this z and [`hopf_z`] the rest state and the cycle coexist.
+/// Where a running cycle of a form dies (H = F = 0) as z is lowered slowly from z2, found by
+/// integration (tested below): the Hopf is subcritical, so between this z and [`hopf_z`] the
+/// rest state and the cycle coexist (an abrupt drop of z can land in the rest state's basin).
 pub fn cycle_death_z(form: BvpForm) -> f64 {
     match form {
-        BvpForm::Quadruped => 0.37293,
-        BvpForm::Swimmer => 0.32753,
+        BvpForm::Quadruped => 0.37315,
+        BvpForm::Swimmer => 0.32578,
     }
 }
 
-/// Largest μ_c for a form at which the l oscillator (z1 = z2 − μ_c) keeps oscillating: 0.357
-/// for the quadruped's form, 0.402 for the swimmer's (z2 minus the cycle-death point, rounded
-/// down).
+/// Largest μ_c for a form at which the l oscillator (z1 = z2 − μ_c) keeps oscillating: 0.356
+/// for the quadruped's form, 0.403 for the swimmer's (z2 minus the cycle-death point, less a
+/// margin of 5e−4 against the slow decay near the saddle-node of cycles, rounded down).
 pub fn mu_c_max(form: BvpForm) -> f64 {
-    ((Z2 - cycle_death_z(form)) * 1000.0).floor() / 1000.0
+    ((Z2 - cycle_death_z(form) - 5e-4) * 1000.0).floor() / 1000.0
 }
 
 /// The μ at which the rest state of the l oscillator turns unstable (z1 = the form's Hopf
@@ -195,15 +196,19 @@ mod tests {
         assert!(late_amplitude(0.36) < 0.9, "rest state x' ≈ −0.67 expected");
     }
 
-    /// Peak-to-peak x' late in a run that starts on the cycle at z2 and then holds `z` (RK4).
+    /// Peak-to-peak x' late in a run that starts on the cycle at z2, ramps z slowly to `z` and
+    /// holds it (RK4).
     fn form_amplitude(form: BvpForm, z: f64) -> f64 {
         let dt = 0.01;
         let field = |x: f64, y: f64, z: f64| rhs(form, x, y, z, 0.0, 0.0, 0.0);
         let (mut x, mut y) = (2.0_f64, 0.0_f64);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let n = (500.0 / dt) as usize;
+        let n = (1000.0 / dt) as usize;
         for i in 0..n {
-            let zz = if i < (100.0 / dt) as usize { Z2 } else { z };
+            // z moves from z2 to its target slowly (as μ does, over many cycles): an abrupt switch
+            // would drop the state into the rest state's basin inside the bistable band.
+            let t = i as f64 * dt;
+            let zz = Z2 + (z - Z2) * ((t - 50.0) / 400.0).clamp(0.0, 1.0);
             let (k1x, k1y) = field(x, y, zz);
             let (k2x, k2y) = field(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y, zz);
             let (k3x, k3y) = field(x + 0.5 * dt * k2x, y + 0.5 * dt * k2y, zz);
@@ -244,8 +249,8 @@ mod tests {
     #[test]
     fn each_form_has_its_own_hopf_and_cycle_death_point() {
         for (form, hopf, death) in [
-            (BvpForm::Quadruped, 0.38124, 0.37293),
-            (BvpForm::Swimmer, 0.33211, 0.32753),
+            (BvpForm::Quadruped, 0.38124, 0.37315),
+            (BvpForm::Swimmer, 0.33211, 0.32578),
         ] {
             // The analytic Hopf point is where the rest state's trace changes sign.
             let zh = hopf_z(form);
@@ -254,15 +259,18 @@ mod tests {
             // A running cycle survives just above the death point and dies just below it.
             let zd = cycle_death_z(form);
             assert!((zd - death).abs() < 1e-4);
-            assert!(form_amplitude(form, zd + 0.001) > 1.5, "{form:?} dies above {zd}");
-            assert!(form_amplitude(form, zd - 0.001) < 0.1, "{form:?} lives below {zd}");
+            // (Near the saddle-node of cycles the decay is slow, so the check stands 0.003 off.)
+            let (above, below) = (form_amplitude(form, zd + 0.003), form_amplitude(form, zd - 0.003));
+            assert!(above > 1.5, "{form:?} dies above {zd}: {above}");
+            assert!(below < 0.1, "{form:?} lives below {zd}: {below}");
             // Subcritical: between death and Hopf the cycle lives though the rest is stable.
             assert!(zd < zh);
             // μ_c's cap keeps the l oscillator on its cycle.
-            assert!(form_amplitude(form, Z2 - mu_c_max(form)) > 1.5);
+            let at_cap = form_amplitude(form, Z2 - mu_c_max(form));
+            assert!(at_cap > 1.5, "{form:?} at the cap: {at_cap}");
         }
-        assert!((mu_c_max(BvpForm::Quadruped) - 0.357).abs() < 1e-12);
-        assert!((mu_c_max(BvpForm::Swimmer) - 0.402).abs() < 1e-12);
+        assert!((mu_c_max(BvpForm::Quadruped) - 0.356).abs() < 1e-12);
+        assert!((mu_c_max(BvpForm::Swimmer) - 0.403).abs() < 1e-12);
         assert!((mu_hopf(BvpForm::Swimmer) - 0.3979).abs() < 1e-3);
     }
 }

@@ -126,7 +126,7 @@ impl ControllerParams {
     /// Checks every field against its allowed range for a robot whose motor units use `form`;
     /// the error names the field (prefixed by `prefix`, e.g. `controller.`), the value and the
     /// range. μ_c and μ_fixed are capped by the form's own cycle-death point
-    /// ([`bvp::mu_c_max`]: 0.357 quadruped form, 0.402 swimmer form).
+    /// ([`bvp::mu_c_max`]: 0.356 quadruped form, 0.403 swimmer form).
     pub fn validate(&self, prefix: &str, form: BvpForm) -> Result<(), ConfigError> {
         let mu_max = bvp::mu_c_max(form);
         let mu_range = format!(
