@@ -128,7 +128,10 @@ fn bad_input_is_named_not_panicked() {
         "--set",
         "controller.mu_c=0.38",
     ]);
-    assert_clean_error(&mu_c_quad, &["quadruped", "controller.mu_c", "0.38", "0.356"]);
+    assert_clean_error(
+        &mu_c_quad,
+        &["quadruped", "controller.mu_c", "0.38", "0.356"],
+    );
     let missing = d.join("nope.toml").display().to_string();
     assert_clean_error(&chaoslab(&["run", &missing]), &["nope.toml", "cannot read"]);
     assert_clean_error(
@@ -368,4 +371,56 @@ fn png_size(path: &Path) -> (u32, u32) {
         .expect("a PNG");
     let info = reader.info();
     (info.width, info.height)
+}
+
+#[test]
+fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
+    let o = chaoslab(&[
+        "probe",
+        "--seeds",
+        "3,4",
+        "--cycles",
+        "110",
+        "--jobs",
+        "2",
+        "--setting",
+        "low:controller.mu_fixed=0.30",
+        "--setting",
+        "high:controller.mu_fixed=0.39",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| low") || l.starts_with("| high"))
+        .collect();
+    assert_eq!(rows.len(), 4, "{out}");
+    // Every row carries the SAM gains of the four arms and two locking indices in [0, 1].
+    for r in &rows {
+        let cells: Vec<&str> = r.split('|').map(str::trim).collect();
+        let lock: Vec<f64> = cells[10]
+            .split(", ")
+            .map(|v| v.parse().expect("number"))
+            .collect();
+        assert!(lock.iter().all(|v| (0.0..=1.0).contains(v)), "{r}");
+        assert_eq!(cells[7].split(", ").count(), 4, "{r}");
+    }
+    // μ_fixed above the swimmer form's cycle death is refused by name.
+    assert_clean_error(
+        &chaoslab(&["probe", "--setting", "dead:controller.mu_fixed=0.41"]),
+        &["dead", "controller.mu_fixed", "0.403"],
+    );
+    assert_clean_error(
+        &chaoslab(&["converge", "--prescribed-only", "--setting", "no-colon"]),
+        &["no-colon", "label:key=value"],
+    );
+    assert_clean_error(
+        &chaoslab(&[
+            "converge",
+            "--prescribed-only",
+            "--setting",
+            "x:solver_iterations=0",
+        ]),
+        &["swimmer.solver_iterations", "1 ≤ solver_iterations ≤ 64"],
+    );
 }

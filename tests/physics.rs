@@ -87,5 +87,9 @@ fn soft_and_no_limit_modes_let_the_muscle_bound_the_swing() {
         n.max_theta_rad,
         s.max_theta_rad
     );
-    assert!(s.max_theta_rad < soft.joint_limit_rad + 0.15, "{}", s.max_theta_rad);
+    assert!(
+        s.max_theta_rad < soft.joint_limit_rad + 0.15,
+        "{}",
+        s.max_theta_rad
+    );
 }

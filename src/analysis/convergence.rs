@@ -258,9 +258,9 @@ pub fn prescribed_trot(
         }
         let t = i as f64 * DT_S;
         let mut torques = [0.0; N_JOINTS];
-        for leg in 0..N_LEGS {
+        for (leg, phase) in leg_phase.iter().enumerate().take(N_LEGS) {
             for (j, lag) in [(2 * leg, 0.0), (2 * leg + 1, std::f64::consts::FRAC_PI_2)] {
-                let x_l = amp * (omega * t + leg_phase[leg] + lag).sin();
+                let x_l = amp * (omega * t + phase + lag).sin();
                 let (th, thd) = q.joint(j);
                 torques[j] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
                 let limit = if j % 2 == 0 {

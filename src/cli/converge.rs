@@ -56,13 +56,21 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     } else {
         list.extend(args.settings.iter().cloned());
     }
-    println!("| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |", list[0].split(':').next().unwrap_or(""));
+    println!(
+        "| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |",
+        list[0].split(':').next().unwrap_or("")
+    );
     println!("|---|---|---|---|");
     let mut reference = None;
     for text in &list {
         let setting = parse_setting(text)?;
         let mut sets = args.sets.clone();
-        sets.extend(setting.sets.iter().map(|k| k.replacen("swimmer.", "quadruped.", 1)));
+        sets.extend(
+            setting
+                .sets
+                .iter()
+                .map(|k| k.replacen("swimmer.", "quadruped.", 1)),
+        );
         let params = super::load_scenario("quadruped", Some(1), None, &sets)
             .with_context(|| format!("setting `{}`", setting.label))?
             .quadruped;
@@ -157,13 +165,8 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
     }
     let body = super::load_scenario("swimmer", Some(1), None, &sets)?.swimmer;
     let frog = convergence::prescribed_strokes(&body, FROG, 2.0, 12);
-    let ba_damaged = convergence::prescribed_strokes_with_fin(
-        &body,
-        convergence::BOUND_ANTIPHASE,
-        2.0,
-        12,
-        0.1,
-    );
+    let ba_damaged =
+        convergence::prescribed_strokes_with_fin(&body, convergence::BOUND_ANTIPHASE, 2.0, 12, 0.1);
     steps += 2 * (12.0 * 8.13 * 0.8 / crate::sim::DT_S).round() as u64;
     Ok(Row {
         label: setting.label.clone(),
@@ -248,19 +251,18 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
     );
     println!("|---|---|---|---|---|---|");
     for r in &rows {
-        let ba: Vec<String> = r
-            .ba
-            .iter()
-            .zip(&args.seeds)
-            .map(|(o, s)| {
-                format!(
-                    "s{s}: {} {:.4} ({})",
-                    o.behaviour,
-                    o.mean_speed_mps,
-                    phases(o)
-                )
-            })
-            .collect();
+        let ba: Vec<String> =
+            r.ba.iter()
+                .zip(&args.seeds)
+                .map(|(o, s)| {
+                    format!(
+                        "s{s}: {} {:.4} ({})",
+                        o.behaviour,
+                        o.mean_speed_mps,
+                        phases(o)
+                    )
+                })
+                .collect();
         let dmg: Vec<String> = r
             .damaged
             .iter()
@@ -273,11 +275,10 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
                 )
             })
             .collect();
-        let intact: Vec<String> = r
-            .ba
-            .iter()
-            .map(|o| format!("{:.3}", o.fin_bending_rms_rad[0]))
-            .collect();
+        let intact: Vec<String> =
+            r.ba.iter()
+                .map(|o| format!("{:.3}", o.fin_bending_rms_rad[0]))
+                .collect();
         println!(
             "| {} | {:.0} | {} | {} | {} | {:.4} ({:+.1} %) |",
             r.label,
@@ -366,7 +367,11 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
             .map(|(_, _, _, s)| convergence::closed_loop(s, 100))
             .collect()
     });
-    eprintln!("{} runs in {:.0} s", jobs.len(), started.elapsed().as_secs_f64());
+    eprintln!(
+        "{} runs in {:.0} s",
+        jobs.len(),
+        started.elapsed().as_secs_f64()
+    );
     println!("| condition | fin 4 | seed | behaviour | speed m/s | phases 1–2, 1–3, 1–4 (π) | A arm 1–4 | φ rms arm 1, 4 (rad) | max θ (rad) | lock 1–3, 2–4 |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for ((label, damaged, seed, _), r) in jobs.iter().zip(&results) {

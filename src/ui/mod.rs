@@ -164,10 +164,7 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     changed |= ui.checkbox(&mut p.search, "chaotic search").changed();
     if !p.search {
         changed |= ui
-            .add(
-                egui::Slider::new(&mut p.mu_fixed, 0.0..=mu_max)
-                    .text("fixed μ"),
-            )
+            .add(egui::Slider::new(&mut p.mu_fixed, 0.0..=mu_max).text("fixed μ"))
             .changed();
     }
     changed |= ui.checkbox(&mut p.sam, "sensor adaptation (SAM)").changed();

@@ -260,7 +260,10 @@ mod tests {
             let zd = cycle_death_z(form);
             assert!((zd - death).abs() < 1e-4);
             // (Near the saddle-node of cycles the decay is slow, so the check stands 0.003 off.)
-            let (above, below) = (form_amplitude(form, zd + 0.003), form_amplitude(form, zd - 0.003));
+            let (above, below) = (
+                form_amplitude(form, zd + 0.003),
+                form_amplitude(form, zd - 0.003),
+            );
             assert!(above > 1.5, "{form:?} dies above {zd}: {above}");
             assert!(below < 0.1, "{form:?} lives below {zd}: {below}");
             // Subcritical: between death and Hopf the cycle lives though the rest is stable.

@@ -380,7 +380,12 @@ impl Swimmer {
     }
 
     /// Adds a hinge between `parent` and `child` in the chosen joint model.
-    fn insert_joint(&mut self, parent: RigidBodyHandle, child: RigidBodyHandle, joint: GenericJoint) {
+    fn insert_joint(
+        &mut self,
+        parent: RigidBodyHandle,
+        child: RigidBodyHandle,
+        joint: GenericJoint,
+    ) {
         match self.params.joint_model {
             JointModel::Impulse => {
                 self.physics
@@ -396,8 +401,7 @@ impl Swimmer {
                 // rapier gives every free angular DOF of a multibody a default damping of
                 // 0.1 Nms/rad; Table 2 has no such damper (the fin's 0.045 is the wrist motor's),
                 // so it is removed.
-                if let Some((mb, _)) =
-                    handle.and_then(|h| self.physics.multibody_joints.get_mut(h))
+                if let Some((mb, _)) = handle.and_then(|h| self.physics.multibody_joints.get_mut(h))
                 {
                     mb.damping_mut().fill(0.0);
                 }
