@@ -629,6 +629,19 @@ mod tests {
         let g_needed = p.tau_mu_cycles * p.cycle_s() * p.mu_threshold / (0.0025 * p.mu_c);
         let ratio = (8.0 + (1.0 / g_needed - 1.0).ln()) / 16.0;
         assert!((ratio - 0.434).abs() < 0.005, "{ratio}");
+        // The quadruped under `reset`: at 1e−4 μ leaves 0 below E/E_d ≈ 0.52; its `effect`
+        // threshold 3e−4 is above one step's largest increment (2.46e−4), so validation refuses it.
+        let q = ControllerParams {
+            mu_zero_rule: MuZeroRule::Reset,
+            ..ControllerParams::quadruped()
+        };
+        assert!((q.max_mu_step() - 2.46e-4).abs() < 1e-6);
+        assert!(q.validate("controller.", BvpForm::Quadruped).is_err());
+        let q = ControllerParams {
+            mu_threshold: 1e-4,
+            ..q
+        };
+        assert!(q.validate("controller.", BvpForm::Quadruped).is_ok());
     }
 
     #[test]

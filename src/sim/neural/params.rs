@@ -193,6 +193,27 @@ impl ControllerParams {
             3.0,
             "0 ≤ initial_state_range ≤ 3",
         )?;
+        if self.search && self.mu_zero_rule == MuZeroRule::Reset {
+            // Under `reset`, μ leaves 0 only if one step's largest increment exceeds the threshold.
+            let max_step = self.max_mu_step();
+            if self.mu_threshold >= max_step {
+                return Err(ConfigError::OutOfRange {
+                    field: format!("{prefix}mu_threshold"),
+                    value: self.mu_threshold,
+                    allowed: format!(
+                        "< {max_step:.3e} with mu_zero_rule = \"reset\" (one step's largest μ \
+                         increment dt·μ_c·G(0)/τ_μ; at or above it μ could never leave 0)"
+                    ),
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// The largest change of μ in one step from μ = 0, dt·μ_c·G(0)/τ_μ: under `reset`, μ leaves 0
+    /// only when dt·μ_c·G(E/E_d)/τ_μ exceeds `mu_threshold`.
+    pub fn max_mu_step(&self) -> f64 {
+        crate::sim::DT_S * self.mu_c * super::evaluation::g_sigmoid(0.0)
+            / (self.tau_mu_cycles * self.cycle_s())
     }
 }
