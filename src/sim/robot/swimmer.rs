@@ -87,7 +87,8 @@ pub struct SwimmerParams {
     pub soft_limit_damping_nms: f64,
     /// Fin hinge spring, linear part (Nm/rad). Table 2: 0.1.
     pub fin_stiffness_nm_per_rad: f64,
-    /// Fin hinge spring, cubic part (Nm/rad³). [choice] The paper says "nonlinear".
+    /// Fin hinge spring, cubic part (Nm/rad³). [choice] The paper says "nonlinear"; 1.0, the
+    /// reading whose intact-fin SAM gain is the paper's A ≈ 2 (EXPERIMENTS.md, issue 12 Stage 2).
     pub fin_cubic_nm_per_rad3: f64,
     /// Fin hinge damping (Nms/rad). Table 2: 0.045.
     pub fin_damping_nms: f64,
@@ -135,7 +136,7 @@ impl Default for SwimmerParams {
             soft_limit_stiffness_nm_per_rad: 20.0,
             soft_limit_damping_nms: 0.3,
             fin_stiffness_nm_per_rad: 0.1,
-            fin_cubic_nm_per_rad3: 0.0,
+            fin_cubic_nm_per_rad3: 1.0,
             fin_damping_nms: 0.045,
             solver_iterations: 4,
             pgs_iterations: 1,
