@@ -24,7 +24,10 @@ fn arms_make_full_strokes_at_mu_zero() {
         "controller.mu_fixed=0.0",
         "controller.learning=false",
     ]);
-    let n = steps(&w, 40.0);
+    // 80 cycles: with the cubic fin spring (k3 = 1) seed 4's arm 2 passes a weak-stroke transient
+    // near cycle 40 (±0.24 rad) and is back at the stop by cycle 60; the sign trap instead
+    // collapses every arm for good.
+    let n = steps(&w, 80.0);
     let tail = steps(&w, 3.0);
     let mut amp = [0.0f64; N_ARMS];
     for i in 0..n {
@@ -63,4 +66,52 @@ fn search_with_learning_settles_on_a_moving_gait() {
         .expect("settled gait measured");
     eprintln!("settled at cycle {settled:.0}, {speed:.4} m/s");
     assert!(speed > 0.01, "the settled gait moves: {speed} m/s");
+}
+
+/// Mean COM speed over cycles `from..to` from the positions at whole cycles (m/s).
+fn speed_between(coms: &[[f64; 2]], from: usize, to: usize, cycle_s: f64) -> f64 {
+    let d: f64 = (from..to)
+        .map(|c| (coms[c + 1][0] - coms[c][0]).hypot(coms[c + 1][1] - coms[c][1]))
+        .sum();
+    d / ((to - from) as f64 * cycle_s)
+}
+
+/// The lab's damage-and-recovery story on one seed (README, "Does the swimmer discover
+/// swimming?"): settled on a fast gait, the fin of arm 4 is cut to 10 % (the command a click in
+/// the window queues), the performance drop starts the search, and within 220 cycles a swimming
+/// gait is settled again.
+#[test]
+fn a_damaged_fin_starts_a_search_that_settles_on_a_swimming_gait_again() {
+    let mut w = world(&[
+        "seed=4",
+        "events=[{at_cycle=300.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}]",
+    ]);
+    let cycle_s = w.controller().params().cycle_s();
+    let per_cycle = steps(&w, 1.0);
+    let mut coms = vec![w.body().com().0];
+    // Cycles (whole) at which μ was above its threshold at least once.
+    let mut searching = vec![false; 521];
+    for i in 0..steps(&w, 520.0) {
+        w.step().expect("no blow-up");
+        let c = (w.cycle() as usize).min(520);
+        searching[c] |= w.controller().mu_eff() > 0.0;
+        if (i + 1) % per_cycle == 0 {
+            coms.push(w.body().com().0);
+        }
+    }
+    let before = speed_between(&coms, 200, 300, cycle_s);
+    assert!(
+        !searching[200..300].iter().any(|&s| s),
+        "settled before the damage"
+    );
+    // ≥ 0.5 × the fastest settled gait of the README's ten seeds (0.044 m/s).
+    assert!(before > 0.022, "the settled gait is fast: {before} m/s");
+    let started = searching[300..310].iter().position(|&s| s);
+    assert!(started.is_some(), "the damage starts a search within 10 cycles");
+    assert!(
+        !searching[420..520].iter().any(|&s| s),
+        "settled again for the last 100 cycles"
+    );
+    let after = speed_between(&coms, 420, 519, cycle_s);
+    assert!(after > 0.02, "and swims again: {after} m/s");
 }
