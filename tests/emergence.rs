@@ -107,7 +107,10 @@ fn a_damaged_fin_starts_a_search_that_settles_on_a_swimming_gait_again() {
     // ≥ 0.5 × the fastest settled gait of the README's ten seeds (0.044 m/s).
     assert!(before > 0.022, "the settled gait is fast: {before} m/s");
     let started = searching[300..310].iter().position(|&s| s);
-    assert!(started.is_some(), "the damage starts a search within 10 cycles");
+    assert!(
+        started.is_some(),
+        "the damage starts a search within 10 cycles"
+    );
     assert!(
         !searching[420..520].iter().any(|&s| s),
         "settled again for the last 100 cycles"
