@@ -1,7 +1,8 @@
 //! The swimmer's default solver setting meets the closed-loop convergence criterion stated in the
 //! README ("Converged physics"): bound antiphase at μ = 0 stays in place (drift < 5 % of the
 //! fastest gait's 0.037 m/s), and a prescribed stroke's distance and fin bending are within 5 %
-//! and 2 % of 16 solver iterations. One iteration (the old default) fails the first, which is
+//! and 2 % of 16 solver iterations. One iteration without sub-steps (the old default) fails the
+//! first, which is
 //! what made Fig. 6's search accept bound antiphase.
 
 use chaoslab::analysis::convergence::{closed_loop, prescribed_strokes, relative_error, FROG};
@@ -32,13 +33,15 @@ fn prescribed_stroke_at_the_default_is_within_tolerance_of_sixteen_iterations() 
     let default = SwimmerParams::default();
     let fine = SwimmerParams {
         solver_iterations: 16,
+        physics_substeps: 1,
         ..SwimmerParams::default()
     };
     let a = prescribed_strokes(&default, FROG, 2.0, 12);
     let b = prescribed_strokes(&fine, FROG, 2.0, 12);
     eprintln!(
-        "default ({} iterations): {:.4} m/cycle, fin φ rms {:.4}; 16: {:.4}, {:.4}",
+        "default ({} iterations × {} sub-steps): {:.4} m/cycle, fin φ rms {:.4}; 16: {:.4}, {:.4}",
         default.solver_iterations,
+        default.physics_substeps,
         a.per_cycle_m,
         a.fin_bending_rms_rad[0],
         b.per_cycle_m,
@@ -71,9 +74,16 @@ fn bound_antiphase_stays_in_place_at_the_default_and_drifts_at_one_iteration() {
         "bound antiphase drifts at {} m/s",
         o.mean_speed_mps
     );
-    // The criterion can fail: at one solver iteration the same seed's BA drifts at ≈ 0.0064 m/s.
-    let coarse = closed_loop(&mu_zero_swimmer(1, &["swimmer.solver_iterations=1"]), 100)
-        .expect("no blow-up");
+    // The criterion can fail: at one solver iteration and no sub-steps the same seed's BA drifts
+    // at ≈ 0.0064 m/s.
+    let coarse = closed_loop(
+        &mu_zero_swimmer(
+            1,
+            &["swimmer.solver_iterations=1", "swimmer.physics_substeps=1"],
+        ),
+        100,
+    )
+    .expect("no blow-up");
     assert!(
         coarse.mean_speed_mps > BA_DRIFT_MAX_MPS,
         "one iteration: {} m/s",

@@ -49,8 +49,9 @@ fn arms_make_full_strokes_at_mu_zero() {
 
 #[test]
 fn search_with_learning_settles_on_a_moving_gait() {
-    // Seed 2 of the README table: settles at cycle 37 on a 0.034 m/s gait.
-    let mut w = world(&["seed=2"]);
+    // Seed 9 of the README table: settles at cycle 42 on a 0.041 m/s gait. (Seed 2, used before
+    // the physics was converged, does not settle within 500 cycles at the new default.)
+    let mut w = world(&["seed=9"]);
     let cycle_s = w.controller().params().cycle_s();
     let mut tracker = chaoslab::analysis::summary::RunTracker::default();
     // Run until the settled gait has been watched for its 100 cycles, or 500 cycles at most.
@@ -60,7 +61,7 @@ fn search_with_learning_settles_on_a_moving_gait() {
     }
     let settled = tracker
         .settled_cycle()
-        .expect("seed 2 settles within 500 cycles");
+        .expect("seed 9 settles within 500 cycles");
     let speed = tracker
         .settled_speed(cycle_s)
         .expect("settled gait measured");

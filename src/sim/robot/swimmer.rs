@@ -110,8 +110,11 @@ pub struct SwimmerParams {
     /// rapier, stable for any fin) or as explicit torques (a check of the motor; needs
     /// sub-steps for a shortened fin, whose damper is stiff).
     pub fin_spring_model: FinSpringModel,
-    /// rapier steps of dt/n per control step of dt, loads held (n = 1: one step). A reference
-    /// for convergence checks; the paper's dt is kept for the controller.
+    /// rapier steps of dt/n per control step of dt, loads held (n = 1: one step); the paper's dt
+    /// is kept for the controller. Default 4 with 1 solver iteration: numerically the same
+    /// scheme as 4 solver iterations (rapier's iterations are sub-steps; results agree to 4–5
+    /// digits over 20 cycles), but native and wasm stay bit-identical, which rapier's own
+    /// sub-stepping (solver_iterations > 1) did not in this build.
     pub physics_substeps: usize,
     /// Muscle constants.
     pub muscle: MuscleParams,
@@ -138,13 +141,13 @@ impl Default for SwimmerParams {
             fin_stiffness_nm_per_rad: 0.1,
             fin_cubic_nm_per_rad3: 1.0,
             fin_damping_nms: 0.045,
-            solver_iterations: 4,
+            solver_iterations: 1,
             pgs_iterations: 1,
             stabilization_iterations: 1,
             warmstart_joints: false,
             joint_natural_frequency_hz: 1.0e6,
             joint_model: JointModel::Impulse,
-            physics_substeps: 1,
+            physics_substeps: 4,
             fin_spring_model: FinSpringModel::Motor,
             muscle: MuscleParams::swimmer(),
             hydro: HydroParams::default(),
