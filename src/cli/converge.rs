@@ -63,14 +63,9 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     println!("|---|---|---|---|");
     let mut reference = None;
     for text in &list {
-        let setting = parse_setting(text)?;
+        let setting = parse_setting_with(text, "quadruped.")?;
         let mut sets = args.sets.clone();
-        sets.extend(
-            setting
-                .sets
-                .iter()
-                .map(|k| k.replacen("swimmer.", "quadruped.", 1)),
-        );
+        sets.extend(setting.sets.iter().cloned());
         let params = super::load_scenario("quadruped", Some(1), None, &sets)
             .with_context(|| format!("setting `{}`", setting.label))?
             .quadruped;
@@ -108,14 +103,23 @@ struct Setting {
     sets: Vec<String>,
 }
 
+/// The fin of arm 4 at 10 % from the start, as a `--set` override.
+const FIN4_DAMAGED_FROM_START: &str =
+    "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]";
+
 fn parse_setting(text: &str) -> Result<Setting> {
+    parse_setting_with(text, "swimmer.")
+}
+
+/// Parses `label:key=value,key=value`, each key prefixed by `prefix`.
+fn parse_setting_with(text: &str, prefix: &str) -> Result<Setting> {
     let (label, keys) = text
         .split_once(':')
         .with_context(|| format!("--setting `{text}`: expected label:key=value,key=value"))?;
     let sets = keys
         .split(',')
         .filter(|k| !k.trim().is_empty())
-        .map(|k| format!("swimmer.{}", k.trim()))
+        .map(|k| format!("{prefix}{}", k.trim()))
         .collect();
     Ok(Setting {
         label: label.to_string(),
@@ -128,7 +132,6 @@ struct Row {
     label: String,
     ba: Vec<ClosedLoopOutcome>,
     damaged: Vec<ClosedLoopOutcome>,
-    frog_m_per_cycle: f64,
     frog: convergence::PrescribedOutcome,
     ba_damaged: convergence::PrescribedOutcome,
     steps_per_s: f64,
@@ -146,10 +149,7 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
         .map(String::from),
     );
     let mut damaged_sets = sets.clone();
-    damaged_sets.push(
-        "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]"
-            .to_string(),
-    );
+    damaged_sets.push(FIN4_DAMAGED_FROM_START.to_string());
     let started = Instant::now();
     let mut steps = 0u64;
     let (mut ba, mut damaged) = (Vec::new(), Vec::new());
@@ -172,7 +172,6 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
         label: setting.label.clone(),
         ba,
         damaged,
-        frog_m_per_cycle: frog.per_cycle_m,
         frog,
         ba_damaged,
         steps_per_s: steps as f64 / started.elapsed().as_secs_f64().max(1e-9),
@@ -286,8 +285,8 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
             ba.join("; "),
             dmg.join(", "),
             intact.join(", "),
-            r.frog_m_per_cycle,
-            100.0 * (r.frog_m_per_cycle / reference.frog_m_per_cycle - 1.0)
+            r.frog.per_cycle_m,
+            100.0 * (r.frog.per_cycle_m / reference.frog.per_cycle_m - 1.0)
         );
     }
     Ok(())
@@ -330,26 +329,21 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
     );
     let mut jobs = Vec::new();
     for text in &args.settings {
-        let (label, keys) = text
-            .split_once(':')
-            .with_context(|| format!("--setting `{text}`: expected label:key=value,key=value"))?;
+        let setting = parse_setting_with(text, "")?;
+        let label = setting.label.as_str();
         let mut sets = vec![
             "controller.search=false".to_string(),
             "controller.learning=false".to_string(),
         ];
         sets.extend(args.sets.iter().cloned());
-        sets.extend(
-            keys.split(',')
-                .filter(|k| !k.trim().is_empty())
-                .map(|k| k.trim().to_string()),
-        );
+        sets.extend(setting.sets.iter().cloned());
         for damaged in [false, true] {
             if damaged && !args.damaged {
                 continue;
             }
             let mut sets = sets.clone();
             if damaged {
-                sets.push("events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]".to_string());
+                sets.push(FIN4_DAMAGED_FROM_START.to_string());
             }
             for &seed in &args.seeds {
                 let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &sets)
