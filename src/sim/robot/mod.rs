@@ -3,6 +3,7 @@
 //! A [`Body`] hides which robot it is from the world step: it reports joint states, centre of
 //! mass and scene shapes, takes one torque per motor unit, and steps its own rapier world.
 
+pub mod planar;
 pub mod quadruped;
 pub mod swimmer;
 

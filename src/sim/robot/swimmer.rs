@@ -16,6 +16,7 @@ use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::planar::{self, PlanarBodies, PlanarFrame, PlanarJoints, PlanarLoads, PlanarState};
 use crate::sim::hydro::{self, HydroParams, Strip};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
@@ -43,6 +44,17 @@ pub enum JointModel {
     /// Multibody (reduced-coordinate) joints: the tree of hinges has exactly one coordinate per
     /// hinge, so the hinge itself has no constraint error.
     Multibody,
+}
+
+/// Which dynamics move the swimmer's bodies ([`SwimmerParams::engine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwimmerEngine {
+    /// Exact planar dynamics in reduced coordinates ([`super::planar`]): no hinge error, fin
+    /// spring and damper implicit; the rapier bodies only mirror its poses.
+    Reduced,
+    /// rapier's impulse or multibody solver (`solver_iterations`, `joint_model`, … apply).
+    Rapier,
 }
 
 /// How the fin hinge's linear spring and damper are applied ([`SwimmerParams::fin_spring_model`]).
@@ -92,6 +104,10 @@ pub struct SwimmerParams {
     pub fin_cubic_nm_per_rad3: f64,
     /// Fin hinge damping (Nms/rad). Table 2: 0.045.
     pub fin_damping_nms: f64,
+    /// Which dynamics step the bodies. [choice] `reduced`, chosen by the closed-loop convergence
+    /// criterion of the README ("Converged physics"); the keys from `solver_iterations` to
+    /// `joint_model` apply to `rapier` only.
+    pub engine: SwimmerEngine,
     /// rapier solver iterations (substeps of its TGS-soft solver). [choice] Chosen by the
     /// closed-loop convergence criterion of the README ("Converged physics").
     pub solver_iterations: usize,
@@ -141,6 +157,7 @@ impl Default for SwimmerParams {
             fin_stiffness_nm_per_rad: 0.1,
             fin_cubic_nm_per_rad3: 1.0,
             fin_damping_nms: 0.045,
+            engine: SwimmerEngine::Reduced,
             solver_iterations: 1,
             pgs_iterations: 1,
             stabilization_iterations: 1,
@@ -188,6 +205,9 @@ pub struct Swimmer {
     torso_strips: Vec<Strip>,
     arms: [Option<Arm>; N_ARMS],
     fin_fraction: [f64; N_ARMS],
+    /// The reduced-coordinate state (the truth under [`SwimmerEngine::Reduced`]; unused under
+    /// rapier).
+    planar: PlanarState,
 }
 
 fn yaw(q: Quat) -> f32 {
@@ -267,11 +287,123 @@ impl Swimmer {
             torso_strips,
             arms: [None, None, None, None],
             fin_fraction: [1.0; N_ARMS],
+            planar: PlanarState::default(),
         };
         for k in 0..N_ARMS {
             s.attach_arm(k);
         }
+        s.mirror_planar(true);
         s
+    }
+
+    fn reduced(&self) -> bool {
+        self.params.engine == SwimmerEngine::Reduced
+    }
+
+    /// Masses and lengths for the reduced dynamics, from the parameters and the damage state.
+    fn planar_bodies(&self) -> PlanarBodies {
+        let p = &self.params;
+        let box_izz = |m: f64, lx: f64, ly: f64| m * (lx * lx + ly * ly) / 12.0;
+        let fin_length_m = self.fin_fraction.map(|f| p.fin_length_m * f);
+        let fin_mass_kg = self.fin_fraction.map(|f| p.fin_mass_kg * f);
+        PlanarBodies {
+            shoulder_offset_m: 0.5 * p.torso_size_m,
+            torso_mass_kg: p.torso_mass_kg,
+            torso_inertia_kg_m2: box_izz(p.torso_mass_kg, p.torso_size_m, p.torso_size_m),
+            arm_length_m: p.arm_length_m,
+            arm_mass_kg: p.arm_mass_kg,
+            arm_inertia_kg_m2: box_izz(p.arm_mass_kg, p.arm_length_m, p.arm_width_m),
+            fin_length_m,
+            fin_mass_kg,
+            fin_inertia_kg_m2: std::array::from_fn(|k| {
+                box_izz(fin_mass_kg[k], fin_length_m[k], p.fin_thickness_m)
+            }),
+            present: std::array::from_fn(|k| self.arms[k].is_some()),
+        }
+    }
+
+    /// Writes the reduced state's poses and velocities into the rapier bodies that the rest of
+    /// the lab reads (fluid, scene, digest); `mass_changed` also refreshes their mass properties.
+    fn mirror_planar(&mut self, mass_changed: bool) {
+        if !self.reduced() {
+            return;
+        }
+        let poses = planar::poses(&self.planar_bodies(), &self.planar);
+        let bodies = &mut self.physics.bodies;
+        let colliders = &self.physics.colliders;
+        let mut write = |h: RigidBodyHandle, f: &PlanarFrame| {
+            let b = &mut bodies[h];
+            let half = 0.5 * f.yaw_rad;
+            let rot = Quat::from_xyzw(0.0, 0.0, libm::sin(half) as f32, libm::cos(half) as f32);
+            let origin = Vec3::new(f.origin_m[0] as f32, f.origin_m[1] as f32, 0.0);
+            b.set_position(Pose::from_parts(origin, rot), false);
+            if mass_changed {
+                b.recompute_mass_properties_from_colliders(colliders);
+            }
+            let v = f.com_velocity_m_s;
+            b.set_linvel(Vec3::new(v[0] as f32, v[1] as f32, 0.0), false);
+            b.set_angvel(Vec3::new(0.0, 0.0, f.yaw_rate_rad_s as f32), false);
+        };
+        write(self.torso, &poses.torso);
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            write(a.arm, &poses.arms[k]);
+            write(a.fin, &poses.fins[k]);
+        }
+    }
+
+    /// The loads queued on the rapier bodies, per body, as (F_x, F_y, τ_z) at the centre of mass.
+    fn planar_loads(&self) -> PlanarLoads {
+        let bodies = &self.physics.bodies;
+        let read = |h: RigidBodyHandle| {
+            let (f, t) = (bodies[h].user_force(), bodies[h].user_torque());
+            [f.x as f64, f.y as f64, t.z as f64]
+        };
+        let mut loads = PlanarLoads {
+            torso: read(self.torso),
+            ..PlanarLoads::default()
+        };
+        for (k, a) in self.arms.iter().enumerate() {
+            let Some(a) = a else { continue };
+            loads.arms[k] = read(a.arm);
+            loads.fins[k] = read(a.fin);
+        }
+        loads
+    }
+
+    /// One control step of the reduced dynamics: `physics_substeps` steps of dt/n, loads held.
+    fn step_planar(&mut self) {
+        let p = &self.params;
+        let n = p.physics_substeps.max(1);
+        let h_s = crate::sim::DT_S / n as f64;
+        let explicit = p.fin_spring_model == FinSpringModel::Explicit;
+        let joints = PlanarJoints {
+            fin_stiffness_nm_per_rad: if explicit { 0.0 } else { p.fin_stiffness_nm_per_rad },
+            fin_damping_nms: if explicit { 0.0 } else { p.fin_damping_nms },
+            joint_limit_rad: (p.joint_limit_mode == JointLimitMode::Hard)
+                .then_some(p.joint_limit_rad),
+        };
+        let (k_fin, c_fin) = (p.fin_stiffness_nm_per_rad, p.fin_damping_nms);
+        let bodies = self.planar_bodies();
+        let held = self.planar_loads();
+        for _ in 0..n {
+            let mut loads = held;
+            if explicit {
+                for k in 0..N_ARMS {
+                    let (ip, s) = (planar::phi_index(k), &self.planar);
+                    let t = -k_fin * s.q[ip] - c_fin * s.v[ip];
+                    loads.fins[k][2] += t;
+                    loads.arms[k][2] -= t;
+                }
+            }
+            if planar::step(&bodies, &joints, &loads, &mut self.planar, h_s).is_err() {
+                // A singular mass matrix cannot happen for positive masses; if it does, the
+                // world's finiteness check reports the bodies.
+                self.planar.q = [f64::NAN; planar::N_DOF];
+                break;
+            }
+        }
+        self.mirror_planar(false);
     }
 
     /// The parameters it was built with.
@@ -430,9 +562,16 @@ impl Swimmer {
                 self.physics.remove_body(a.fin);
                 self.physics.remove_body(a.arm);
             }
-            (true, None) => self.attach_arm(k),
+            (true, None) => {
+                self.attach_arm(k);
+                for i in [planar::theta_index(k), planar::phi_index(k)] {
+                    self.planar.q[i] = 0.0;
+                    self.planar.v[i] = 0.0;
+                }
+            }
             (_, kept) => self.arms[k] = kept,
         }
+        self.mirror_planar(true);
     }
 
     /// Sets the fin of arm `k` to `fraction` of its full length (0.1 = the paper's damaged fin).
@@ -444,10 +583,26 @@ impl Swimmer {
             a.fin_strips = strips;
             self.physics.bodies[a.fin].set_additional_mass_properties(mp, true);
         }
+        self.mirror_planar(true);
     }
 
     /// Joint and fin states of every arm (zero for a removed arm), each body's yaw read once.
     pub fn arm_states(&self) -> [ArmState; N_ARMS] {
+        if self.reduced() {
+            let (q, v) = (&self.planar.q, &self.planar.v);
+            return std::array::from_fn(|k| {
+                if self.arms[k].is_none() {
+                    return ArmState::default();
+                }
+                let (it, ip) = (planar::theta_index(k), planar::phi_index(k));
+                ArmState {
+                    theta_rad: q[it],
+                    theta_dot_rad_s: v[it],
+                    phi_rad: q[ip],
+                    phi_dot_rad_s: v[ip],
+                }
+            });
+        }
         let bodies = &self.physics.bodies;
         let torso = &bodies[self.torso];
         let (yaw_t, w_t) = (yaw(*torso.rotation()), torso.angvel().z);
@@ -481,6 +636,14 @@ impl Swimmer {
         let Some(a) = &self.arms[k] else {
             return (0.0, 0.0);
         };
+        if self.reduced() {
+            let i = if fin {
+                planar::phi_index(k)
+            } else {
+                planar::theta_index(k)
+            };
+            return (self.planar.q[i], self.planar.v[i]);
+        }
         let (parent, child) = if fin {
             (a.arm, a.fin)
         } else {
@@ -628,6 +791,10 @@ impl Swimmer {
 
     /// Advances the rapier world one step.
     pub fn step_physics(&mut self) {
+        if self.reduced() {
+            self.step_planar();
+            return;
+        }
         let explicit = self.params.fin_spring_model == FinSpringModel::Explicit;
         for _ in 0..self.params.physics_substeps.max(1) {
             let mut spring = [0.0f32; N_ARMS];
