@@ -22,12 +22,13 @@ pub struct ConvergeArgs {
     #[arg(long, default_value_t = 300.0)]
     pub cycles: f64,
     /// A setting to compare, as `label:key=value,key=value` over `swimmer.` keys (repeatable).
-    /// Without any, a built-in list: solver iterations 1–16, PGS and stabilisation iterations,
-    /// warm-starting, soft joints, multibody joints.
+    /// Without any, a built-in list: the reduced-coordinate engine at 1, 2 and 4 sub-steps, and
+    /// rapier at 1, 4 and 16 solver iterations, 1 × 4 sub-steps and multibody hinges.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
-    /// The reference setting, in the same form.
-    #[arg(long, default_value = "it16:solver_iterations=16")]
+    /// The reference setting, in the same form (with `--quadruped`, the default becomes 16 solver
+    /// iterations).
+    #[arg(long, default_value = DEFAULT_REFERENCE)]
     pub reference: String,
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -46,7 +47,7 @@ pub struct ConvergeArgs {
 }
 
 fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
-    let mut list = vec![if args.reference.starts_with("it16:solver_iterations=16") {
+    let mut list = vec![if args.reference == DEFAULT_REFERENCE {
         "it16:solver_iterations=16".to_string()
     } else {
         args.reference.clone()
@@ -85,17 +86,18 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     Ok(())
 }
 
+/// The swimmer's reference: the reduced-coordinate engine at 16 sub-steps of dt/16.
+const DEFAULT_REFERENCE: &str = "sub16:physics_substeps=16";
+
 const BUILTIN: &[&str] = &[
-    "it1:solver_iterations=1",
-    "it2:solver_iterations=2",
-    "it4:solver_iterations=4",
-    "it8:solver_iterations=8",
-    "it1-pgs4:solver_iterations=1,pgs_iterations=4",
-    "it1-stab4:solver_iterations=1,stabilization_iterations=4",
-    "it4-warm:solver_iterations=4,warmstart_joints=true",
-    "it4-soft100:solver_iterations=4,joint_natural_frequency_hz=100",
-    "mb-it1:joint_model=\"multibody\",solver_iterations=1",
-    "mb-it4:joint_model=\"multibody\",solver_iterations=4",
+    "sub1:physics_substeps=1",
+    "sub2:physics_substeps=2",
+    "sub4:physics_substeps=4",
+    "rapier-it1:engine=\"rapier\",solver_iterations=1,physics_substeps=1",
+    "rapier-it4:engine=\"rapier\",solver_iterations=4,physics_substeps=1",
+    "rapier-1x4:engine=\"rapier\",solver_iterations=1,physics_substeps=4",
+    "rapier-it16:engine=\"rapier\",solver_iterations=16,physics_substeps=1",
+    "rapier-mb-it4:engine=\"rapier\",joint_model=\"multibody\",solver_iterations=4,physics_substeps=1",
 ];
 
 struct Setting {

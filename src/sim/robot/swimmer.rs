@@ -126,11 +126,11 @@ pub struct SwimmerParams {
     /// rapier, stable for any fin) or as explicit torques (a check of the motor; needs
     /// sub-steps for a shortened fin, whose damper is stiff).
     pub fin_spring_model: FinSpringModel,
-    /// rapier steps of dt/n per control step of dt, loads held (n = 1: one step); the paper's dt
-    /// is kept for the controller. Default 4 with 1 solver iteration: numerically the same
-    /// scheme as 4 solver iterations (rapier's iterations are sub-steps; results agree to 4–5
-    /// digits over 20 cycles), but native and wasm stay bit-identical, which rapier's own
-    /// sub-stepping (solver_iterations > 1) did not in this build.
+    /// Physics steps of dt/n per control step of dt, loads held (n = 1: one step); the paper's dt
+    /// is kept for the controller. [choice] 1 under `reduced`, which meets the closed-loop
+    /// convergence criterion at 1 (README, "Converged physics"). Under `rapier`, 1 solver
+    /// iteration × 4 sub-steps is the same scheme as 4 solver iterations (agreeing to 4–5 digits)
+    /// but keeps native and wasm bit-identical, which rapier's own sub-stepping did not.
     pub physics_substeps: usize,
     /// Muscle constants.
     pub muscle: MuscleParams,
@@ -164,7 +164,7 @@ impl Default for SwimmerParams {
             warmstart_joints: false,
             joint_natural_frequency_hz: 1.0e6,
             joint_model: JointModel::Impulse,
-            physics_substeps: 4,
+            physics_substeps: 1,
             fin_spring_model: FinSpringModel::Motor,
             muscle: MuscleParams::swimmer(),
             hydro: HydroParams::default(),
