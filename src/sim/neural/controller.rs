@@ -184,7 +184,7 @@ impl Controller {
     /// Performance E = |v̄| (m/s).
     pub fn e(&self) -> f64 {
         let o = self.layout.eval;
-        self.state[o].hypot(self.state[o + 1])
+        libm::hypot(self.state[o], self.state[o + 1])
     }
     /// Desired performance E_d (m/s).
     pub fn e_d(&self) -> f64 {
@@ -451,7 +451,7 @@ impl Controller {
             }
         }
         // Evaluation and feedback bifurcation.
-        let e = y[l.eval].hypot(y[l.eval + 1]);
+        let e = libm::hypot(y[l.eval], y[l.eval + 1]);
         let e_d = y[l.eval + 2];
         out[l.eval] = (inputs.velocity_mps[0] - y[l.eval]) / d.tau_e_s;
         out[l.eval + 1] = (inputs.velocity_mps[1] - y[l.eval + 1]) / d.tau_e_s;
