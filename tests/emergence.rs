@@ -106,7 +106,7 @@ fn a_damaged_fin_starts_a_search_that_settles_on_a_swimming_gait_again() {
         !searching[200..300].iter().any(|&s| s),
         "settled before the damage"
     );
-    // ≥ 0.5 × the fastest settled gait of the README's ten seeds (0.044 m/s).
+    // ≥ 0.5 × the fastest settled gait of the README's ten seeds (0.043 m/s).
     assert!(before > 0.022, "the settled gait is fast: {before} m/s");
     let started = searching[300..310].iter().position(|&s| s);
     assert!(
