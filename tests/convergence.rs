@@ -7,8 +7,8 @@
 //! body at 16 iterations).
 
 use chaoslab::analysis::convergence::{
-    closed_loop, prescribed_strokes, prescribed_strokes_with_fin, relative_error,
-    BOUND_ANTIPHASE, FROG,
+    closed_loop, prescribed_strokes, prescribed_strokes_with_fin, relative_error, BOUND_ANTIPHASE,
+    FROG,
 };
 use chaoslab::sim::robot::swimmer::{SwimmerEngine, SwimmerParams};
 use chaoslab::Scenario;
@@ -85,11 +85,18 @@ fn damaged_fin_bending_converges_at_the_default_and_not_in_rapier() {
     let rms = |p: &SwimmerParams| {
         prescribed_strokes_with_fin(p, BOUND_ANTIPHASE, 2.0, 6, 0.1).fin_bending_rms_rad[3]
     };
-    let (a, b, r4) = (rms(&SwimmerParams::default()), rms(&fine()), rms(&rapier(4)));
+    let (a, b, r4) = (
+        rms(&SwimmerParams::default()),
+        rms(&fine()),
+        rms(&rapier(4)),
+    );
     eprintln!("fin 4 at 10 %: default {a:.4} rad, 16 sub-steps {b:.4}, rapier 4 it. {r4:.4}");
     assert!(relative_error(a, b) < 0.10, "{a} vs {b}");
     // The criterion can fail: rapier's hinge error turns into rotation of the light fin.
-    assert!(relative_error(r4, b) > 0.10, "rapier at 4 iterations: {r4} vs {b}");
+    assert!(
+        relative_error(r4, b) > 0.10,
+        "rapier at 4 iterations: {r4} vs {b}"
+    );
 }
 
 #[test]

@@ -143,8 +143,8 @@ impl BodyJacobian {
     fn accumulate(&self, load: [f64; 3], m: &mut [[f64; N_DOF]; N_DOF], f: &mut [f64; N_DOF]) {
         let cols = &self.cols[..self.n];
         for (a, &(i, li, ai)) in cols.iter().enumerate() {
-            f[i] += dot(li, [load[0], load[1]]) + ai * load[2]
-                - self.mass_kg * dot(li, self.bias_m_s2);
+            f[i] +=
+                dot(li, [load[0], load[1]]) + ai * load[2] - self.mass_kg * dot(li, self.bias_m_s2);
             for &(j, lj, aj) in &cols[a..] {
                 let mij = self.mass_kg * dot(li, lj) + self.inertia_kg_m2 * ai * aj;
                 m[i][j] += mij;
@@ -307,8 +307,12 @@ pub fn step(
         let w_a = w_t + v[it];
         let w_f = w_a + v[ip];
         let half_arm = scale(l.arm, 0.5);
-        let (p_sh, p_arm, p_half, p_fin) =
-            (perp(l.shoulder), perp(l.arm), perp(half_arm), perp(l.fin_com));
+        let (p_sh, p_arm, p_half, p_fin) = (
+            perp(l.shoulder),
+            perp(l.arm),
+            perp(half_arm),
+            perp(l.fin_com),
+        );
         let centripetal_shoulder = scale(l.shoulder, -w_t * w_t);
         let arm = BodyJacobian {
             cols: [
@@ -475,8 +479,18 @@ mod tests {
                 + m * (c[0] * f.com_velocity_m_s[1] - c[1] * f.com_velocity_m_s[0]);
         };
         for k in 0..N_ARMS {
-            push(&p.arms[k], b.arm_mass_kg, b.arm_inertia_kg_m2, 0.5 * b.arm_length_m);
-            push(&p.fins[k], b.fin_mass_kg[k], b.fin_inertia_kg_m2[k], 0.5 * b.fin_length_m[k]);
+            push(
+                &p.arms[k],
+                b.arm_mass_kg,
+                b.arm_inertia_kg_m2,
+                0.5 * b.arm_length_m,
+            );
+            push(
+                &p.fins[k],
+                b.fin_mass_kg[k],
+                b.fin_inertia_kg_m2[k],
+                0.5 * b.fin_length_m[k],
+            );
         }
         let c = p.torso.origin_m;
         ang += b.torso_mass_kg
@@ -563,7 +577,11 @@ mod tests {
         }
         let i_hinge = b.fin_inertia_kg_m2[0] + b.fin_mass_kg[0] * 0.01;
         let period = 2.0 * std::f64::consts::PI * (i_hinge / 0.1).sqrt();
-        let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-        assert!((measured / period - 1.0).abs() < 1e-3, "{measured} vs {period}");
+        let measured =
+            (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        assert!(
+            (measured / period - 1.0).abs() < 1e-3,
+            "{measured} vs {period}"
+        );
     }
 }

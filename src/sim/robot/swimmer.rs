@@ -378,7 +378,11 @@ impl Swimmer {
         let h_s = crate::sim::DT_S / n as f64;
         let explicit = p.fin_spring_model == FinSpringModel::Explicit;
         let joints = PlanarJoints {
-            fin_stiffness_nm_per_rad: if explicit { 0.0 } else { p.fin_stiffness_nm_per_rad },
+            fin_stiffness_nm_per_rad: if explicit {
+                0.0
+            } else {
+                p.fin_stiffness_nm_per_rad
+            },
             fin_damping_nms: if explicit { 0.0 } else { p.fin_damping_nms },
             joint_limit_rad: (p.joint_limit_mode == JointLimitMode::Hard)
                 .then_some(p.joint_limit_rad),
