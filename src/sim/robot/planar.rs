@@ -33,7 +33,7 @@ pub const fn phi_index(k: usize) -> usize {
 pub struct PlanarBodies {
     /// Distance from the torso centre to each shoulder hinge (m).
     pub shoulder_offset_m: f64,
-    /// Torso mass (kg) and yaw inertia about its centre (kg m²).
+    /// Torso mass (kg).
     pub torso_mass_kg: f64,
     /// Torso yaw inertia about its centre (kg m²).
     pub torso_inertia_kg_m2: f64,
