@@ -4,10 +4,10 @@
 //! a CSV of per-run results and a markdown report beside the paper's numbers, with 95 %
 //! intervals.
 //!
-//! Experiments: `table1` (μ fixed at 0: which behaviours the swimmer falls into, with and without
-//! SAM), `fig6` (without vs with chaotic search), `fig10` (SAM vs a fixed sensor gain: how long
-//! the search takes), `fig11` (damaged fin, learning off/on), `fig13` (fin damaged mid-run: how
-//! long recovery takes), `fig15` (quadruped, SAM × learning: how long a gait holds). Runs that
+//! Experiments: `table1` (μ fixed at 0: which behaviours the swimmer falls into with SAM, the
+//! paper's fixed gain 7.4 and the gain matched to SAM's settled one), `fig6` (without vs with chaotic search), `fig10` (SAM vs a fixed sensor gain: how long
+//! the search takes), `fig11` (damaged fin, learning off/on), `fig13` (fin 4 damaged 200 cycles
+//! after a settle on a fast gait: whether the search restarts and how soon it re-settles), `fig15` (quadruped, SAM × learning: how long a gait holds). Runs that
 //! only need their settled behaviour stop once μ has stayed 0 for [`STOP_AFTER_MU0_CYCLES`].
 
 use std::collections::BTreeSet;
@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::figures::{self, RunTrace, TimesOfRuns};
-use crate::analysis::summary::{RunSummary, RunTracker};
+use crate::analysis::summary::{RunSummary, RunTracker, SETTLE_CYCLES};
 use crate::sim::error::BlowUp;
 use crate::World;
 
@@ -38,7 +38,8 @@ pub enum Which {
     /// Swimmer with fin 4 at 10 %: μ fixed at 0 (what is stable), and search with learning
     /// off/on (what it settles on).
     Fig11,
-    /// Swimmer whose fin 4 is shortened at cycle 600: how long recovery takes.
+    /// Swimmer whose fin 4 is shortened 200 cycles after a settle on a fast gait: how often
+    /// and how soon it re-settles.
     Fig13,
     /// Quadruped: SAM off/on × learning off/on; how long each settled gait holds.
     Fig15,
@@ -46,8 +47,44 @@ pub enum Which {
 
 /// Cycles of μ = 0 after which a run that only needs its settled behaviour stops.
 pub const STOP_AFTER_MU0_CYCLES: f64 = 200.0;
-/// Cycle at which fig13 damages fin 4.
-pub const FIG13_DAMAGE_CYCLE: f64 = 600.0;
+/// fig13 damages fin 4 once a μ = 0 stretch has lasted this long (cycles): 200 cycles after the
+/// settle (issue 12).
+pub const FIG13_AFTER_SETTLE_CYCLES: f64 = 200.0;
+/// The fastest gait of the ten-seed lab table (seeds 1–10, README): fig13 damages only a gait at
+/// least half as fast (m/s).
+pub const FIG13_FASTEST_MPS: f64 = 0.0434;
+/// Cycles watched after fig13's damage: a re-settle must start within
+/// [`FIG13_RECOVER_WITHIN_CYCLES`] and then last 100 cycles.
+pub const FIG13_WATCH_CYCLES: f64 = 600.0;
+/// A re-settle that starts within this many cycles of the damage counts as recovered.
+pub const FIG13_RECOVER_WITHIN_CYCLES: f64 = 500.0;
+/// The sensor gain matched to the swimmer's settled SAM gain: e^A with A = 2.03, the median log
+/// gain of intact fins at μ = 0 (EXPERIMENTS.md, Stage 2 rerun).
+pub const MATCHED_SENSOR_GAIN: f64 = 7.61;
+
+/// A damage applied once the run has settled on a fast enough gait, instead of at a fixed cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct SettleDamage {
+    /// The damage.
+    pub damage: crate::scenario::Damage,
+    /// Cycles a μ = 0 stretch must have lasted.
+    pub after_mu0_cycles: f64,
+    /// The mean speed over that stretch's last 100 cycles must be at least this (m/s).
+    pub min_speed_mps: f64,
+    /// Cycles watched after the damage; the run stops then, or once re-settled.
+    pub watch_cycles: f64,
+}
+
+/// What happened around a [`SettleDamage`].
+#[derive(Debug, Clone, Copy, Default)]
+struct DamageOutcome {
+    /// Cycle of the damage, if it came.
+    damage_cycle: Option<f64>,
+    /// First per-cycle check after the damage that found μ ≠ 0 (or a new μ = 0 stretch).
+    rose_cycle: Option<f64>,
+    /// Cycles from the damage to the start of the first 100-cycle μ = 0 stretch after μ rose.
+    recovery_cycles: Option<f64>,
+}
 
 /// One condition of an experiment.
 #[derive(Debug, Clone)]
@@ -62,6 +99,8 @@ pub struct Condition {
     pub stop_after_mu0: Option<(f64, f64)>,
     /// Cycles per run for this condition, instead of the experiment's.
     pub cycles: Option<f64>,
+    /// A damage triggered by a settle on a fast gait (fig13).
+    pub after_settle: Option<SettleDamage>,
 }
 
 fn cond(
@@ -76,6 +115,7 @@ fn cond(
         sets: sets.iter().map(|s| s.to_string()).collect(),
         stop_after_mu0: stop,
         cycles: None,
+        after_settle: None,
     }
 }
 
@@ -113,6 +153,16 @@ impl Which {
                     ],
                     None,
                 ),
+                Condition {
+                    sets: vec![
+                        mu0[0].to_string(),
+                        mu0[1].to_string(),
+                        "controller.learning=false".to_string(),
+                        "controller.sam=false".to_string(),
+                        format!("controller.fixed_sensor_gain={MATCHED_SENSOR_GAIN}"),
+                    ],
+                    ..cond("mu0_matched_gain", "swimmer", &[], None)
+                },
             ],
             Which::Fig6 => vec![
                 Condition {
@@ -153,12 +203,18 @@ impl Which {
                 ),
                 cond("damaged_learning_on", "swimmer-damaged-fin", &[], settle),
             ],
-            Which::Fig13 => vec![cond(
-                "fin4_damaged_at_600",
-                "swimmer",
-                &["events=[{at_cycle=600.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}]"],
-                Some((STOP_AFTER_MU0_CYCLES, FIG13_DAMAGE_CYCLE)),
-            )],
+            Which::Fig13 => vec![Condition {
+                after_settle: Some(SettleDamage {
+                    damage: crate::scenario::Damage::ShortenFin {
+                        arm: 4,
+                        fraction: 0.1,
+                    },
+                    after_mu0_cycles: FIG13_AFTER_SETTLE_CYCLES,
+                    min_speed_mps: 0.5 * FIG13_FASTEST_MPS,
+                    watch_cycles: FIG13_WATCH_CYCLES,
+                }),
+                ..cond("fin4_damaged_after_settle", "swimmer", &[], None)
+            }],
             Which::Fig15 => FIG15_CONDITIONS
                 .iter()
                 .map(|&(name, sam, learning)| Condition {
@@ -170,6 +226,7 @@ impl Which {
                     ],
                     stop_after_mu0: None,
                     cycles: None,
+                    after_settle: None,
                 })
                 .collect(),
         }
@@ -181,7 +238,8 @@ impl Which {
             Which::Table1 => 300.0,
             Which::Fig6 | Which::Fig11 => 1500.0,
             Which::Fig10 | Which::Fig15 => 3000.0,
-            Which::Fig13 => 2000.0,
+            // A settle by ≈ 2000 cycles, 200 more before the damage, 600 watched after it.
+            Which::Fig13 => 2800.0,
         }
     }
 
@@ -261,8 +319,16 @@ pub struct RunRecord {
     pub condition: String,
     /// The run's summary.
     pub summary: RunSummary,
-    /// Mid-run damage only: cycles from the damage to the start of the μ = 0 stretch that
-    /// ended the run (null if it never re-settled).
+    /// Mid-run damage only: the cycle of the damage (null if it never came: no settle on a
+    /// fast enough gait in time).
+    #[serde(default)]
+    pub damage_cycle: Option<f64>,
+    /// Mid-run damage only: whether μ left 0 within 100 cycles of the damage (the search
+    /// restarted).
+    #[serde(default)]
+    pub searched_within_100: Option<bool>,
+    /// Mid-run damage only: cycles from the damage to the start of the first 100-cycle μ = 0
+    /// stretch after μ left 0 (null if it never re-settled while watched).
     #[serde(default)]
     pub recovery_cycles: Option<f64>,
     /// Mid-run damage only: mean speed over the 100 cycles before the damage (m/s).
@@ -421,22 +487,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         out += "\n";
     }
     if which == Which::Fig13 {
-        let rec: Vec<f64> = records.iter().filter_map(|r| r.recovery_cycles).collect();
-        let before: Vec<f64> = records.iter().filter_map(|r| r.speed_before_mps).collect();
-        let after: Vec<f64> = records.iter().filter_map(|r| r.speed_after_mps).collect();
-        let fmt = |v: &[f64]| {
-            median_ci(v).map_or("—".to_string(), |(m, a, b)| {
-                format!("{m:.4} [{a:.4}, {b:.4}]")
-            })
-        };
-        out += &format!(
-            "\nRecovered (μ = 0 again for {STOP_AFTER_MU0_CYCLES} cycles after the damage at cycle {FIG13_DAMAGE_CYCLE}): {} of {} runs; median recovery {} cycles; median speed before {} m/s, after {} m/s.\n",
-            rec.len(),
-            records.len(),
-            median_ci(&rec).map_or("—".to_string(), |(m, a, b)| format!("{m:.0} [{a:.0}, {b:.0}]")),
-            fmt(&before),
-            fmt(&after)
-        );
+        out += &fig13_report(records);
     }
     if which == Which::Fig15 {
         out += "\n";
@@ -448,6 +499,8 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         .any(|c| c.stop_after_mu0.is_some())
     {
         format!("at most {cycles} cycles (conditions that only need the settled behaviour stop after {STOP_AFTER_MU0_CYCLES} cycles of μ = 0)")
+    } else if which.conditions().iter().any(|c| c.after_settle.is_some()) {
+        format!("at most {cycles} cycles (a damaged run stops once re-settled for {SETTLE_CYCLES} cycles or {FIG13_WATCH_CYCLES} cycles after the damage; an undamaged one {FIG13_WATCH_CYCLES} cycles before the end)")
     } else {
         format!("{cycles} cycles, none stopped early")
     };
@@ -462,14 +515,66 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
     out
 }
 
+/// fig13's recovery table: of the runs that were damaged, how many restarted the search and how
+/// many re-settled within [`FIG13_RECOVER_WITHIN_CYCLES`].
+pub fn fig13_report(records: &[RunRecord]) -> String {
+    let damaged: Vec<&RunRecord> = records.iter().filter(|r| r.damage_cycle.is_some()).collect();
+    let n = damaged.len();
+    let share = |k: usize| {
+        let (lo, hi) = wilson(k, n);
+        format!("{k} of {n} ({:.0}–{:.0} %)", 100.0 * lo, 100.0 * hi)
+    };
+    let searched = damaged
+        .iter()
+        .filter(|r| r.searched_within_100 == Some(true))
+        .count();
+    let rec: Vec<f64> = damaged.iter().filter_map(|r| r.recovery_cycles).collect();
+    let within = rec
+        .iter()
+        .filter(|&&c| c <= FIG13_RECOVER_WITHIN_CYCLES)
+        .count();
+    let col = |f: fn(&RunRecord) -> Option<f64>| -> Vec<f64> {
+        damaged.iter().filter_map(|r| f(r)).collect()
+    };
+    let fmt = |v: &[f64], p: usize| {
+        median_ci(v).map_or("—".to_string(), |(m, a, b)| {
+            format!("{m:.p$} [{a:.p$}, {b:.p$}]")
+        })
+    };
+    let before = col(|r| r.speed_before_mps);
+    let after = col(|r| r.speed_after_mps);
+    let at = col(|r| r.damage_cycle);
+    format!(
+        "\nDamage (fin 4 to 10 %) once a μ = 0 stretch has lasted {FIG13_AFTER_SETTLE_CYCLES} cycles on a gait of ≥ {:.4} m/s (half the fastest, {FIG13_FASTEST_MPS} m/s), if that happens by {FIG13_WATCH_CYCLES} cycles before the end:\n\n\
+         | quantity | value |\n|---|---|\n\
+         | runs damaged | {} |\n\
+         | damage cycle, median [95 % CI] | {} |\n\
+         | search restarted (μ ≠ 0) within 100 cycles | {} |\n\
+         | re-settled (100 cycles of μ = 0 after μ left 0) within {FIG13_RECOVER_WITHIN_CYCLES} cycles | {} |\n\
+         | re-settled while watched ({FIG13_WATCH_CYCLES} cycles) | {} |\n\
+         | cycles from damage to re-settle, median [95 % CI] | {} |\n\
+         | speed over the 100 cycles before the damage, m/s | {} |\n\
+         | speed over the last 100 cycles, m/s | {} |\n",
+        0.5 * FIG13_FASTEST_MPS,
+        share(n).replace(&format!(" of {n}"), &format!(" of {}", records.len())),
+        fmt(&at, 0),
+        share(searched),
+        share(within),
+        share(rec.len()),
+        fmt(&rec, 0),
+        fmt(&before, 4),
+        fmt(&after, 4),
+    )
+}
+
 /// The per-run CSV.
 pub fn csv(records: &[RunRecord]) -> String {
-    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,mu_zero_fraction,longest_mu_zero_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,recovery_cycles,speed_before_mps,speed_after_mps\n");
+    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,mu_zero_fraction,longest_mu_zero_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,damage_cycle,searched_within_100,recovery_cycles,speed_before_mps,speed_after_mps\n");
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
     for r in records {
         let s = &r.summary;
         out += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.condition,
             s.seed,
             s.cycles,
@@ -485,6 +590,8 @@ pub fn csv(records: &[RunRecord]) -> String {
             o(s.phase_diffs_pi[0]),
             o(s.phase_diffs_pi[1]),
             o(s.phase_diffs_pi[2]),
+            o(r.damage_cycle),
+            r.searched_within_100.map_or(String::new(), |b| b.to_string()),
             o(r.recovery_cycles),
             o(r.speed_before_mps),
             o(r.speed_after_mps),
@@ -556,39 +663,98 @@ fn simulate_condition(
     seed: u64,
     cycles: f64,
     each_step: impl FnMut(&World, u64) -> Result<()>,
-) -> Result<(World, RunTracker, Option<BlowUp>)> {
-    let scenario = super::load_scenario(
-        c.scenario,
-        Some(seed),
-        Some(c.cycles.unwrap_or(cycles)),
-        &c.sets,
-    )?;
+) -> Result<(World, RunTracker, Option<BlowUp>, DamageOutcome)> {
+    let cap = c.cycles.unwrap_or(cycles);
+    let scenario = super::load_scenario(c.scenario, Some(seed), Some(cap), &c.sets)?;
     let mut world = World::new(&scenario);
     let stop = c.stop_after_mu0;
+    let trigger = c.after_settle;
+    let mut outcome = DamageOutcome::default();
+    let cycle_s = scenario.controller.cycle_s();
     let (tracker, error) = super::run::simulate_until(
         &mut world,
-        |t| {
+        |w, t| {
+            let now = t.last_cycle();
+            if let Some(sd) = trigger {
+                return settle_damage_check(&sd, &mut outcome, w, t, cap, cycle_s);
+            }
             stop.is_some_and(|(len, not_before)| {
                 t.zero_since()
-                    .is_some_and(|since| since >= not_before && t.last_cycle() - since >= len)
+                    .is_some_and(|since| since >= not_before && now - since >= len)
             })
         },
         each_step,
     )?;
-    Ok((world, tracker, error))
+    Ok((world, tracker, error, outcome))
+}
+
+/// The once-per-cycle rule of a [`SettleDamage`]: damages the body when a μ = 0 stretch has
+/// lasted `after_mu0_cycles` on a fast enough gait (and enough of the run is left to watch),
+/// then watches for μ leaving 0 and for the next settle. Returns true to stop the run.
+fn settle_damage_check(
+    sd: &SettleDamage,
+    outcome: &mut DamageOutcome,
+    world: &mut World,
+    t: &RunTracker,
+    cap_cycles: f64,
+    cycle_s: f64,
+) -> bool {
+    let now = t.last_cycle();
+    let Some(d) = outcome.damage_cycle else {
+        if now > cap_cycles - sd.watch_cycles {
+            return true; // too late to damage and still watch the recovery
+        }
+        let fast = t.zero_since().is_some_and(|since| {
+            let whole = now.floor() as usize;
+            now - since >= sd.after_mu0_cycles
+                && t.mean_speed_between(whole.saturating_sub(100), whole, cycle_s)
+                    .is_some_and(|v| v >= sd.min_speed_mps)
+        });
+        if fast {
+            world.apply(&crate::sim::world::Command::Damage(sd.damage));
+            outcome.damage_cycle = Some(now);
+        }
+        return false;
+    };
+    if outcome.rose_cycle.is_none() && t.zero_since().is_none_or(|since| since > d) {
+        outcome.rose_cycle = Some(now);
+    }
+    if outcome.rose_cycle.is_some() {
+        if let Some(since) = t.zero_since() {
+            if now - since >= SETTLE_CYCLES {
+                outcome.recovery_cycles = Some(since - d);
+                return true;
+            }
+        }
+    }
+    now - d >= sd.watch_cycles
 }
 
 /// One run of a condition.
 fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
-    let (world, tracker, error) = simulate_condition(c, seed, cycles, |_, _| Ok(()))?;
+    let (world, tracker, error, outcome) = simulate_condition(c, seed, cycles, |_, _| Ok(()))?;
     let summary = super::run::summarize(&world, &tracker, error.as_ref());
     let mut record = RunRecord {
         condition: c.name.to_string(),
         summary,
+        damage_cycle: None,
+        searched_within_100: None,
         recovery_cycles: None,
         speed_before_mps: None,
         speed_after_mps: None,
     };
+    if c.after_settle.is_some() {
+        let cycle_s = world.scenario().controller.cycle_s();
+        if let Some(d) = outcome.damage_cycle {
+            let d_whole = d.floor() as usize;
+            record.damage_cycle = Some(d);
+            record.searched_within_100 = Some(outcome.rose_cycle.is_some_and(|r| r - d <= 100.0));
+            record.recovery_cycles = outcome.recovery_cycles;
+            record.speed_before_mps =
+                tracker.mean_speed_between(d_whole.saturating_sub(100), d_whole, cycle_s);
+            record.speed_after_mps = Some(tracker.mean_speed_last(100, cycle_s));
+        }
+    }
     if let Some((len, not_before)) = c.stop_after_mu0.filter(|&(_, nb)| nb > 0.0) {
         let cycle_s = world.scenario().controller.cycle_s();
         let d = not_before as usize;
@@ -607,7 +773,7 @@ pub const TRACE_SAMPLES_PER_CYCLE: usize = 16;
 
 /// Re-simulates one run of a condition (bit for bit the run of its record, if the same build
 /// made it) and records its trace for the figures; also returns the final state's digest.
-pub fn trace_run(c: &Condition, seed: u64, cycles: f64) -> Result<(RunTrace, String)> {
+pub fn trace_run(c: &Condition, seed: u64, cycles: f64) -> Result<(RunTrace, String, Option<f64>)> {
     let m = TRACE_SAMPLES_PER_CYCLE;
     let mut trace = RunTrace {
         samples_per_cycle: m,
@@ -615,7 +781,7 @@ pub fn trace_run(c: &Condition, seed: u64, cycles: f64) -> Result<(RunTrace, Str
     };
     let mut next_sample = 1.0;
     let mut next_cycle = 1.0;
-    let (world, tracker, _) = simulate_condition(c, seed, cycles, |w, _| {
+    let (world, tracker, _, outcome) = simulate_condition(c, seed, cycles, |w, _| {
         let cycle = w.cycle();
         while cycle * m as f64 >= next_sample {
             trace.theta_rad.push(w.limb_angles());
@@ -633,7 +799,7 @@ pub fn trace_run(c: &Condition, seed: u64, cycles: f64) -> Result<(RunTrace, Str
         .windows(2)
         .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]) / cycle_s)
         .collect();
-    Ok((trace, world.digest()))
+    Ok((trace, world.digest(), outcome.damage_cycle))
 }
 
 /// Writes the experiment's figures into `out_dir` (re-simulating the first seed of a condition
@@ -719,36 +885,41 @@ pub fn write_figures(
         Which::Fig11 | Which::Fig13 | Which::Fig15 => present.clone(),
         _ => Vec::new(),
     };
-    let traces: Vec<(String, u64, RunTrace)> = traced
+    let traces: Vec<(String, u64, RunTrace, Option<f64>)> = traced
         .par_iter()
         .map(|c| {
-            let first = runs_of(records, c.name)
-                .into_iter()
-                .min_by_key(|r| r.summary.seed);
+            // fig13: the first seed that was damaged, if any.
+            let runs = runs_of(records, c.name);
+            let first = runs
+                .iter()
+                .copied()
+                .filter(|r| c.after_settle.is_none() || r.damage_cycle.is_some())
+                .min_by_key(|r| r.summary.seed)
+                .or_else(|| runs.iter().copied().min_by_key(|r| r.summary.seed));
             let seed = first.map_or(1, |r| r.summary.seed);
-            let (trace, digest) = trace_run(c, seed, cycles)?;
+            let (trace, digest, damage_cycle) = trace_run(c, seed, cycles)?;
             if first.is_some_and(|r| r.summary.digest != digest) {
                 eprintln!(
                     "warning: {} seed {seed} re-simulated for its trace ends in another state than its record in runs.jsonl (made by another build?): the trace figures show the re-simulated run",
                     c.name
                 );
             }
-            Ok((c.name.to_string(), seed, trace))
+            Ok((c.name.to_string(), seed, trace, damage_cycle))
         })
         .collect::<Result<_>>()?;
-    let mark = (which == Which::Fig13).then_some(FIG13_DAMAGE_CYCLE);
-    for (name, seed, t) in &traces {
+    let mark = traces.iter().find_map(|t| t.3);
+    for (name, seed, t, damage_cycle) in &traces {
         figures::phase_trace(
             &put(&format!("phase_{name}.png")),
             &title(&format!("{name}, seed {seed}: phase differences")),
             t,
-            mark,
+            *damage_cycle,
         )?;
     }
     if !traces.is_empty() {
         let lines: Vec<(String, RunTrace)> = traces
             .iter()
-            .map(|(n, s, t)| (format!("{n}, seed {s}"), t.clone()))
+            .map(|(n, s, t, _)| (format!("{n}, seed {s}"), t.clone()))
             .collect();
         figures::speed_traces(
             &put("speed.png"),

@@ -94,14 +94,15 @@ pub fn simulate(
     world: &mut World,
     each_step: impl FnMut(&World, u64) -> Result<()>,
 ) -> Result<(RunTracker, Option<BlowUp>)> {
-    simulate_until(world, |_| false, each_step)
+    simulate_until(world, |_, _| false, each_step)
 }
 
-/// As [`simulate`], but also stops after the first whole step at which `stop(tracker)` holds
-/// (checked once per cycle), e.g. once μ has stayed 0 long enough.
+/// As [`simulate`], but once per cycle calls `per_cycle(world, tracker)`, which may apply
+/// commands to the world (an experiment's state-triggered damage) and stops the run when it
+/// returns true, e.g. once μ has stayed 0 long enough.
 pub fn simulate_until(
     world: &mut World,
-    stop: impl Fn(&RunTracker) -> bool,
+    mut per_cycle: impl FnMut(&mut World, &RunTracker) -> bool,
     mut each_step: impl FnMut(&World, u64) -> Result<()>,
 ) -> Result<(RunTracker, Option<BlowUp>)> {
     let s = world.scenario();
@@ -109,7 +110,7 @@ pub fn simulate_until(
     let steps_per_cycle = (s.controller.cycle_s() / DT_S).round().max(1.0) as u64;
     let mut tracker = RunTracker::default();
     for i in 0..total_steps {
-        if i % steps_per_cycle == 0 && i > 0 && stop(&tracker) {
+        if i % steps_per_cycle == 0 && i > 0 && per_cycle(world, &tracker) {
             break;
         }
         if let Err(e) = world.step() {
