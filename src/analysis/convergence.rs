@@ -148,6 +148,9 @@ pub struct ClosedLoopOutcome {
     pub locking_index: [f64; 2],
     /// Circular mean of the per-cycle phase difference 1–3 and 2–4 (units of π, 0…2).
     pub opposite_phase_pi: [f64; 2],
+    /// Quadruped only: the largest excess of any joint's |θ| over its range, over the whole
+    /// run (rad, 0 if none; 0 for the swimmer).
+    pub max_limit_excess_rad: f64,
     /// Steps taken.
     pub steps: u64,
 }
@@ -182,9 +185,21 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
     let mut max_theta = 0.0f64;
     let sample_every = (cycle_s / DT_S / 16.0).round().max(1.0) as u64;
     let mut thetas: Vec<[f64; 4]> = Vec::new();
+    let mut excess = 0.0f64;
     for i in 0..total {
         world.step()?;
         tracker.observe(&world);
+        if let Some(q) = world.body().as_quadruped() {
+            let p = q.params();
+            for j in 0..crate::sim::robot::quadruped::N_JOINTS {
+                let limit = if j % 2 == 0 {
+                    p.hip_limit_rad
+                } else {
+                    p.knee_limit_rad
+                };
+                excess = excess.max(q.joint(j).0.abs() - limit);
+            }
+        }
         if i >= from {
             if let Some(s) = world.body().as_swimmer() {
                 for (k, v) in sq.iter_mut().enumerate() {
@@ -217,6 +232,7 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
         sam_gain: std::array::from_fn(|k| c.sam_a(2 * k).exp()),
         locking_index: [li13, li24],
         opposite_phase_pi: [m13, m24],
+        max_limit_excess_rad: excess,
         steps: world.step_index(),
     })
 }

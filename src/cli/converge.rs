@@ -83,6 +83,88 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
             o.max_limit_excess_rad
         );
     }
+    if args.prescribed_only {
+        return Ok(());
+    }
+    anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
+    anyhow::ensure!(
+        args.cycles >= 110.0 && args.cycles <= 1e5,
+        "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
+        args.cycles
+    );
+    println!(
+        "\nClosed loop (μ = 0, SAM on, search and learning off; {} cycles, last 100 measured), seeds {:?}:\n",
+        args.cycles, args.seeds
+    );
+    println!(
+        "| setting | steps/s | speed per seed, m/s (rel. to {}) | median |rel.| | hip phases 1–2, 1–3, 1–4 (π) per seed | max joint-range excess (rad) |",
+        list[0].split(':').next().unwrap_or("")
+    );
+    println!("|---|---|---|---|---|---|");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()?;
+    let mut reference: Option<Vec<f64>> = None;
+    for text in &list {
+        let setting = parse_setting_with(text, "quadruped.")?;
+        let mut sets = args.sets.clone();
+        sets.extend(setting.sets.iter().cloned());
+        sets.extend(
+            [
+                "controller.search=false",
+                "controller.mu_fixed=0.0",
+                "controller.learning=false",
+            ]
+            .map(String::from),
+        );
+        let started = Instant::now();
+        let outs: Vec<(ClosedLoopOutcome, f64)> = pool.install(|| {
+            args.seeds
+                .par_iter()
+                .map(|&seed| -> Result<(ClosedLoopOutcome, f64)> {
+                    let s = super::load_scenario("quadruped", Some(seed), Some(args.cycles), &sets)
+                        .with_context(|| format!("setting `{}`", setting.label))?;
+                    let o = convergence::closed_loop(&s, 100)?;
+                    let e = o.max_limit_excess_rad;
+                    Ok((o, e))
+                })
+                .collect::<Result<_>>()
+        })?;
+        let steps: u64 = outs.iter().map(|(o, _)| o.steps).sum();
+        let speeds: Vec<f64> = outs.iter().map(|(o, _)| o.mean_speed_mps).collect();
+        let r = reference.get_or_insert_with(|| speeds.clone()).clone();
+        let mut rel: Vec<f64> = speeds
+            .iter()
+            .zip(&r)
+            .map(|(v, r)| convergence::relative_error(*v, *r))
+            .collect();
+        rel.sort_by(f64::total_cmp);
+        let median = if rel.len() % 2 == 1 {
+            rel[rel.len() / 2]
+        } else {
+            0.5 * (rel[rel.len() / 2 - 1] + rel[rel.len() / 2])
+        };
+        let per_seed = speeds
+            .iter()
+            .zip(&r)
+            .map(|(v, r)| format!("{v:.4} ({:+.1} %)", 100.0 * (v / r - 1.0)))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let hips = outs
+            .iter()
+            .map(|(o, _)| phases(o))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let excess = outs.iter().map(|(_, e)| *e).fold(0.0, f64::max);
+        println!(
+            "| {} | {:.0} | {per_seed} | {:.1} % | {hips} | {excess:.3} |",
+            setting.label,
+            steps as f64 * pool.current_num_threads().min(args.seeds.len()) as f64
+                / started.elapsed().as_secs_f64().max(1e-9)
+                / args.seeds.len() as f64,
+            100.0 * median
+        );
+    }
     Ok(())
 }
 
