@@ -1042,3 +1042,37 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// fig13's protocol on seed 10 (not a confirmation seed): the damage comes once a μ = 0
+    /// stretch on a fast gait has lasted 200 cycles, the search restarts, and the run stops once
+    /// the next stretch has lasted 100 cycles.
+    #[test]
+    fn fig13_damages_200_cycles_after_a_fast_settle_and_stops_once_resettled() {
+        let c = &Which::Fig13.conditions()[0];
+        let r = run_one(c, 10, Which::Fig13.default_cycles()).expect("run");
+        let settled = r.summary.settled_cycle.expect("settles before the damage");
+        let d = r.damage_cycle.expect("damaged");
+        assert!(
+            (d - (settled + FIG13_AFTER_SETTLE_CYCLES)).abs() <= 1.5,
+            "settled at {settled}, damaged at {d}"
+        );
+        let before = r.speed_before_mps.expect("speed before");
+        assert!(before >= 0.5 * FIG13_FASTEST_MPS, "{before} m/s");
+        assert_eq!(r.searched_within_100, Some(true));
+        let rec = r.recovery_cycles.expect("re-settles");
+        assert!(rec > 0.0 && rec <= FIG13_RECOVER_WITHIN_CYCLES, "{rec}");
+        assert!(
+            (r.summary.cycles - (d + rec + SETTLE_CYCLES)).abs() <= 1.5,
+            "stopped at {} (damage {d}, re-settle {rec} after it)",
+            r.summary.cycles
+        );
+        // A run whose damage could not be watched for long enough is never damaged.
+        let short = run_one(c, 10, FIG13_WATCH_CYCLES + 100.0).expect("run");
+        assert_eq!(short.damage_cycle, None);
+        assert!(short.summary.cycles <= 101.5, "{}", short.summary.cycles);
+    }
+}
