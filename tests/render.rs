@@ -15,8 +15,10 @@ use chaoslab::{Scenario, World};
 const W: u32 = 240;
 const H: u32 = 180;
 
-fn renderer() -> Renderer {
-    Renderer::headless().unwrap_or_else(|e| panic!("{e}"))
+/// The headless renderer, or `None` (one loud SKIPPED line) on a machine without an adapter;
+/// CI sets `CHAOSLAB_REQUIRE_ADAPTER`, which turns that into a failure.
+fn renderer(test: &str) -> Option<Renderer> {
+    Renderer::headless_or_skip(&format!("tests/render.rs {test}"))
 }
 
 fn world(name: &str, cycles: f64) -> World {
@@ -83,7 +85,9 @@ fn yellow_pixels(rgba: &[u8]) -> usize {
 
 #[test]
 fn swimmer_matches_the_reference_image() {
-    let r = renderer();
+    let Some(r) = renderer("swimmer_matches_the_reference_image") else {
+        return;
+    };
     let rgba = shot(&r, &world("swimmer", 2.0));
     // Not a blank frame: the torso, arms and fins cover part of the image.
     let distinct: std::collections::BTreeSet<[u8; 4]> =
@@ -94,7 +98,9 @@ fn swimmer_matches_the_reference_image() {
 
 #[test]
 fn quadruped_matches_the_reference_image() {
-    let r = renderer();
+    let Some(r) = renderer("quadruped_matches_the_reference_image") else {
+        return;
+    };
     check_snapshot(
         "quadruped-seed1-cycle2",
         &shot(&r, &world("quadruped", 2.0)),
@@ -103,7 +109,9 @@ fn quadruped_matches_the_reference_image() {
 
 #[test]
 fn damaged_fin_renders_shorter() {
-    let r = renderer();
+    let Some(r) = renderer("damaged_fin_renders_shorter") else {
+        return;
+    };
     let whole = yellow_pixels(&shot(&r, &world("swimmer", 0.0)));
     let damaged = yellow_pixels(&shot(&r, &world("swimmer-damaged-fin", 0.0)));
     eprintln!("fin-4 colour pixels: whole {whole}, damaged {damaged}");
@@ -138,7 +146,9 @@ fn pixels_like(rgba: &[u8], colour: [f32; 4]) -> usize {
 #[test]
 fn overlays_draw_the_loads_and_the_trail() {
     use chaoslab::render::{Overlays, TORQUE_COLOUR};
-    let mut r = renderer();
+    let Some(mut r) = renderer("overlays_draw_the_loads_and_the_trail") else {
+        return;
+    };
     let w = world("quadruped", 3.0);
     r.overlays = Overlays {
         trail: false,

@@ -9,7 +9,10 @@ use chaoslab::Scenario;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 
-fn harness() -> Harness<'static, LabApp> {
+/// The lab app in a kittest harness on the wgpu adapter, or `None` (one loud SKIPPED line) on a
+/// machine without one; CI sets `CHAOSLAB_REQUIRE_ADAPTER`, which turns that into a failure.
+fn harness(test: &str) -> Option<Harness<'static, LabApp>> {
+    chaoslab::render::Renderer::headless_or_skip(&format!("tests/ui.rs {test}"))?;
     let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
     let scenario = Scenario::parse(text, "swimmer", &[]).expect("valid");
     let mut h = Harness::builder()
@@ -18,7 +21,7 @@ fn harness() -> Harness<'static, LabApp> {
         .build_eframe(move |_cc| LabApp::new(scenario));
     h.state_mut().driver.paused = true;
     h.run_steps(3);
-    h
+    Some(h)
 }
 
 fn fin4(h: &Harness<'_, LabApp>) -> f64 {
@@ -32,7 +35,9 @@ fn fin4(h: &Harness<'_, LabApp>) -> f64 {
 
 #[test]
 fn damage_toggle_shortens_the_fin() {
-    let mut h = harness();
+    let Some(mut h) = harness("damage_toggle_shortens_the_fin") else {
+        return;
+    };
     assert_eq!(fin4(&h), 1.0);
     h.query_all_by_label("fin 10 %")
         .nth(3)
@@ -45,7 +50,9 @@ fn damage_toggle_shortens_the_fin() {
 
 #[test]
 fn clicking_the_fin_in_the_view_damages_it() {
-    let mut h = harness();
+    let Some(mut h) = harness("clicking_the_fin_in_the_view_damages_it") else {
+        return;
+    };
     let rect = h.state().view_rect.expect("the 3D view was drawn");
     // Project fin 4's centre to the screen with the app's own camera.
     let scene = h.state().world.scene();
@@ -81,7 +88,9 @@ fn clicking_the_fin_in_the_view_damages_it() {
 
 #[test]
 fn mu_c_slider_changes_the_controller() {
-    let mut h = harness();
+    let Some(mut h) = harness("mu_c_slider_changes_the_controller") else {
+        return;
+    };
     let before = h.state().world.controller().params().mu_c;
     // The slider and its value box share the label: the slider is the wider of the two.
     let rect = h
@@ -101,7 +110,9 @@ fn mu_c_slider_changes_the_controller() {
 
 #[test]
 fn plot_window_and_overlays_are_selectable() {
-    let mut h = harness();
+    let Some(mut h) = harness("plot_window_and_overlays_are_selectable") else {
+        return;
+    };
     assert_eq!(h.state().window_cycles, Some(200.0));
     h.get_by_label("50 cycles").click();
     h.run_steps(2);
@@ -135,7 +146,9 @@ fn fast_forward_gives_the_simulation_most_of_each_frame() {
 
 #[test]
 fn right_drag_pans_the_camera_and_stops_following() {
-    let mut h = harness();
+    let Some(mut h) = harness("right_drag_pans_the_camera_and_stops_following") else {
+        return;
+    };
     let rect = h.state().view_rect.expect("the 3D view was drawn");
     let before = h.state().camera.target;
     assert!(h.state().follow);

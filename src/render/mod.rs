@@ -18,6 +18,9 @@ use crate::sim::scene::{LoadKind, Part, Scene, Shape};
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// Set (to anything) to make a missing GPU adapter fail GPU tests instead of skipping them.
+pub const REQUIRE_ADAPTER_VAR: &str = "CHAOSLAB_REQUIRE_ADAPTER";
+
 /// Why rendering could not happen.
 #[derive(Debug, Error)]
 pub enum RenderError {
@@ -244,6 +247,26 @@ impl Renderer {
             return Ok(Self::new(device, queue, COLOR_FORMAT));
         }
         Err(RenderError::NoAdapter(last_error))
+    }
+
+    /// For tests and tools that need an adapter: a headless renderer, or `None` after one loud
+    /// line on stderr naming the fix when the machine has no adapter. With the environment
+    /// variable [`REQUIRE_ADAPTER_VAR`] set (CI sets it), a missing adapter panics instead, so a
+    /// CI run never skips what it installed an adapter for.
+    pub fn headless_or_skip(what: &str) -> Option<Self> {
+        match Self::headless() {
+            Ok(r) => Some(r),
+            Err(e) if std::env::var_os(REQUIRE_ADAPTER_VAR).is_some() => {
+                panic!("{what}: {e} ({REQUIRE_ADAPTER_VAR} is set, so this is a failure)")
+            }
+            Err(e) => {
+                // Straight to stderr, not `eprintln!`: the test harness captures the macros'
+                // output of passing tests, and this line must be seen.
+                use std::io::Write;
+                let _ = writeln!(std::io::stderr(), "SKIPPED {what}: {e}");
+                None
+            }
+        }
     }
 
     /// A renderer on a given device, drawing into textures of `format`.
