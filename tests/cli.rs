@@ -340,17 +340,18 @@ fn experiment_shards_merge_into_the_whole() {
         v.sort();
         v
     };
-    // Two conditions: shard 1/2 has seeds 1 and 3, shard 2/2 seed 2.
-    assert_eq!(seeds(&a), vec![1, 1, 3, 3]);
-    assert_eq!(seeds(&b), vec![2, 2]);
+    // Three conditions (SAM, gain 7.4, matched gain): shard 1/2 has seeds 1 and 3, shard 2/2
+    // seed 2.
+    assert_eq!(seeds(&a), vec![1, 1, 1, 3, 3, 3]);
+    assert_eq!(seeds(&b), vec![2, 2, 2]);
     // Concatenated, they are the whole experiment: nothing left to run.
     let merged = dir.path().join("merged");
     std::fs::create_dir_all(&merged).expect("mkdir");
     std::fs::write(merged.join("runs.jsonl"), format!("{a}{b}")).expect("write");
     let whole = run("1/1", &merged);
-    assert_eq!(seeds(&whole), vec![1, 1, 2, 2, 3, 3]);
+    assert_eq!(seeds(&whole), vec![1, 1, 1, 2, 2, 2, 3, 3, 3]);
     let csv = std::fs::read_to_string(merged.join("runs.csv")).expect("csv");
-    assert_eq!(csv.lines().count(), 7, "header and six runs");
+    assert_eq!(csv.lines().count(), 10, "header and nine runs");
     let report = std::fs::read_to_string(merged.join("report.md")).expect("report");
     assert!(
         report.contains("| mu0_sam | 3 |") && report.contains("Table 1"),
