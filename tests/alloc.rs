@@ -76,7 +76,12 @@ fn allocations_in_steps(name: &str, sets: &[&str], warm_up: u64, steps: u64) -> 
         let b2 = allocations();
         world.post_physics().unwrap();
         if allocations() != b && i < 3 {
-            eprintln!("DEBUG step {i} pre {} phys {} post {}", b1 - b, b2 - b1, allocations() - b2);
+            eprintln!(
+                "DEBUG step {i} pre {} phys {} post {}",
+                b1 - b,
+                b2 - b1,
+                allocations() - b2
+            );
         }
     }
     allocations() - before

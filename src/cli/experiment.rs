@@ -518,7 +518,10 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
 /// fig13's recovery table: of the runs that were damaged, how many restarted the search and how
 /// many re-settled within [`FIG13_RECOVER_WITHIN_CYCLES`].
 pub fn fig13_report(records: &[RunRecord]) -> String {
-    let damaged: Vec<&RunRecord> = records.iter().filter(|r| r.damage_cycle.is_some()).collect();
+    let damaged: Vec<&RunRecord> = records
+        .iter()
+        .filter(|r| r.damage_cycle.is_some())
+        .collect();
     let n = damaged.len();
     let share = |k: usize| {
         let (lo, hi) = wilson(k, n);
@@ -591,7 +594,8 @@ pub fn csv(records: &[RunRecord]) -> String {
             o(s.phase_diffs_pi[1]),
             o(s.phase_diffs_pi[2]),
             o(r.damage_cycle),
-            r.searched_within_100.map_or(String::new(), |b| b.to_string()),
+            r.searched_within_100
+                .map_or(String::new(), |b| b.to_string()),
             o(r.recovery_cycles),
             o(r.speed_before_mps),
             o(r.speed_after_mps),
