@@ -68,21 +68,8 @@ fn allocations_in_steps(name: &str, sets: &[&str], warm_up: u64, steps: u64) -> 
         world.step().expect("warm-up step");
     }
     let before = allocations();
-    for i in 0..steps {
-        let b = allocations();
-        world.pre_physics();
-        let b1 = allocations();
-        world.physics();
-        let b2 = allocations();
-        world.post_physics().unwrap();
-        if allocations() != b && i < 3 {
-            eprintln!(
-                "DEBUG step {i} pre {} phys {} post {}",
-                b1 - b,
-                b2 - b1,
-                allocations() - b2
-            );
-        }
+    for _ in 0..steps {
+        world.step().expect("step");
     }
     allocations() - before
 }

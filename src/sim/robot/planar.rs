@@ -226,6 +226,8 @@ pub fn poses(bodies: &PlanarBodies, s: &PlanarState) -> PlanarPoses {
 
 /// Solves A x = b in place for symmetric positive-definite A (Cholesky; A is overwritten by its
 /// factor). Returns false if A is not positive definite.
+// Index loops: the textbook form of the factorisation, in a fixed summation order.
+#[allow(clippy::needless_range_loop)]
 fn cholesky_factor(a: &mut [[f64; N_DOF]; N_DOF]) -> bool {
     for j in 0..N_DOF {
         let mut d = a[j][j];
@@ -374,15 +376,17 @@ pub fn step(
     if let Some(limit) = joints.joint_limit_rad {
         project_stops(bodies, &m, q, &mut v_new, limit, h_s);
     }
-    for i in 0..N_DOF {
-        s.v[i] = v_new[i];
-        s.q[i] += h_s * v_new[i];
+    s.v = v_new;
+    for (q, v) in s.q.iter_mut().zip(&v_new) {
+        *q += h_s * v;
     }
     Ok(())
 }
 
 /// Adds the shoulder impulses that keep every θ + h·θ̇ within ±`limit` (inelastic stop).
 /// `l` is the Cholesky factor of the step's matrix A, so an impulse λ on θ_k changes v by A⁻¹e_k λ.
+// Index loops over arm pairs (k, j) read as the Gauss–Seidel sweep they are.
+#[allow(clippy::needless_range_loop)]
 fn project_stops(
     bodies: &PlanarBodies,
     l: &[[f64; N_DOF]; N_DOF],
@@ -517,7 +521,7 @@ mod tests {
         let (p0, l0) = momentum(&b, &start);
         let change = |h: f64| {
             let mut s = start;
-            step(&b, &joints, &PlanarLoads::default(), &mut s, h).unwrap();
+            step(&b, &joints, &PlanarLoads::default(), &mut s, h).expect("finite step");
             let (p, l) = momentum(&b, &s);
             ((p[0] - p0[0]).hypot(p[1] - p0[1]), (l - l0).abs())
         };
@@ -541,7 +545,7 @@ mod tests {
         loads.arms[0][2] = 1.0;
         loads.torso[2] = -1.0;
         for _ in 0..2000 {
-            step(&b, &joints, &loads, &mut s, 0.0025).unwrap();
+            step(&b, &joints, &loads, &mut s, 0.0025).expect("finite step");
             assert!(s.q[theta_index(0)] <= 0.25 * std::f64::consts::PI + 1e-12);
         }
         assert!((s.q[theta_index(0)] - 0.25 * std::f64::consts::PI).abs() < 1e-12);
@@ -568,7 +572,7 @@ mod tests {
         let mut crossings = Vec::new();
         let mut prev = s.q[phi_index(0)];
         for n in 0..20_000 {
-            step(&b, &joints, &PlanarLoads::default(), &mut s, h).unwrap();
+            step(&b, &joints, &PlanarLoads::default(), &mut s, h).expect("finite step");
             let now = s.q[phi_index(0)];
             if prev > 0.0 && now <= 0.0 {
                 crossings.push(n as f64 * h);
