@@ -425,3 +425,64 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
         &["swimmer.solver_iterations", "1 ≤ solver_iterations ≤ 64"],
     );
 }
+
+#[test]
+fn experiment_resume_sets_a_cut_record_aside_and_redoes_its_run() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("cut");
+    let run = || {
+        chaoslab(&[
+            "experiment",
+            "table1",
+            "--runs",
+            "2",
+            "--cycles",
+            "2",
+            "--quiet",
+            "--no-figures",
+            "--out",
+            out.to_str().expect("utf8"),
+        ])
+    };
+    let o = run();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let jsonl = out.join("runs.jsonl");
+    let csv_first = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+    let whole = std::fs::read_to_string(&jsonl).expect("runs.jsonl");
+    let lines: Vec<&str> = whole.lines().collect();
+    assert_eq!(lines.len(), 6, "three conditions × two seeds");
+    // A kill in the middle of writing the last record: half of it, no newline.
+    let last = lines[5];
+    let cut = format!("{}\n{}", lines[..5].join("\n"), &last[..last.len() / 2]);
+    std::fs::write(&jsonl, &cut).expect("write");
+    let o = run();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cut off"), "{}", stderr(&o));
+    let partial = std::fs::read_to_string(out.join("runs.jsonl.partial")).expect("kept aside");
+    assert_eq!(partial.trim_end(), &last[..last.len() / 2]);
+    // Every run exactly once, the redone one complete and equal to the original.
+    let again = std::fs::read_to_string(&jsonl).expect("runs.jsonl");
+    let mut keys: Vec<(String, u64)> = again
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("complete record");
+            (
+                v["condition"].as_str().expect("condition").to_string(),
+                v["summary"]["seed"].as_u64().expect("seed"),
+            )
+        })
+        .collect();
+    assert!(again.ends_with('\n'));
+    keys.sort();
+    let n = keys.len();
+    keys.dedup();
+    assert_eq!((n, keys.len()), (6, 6), "{again}");
+    assert!(
+        again.lines().any(|l| l == last),
+        "the redone run is bit for bit the cut one"
+    );
+    // Records read back keep every digit (serde_json's float_roundtrip), so the CSV rewritten
+    // from them is the first one.
+    let csv_again = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+    assert_eq!(csv_again, csv_first);
+}

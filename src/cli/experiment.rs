@@ -935,6 +935,39 @@ pub fn write_figures(
     Ok(written)
 }
 
+/// A `runs.jsonl` whose last line has no newline was cut by a kill mid-write: that line is
+/// moved to `runs.jsonl.partial` (appended, so nothing is lost) and the file truncated to its last
+/// complete record, so the run is redone on resume. Says so on stderr.
+pub fn set_aside_partial_line(jsonl: &Path) -> Result<()> {
+    let bytes =
+        std::fs::read(jsonl).with_context(|| format!("cannot read `{}`", jsonl.display()))?;
+    if bytes.is_empty() || bytes.ends_with(b"\n") {
+        return Ok(());
+    }
+    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let partial_path = jsonl.with_extension("jsonl.partial");
+    let mut partial = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&partial_path)
+        .with_context(|| format!("cannot write `{}`", partial_path.display()))?;
+    partial
+        .write_all(&bytes[keep..])
+        .and_then(|_| partial.write_all(b"\n"))
+        .with_context(|| format!("cannot write `{}`", partial_path.display()))?;
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(jsonl)
+        .and_then(|f| f.set_len(keep as u64))
+        .with_context(|| format!("cannot truncate `{}`", jsonl.display()))?;
+    eprintln!(
+        "note: the last line of `{}` was cut off (a run killed mid-write); it was moved to `{}` and that run will be redone",
+        jsonl.display(),
+        partial_path.display()
+    );
+    Ok(())
+}
+
 /// Runs the experiment.
 pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     anyhow::ensure!(args.runs >= 1, "--runs must be ≥ 1");
@@ -957,6 +990,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let jsonl = out_dir.join("runs.jsonl");
     let mut records: Vec<RunRecord> = Vec::new();
     if jsonl.exists() {
+        set_aside_partial_line(&jsonl)?;
         let text = std::fs::read_to_string(&jsonl)
             .with_context(|| format!("cannot read `{}`", jsonl.display()))?;
         for (i, line) in text
@@ -965,7 +999,11 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
             .filter(|(_, l)| !l.trim().is_empty())
         {
             let r: RunRecord = serde_json::from_str(line).with_context(|| {
-                format!("`{}` line {}: not a run record", jsonl.display(), i + 1)
+                format!(
+                    "`{}` line {}: not a run record (delete that line to rerun its run, or use another --out)",
+                    jsonl.display(),
+                    i + 1
+                )
             })?;
             records.push(r);
         }
@@ -1016,7 +1054,10 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
                 let mut f = file
                     .lock()
                     .map_err(|_| anyhow::anyhow!("results file lock poisoned"))?;
-                writeln!(f, "{line}")?;
+                // One write of the whole line: a kill leaves a complete record or a partial
+                // last line, which the next resume sets aside.
+                f.write_all(format!("{line}\n").as_bytes())
+                    .with_context(|| format!("cannot write `{}`", jsonl.display()))?;
                 f.flush()?;
             }
             new_records
