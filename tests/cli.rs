@@ -486,3 +486,42 @@ fn experiment_resume_sets_a_cut_record_aside_and_redoes_its_run() {
     let csv_again = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
     assert_eq!(csv_again, csv_first);
 }
+
+#[test]
+fn experiment_folder_refuses_other_settings_and_a_second_writer() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("one");
+    let run = |cycles: &str| {
+        chaoslab(&[
+            "experiment",
+            "table1",
+            "--runs",
+            "1",
+            "--cycles",
+            cycles,
+            "--quiet",
+            "--no-figures",
+            "--out",
+            out.to_str().expect("utf8"),
+        ])
+    };
+    let o = run("2");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("manifest.json").exists());
+    assert!(
+        !out.join(".lock").exists(),
+        "the lock is gone after the run"
+    );
+    // A resume with other settings is refused, the difference named.
+    assert_clean_error(&run("3"), &["--cycles 2", "asked: 3", "another --out"]);
+    // A live process holding the folder's lock (this test's own) refuses a second writer.
+    let lock = out.join(".lock");
+    std::fs::write(&lock, format!("{}\n", std::process::id())).expect("lock");
+    assert_clean_error(&run("2"), &["another chaoslab", "is writing", ".lock"]);
+    // A lock left by a process that is gone is taken over.
+    std::fs::write(&lock, "4000000000\n").expect("stale lock");
+    let o = run("2");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("taking over"), "{}", stderr(&o));
+    assert!(!lock.exists());
+}

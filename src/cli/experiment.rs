@@ -935,6 +935,123 @@ pub fn write_figures(
     Ok(written)
 }
 
+/// What an experiment folder holds (`manifest.json`): a resume must ask for the same.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Experiment name.
+    pub experiment: String,
+    /// Cycles per run.
+    pub cycles: f64,
+    /// `--set` overrides, in order.
+    pub sets: Vec<String>,
+    /// The build's crate version (a difference only warns: records stay valid, digests may
+    /// differ).
+    pub version: String,
+}
+
+/// Writes `manifest.json` into a new folder; in a folder that has one, refuses settings that
+/// differ from it, naming the difference. A folder of runs from before manifests adopts these.
+pub fn check_manifest(out_dir: &Path, want: &Manifest) -> Result<()> {
+    let path = out_dir.join("manifest.json");
+    if path.exists() {
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read `{}`", path.display()))?;
+        let have: Manifest = serde_json::from_str(&text)
+            .with_context(|| format!("`{}` is not an experiment manifest", path.display()))?;
+        let mut diff = Vec::new();
+        if have.experiment != want.experiment {
+            diff.push(format!(
+                "experiment `{}` (asked: `{}`)",
+                have.experiment, want.experiment
+            ));
+        }
+        if have.cycles != want.cycles {
+            diff.push(format!("--cycles {} (asked: {})", have.cycles, want.cycles));
+        }
+        if have.sets != want.sets {
+            diff.push(format!("--set {:?} (asked: {:?})", have.sets, want.sets));
+        }
+        anyhow::ensure!(
+            diff.is_empty(),
+            "`{}` holds runs made with {}: resume with the same settings, or use another --out",
+            out_dir.display(),
+            diff.join(", ")
+        );
+        if have.version != want.version {
+            eprintln!(
+                "note: `{}` was started by chaoslab {}, this is {}",
+                out_dir.display(),
+                have.version,
+                want.version
+            );
+        }
+        return Ok(());
+    }
+    std::fs::write(&path, serde_json::to_string_pretty(want)? + "\n")
+        .with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+/// `out/.lock` while an experiment writes a folder: a second process on the same folder is
+/// refused. It holds the owner's process id; a lock whose process is gone (a killed batch) is
+/// taken over with a note. Removed when dropped.
+pub struct OutLock {
+    path: PathBuf,
+}
+
+impl OutLock {
+    /// Takes the folder's lock or says who holds it.
+    pub fn take(out_dir: &Path) -> Result<Self> {
+        let path = out_dir.join(".lock");
+        let me = std::process::id();
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    f.write_all(format!("{me}\n").as_bytes())
+                        .with_context(|| format!("cannot write `{}`", path.display()))?;
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let owner = std::fs::read_to_string(&path)
+                        .ok()
+                        .and_then(|t| t.trim().parse::<u32>().ok());
+                    let alive = owner.is_some_and(|pid| {
+                        !Path::new("/proc/self").exists()
+                            || Path::new(&format!("/proc/{pid}")).exists()
+                    });
+                    anyhow::ensure!(
+                        !alive,
+                        "another chaoslab (process {}) is writing `{}`: wait for it, or use another --out (if no such process runs, delete `{}`)",
+                        owner.map_or("?".to_string(), |p| p.to_string()),
+                        out_dir.display(),
+                        path.display()
+                    );
+                    eprintln!(
+                        "note: taking over `{}` from process {}, which is gone",
+                        path.display(),
+                        owner.map_or("?".to_string(), |p| p.to_string())
+                    );
+                    std::fs::remove_file(&path)
+                        .with_context(|| format!("cannot remove `{}`", path.display()))?;
+                }
+                Err(e) => {
+                    return Err(e).with_context(|| format!("cannot create `{}`", path.display()))
+                }
+            }
+        }
+        anyhow::bail!("cannot take the lock `{}`", path.display())
+    }
+}
+
+impl Drop for OutLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// A `runs.jsonl` whose last line has no newline was cut by a kill mid-write: that line is
 /// moved to `runs.jsonl.partial` (appended, so nothing is lost) and the file truncated to its last
 /// complete record, so the run is redone on resume. Says so on stderr.
@@ -987,6 +1104,16 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from("out").join(which.name()));
     std::fs::create_dir_all(&out_dir)
         .with_context(|| format!("cannot create `{}`", out_dir.display()))?;
+    let _lock = OutLock::take(&out_dir)?;
+    check_manifest(
+        &out_dir,
+        &Manifest {
+            experiment: which.name().to_string(),
+            cycles,
+            sets: args.sets.clone(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+        },
+    )?;
     let jsonl = out_dir.join("runs.jsonl");
     let mut records: Vec<RunRecord> = Vec::new();
     if jsonl.exists() {
