@@ -1,6 +1,8 @@
 //! `chaoslab experiment`: batches of headless runs over seeds and conditions, in parallel (rayon),
-//! each finished run appended as one JSON line so an interrupted batch resumes without losing or
-//! repeating a run (`--shard i/n` takes every n-th seed; the shards' `runs.jsonl` concatenate),
+//! each finished run appended as one JSON line in one write so an interrupted batch resumes
+//! without losing or repeating a run (a cut last line is set aside in `runs.jsonl.partial`;
+//! `manifest.json` refuses a resume with other settings, `.lock` a second process; `--shard i/n`
+//! takes every n-th seed; the shards' `runs.jsonl` concatenate),
 //! a CSV of per-run results and a markdown report beside the paper's numbers, with 95 %
 //! intervals.
 //!
