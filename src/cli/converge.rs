@@ -109,14 +109,7 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         let setting = parse_setting_with(text, "quadruped.")?;
         let mut sets = args.sets.clone();
         sets.extend(setting.sets.iter().cloned());
-        sets.extend(
-            [
-                "controller.search=false",
-                "controller.mu_fixed=0.0",
-                "controller.learning=false",
-            ]
-            .map(String::from),
-        );
+        sets.extend(MU0_PROBE.map(String::from));
         let started = Instant::now();
         let outs: Vec<(ClosedLoopOutcome, f64)> = pool.install(|| {
             args.seeds
@@ -167,6 +160,13 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// The closed-loop probes' controller: μ fixed at 0, search and learning off (SAM as set).
+const MU0_PROBE: [&str; 3] = [
+    "controller.search=false",
+    "controller.mu_fixed=0.0",
+    "controller.learning=false",
+];
 
 /// The swimmer's reference: the reduced-coordinate engine at 16 sub-steps of dt/16.
 const DEFAULT_REFERENCE: &str = "sub16:physics_substeps=16";
@@ -224,14 +224,7 @@ struct Row {
 fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
     let mut sets = args.sets.clone();
     sets.extend(setting.sets.iter().cloned());
-    sets.extend(
-        [
-            "controller.search=false",
-            "controller.mu_fixed=0.0",
-            "controller.learning=false",
-        ]
-        .map(String::from),
-    );
+    sets.extend(MU0_PROBE.map(String::from));
     let mut damaged_sets = sets.clone();
     damaged_sets.push(FIN4_DAMAGED_FROM_START.to_string());
     let started = Instant::now();
