@@ -761,16 +761,6 @@ fn run_one(c: &Condition, seed: u64, cycles: f64) -> Result<RunRecord> {
             record.speed_after_mps = Some(tracker.mean_speed_last(100, cycle_s));
         }
     }
-    if let Some((len, not_before)) = c.stop_after_mu0.filter(|&(_, nb)| nb > 0.0) {
-        let cycle_s = world.scenario().controller.cycle_s();
-        let d = not_before as usize;
-        record.speed_before_mps = tracker.mean_speed_between(d.saturating_sub(100), d, cycle_s);
-        record.speed_after_mps = Some(tracker.mean_speed_last(100, cycle_s));
-        record.recovery_cycles = tracker
-            .zero_since()
-            .filter(|&since| since >= not_before && tracker.last_cycle() - since >= len)
-            .map(|since| since - not_before);
-    }
     Ok(record)
 }
 
