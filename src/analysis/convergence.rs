@@ -299,3 +299,75 @@ pub fn prescribed_trot(
         max_limit_excess_rad: excess.max(0.0),
     }
 }
+
+/// The median of a sample (the mean of the two middle values for an even count; 0 when empty).
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The two-sample Kolmogorov–Smirnov statistic D = sup |F_a − F_b| of two samples' empirical
+/// distribution functions (0 when either is empty).
+pub fn ks_statistic(a: &[f64], b: &[f64]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return 0.0;
+    }
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    let (mut i, mut j, mut d) = (0usize, 0usize, 0.0f64);
+    while i < a.len() && j < b.len() {
+        // Step past every copy of the smaller value in both samples, then compare.
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        d = d.max((i as f64 / a.len() as f64 - j as f64 / b.len() as f64).abs());
+    }
+    d
+}
+
+/// The two-sample KS critical value at α = 0.05 in its large-sample form, 1.358·√((n+m)/(n·m)).
+pub fn ks_critical_05(n: usize, m: usize) -> f64 {
+    let (n, m) = (n.max(1) as f64, m.max(1) as f64);
+    1.358 * ((n + m) / (n * m)).sqrt()
+}
+
+#[cfg(test)]
+mod distribution_tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even_samples() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&[]), 0.0);
+    }
+
+    #[test]
+    fn ks_is_zero_for_equal_samples_and_one_for_disjoint() {
+        let a = [0.1, 0.4, 0.2, 0.3];
+        assert_eq!(ks_statistic(&a, &a), 0.0);
+        assert_eq!(ks_statistic(&a, &[1.0, 2.0]), 1.0);
+        // Interleaved samples: F_a − F_b peaks at 1/2 after a's first two values.
+        let d = ks_statistic(&[1.0, 2.0, 5.0, 6.0], &[3.0, 4.0, 7.0, 8.0]);
+        assert!((d - 0.5).abs() < 1e-12, "{d}");
+        // Ties across samples are stepped together.
+        assert_eq!(ks_statistic(&[1.0, 1.0, 2.0], &[1.0, 2.0, 2.0]), 1.0 / 3.0);
+    }
+
+    #[test]
+    fn ks_critical_value_matches_tables() {
+        // Two samples of 24: 1.358·√(48/576) = 0.392.
+        assert!((ks_critical_05(24, 24) - 0.392).abs() < 1e-3);
+    }
+}

@@ -105,6 +105,7 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
     let mut reference: Option<Vec<f64>> = None;
+    let mut distribution = Vec::new();
     for text in &list {
         let setting = parse_setting_with(text, "quadruped.")?;
         let mut sets = args.sets.clone();
@@ -126,6 +127,12 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         let steps: u64 = outs.iter().map(|(o, _)| o.steps).sum();
         let speeds: Vec<f64> = outs.iter().map(|(o, _)| o.mean_speed_mps).collect();
         let r = reference.get_or_insert_with(|| speeds.clone()).clone();
+        distribution.push((
+            setting.label.clone(),
+            convergence::median(&speeds),
+            convergence::ks_statistic(&speeds, &r),
+            outs.iter().map(|(_, e)| *e).fold(0.0, f64::max),
+        ));
         let mut rel: Vec<f64> = speeds
             .iter()
             .zip(&r)
@@ -158,7 +165,30 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
             100.0 * median
         );
     }
+    print_distribution(&distribution, args.seeds.len());
     Ok(())
+}
+
+/// The distributional comparison over all seeds (EXPERIMENTS.md, Stage 0Q2): per setting the
+/// median speed, its ratio to the reference's, the two-sample KS statistic against the reference
+/// with its α = 0.05 critical value, and the largest joint-range excess.
+fn print_distribution(rows: &[(String, f64, f64, f64)], seeds: usize) {
+    let Some((_, reference_median, _, _)) = rows.first() else {
+        return;
+    };
+    let critical = convergence::ks_critical_05(seeds, seeds);
+    println!(
+        "\nDistribution over the {seeds} seeds (KS critical value at α = 0.05: {critical:.3}):\n"
+    );
+    println!("| setting | median speed (m/s) | median / reference | KS D | max joint-range excess (rad) |");
+    println!("|---|---|---|---|---|");
+    for (label, median, d, excess) in rows {
+        println!(
+            "| {label} | {median:.4} | {:.3} | {d:.3}{} | {excess:.3} |",
+            median / reference_median.abs().max(1e-12),
+            if *d > critical { " (differs)" } else { "" }
+        );
+    }
 }
 
 /// The closed-loop probes' controller: μ fixed at 0, search and learning off (SAM as set).
