@@ -118,9 +118,14 @@ pub enum ScenarioError {
         /// Which field and range.
         error: ConfigError,
     },
-    /// A `--set` that is not `key=value`.
-    #[error("--set `{0}`: expected key=value, e.g. controller.mu_c=0.3")]
-    BadOverride(String),
+    /// A `--set` that is not `key=value` with a scenario-shaped key.
+    #[error("--set `{text}`: {reason}")]
+    BadOverride {
+        /// The override as given (cut to 80 characters).
+        text: String,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// The scenarios shipped in `assets/`, built into the binary (so the web build has them too).
@@ -141,10 +146,23 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
 ];
 
+/// The parameter reference (README, "Every parameter"): the validation table of
+/// [`crate::sim::limits`] with both robots' defaults, as Markdown.
+pub fn parameter_reference() -> String {
+    let value = |robot| serde_json::to_value(Scenario::defaults(robot)).unwrap_or_default();
+    crate::sim::limits::markdown_table(
+        &value(RobotKind::Swimmer),
+        &value(RobotKind::Quadruped),
+    )
+}
+
 /// The text of a built-in scenario.
 pub fn builtin(name: &str) -> Option<&'static str> {
     BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
+
+/// The most steps one run may take (10⁹: about 7 h at the swimmer's step rate).
+pub const MAX_STEPS: u64 = 1_000_000_000;
 
 impl Scenario {
     /// Steps a whole run takes: `cycles` oscillator cycles at the controller's τ, rounded.
@@ -179,17 +197,37 @@ impl Scenario {
     ) -> Result<Self, ScenarioError> {
         let syntax = |e: toml::de::Error| ScenarioError::Syntax {
             source_name: source_name.to_string(),
-            message: e.message().to_string(),
+            message: match e.span() {
+                Some(span) => format!("{} ({})", e.message().trim_end(), position(text, span.start)),
+                None => e.message().trim_end().to_string(),
+            },
         };
         let file: toml::Table = toml::from_str(text).map_err(syntax)?;
+        if let Some(depth) = too_deep(&file) {
+            return Err(ScenarioError::Field {
+                source_name: source_name.to_string(),
+                field: depth,
+                message: format!("tables nest deeper than {MAX_KEY_PARTS} levels: no scenario key does"),
+            });
+        }
         let mut overlay = toml::Value::Table(file);
         for o in overrides {
+            let bad = |reason: &str| ScenarioError::BadOverride {
+                text: o.chars().take(80).collect(),
+                reason: reason.to_string(),
+            };
             let (key, value) = o
                 .split_once('=')
-                .ok_or_else(|| ScenarioError::BadOverride(o.clone()))?;
+                .ok_or_else(|| bad("expected key=value, e.g. controller.mu_c=0.3"))?;
             let key = key.trim();
-            if key.is_empty() {
-                return Err(ScenarioError::BadOverride(o.clone()));
+            if key.split('.').any(|part| part.trim().is_empty()) {
+                return Err(bad("the key has an empty part: expected key=value, e.g. controller.mu_c=0.3"));
+            }
+            if key.split('.').count() > MAX_KEY_PARTS {
+                return Err(bad(&format!(
+                    "the key has {} parts; scenario keys have at most {MAX_KEY_PARTS} (e.g. swimmer.hydro.drag_coefficient)",
+                    key.split('.').count()
+                )));
             }
             let value = parse_value(value.trim());
             set_path(&mut overlay, key, value);
@@ -214,12 +252,21 @@ impl Scenario {
             message: e.to_string(),
         })?;
         merge(&mut merged, overlay);
-        let mut scenario: Scenario =
-            serde_path_to_error::deserialize(merged).map_err(|e| ScenarioError::Field {
-                source_name: source_name.to_string(),
-                field: e.path().to_string(),
+        let mut scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| {
+            let field = e.path().to_string();
+            let overridden = overrides
+                .iter()
+                .any(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == field));
+            let at = match key_line(text, &field) {
+                Some(line) if !overridden => format!(" (line {line})"),
+                _ => String::new(),
+            };
+            ScenarioError::Field {
+                source_name: format!("{source_name}{at}"),
+                field,
                 message: e.inner().to_string(),
-            })?;
+            }
+        })?;
         scenario
             .events
             .sort_by(|a, b| a.at_cycle.total_cmp(&b.at_cycle));
@@ -243,142 +290,36 @@ impl Scenario {
                 })
             }
         };
+        let value = serde_json::to_value(self).map_err(|e| ConfigError::Invalid {
+            field: "scenario".into(),
+            message: e.to_string(),
+        })?;
+        crate::sim::limits::check("", &value)?;
+        self.controller.validate("controller.", self.robot.form())?;
+        let steps = self.cycles * self.controller.cycle_s() / crate::sim::DT_S;
         range(
             "cycles",
             self.cycles,
-            self.cycles > 0.0 && self.cycles <= 1e6,
-            "0 < cycles ≤ 1e6",
-        )?;
-        self.controller.validate("controller.", self.robot.form())?;
-        let s = &self.swimmer;
-        for (name, v) in [
-            ("torso_size_m", s.torso_size_m),
-            ("torso_mass_kg", s.torso_mass_kg),
-            ("arm_length_m", s.arm_length_m),
-            ("arm_width_m", s.arm_width_m),
-            ("arm_mass_kg", s.arm_mass_kg),
-            ("fin_length_m", s.fin_length_m),
-            ("fin_depth_m", s.fin_depth_m),
-            ("fin_thickness_m", s.fin_thickness_m),
-            ("fin_mass_kg", s.fin_mass_kg),
-            ("hydro.density_kg_m3", s.hydro.density_kg_m3),
-        ] {
-            range(
-                &format!("swimmer.{name}"),
-                v,
-                v > 0.0 && v < 1e4,
-                "0 < value < 1e4",
-            )?;
-        }
-        for (name, v) in [
-            ("fin_stiffness_nm_per_rad", s.fin_stiffness_nm_per_rad),
-            ("fin_cubic_nm_per_rad3", s.fin_cubic_nm_per_rad3),
-            ("fin_damping_nms", s.fin_damping_nms),
-            (
-                "soft_limit_stiffness_nm_per_rad",
-                s.soft_limit_stiffness_nm_per_rad,
+            (0.5..=MAX_STEPS as f64).contains(&steps.round()),
+            &format!(
+                "a run of 1 to {MAX_STEPS:e} steps: {steps:.3e} steps of dt = {} s at τ = {} s                  (one cycle is {:.0} steps)",
+                crate::sim::DT_S,
+                self.controller.tau_s,
+                self.controller.cycle_s() / crate::sim::DT_S
             ),
-            ("soft_limit_damping_nms", s.soft_limit_damping_nms),
-            ("hydro.drag_coefficient", s.hydro.drag_coefficient),
-        ] {
-            range(
-                &format!("swimmer.{name}"),
-                v,
-                (0.0..1e4).contains(&v),
-                "0 ≤ value < 1e4",
-            )?;
-        }
-        range(
-            "swimmer.joint_limit_rad",
-            s.joint_limit_rad,
-            s.joint_limit_rad > 0.0 && s.joint_limit_rad < 3.1,
-            "0 < joint_limit_rad < 3.1",
-        )?;
-        let iters = s.solver_iterations as f64;
-        range(
-            "swimmer.solver_iterations",
-            iters,
-            (1..=64).contains(&s.solver_iterations),
-            "1 ≤ solver_iterations ≤ 64",
-        )?;
-        for (name, n) in [
-            ("pgs_iterations", s.pgs_iterations),
-            ("stabilization_iterations", s.stabilization_iterations),
-            ("physics_substeps", s.physics_substeps),
-        ] {
-            range(
-                &format!("swimmer.{name}"),
-                n as f64,
-                (1..=64).contains(&n),
-                "1 ≤ value ≤ 64",
-            )?;
-        }
-        range(
-            "swimmer.joint_natural_frequency_hz",
-            s.joint_natural_frequency_hz,
-            s.joint_natural_frequency_hz >= 1.0 && s.joint_natural_frequency_hz <= 1e7,
-            "1 ≤ joint_natural_frequency_hz ≤ 1e7",
-        )?;
-        let samples = s.hydro.samples_per_face as f64;
-        range(
-            "swimmer.hydro.samples_per_face",
-            samples,
-            (1..=32).contains(&s.hydro.samples_per_face),
-            "1 ≤ samples_per_face ≤ 32",
         )?;
         let q = &self.quadruped;
-        for (name, v) in [
-            ("torso_radius_m", q.torso_radius_m),
-            ("torso_mass_kg", q.torso_mass_kg),
-            ("segment_radius_m", q.segment_radius_m),
-            ("segment_length_m", q.segment_length_m),
-            ("segment_mass_kg", q.segment_mass_kg),
-            ("hip_limit_rad", q.hip_limit_rad),
-            ("knee_limit_rad", q.knee_limit_rad),
-        ] {
-            range(
-                &format!("quadruped.{name}"),
-                v,
-                v > 0.0 && v < 1e4,
-                "0 < value < 1e4",
-            )?;
-        }
         range(
             "quadruped.torso_length_m",
             q.torso_length_m,
-            q.torso_length_m >= 2.0 * q.torso_radius_m && q.torso_length_m < 1e4,
-            "2 × torso_radius_m ≤ torso_length_m < 1e4",
+            q.torso_length_m >= 2.0 * q.torso_radius_m,
+            "2 × torso_radius_m ≤ torso_length_m (a capsule)",
         )?;
         range(
             "quadruped.hip_x_m",
             q.hip_x_m,
-            q.hip_x_m >= 0.0 && q.hip_x_m <= 0.5 * q.torso_length_m,
+            q.hip_x_m <= 0.5 * q.torso_length_m,
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
-        )?;
-        range(
-            "quadruped.lower_leg_splay_rad",
-            q.lower_leg_splay_rad,
-            (0.0..1.4).contains(&q.lower_leg_splay_rad),
-            "0 ≤ lower_leg_splay_rad < 1.4",
-        )?;
-        range(
-            "quadruped.friction",
-            q.friction,
-            (0.0..100.0).contains(&q.friction),
-            "0 ≤ friction < 100",
-        )?;
-        range(
-            "quadruped.gravity_m_s2",
-            q.gravity_m_s2,
-            (0.0..1000.0).contains(&q.gravity_m_s2),
-            "0 ≤ gravity_m_s2 < 1000",
-        )?;
-        let qi = q.solver_iterations as f64;
-        range(
-            "quadruped.solver_iterations",
-            qi,
-            (1..=64).contains(&q.solver_iterations),
-            "1 ≤ solver_iterations ≤ 64",
         )?;
         let robot = self.robot.name();
         for (i, ev) in self.events.iter().enumerate() {
@@ -386,8 +327,11 @@ impl Scenario {
             range(
                 &format!("{f}.at_cycle"),
                 ev.at_cycle,
-                ev.at_cycle >= 0.0,
-                "at_cycle ≥ 0",
+                ev.at_cycle >= 0.0 && ev.at_cycle <= self.cycles,
+                &format!(
+                    "0 ≤ at_cycle ≤ cycles ({}): a later event would never be applied",
+                    self.cycles
+                ),
             )?;
             let fraction_ok = |fraction: f64| {
                 range(
@@ -458,6 +402,57 @@ fn damage_kind(d: &Damage) -> &'static str {
         Damage::EnableJoint { .. } => "enable_joint",
         Damage::ShortenLowerLeg { .. } => "shorten_lower_leg",
     }
+}
+
+/// The most dotted parts a key can have (`swimmer.hydro.drag_coefficient` has 3); deeper keys are
+/// refused before they are built into nested tables.
+pub const MAX_KEY_PARTS: usize = 6;
+
+/// "line L, column C" of byte `offset` in `text` (both 1-based).
+fn position(text: &str, offset: usize) -> String {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    format!("line {line}, column {column}")
+}
+
+/// The line (1-based) where the last part of dotted `field` is set in `text`, if it is.
+fn key_line(text: &str, field: &str) -> Option<usize> {
+    let last = field.rsplit('.').next()?;
+    text.lines().position(|line| {
+        let line = line.trim_start();
+        line.strip_prefix(last)
+            .is_some_and(|rest| rest.trim_start().starts_with('='))
+            || line.starts_with(&format!("[{last}]"))
+            || line.starts_with(&format!("[[{last}]]"))
+    })
+    .map(|i| i + 1)
+}
+
+/// The dotted path of a table nested more than [`MAX_KEY_PARTS`] deep, if any (walked without
+/// recursion, so any depth is safe).
+fn too_deep(root: &toml::Table) -> Option<String> {
+    let mut stack: Vec<(String, &toml::Table, usize)> = vec![(String::new(), root, 0)];
+    while let Some((path, table, depth)) = stack.pop() {
+        if depth > MAX_KEY_PARTS {
+            return Some(path);
+        }
+        for (k, v) in table {
+            let child = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            match v {
+                toml::Value::Table(t) => stack.push((child, t, depth + 1)),
+                toml::Value::Array(items) => {
+                    for item in items {
+                        if let toml::Value::Table(t) = item {
+                            stack.push((child.clone(), t, depth + 1));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    None
 }
 
 fn parse_value(s: &str) -> toml::Value {

@@ -107,7 +107,7 @@ fn bad_input_is_named_not_panicked() {
     let negative = write(d, "neg.toml", "[controller]\ntau_e_cycles = -5\n");
     assert_clean_error(
         &chaoslab(&["run", &negative, "--cycles", "1"]),
-        &["neg.toml", "controller.tau_e_cycles", "-5", "> 0"],
+        &["neg.toml", "controller.tau_e_cycles", "-5", "0.01 ≤ value"],
     );
     let mu_c = chaoslab(&[
         "run",
@@ -177,7 +177,8 @@ fn bad_input_is_named_not_panicked() {
 fn blow_up_stops_names_variable_and_keeps_csv() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("blow");
-    // τ of 1 ms makes the oscillators far too stiff for RK4 at dt = 2.5 ms.
+    // A muscle damper of 120 Nms/rad (in range: 100× the quadruped's) is far too stiff for the
+    // explicit muscle step on the swimmer's light arms at dt = 2.5 ms.
     let o = chaoslab(&[
         "run",
         "swimmer",
@@ -187,7 +188,7 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
         "--csv-hz",
         "400",
         "--set",
-        "controller.tau_s=0.001",
+        "swimmer.muscle.delta_nms=120",
         "--out",
         out.to_str().expect("utf8"),
     ]);
@@ -422,7 +423,7 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
             "--setting",
             "x:solver_iterations=0",
         ]),
-        &["swimmer.solver_iterations", "1 ≤ solver_iterations ≤ 64"],
+        &["swimmer.solver_iterations", "1 ≤ value ≤ 64"],
     );
 }
 

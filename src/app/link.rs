@@ -72,11 +72,13 @@ pub fn scenario_of(p: &PageParams) -> Result<Scenario, String> {
             names.join(", ")
         )
     })?;
-    let mut overrides: Vec<String> = p.seed.iter().map(|s| format!("seed={s}")).collect();
-    if let Some(c) = p.digest_cycles {
-        overrides.push(format!("cycles={c:?}"));
+    let overrides: Vec<String> = p.digest_cycles.iter().map(|c| format!("cycles={c:?}")).collect();
+    let mut scenario = Scenario::parse(text, &p.scenario, &overrides).map_err(|e| e.to_string())?;
+    // Any u64 (TOML's integers stop at 2⁶³ − 1).
+    if let Some(seed) = p.seed {
+        scenario.seed = seed;
     }
-    Scenario::parse(text, &p.scenario, &overrides).map_err(|e| e.to_string())
+    Ok(scenario)
 }
 
 #[cfg(test)]

@@ -101,9 +101,7 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         list[0].split(':').next().unwrap_or("")
     );
     println!("|---|---|---|---|---|---|");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()?;
+    let pool = super::thread_pool(args.jobs)?;
     let mut reference: Option<Vec<f64>> = None;
     let mut distribution = Vec::new();
     for text in &list {
@@ -159,9 +157,10 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         println!(
             "| {} | {:.0} | {per_seed} | {:.1} % | {hips} | {excess:.3} |",
             setting.label,
-            steps as f64 * pool.current_num_threads().min(args.seeds.len()) as f64
+            // Per core: all steps over the wall time and the threads that ran them.
+            steps as f64
                 / started.elapsed().as_secs_f64().max(1e-9)
-                / args.seeds.len() as f64,
+                / pool.current_num_threads().min(args.seeds.len()).max(1) as f64,
             100.0 * median
         );
     }
@@ -320,9 +319,7 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
         super::load_scenario("swimmer", Some(1), None, &sets)
             .with_context(|| format!("setting `{}`", s.label))?;
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()?;
+    let pool = super::thread_pool(args.jobs)?;
     eprintln!(
         "{} settings × {} seeds × 2 closed-loop probes of {} cycles, and a 12-cycle prescribed stroke…",
         settings.len(),
@@ -459,9 +456,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
             }
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()?;
+    let pool = super::thread_pool(args.jobs)?;
     let started = Instant::now();
     let results: Vec<Result<ClosedLoopOutcome, crate::sim::error::BlowUp>> = pool.install(|| {
         jobs.par_iter()

@@ -266,13 +266,16 @@ impl Which {
     }
 }
 
+/// The most seeds per condition `--runs` may ask for.
+pub const MAX_RUNS: u64 = 100_000;
+
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
     /// The experiment.
     pub which: Which,
     /// Seeds per condition (first_seed, first_seed + 1, …: N of them).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS))]
     pub runs: u64,
     /// The first seed (default 1). Confirmation runs use seeds never used before (EXPERIMENTS.md).
     #[arg(long, default_value_t = 1)]
@@ -1133,7 +1136,13 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .collect();
     let conditions = which.conditions_with(&args.sets);
     let mut todo = Vec::new();
-    let seeds = args.first_seed..args.first_seed.saturating_add(args.runs);
+    let last = args.first_seed.checked_add(args.runs - 1).with_context(|| {
+        format!(
+            "--first-seed {} with --runs {}: the last seed would pass 2⁶⁴ − 1",
+            args.first_seed, args.runs
+        )
+    })?;
+    let seeds = args.first_seed..=last;
     for c in &conditions {
         for seed in seeds
             .clone()
@@ -1162,9 +1171,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .with_context(|| format!("cannot write `{}`", jsonl.display()))?;
     let file = Mutex::new(file);
     let new_records = Mutex::new(Vec::new());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()?;
+    let pool = super::thread_pool(args.jobs)?;
     pool.install(|| {
         todo.par_iter().try_for_each(|&(c, seed)| -> Result<()> {
             let record = run_one(c, seed, cycles)?;

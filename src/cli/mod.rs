@@ -46,7 +46,12 @@ pub enum Command {
     #[cfg(feature = "gui")]
     Lab(LabArgs),
     /// List the built-in scenarios.
-    Scenarios,
+    Scenarios {
+        /// Print the parameter reference instead: every numeric key with its range, unit, reason
+        /// and defaults, as the README's Markdown table.
+        #[arg(long)]
+        reference: bool,
+    },
 }
 
 /// Arguments of `lab`.
@@ -81,15 +86,12 @@ pub fn load_scenario(
     sets: &[String],
 ) -> Result<Scenario> {
     let mut overrides = Vec::new();
-    if let Some(s) = seed {
-        overrides.push(format!("seed={s}"));
-    }
     if let Some(c) = cycles {
         overrides.push(format!("cycles={c:?}"));
     }
     overrides.extend(sets.iter().cloned());
     let looks_like_path = spec.ends_with(".toml") || spec.contains('/') || spec.contains('\\');
-    let scenario = if !looks_like_path {
+    let mut scenario = if !looks_like_path {
         let text = builtin(spec).with_context(|| {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
             format!("unknown scenario `{spec}`: built-in scenarios are {}, or give a path to a .toml file", names.join(", "))
@@ -101,7 +103,28 @@ pub fn load_scenario(
             .with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
         Scenario::parse(&text, &path.display().to_string(), &overrides)?
     };
+    // Set after parsing: a seed is any u64, and TOML's integers stop at 2⁶³ − 1.
+    if let Some(s) = seed {
+        scenario.seed = s;
+    }
     Ok(scenario)
+}
+
+/// The most worker threads `--jobs` may ask for.
+pub const MAX_JOBS: usize = 256;
+
+/// The worker pool of `--jobs` (default: one thread per core), bounded with the flag named.
+pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
+    if let Some(n) = jobs {
+        anyhow::ensure!(
+            (1..=MAX_JOBS).contains(&n),
+            "--jobs {n}: allowed 1 ≤ jobs ≤ {MAX_JOBS} (one per core is the fastest)"
+        );
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .with_context(|| format!("--jobs {}: cannot start that many threads", jobs.unwrap_or(0)))
 }
 
 /// Runs the parsed command line.
@@ -125,7 +148,11 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 plots: !args.no_plots,
             })
         }
-        Some(Command::Scenarios) => {
+        Some(Command::Scenarios { reference }) => {
+            if reference {
+                print!("{}", crate::scenario::parameter_reference());
+                return Ok(());
+            }
             for (name, text) in BUILTIN {
                 let s = Scenario::parse(text, name, &[])?;
                 println!("{name:24} {}", s.description);

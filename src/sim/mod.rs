@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod hydro;
+pub mod limits;
 pub mod muscle;
 pub mod neural;
 pub mod robot;

@@ -138,61 +138,20 @@ impl ControllerParams {
             },
             bvp::cycle_death_z(form)
         );
-        let check = |name: &str, v: f64, lo: f64, hi: f64, range: &str| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(ConfigError::OutOfRange {
+        let value = serde_json::to_value(self).map_err(|e| ConfigError::Invalid {
+            field: prefix.trim_end_matches('.').to_string(),
+            message: e.to_string(),
+        })?;
+        crate::sim::limits::check(prefix, &value)?;
+        for (name, v) in [("mu_c", self.mu_c), ("mu_fixed", self.mu_fixed)] {
+            if v > mu_max {
+                return Err(ConfigError::OutOfRange {
                     field: format!("{prefix}{name}"),
                     value: v,
-                    allowed: range.to_string(),
-                })
+                    allowed: mu_range.clone(),
+                });
             }
-        };
-        let pos = |name: &str, v: f64| check(name, v, 1e-9, 1e9, "> 0");
-        pos("tau_s", self.tau_s)?;
-        check("mu_c", self.mu_c, 0.0, mu_max, &mu_range)?;
-        pos("tau_e_cycles", self.tau_e_cycles)?;
-        pos("tau_d_cycles", self.tau_d_cycles)?;
-        pos("tau_mu_cycles", self.tau_mu_cycles)?;
-        pos("tau_h_cycles", self.tau_h_cycles)?;
-        pos("tau_eta_cycles", self.tau_eta_cycles)?;
-        check(
-            "mu_threshold",
-            self.mu_threshold,
-            1e-12,
-            0.01,
-            "0 < mu_threshold ≤ 0.01",
-        )?;
-        check(
-            "e_d_initial_mps",
-            self.e_d_initial_mps,
-            0.0,
-            100.0,
-            "0 ≤ e_d_initial_mps ≤ 100",
-        )?;
-        check(
-            "e_d_floor_mps",
-            self.e_d_floor_mps,
-            1e-9,
-            100.0,
-            "0 < e_d_floor_mps ≤ 100",
-        )?;
-        check("mu_fixed", self.mu_fixed, 0.0, mu_max, &mu_range)?;
-        check(
-            "fixed_sensor_gain",
-            self.fixed_sensor_gain,
-            0.0,
-            1e3,
-            "0 ≤ fixed_sensor_gain ≤ 1000",
-        )?;
-        check(
-            "initial_state_range",
-            self.initial_state_range,
-            0.0,
-            3.0,
-            "0 ≤ initial_state_range ≤ 3",
-        )?;
+        }
         if self.search && self.mu_zero_rule == MuZeroRule::Reset {
             // Under `reset`, μ leaves 0 only if one step's largest increment exceeds the threshold.
             let max_step = self.max_mu_step();
