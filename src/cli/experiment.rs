@@ -105,6 +105,14 @@ pub struct Condition {
     pub after_settle: Option<SettleDamage>,
 }
 
+impl Condition {
+    /// This condition's run length under the experiment's `cycles`: its own protocol's length
+    /// (fig6's and fig11's μ = 0 arms: 300), never more than `cycles`, so `--cycles` caps every arm.
+    pub fn cap(&self, cycles: f64) -> f64 {
+        self.cycles.map_or(cycles, |own| own.min(cycles))
+    }
+}
+
 fn cond(
     name: &'static str,
     scenario: &'static str,
@@ -673,7 +681,7 @@ fn simulate_condition(
     cycles: f64,
     each_step: impl FnMut(&World, u64) -> Result<()>,
 ) -> Result<(World, RunTracker, Option<BlowUp>, DamageOutcome)> {
-    let cap = c.cycles.unwrap_or(cycles);
+    let cap = c.cap(cycles);
     let scenario = super::load_scenario(c.scenario, Some(seed), Some(cap), &c.sets)?;
     let mut world = World::new(&scenario);
     let stop = c.stop_after_mu0;
@@ -837,7 +845,7 @@ pub fn write_figures(
             &bars,
         )?;
     }
-    let cap = |c: &Condition| c.cycles.unwrap_or(cycles);
+    let cap = |c: &Condition| c.cap(cycles);
     let times_of = |c: &Condition, time: fn(&RunSummary) -> (Option<f64>, bool)| -> TimesOfRuns {
         let v = runs_of(records, c.name)
             .iter()

@@ -3,7 +3,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -143,6 +143,47 @@ pub fn summarize(world: &World, tracker: &RunTracker, error: Option<&BlowUp>) ->
     summary
 }
 
+/// Above this estimated size of `series.csv` (bytes), `run` warns before it starts.
+pub const CSV_WARN_BYTES: u64 = 1_000_000_000;
+
+/// Moves the finished `series.csv` and `summary.json` from `staging` into `out_dir`: the old
+/// summary goes first, so a summary present always belongs to the series beside it.
+fn publish(staging: &Path, out_dir: &Path) -> Result<()> {
+    let old_summary = out_dir.join("summary.json");
+    if old_summary.exists() {
+        std::fs::remove_file(&old_summary)
+            .with_context(|| format!("cannot replace `{}`", old_summary.display()))?;
+    }
+    for name in ["series.csv", "summary.json"] {
+        let (from, to) = (staging.join(name), out_dir.join(name));
+        std::fs::rename(&from, &to)
+            .with_context(|| format!("cannot move `{}` to `{}`", from.display(), to.display()))?;
+    }
+    std::fs::remove_dir(staging)
+        .with_context(|| format!("cannot remove `{}`", staging.display()))?;
+    Ok(())
+}
+
+/// Removes `.partial-PID` folders of runs that were killed (their process is gone; only where
+/// `/proc` tells).
+fn remove_stale_staging(out_dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(out_dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix(".partial-")) else {
+            continue;
+        };
+        if pid.parse::<u32>().is_ok() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
 /// Runs the scenario and writes its files.
 pub fn run(args: &RunArgs) -> Result<()> {
     anyhow::ensure!(
@@ -157,7 +198,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .unwrap_or_else(|| super::default_out_dir(&scenario));
     std::fs::create_dir_all(&out_dir)
         .with_context(|| format!("cannot create output folder `{}`", out_dir.display()))?;
-    let csv_path = out_dir.join("series.csv");
+    // Everything is written into a private folder inside the output folder first and moved into
+    // place at the end, so a killed run never leaves a new series beside an old summary.
+    let staging = out_dir.join(format!(".partial-{}", std::process::id()));
+    remove_stale_staging(&out_dir);
+    std::fs::create_dir_all(&staging)
+        .with_context(|| format!("cannot create `{}`", staging.display()))?;
+    let final_csv = out_dir.join("series.csv");
+    let csv_path = staging.join("series.csv");
     let mut csv = BufWriter::new(
         File::create(&csv_path)
             .with_context(|| format!("cannot write `{}`", csv_path.display()))?,
@@ -176,7 +224,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    row(&mut csv, &world)?;
+    let mut first_row = Vec::new();
+    row(&mut first_row, &world)?;
+    csv.write_all(&first_row)
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    let rows = scenario.total_steps() / every;
+    let estimate_bytes = rows.saturating_mul(first_row.len() as u64);
+    if estimate_bytes > CSV_WARN_BYTES {
+        eprintln!(
+            "warning: series.csv will be about {:.1} GB ({rows} rows at --csv-hz {}); a lower --csv-hz writes less",
+            estimate_bytes as f64 / 1e9,
+            args.csv_hz
+        );
+    }
     let started = std::time::Instant::now();
     let (tracker, error) = simulate(&mut world, |world, i| {
         if (i + 1) % every == 0 {
@@ -194,16 +254,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    csv.flush()?;
+    csv.flush()
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    drop(csv);
     bar.finish_and_clear();
     let summary = summarize(&world, &tracker, error.as_ref());
-    let json_path = out_dir.join("summary.json");
+    let json_path = staging.join("summary.json");
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
         .with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    publish(&staging, &out_dir)?;
     if let Some(e) = error {
         anyhow::bail!(
             "{e}; the series up to that step is in `{}`",
-            csv_path.display()
+            final_csv.display()
         );
     }
     if !args.quiet {

@@ -25,14 +25,17 @@ pub enum ConfigError {
     },
 }
 
-/// The simulation produced a non-finite value.
+/// The simulation produced a non-finite value, or a physically implausible one (a joint far
+/// beyond its range, a body faster than any muscle could drive it).
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("numerical blow-up: `{variable}` = {value} at t = {time_s:.4} s (step {step})")]
+#[error("numerical blow-up: `{variable}` = {value:.4}{why} at t = {time_s:.4} s (step {step})")]
 pub struct BlowUp {
-    /// Name of the first non-finite variable.
+    /// Name of the first non-finite (or implausible) variable.
     pub variable: String,
-    /// Its value (NaN or ±inf).
+    /// Its value.
     pub value: f64,
+    /// For an implausible value, the bound it broke (" beyond …"); empty for NaN/inf.
+    pub why: String,
     /// Simulated time of the step that produced it (s).
     pub time_s: f64,
     /// Step index.

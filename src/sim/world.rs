@@ -21,6 +21,12 @@ use crate::sim::robot::{Body, RobotKind};
 use crate::sim::scene::Scene;
 use crate::sim::DT_S;
 
+/// The plausibility guard's bound on a motor unit's joint rate (rad/s): the gaits swing ≈ ±0.8 rad
+/// at 0.15–0.3 Hz, a few rad/s at most.
+pub const MAX_JOINT_RATE_RAD_S: f64 = 100.0;
+/// The plausibility guard's bound on the centre of mass's speed (m/s): the fastest gaits measured
+/// swim 0.05 and walk 0.1 m/s.
+pub const MAX_COM_SPEED_MPS: f64 = 20.0;
 /// Steps between centre-of-mass trail points (0.25 s).
 pub const TRAIL_EVERY_STEPS: u64 = 100;
 /// Trail points kept (the oldest are dropped): 500 s of simulated time.
@@ -268,6 +274,7 @@ impl World {
     pub fn post_physics(&mut self) -> Result<(), BlowUp> {
         self.step_index += 1;
         self.check_finite()?;
+        self.check_plausible()?;
         if self.step_index % TRAIL_EVERY_STEPS == 0 {
             self.record_trail();
         }
@@ -286,6 +293,7 @@ impl World {
         let blow = |variable: String, value: f64| BlowUp {
             variable,
             value,
+            why: String::new(),
             time_s: self.time_s(),
             step: self.step_index,
         };
@@ -299,6 +307,51 @@ impl World {
         }
         if let Some((body, var, v)) = self.body.first_non_finite() {
             return Err(blow(format!("body[{body}].{var}"), v));
+        }
+        Ok(())
+    }
+
+    /// The plausibility guard beside the NaN check: a joint beyond its range by more than the
+    /// solver's measured tolerance, a joint or the centre of mass faster than any of these muscles
+    /// could drive it. Each is a blow-up that has not reached NaN yet.
+    fn check_plausible(&self) -> Result<(), BlowUp> {
+        let blow = |variable: String, value: f64, why: String| BlowUp {
+            variable,
+            value,
+            why,
+            time_s: self.time_s(),
+            step: self.step_index,
+        };
+        for k in 0..self.torques_nm.len() {
+            let (angle_rad, rate_rad_s) = self.body.joint(k);
+            if let Some((range_rad, tolerance_rad)) = self.body.joint_range_rad(k) {
+                if angle_rad.abs() > range_rad + tolerance_rad {
+                    return Err(blow(
+                        format!("joint[unit {}].angle_rad", k + 1),
+                        angle_rad,
+                        format!(
+                            " (beyond its range ±{range_rad:.3} rad by more than the solver's \
+                             tolerance {tolerance_rad} rad)"
+                        ),
+                    ));
+                }
+            }
+            if rate_rad_s.abs() > MAX_JOINT_RATE_RAD_S {
+                return Err(blow(
+                    format!("joint[unit {}].rate_rad_s", k + 1),
+                    rate_rad_s,
+                    format!(" (faster than {MAX_JOINT_RATE_RAD_S} rad/s)"),
+                ));
+            }
+        }
+        let (_, v) = self.body.com();
+        let speed_mps = libm::hypot(v[0], v[1]);
+        if speed_mps > MAX_COM_SPEED_MPS {
+            return Err(blow(
+                "com.speed_mps".into(),
+                speed_mps,
+                format!(" (faster than {MAX_COM_SPEED_MPS} m/s)"),
+            ));
         }
         Ok(())
     }

@@ -88,6 +88,27 @@ impl Body {
             Body::Quadruped(q) => q.joint(k),
         }
     }
+    /// Motor unit `k`'s joint range ±range (rad) and how far beyond it the solver may let the
+    /// joint go (rad): the plausibility guard's bound. None where no range is enforced.
+    ///
+    /// Tolerances: a hard stop 0.15 rad (3× the largest excess measured, 0.044 rad, the
+    /// quadruped at 1 solver iteration; the swimmer's reduced engine stops exactly); a soft limit
+    /// 0.5 rad (its spring yields by design).
+    pub fn joint_range_rad(&self, k: usize) -> Option<(f64, f64)> {
+        let (mode, range) = match self {
+            Body::Swimmer(s) => (s.params().joint_limit_mode, s.params().joint_limit_rad),
+            Body::Quadruped(q) => {
+                let p = q.params();
+                let range = if k % 2 == 0 { p.hip_limit_rad } else { p.knee_limit_rad };
+                (p.joint_limit_mode, range)
+            }
+        };
+        match mode {
+            swimmer::JointLimitMode::Hard => Some((range, 0.15)),
+            swimmer::JointLimitMode::Soft => Some((range, 0.5)),
+            swimmer::JointLimitMode::None => None,
+        }
+    }
     /// Centre of mass in the plane of travel (m) and its velocity (m/s).
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
         match self {
