@@ -150,10 +150,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
 /// [`crate::sim::limits`] with both robots' defaults, as Markdown.
 pub fn parameter_reference() -> String {
     let value = |robot| serde_json::to_value(Scenario::defaults(robot)).unwrap_or_default();
-    crate::sim::limits::markdown_table(
-        &value(RobotKind::Swimmer),
-        &value(RobotKind::Quadruped),
-    )
+    crate::sim::limits::markdown_table(&value(RobotKind::Swimmer), &value(RobotKind::Quadruped))
 }
 
 /// The text of a built-in scenario.
@@ -198,7 +195,11 @@ impl Scenario {
         let syntax = |e: toml::de::Error| ScenarioError::Syntax {
             source_name: source_name.to_string(),
             message: match e.span() {
-                Some(span) => format!("{} ({})", e.message().trim_end(), position(text, span.start)),
+                Some(span) => format!(
+                    "{} ({})",
+                    e.message().trim_end(),
+                    position(text, span.start)
+                ),
                 None => e.message().trim_end().to_string(),
             },
         };
@@ -207,7 +208,9 @@ impl Scenario {
             return Err(ScenarioError::Field {
                 source_name: source_name.to_string(),
                 field: depth,
-                message: format!("tables nest deeper than {MAX_KEY_PARTS} levels: no scenario key does"),
+                message: format!(
+                    "tables nest deeper than {MAX_KEY_PARTS} levels: no scenario key does"
+                ),
             });
         }
         let mut overlay = toml::Value::Table(file);
@@ -221,7 +224,9 @@ impl Scenario {
                 .ok_or_else(|| bad("expected key=value, e.g. controller.mu_c=0.3"))?;
             let key = key.trim();
             if key.split('.').any(|part| part.trim().is_empty()) {
-                return Err(bad("the key has an empty part: expected key=value, e.g. controller.mu_c=0.3"));
+                return Err(bad(
+                    "the key has an empty part: expected key=value, e.g. controller.mu_c=0.3",
+                ));
             }
             if key.split('.').count() > MAX_KEY_PARTS {
                 return Err(bad(&format!(
@@ -419,14 +424,15 @@ fn position(text: &str, offset: usize) -> String {
 /// The line (1-based) where the last part of dotted `field` is set in `text`, if it is.
 fn key_line(text: &str, field: &str) -> Option<usize> {
     let last = field.rsplit('.').next()?;
-    text.lines().position(|line| {
-        let line = line.trim_start();
-        line.strip_prefix(last)
-            .is_some_and(|rest| rest.trim_start().starts_with('='))
-            || line.starts_with(&format!("[{last}]"))
-            || line.starts_with(&format!("[[{last}]]"))
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|line| {
+            let line = line.trim_start();
+            line.strip_prefix(last)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+                || line.starts_with(&format!("[{last}]"))
+                || line.starts_with(&format!("[[{last}]]"))
+        })
+        .map(|i| i + 1)
 }
 
 /// The dotted path of a table nested more than [`MAX_KEY_PARTS`] deep, if any (walked without
@@ -438,7 +444,11 @@ fn too_deep(root: &toml::Table) -> Option<String> {
             return Some(path);
         }
         for (k, v) in table {
-            let child = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            let child = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
             match v {
                 toml::Value::Table(t) => stack.push((child, t, depth + 1)),
                 toml::Value::Array(items) => {

@@ -58,8 +58,13 @@ fn every_range_is_enforced_at_both_ends_with_the_key_named() {
                 continue;
             }
             let set = format!("{}={v}", l.key);
-            let err = parse(&[&set]).err().unwrap_or_else(|| panic!("`{set}` was accepted"));
-            assert!(err.contains(l.key), "`{set}`: the message does not name the key: {err}");
+            let err = parse(&[&set])
+                .err()
+                .unwrap_or_else(|| panic!("`{set}` was accepted"));
+            assert!(
+                err.contains(l.key),
+                "`{set}`: the message does not name the key: {err}"
+            );
             checked += 1;
         }
     }
@@ -90,9 +95,15 @@ fn derived_limits_refuse_absurd_runs() {
     for (set, key) in [
         ("swimmer.muscle.alpha_nm=-1", "swimmer.muscle.alpha_nm"),
         ("swimmer.muscle.delta_nms=1e308", "swimmer.muscle.delta_nms"),
-        ("quadruped.pgs_iterations=1000000000", "quadruped.pgs_iterations"),
+        (
+            "quadruped.pgs_iterations=1000000000",
+            "quadruped.pgs_iterations",
+        ),
         ("quadruped.pgs_iterations=0", "quadruped.pgs_iterations"),
-        ("quadruped.segment_mass_kg=1e-6", "quadruped.segment_mass_kg"),
+        (
+            "quadruped.segment_mass_kg=1e-6",
+            "quadruped.segment_mass_kg",
+        ),
     ] {
         let e = parse(&[set]).expect_err(set);
         assert!(e.contains(key), "`{set}`: {e}");

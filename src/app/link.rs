@@ -72,7 +72,11 @@ pub fn scenario_of(p: &PageParams) -> Result<Scenario, String> {
             names.join(", ")
         )
     })?;
-    let overrides: Vec<String> = p.digest_cycles.iter().map(|c| format!("cycles={c:?}")).collect();
+    let overrides: Vec<String> = p
+        .digest_cycles
+        .iter()
+        .map(|c| format!("cycles={c:?}"))
+        .collect();
     let mut scenario = Scenario::parse(text, &p.scenario, &overrides).map_err(|e| e.to_string())?;
     // Any u64 (TOML's integers stop at 2⁶³ − 1).
     if let Some(seed) = p.seed {

@@ -1144,12 +1144,15 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .collect();
     let conditions = which.conditions_with(&args.sets);
     let mut todo = Vec::new();
-    let last = args.first_seed.checked_add(args.runs - 1).with_context(|| {
-        format!(
-            "--first-seed {} with --runs {}: the last seed would pass 2⁶⁴ − 1",
-            args.first_seed, args.runs
-        )
-    })?;
+    let last = args
+        .first_seed
+        .checked_add(args.runs - 1)
+        .with_context(|| {
+            format!(
+                "--first-seed {} with --runs {}: the last seed would pass 2⁶⁴ − 1",
+                args.first_seed, args.runs
+            )
+        })?;
     let seeds = args.first_seed..=last;
     for c in &conditions {
         for seed in seeds

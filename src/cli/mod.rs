@@ -124,7 +124,12 @@ pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
-        .with_context(|| format!("--jobs {}: cannot start that many threads", jobs.unwrap_or(0)))
+        .with_context(|| {
+            format!(
+                "--jobs {}: cannot start that many threads",
+                jobs.unwrap_or(0)
+            )
+        })
 }
 
 /// Runs the parsed command line.

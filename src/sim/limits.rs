@@ -91,9 +91,11 @@ use End::{Ex, In};
 const LENGTH_WHY: &str = "a body from 1 mm to 10 m; outside, the fixed dt and the muscles' gains \
                           no longer fit the body";
 const MASS_WHY: &str = "1 g to 1 t; lighter links are driven past any stable step by the muscles";
-const SOLVER_WHY: &str = "at least one pass; above 64 a step costs more than the convergence study \
+const SOLVER_WHY: &str =
+    "at least one pass; above 64 a step costs more than the convergence study \
                           found useful";
-const TAU_CYCLES_WHY: &str = "a time constant in oscillator cycles; above 10⁴ cycles it never acts \
+const TAU_CYCLES_WHY: &str =
+    "a time constant in oscillator cycles; above 10⁴ cycles it never acts \
                               within a run";
 const MUSCLE_WHY: &str = "0 to 100× the paper's larger (quadruped) value: beyond, a limb cannot \
                           move or the explicit muscle step is unstable at dt = 2.5 ms";

@@ -99,7 +99,11 @@ impl Body {
             Body::Swimmer(s) => (s.params().joint_limit_mode, s.params().joint_limit_rad),
             Body::Quadruped(q) => {
                 let p = q.params();
-                let range = if k % 2 == 0 { p.hip_limit_rad } else { p.knee_limit_rad };
+                let range = if k % 2 == 0 {
+                    p.hip_limit_rad
+                } else {
+                    p.knee_limit_rad
+                };
                 (p.joint_limit_mode, range)
             }
         };

@@ -1,0 +1,422 @@
+//! The fuzz suite: mutated scenario files and `--set` lines are either refused with one message
+//! or run, never a panic, a hang or a write outside the output folder (proptest, a fixed case
+//! count and seed so a failure reproduces); and a batch killed at random points, with its last
+//! record torn in half as a kill inside a write would leave it, resumes to every run exactly once,
+//! the same records as an uninterrupted batch.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use chaoslab::scenario::{builtin, Scenario};
+use chaoslab::sim::limits::{End, LIMITS};
+use chaoslab::World;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+/// A fixed-seed runner: the same cases on every machine.
+fn runner(cases: u32) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
+    )
+}
+
+/// Values a hostile user might put after `key=`.
+fn hostile_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        any::<f64>().prop_map(|v| format!("{v:e}")),
+        (-1e6f64..1e6).prop_map(|v| format!("{v}")),
+        any::<i64>().prop_map(|v| v.to_string()),
+        Just("18446744073709551616".to_string()),
+        Just("nan".to_string()),
+        Just("-inf".to_string()),
+        Just("true".to_string()),
+        Just("\"text\"".to_string()),
+        Just("[1, 2]".to_string()),
+        Just("{ a = 1 }".to_string()),
+        Just("".to_string()),
+        "[ -~]{0,12}",
+    ]
+}
+
+/// A key: a real one, a real one with a typo'd or extra part, or noise.
+fn hostile_key() -> impl Strategy<Value = String> {
+    let keys: Vec<&'static str> = LIMITS.iter().map(|l| l.key).collect();
+    prop_oneof![
+        proptest::sample::select(keys.clone()).prop_map(str::to_string),
+        proptest::sample::select(keys).prop_map(|k| format!("{k}.x")),
+        "[a-z_.]{1,20}",
+        Just("events".to_string()),
+        Just("robot".to_string()),
+        Just("name".to_string()),
+    ]
+}
+
+#[test]
+fn hostile_set_lines_are_refused_or_run_never_a_panic() {
+    let text = builtin("swimmer").expect("built-in");
+    let in_range = (proptest::sample::select(LIMITS.to_vec()), 0.0f64..1.0).prop_map(|(l, u)| {
+        let (End::In(lo) | End::Ex(lo), End::In(hi) | End::Ex(hi)) = (l.lo, l.hi);
+        let hi = hi.min(lo.abs().max(1.0) * 1e3);
+        let v = lo + u * (hi - lo);
+        let integer = ["iterations", "substeps", "samples_per_face", "seed"]
+            .iter()
+            .any(|k| l.key.ends_with(k));
+        let v = if integer {
+            format!("{}", v.round().max(lo) as u64)
+        } else {
+            format!("{v:?}")
+        };
+        (l.key.to_string(), v)
+    });
+    let pair = prop_oneof![(hostile_key(), hostile_value()), in_range];
+    let strategy = proptest::collection::vec(pair, 1..4);
+    let accepted = std::cell::Cell::new(0usize);
+    let result = runner(512).run(&strategy, |sets| {
+        let sets: Vec<String> = sets.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        if let Ok(mut s) = Scenario::parse(text, "swimmer", &sets) {
+            accepted.set(accepted.get() + 1);
+            // Accepted: it must build and step (a blow-up is a named error, not a panic).
+            s.cycles = s.cycles.min(1.0);
+            let mut world = World::new(&s);
+            for _ in 0..50 {
+                if world.step().is_err() {
+                    break;
+                }
+            }
+        }
+        Ok(())
+    });
+    result.expect("no panic");
+    // Both paths were exercised.
+    assert!(
+        (20..500).contains(&accepted.get()),
+        "{} of 512 accepted",
+        accepted.get()
+    );
+}
+
+/// One mutation of a scenario file's text.
+#[derive(Debug, Clone)]
+enum Edit {
+    Delete(usize),
+    Insert(usize, char),
+    DuplicateLine(usize),
+    ReplaceNumber(usize, String),
+}
+
+fn apply(text: &str, edits: &[Edit]) -> String {
+    let mut t: Vec<char> = text.chars().collect();
+    for e in edits {
+        match e {
+            Edit::Delete(i) if !t.is_empty() => {
+                let i = i % t.len();
+                t.remove(i);
+            }
+            Edit::Insert(i, c) => {
+                let i = i % (t.len() + 1);
+                t.insert(i, *c);
+            }
+            Edit::DuplicateLine(i) => {
+                let s: String = t.iter().collect();
+                let lines: Vec<&str> = s.lines().collect();
+                if !lines.is_empty() {
+                    let k = i % lines.len();
+                    let mut out: Vec<&str> = lines[..=k].to_vec();
+                    out.push(lines[k]);
+                    out.extend_from_slice(&lines[k + 1..]);
+                    t = out.join("\n").chars().collect();
+                }
+            }
+            Edit::ReplaceNumber(i, v) => {
+                let s: String = t.iter().collect();
+                let starts: Vec<usize> = s
+                    .char_indices()
+                    .filter(|(j, c)| {
+                        c.is_ascii_digit()
+                            && (*j == 0 || !s[..*j].ends_with(|p: char| p.is_ascii_alphanumeric()))
+                    })
+                    .map(|(j, _)| j)
+                    .collect();
+                if !starts.is_empty() {
+                    let a = starts[i % starts.len()];
+                    let b = s[a..]
+                        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-'))
+                        .map_or(s.len(), |n| a + n);
+                    t = format!("{}{v}{}", &s[..a], &s[b..]).chars().collect();
+                }
+            }
+            _ => {}
+        }
+    }
+    t.into_iter().collect()
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        any::<usize>().prop_map(Edit::Delete),
+        (
+            any::<usize>(),
+            proptest::sample::select(vec![
+                '=', '[', ']', '"', '.', '\n', '#', 'x', '0', '-', '{', ','
+            ])
+        )
+            .prop_map(|(i, c)| Edit::Insert(i, c)),
+        any::<usize>().prop_map(Edit::DuplicateLine),
+        (any::<usize>(), hostile_value()).prop_map(|(i, v)| Edit::ReplaceNumber(i, v)),
+    ]
+}
+
+/// A file with every section, so that mutations reach every table.
+const FULL: &str = r#"name = "fuzzed"
+description = "every section"
+robot = "swimmer"
+seed = 4
+cycles = 2000
+
+[controller]
+mu_c = 0.35
+tau_e_cycles = 5.0
+mu_threshold = 0.0001
+
+[swimmer]
+fin_length_m = 0.2
+joint_limit_rad = 0.785
+solver_iterations = 1
+muscle = { alpha_nm = 1.076, beta_nm = 0.108, gamma = 20.0, delta_nms = 0.152, k_reflex = 0.1 }
+hydro = { density_kg_m3 = 1000.0, drag_coefficient = 1.2, samples_per_face = 4 }
+
+[quadruped]
+segment_mass_kg = 1.44
+pgs_iterations = 1
+
+[[events]]
+at_cycle = 0.5
+damage = { kind = "shorten_fin", arm = 4, fraction = 0.1 }
+"#;
+
+#[test]
+fn mutated_scenario_files_are_refused_or_run_never_a_panic() {
+    Scenario::parse(FULL, "fuzzed.toml", &[]).expect("the unmutated file is valid");
+    let strategy = proptest::collection::vec(edit(), 1..5);
+    let accepted = std::cell::Cell::new(0usize);
+    runner(512)
+        .run(&strategy, |edits| {
+            let text = apply(FULL, &edits);
+            if let Ok(mut s) = Scenario::parse(&text, "fuzzed.toml", &[]) {
+                accepted.set(accepted.get() + 1);
+                s.cycles = s.cycles.min(1.0);
+                s.events.retain(|e| e.at_cycle <= s.cycles);
+                let mut world = World::new(&s);
+                for _ in 0..50 {
+                    if world.step().is_err() {
+                        break;
+                    }
+                }
+            }
+            Ok(())
+        })
+        .expect("no panic");
+    assert!(
+        (20..500).contains(&accepted.get()),
+        "{} of 512 accepted",
+        accepted.get()
+    );
+}
+
+/// Runs the binary with a wall-clock bound; None if it had to be killed (a hang).
+fn run_bounded(cwd: &Path, args: &[&str], limit: Duration) -> Option<Output> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args(args)
+        .current_dir(cwd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn chaoslab");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            return Some(child.wait_with_output().expect("output"));
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+#[test]
+fn the_binary_on_mutated_files_exits_0_or_1_in_bounded_time_and_writes_only_under_out() {
+    let root = tempfile::tempdir().expect("tempdir");
+    let cwd = root.path().join("a").join("cwd");
+    std::fs::create_dir_all(&cwd).expect("mkdir");
+    let file = cwd.join("fuzzed.toml");
+    // Besides random edits, the names that tried to escape `out/` (issue 14).
+    let strategy = prop_oneof![
+        proptest::collection::vec(edit(), 1..4).prop_map(|e| apply(FULL, &e)),
+        prop_oneof![
+            Just("/elsewhere/x"),
+            Just("../../x"),
+            Just(".."),
+            Just("a/../../b"),
+            Just("")
+        ]
+        .prop_map(|n| FULL.replace("name = \"fuzzed\"", &format!("name = \"{n}\""))),
+    ];
+    runner(24)
+        .run(&strategy, |text| {
+            std::fs::write(&file, &text).expect("write");
+            let o = run_bounded(
+                &cwd,
+                &["run", "fuzzed.toml", "--cycles", "0.5", "--quiet"],
+                Duration::from_secs(60),
+            );
+            let o = o.ok_or_else(|| TestCaseError::fail(format!("hang on:\n{text}")))?;
+            let e = String::from_utf8_lossy(&o.stderr);
+            let code = o.status.code();
+            prop_assert!(
+                code == Some(0) || code == Some(1),
+                "exit {code:?} on:\n{text}\n{e}"
+            );
+            prop_assert!(!e.contains("panicked"), "panic on:\n{text}\n{e}");
+            if code == Some(1) {
+                prop_assert!(
+                    e.trim().lines().count() >= 1 && e.starts_with("error:"),
+                    "{e}"
+                );
+            }
+            // Nothing outside cwd/out (and the file itself).
+            prop_assert_eq!(entries(root.path()), vec!["a".to_string()]);
+            prop_assert_eq!(entries(&root.path().join("a")), vec!["cwd".to_string()]);
+            for name in entries(&cwd) {
+                prop_assert!(name == "fuzzed.toml" || name == "out", "wrote `{}`", name);
+            }
+            for name in entries(&cwd.join("out")) {
+                prop_assert!(
+                    !name.starts_with('.') && !name.contains('/'),
+                    "out/{} is not a plain folder name",
+                    name
+                );
+            }
+            Ok(())
+        })
+        .expect("clean exits only");
+}
+
+/// (condition, seed, digest) of every record in `runs.jsonl`, sorted.
+fn records(dir: &Path) -> Vec<(String, u64, String)> {
+    let text = std::fs::read_to_string(dir.join("runs.jsonl")).unwrap_or_default();
+    let mut v: Vec<(String, u64, String)> = text
+        .lines()
+        .map(|l| {
+            let r: serde_json::Value = serde_json::from_str(l).expect("complete record");
+            (
+                r["condition"].as_str().expect("condition").to_string(),
+                r["summary"]["seed"].as_u64().expect("seed"),
+                r["summary"]["digest"].as_str().unwrap_or("").to_string(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Complete lines in `runs.jsonl` (a torn last line not counted).
+fn records_lenient(dir: &Path) -> usize {
+    let text = std::fs::read_to_string(dir.join("runs.jsonl")).unwrap_or_default();
+    text.lines()
+        .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+        .count()
+}
+
+#[test]
+fn a_batch_killed_at_random_points_resumes_to_every_run_exactly_once() {
+    let root = tempfile::tempdir().expect("tempdir");
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "experiment",
+            "table1",
+            "--runs",
+            "4",
+            "--cycles",
+            "12",
+            "--jobs",
+            "1",
+            "--quiet",
+            "--no-figures",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let whole = root.path().join("whole");
+    let a = args(&whole);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let o = run_bounded(root.path(), &a, Duration::from_secs(300)).expect("no hang");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let want = records(&whole);
+    assert_eq!(want.len(), 12, "three conditions × four seeds");
+
+    let killed = root.path().join("killed");
+    let a = args(&killed);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    // Kill points from a fixed-seed generator, spread over the batch's run time.
+    let mut rng = <rand_chacha::ChaCha8Rng as rand_core::SeedableRng>::seed_from_u64(3);
+    let mut counts = Vec::new();
+    for round in 0..4 {
+        let delay = Duration::from_millis(100 + rand_core::RngCore::next_u64(&mut rng) % 1500);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+            .args(&a)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        std::thread::sleep(delay);
+        let _ = child.kill();
+        let _ = child.wait();
+        counts.push(records_lenient(&killed));
+        // Every other round, tear the last record in half, as a kill inside its write would.
+        let jsonl = killed.join("runs.jsonl");
+        if round % 2 == 1 {
+            if let Ok(text) = std::fs::read_to_string(&jsonl) {
+                if let Some(last) = text.trim_end().lines().last() {
+                    let keep = text.trim_end().len() - last.len() / 2;
+                    std::fs::write(&jsonl, &text[..keep]).expect("tear");
+                }
+            }
+        }
+    }
+    // The kills landed inside the batch, not only before or after it.
+    assert!(
+        counts.iter().any(|&n| n > 0 && n < 12),
+        "records after each kill: {counts:?}"
+    );
+    let o = run_bounded(root.path(), &a, Duration::from_secs(300)).expect("no hang");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        records(&killed),
+        want,
+        "every run exactly once, as in the uninterrupted batch"
+    );
+}
