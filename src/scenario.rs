@@ -307,7 +307,7 @@ impl Scenario {
             self.cycles,
             (0.5..=MAX_STEPS as f64).contains(&steps.round()),
             &format!(
-                "a run of 1 to {MAX_STEPS:e} steps: {steps:.3e} steps of dt = {} s at τ = {} s                  (one cycle is {:.0} steps)",
+                "a run of 1 to {MAX_STEPS:e} steps: {steps:.3e} steps of dt = {} s at τ = {} s (one cycle is {:.0} steps)",
                 crate::sim::DT_S,
                 self.controller.tau_s,
                 self.controller.cycle_s() / crate::sim::DT_S
@@ -415,10 +415,21 @@ pub const MAX_KEY_PARTS: usize = 6;
 
 /// "line L, column C" of byte `offset` in `text` (both 1-based).
 fn position(text: &str, offset: usize) -> String {
-    let before = &text[..offset.min(text.len())];
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    format!("line {line}, column {column}")
+    let content: String = text
+        .lines()
+        .nth(line - 1)
+        .unwrap_or("")
+        .chars()
+        .take(60)
+        .collect();
+    format!("line {line}, column {column}: `{}`", content.trim_end())
 }
 
 /// The line (1-based) where the last part of dotted `field` is set in `text`, if it is.

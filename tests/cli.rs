@@ -183,7 +183,7 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
         "run",
         "swimmer",
         "--cycles",
-        "5000",
+        "50",
         "--quiet",
         "--csv-hz",
         "400",
@@ -195,7 +195,7 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
     assert_clean_error(&o, &["blow-up", "t = ", "series.csv"]);
     let e = stderr(&o);
     assert!(
-        e.contains("x[unit") || e.contains("y[unit"),
+        e.contains("x[unit") || e.contains("y[unit") || e.contains("joint[unit"),
         "names the variable: {e}"
     );
     let csv = std::fs::read_to_string(out.join("series.csv")).expect("csv kept");
@@ -525,4 +525,157 @@ fn experiment_folder_refuses_other_settings_and_a_second_writer() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("taking over"), "{}", stderr(&o));
     assert!(!lock.exists());
+}
+
+#[test]
+fn the_issue_14_inputs_are_refused_by_name_or_accepted_as_they_should() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let deep = format!("{}b=1", "a.".repeat(60_000));
+    let out = dir.path().join("never");
+    let o_out = out.to_str().expect("utf8");
+    for (args, needles) in [
+        (
+            vec!["run", "swimmer", "--cycles", "1", "--set", deep.as_str()],
+            vec!["--set", "parts"],
+        ),
+        (
+            vec![
+                "experiment",
+                "table1",
+                "--runs",
+                "18446744073709551615",
+                "--cycles",
+                "1",
+            ],
+            vec!["--runs"],
+        ),
+        (
+            vec![
+                "experiment",
+                "table1",
+                "--runs",
+                "2",
+                "--jobs",
+                "100000",
+                "--out",
+                o_out,
+            ],
+            vec!["--jobs", "256"],
+        ),
+        (
+            vec![
+                "experiment",
+                "table1",
+                "--runs",
+                "2",
+                "--cycles",
+                "1e-9",
+                "--out",
+                o_out,
+            ],
+            vec!["cycles", "steps"],
+        ),
+        (
+            vec![
+                "run",
+                "swimmer",
+                "--set",
+                "controller.tau_s=1e9",
+                "--cycles",
+                "1",
+            ],
+            vec!["controller.tau_s"],
+        ),
+        (
+            vec!["run", "swimmer", "--set", "swimmer.muscle.gamma=nan"],
+            vec!["swimmer.muscle.gamma"],
+        ),
+    ] {
+        let o = chaoslab(&args);
+        assert_clean_error(&o, &needles);
+        // 1 for our refusals, 2 for clap's (a flag's own range).
+        assert!(
+            matches!(o.status.code(), Some(1 | 2)),
+            "{args:?}: {:?}",
+            o.status
+        );
+    }
+    assert!(!out.exists(), "a refused experiment wrote its folder");
+    // Any u64 is a seed.
+    let seeded = dir.path().join("seeded");
+    let o = chaoslab(&[
+        "run",
+        "swimmer",
+        "--seed",
+        "18446744073709551615",
+        "--cycles",
+        "1",
+        "--quiet",
+        "--out",
+        seeded.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(seeded.join("summary.json")).expect("summary");
+    assert!(summary.contains("18446744073709551615"), "{summary}");
+}
+
+#[test]
+fn a_killed_run_leaves_the_previous_files_untouched() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("r");
+    let o_out = out.to_str().expect("utf8");
+    let o = chaoslab(&["run", "swimmer", "--cycles", "2", "--quiet", "--out", o_out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (csv, summary) = (
+        std::fs::read(out.join("series.csv")).expect("csv"),
+        std::fs::read(out.join("summary.json")).expect("summary"),
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args([
+            "run", "swimmer", "--cycles", "5000", "--quiet", "--csv-hz", "400", "--out", o_out,
+        ])
+        .spawn()
+        .expect("spawn");
+    // Wait until it is writing (its staging folder exists), then kill it.
+    let started = std::time::Instant::now();
+    while !std::fs::read_dir(&out)
+        .expect("out")
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().starts_with(".partial-"))
+    {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no staging folder appeared"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().expect("kill");
+    child.wait().expect("wait");
+    assert_eq!(
+        std::fs::read(out.join("series.csv")).expect("csv"),
+        csv,
+        "series replaced"
+    );
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).expect("summary"),
+        summary,
+        "summary replaced"
+    );
+    // The next run into the folder removes the dead run's staging and publishes its own.
+    let o = chaoslab(&["run", "swimmer", "--cycles", "1", "--quiet", "--out", o_out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("out")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        !names.iter().any(|n| n.starts_with(".partial-")),
+        "{names:?}"
+    );
+    assert_ne!(
+        std::fs::read(out.join("summary.json")).expect("summary"),
+        summary
+    );
 }

@@ -16,7 +16,7 @@ fn rss_bytes() -> Option<u64> {
 #[ignore = "soak: 10⁷ steps, about a minute in release"]
 fn ten_million_steps_keep_memory_flat() {
     let text = builtin("swimmer").expect("built-in");
-    let s = Scenario::parse(text, "swimmer", &["cycles=1e6".into()]).expect("valid");
+    let s = Scenario::parse(text, "swimmer", &["cycles=4000".into()]).expect("valid");
     let mut world = World::new(&s);
     let mut after_warmup = None;
     for i in 0..10_000_000u64 {

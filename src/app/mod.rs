@@ -598,5 +598,59 @@ pub fn run_window(start: LabStart) -> anyhow::Result<()> {
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| anyhow::anyhow!("the lab window failed: {e}"))
+    .map_err(|e| {
+        anyhow::anyhow!(
+            "the lab window failed: {}\n(is the display reachable? headless, use `chaoslab run` or `chaoslab snapshot`)",
+            without_source_paths(&e.to_string())
+        )
+    })
+}
+
+/// A dependency's error text without the source locations some put in it (`os error at
+/// /…/winit-0.30/src/…/mod.rs:788: Failed to open …` → `os error: Failed to open …`): a user
+/// message names no file of the build machine.
+pub fn without_source_paths(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(at) = rest.find(" at /").or_else(|| rest.find(" at C:\\")) {
+        out.push_str(&rest[..at]);
+        let tail = &rest[at + 4..];
+        // Skip the path and its `:line` (and `:column`), up to the next ": " or the end.
+        match tail.find(".rs:") {
+            Some(rs) => {
+                // `line` and an optional `:column`.
+                let mut after = &tail[rs + 4..];
+                for _ in 0..2 {
+                    let digits = after
+                        .find(|c: char| !c.is_ascii_digit())
+                        .unwrap_or(after.len());
+                    after = &after[digits..];
+                    match after.strip_prefix(':') {
+                        Some(a) if a.starts_with(|c: char| c.is_ascii_digit()) => after = a,
+                        _ => break,
+                    }
+                }
+                rest = after;
+            }
+            None => {
+                out.push_str(" at ");
+                rest = tail;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+#[cfg(test)]
+mod message_tests {
+    #[test]
+    fn source_paths_are_cut_from_dependency_errors() {
+        let e = "winit EventLoopError: os error at /root/.cargo/registry/src/index/winit-0.30.13/src/platform_impl/linux/mod.rs:788: Failed to open connection to X server";
+        assert_eq!(
+            super::without_source_paths(e),
+            "winit EventLoopError: os error: Failed to open connection to X server"
+        );
+        assert_eq!(super::without_source_paths("plain"), "plain");
+    }
 }

@@ -1101,6 +1101,17 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
     };
+    let pool = super::thread_pool(args.jobs)?;
+    // Every condition's scenario must load before anything is written.
+    for c in which.conditions_with(&args.sets) {
+        super::load_scenario(
+            c.scenario,
+            Some(args.first_seed),
+            Some(c.cap(cycles)),
+            &c.sets,
+        )
+        .with_context(|| format!("condition `{}`", c.name))?;
+    }
     let out_dir = args
         .out
         .clone()
@@ -1182,7 +1193,6 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .with_context(|| format!("cannot write `{}`", jsonl.display()))?;
     let file = Mutex::new(file);
     let new_records = Mutex::new(Vec::new());
-    let pool = super::thread_pool(args.jobs)?;
     pool.install(|| {
         todo.par_iter().try_for_each(|&(c, seed)| -> Result<()> {
             let record = run_one(c, seed, cycles)?;
@@ -1214,9 +1224,13 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     records.sort_by(|a, b| {
         (a.condition.as_str(), a.summary.seed).cmp(&(b.condition.as_str(), b.summary.seed))
     });
-    std::fs::write(out_dir.join("runs.csv"), csv(&records))?;
+    let csv_path = out_dir.join("runs.csv");
+    std::fs::write(&csv_path, csv(&records))
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
     let report = report(which, &records, cycles);
-    std::fs::write(out_dir.join("report.md"), &report)?;
+    let report_path = out_dir.join("report.md");
+    std::fs::write(&report_path, &report)
+        .with_context(|| format!("cannot write `{}`", report_path.display()))?;
     print!("{report}");
     if !args.no_figures {
         let figs = write_figures(which, &records, cycles, &out_dir, &args.sets)?;

@@ -210,7 +210,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         File::create(&csv_path)
             .with_context(|| format!("cannot write `{}`", csv_path.display()))?,
     );
-    header(&mut csv, scenario.robot.n_units())?;
+    let cannot_write = || format!("cannot write `{}`", csv_path.display());
+    header(&mut csv, scenario.robot.n_units()).with_context(cannot_write)?;
     let mut world = World::new(&scenario);
     let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
     let bar = if args.quiet {
@@ -240,7 +241,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let (tracker, error) = simulate(&mut world, |world, i| {
         if (i + 1) % every == 0 {
-            row(&mut csv, world)?;
+            row(&mut csv, world).with_context(cannot_write)?;
         }
         if (i + 1) % 4096 == 0 {
             bar.set_position(world.cycle() as u64);
