@@ -177,3 +177,119 @@ fn right_drag_pans_the_camera_and_stops_following() {
     assert!(moved > 0.05, "the target moved {moved} m");
     assert_eq!(after[2], before[2], "panning stays in the ground plane");
 }
+
+#[test]
+fn shortcuts_work_from_the_start_and_after_a_button_took_focus() {
+    let Some(mut h) = harness("shortcuts_work_from_the_start_and_after_a_button_took_focus") else {
+        return;
+    };
+    assert!(h.state().driver.paused);
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(!h.state().driver.paused, "Space resumes at once");
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(h.state().driver.paused, "and pauses");
+    // A clicked button keeps keyboard focus, and egui clicks a focused button on Space: the
+    // shortcut must act once, not also click the Resume/Pause button (which would undo it).
+    h.get_by_label("Resume (Space)").click();
+    h.run_steps(2);
+    assert!(!h.state().driver.paused);
+    h.get_by_label("Pause (Space)").focus();
+    h.run_steps(2);
+    assert!(h.get_by_label("Pause (Space)").is_focused());
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(
+        h.state().driver.paused,
+        "Space pauses with the Pause button focused"
+    );
+    // F1 opens the help overlay, which lists the keys; Escape closes it.
+    assert!(h.query_by_label("Keys and mouse").is_none());
+    h.key_press(egui::Key::F1);
+    h.run_steps(2);
+    assert!(h.state().show_help);
+    assert!(
+        h.query_by_label("Keys and mouse").is_some(),
+        "the overlay is drawn"
+    );
+    assert!(
+        h.query_by_label("pause / resume").is_some(),
+        "it lists Space"
+    );
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    assert!(!h.state().show_help);
+    // F toggles following, P the plots.
+    let follow = h.state().follow;
+    h.key_press(egui::Key::F);
+    h.run_steps(1);
+    assert_eq!(h.state().follow, !follow);
+    h.key_press(egui::Key::P);
+    h.run_steps(1);
+    assert!(!h.state().show_plots);
+}
+
+#[test]
+fn hover_picks_against_the_frame_that_was_shown() {
+    let Some(mut h) = harness("hover_picks_against_the_frame_that_was_shown") else {
+        return;
+    };
+    let rect = h.state().view_rect.expect("the 3D view was drawn");
+    // The frame shown had fin 4 moved 0.6 m from where the simulation now has it (as a fast
+    // run moves on between frames); the mouse is on it in that frame.
+    let (mut scene, camera) = h.state().shown.clone().expect("a frame was shown");
+    let fin = scene
+        .bodies
+        .iter_mut()
+        .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
+        .expect("fin 4");
+    fin.translation[0] += 0.6;
+    let shown_at = glam::Vec3::from(fin.translation);
+    h.state_mut().shown = Some((scene, camera));
+    let ndc = camera
+        .view_proj(rect.width() / rect.height())
+        .project_point3(shown_at);
+    let pos = egui::pos2(
+        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
+        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
+    );
+    h.hover_at(pos);
+    h.run_steps(1);
+    assert_eq!(
+        h.state().hover,
+        Some(chaoslab::sim::scene::Part::Fin(3)),
+        "the fin under the cursor in the frame shown"
+    );
+}
+
+#[test]
+fn a_delivered_screenshot_is_saved_as_a_png() {
+    let Some(mut h) = harness("a_delivered_screenshot_is_saved_as_a_png") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    h.state_mut().screenshot_dir = dir.path().join("shots");
+    // The integration's capture is what egui hands back after `request_screenshot`; here one
+    // is delivered directly, as kittest has no window to read.
+    let mut image = egui::ColorImage::filled([8, 4], egui::Color32::from_rgb(200, 10, 30));
+    image.pixels[0] = egui::Color32::from_rgb(1, 2, 3);
+    h.state().deliver_screenshot(image);
+    h.run_steps(2);
+    let files: Vec<_> = std::fs::read_dir(dir.path().join("shots"))
+        .expect("folder made")
+        .flatten()
+        .collect();
+    assert_eq!(files.len(), 1);
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(files[0].path()).expect("open"),
+    ));
+    let mut reader = decoder.read_info().expect("png");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("frame");
+    assert_eq!((info.width, info.height), (8, 4));
+    assert_eq!(&buf[..4], &[1, 2, 3, 255]);
+    assert_eq!(&buf[4..8], &[200, 10, 30, 255]);
+    let message = h.state().message.clone().unwrap_or_default();
+    assert!(message.contains("screenshot saved"), "{message}");
+}

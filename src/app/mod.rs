@@ -67,7 +67,28 @@ pub enum UiCommand {
     SetWindow(Option<f64>),
     /// Show or hide the plots panel.
     ShowPlots(bool),
+    /// Show or hide the help overlay (keys and mouse).
+    ToggleHelp,
+    /// Save a PNG of the whole window (native: under `out/screenshots/`).
+    Screenshot,
 }
+
+/// The keyboard shortcuts, as the help overlay lists them (MuJoCo's viewer habits where they fit).
+pub const SHORTCUTS: &[(&str, &str)] = &[
+    ("Space", "pause / resume"),
+    ("Right arrow", "one step (while paused)"),
+    ("F", "follow the robot with the camera, or not"),
+    ("P", "plots panel on / off"),
+    (
+        "F12 or Ctrl+P",
+        "screenshot of the window (PNG under out/screenshots/)",
+    ),
+    ("F1 or ?", "this help"),
+    ("left drag", "orbit the camera"),
+    ("right / middle / Shift+left drag", "pan"),
+    ("wheel", "zoom"),
+    ("click a fin (lower leg)", "shorten it, or restore it"),
+];
 
 /// One history sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,6 +181,17 @@ pub struct LabApp {
     last_frame: Option<Instant>,
     /// Where the 3D view was drawn last frame (screen points).
     pub view_rect: Option<egui::Rect>,
+    /// The scene and camera of the frame last shown: hover and clicks pick against what the user
+    /// saw, not the state the simulation has moved on to since.
+    pub shown: Option<(crate::sim::scene::Scene, OrbitCamera)>,
+    /// The help overlay is open.
+    pub show_help: bool,
+    /// Screenshots saved so far (for their file names).
+    screenshots: u32,
+    /// Where screenshots go (default `out/screenshots`).
+    pub screenshot_dir: std::path::PathBuf,
+    /// A window image the integration has delivered and `save_screenshot` has not yet saved.
+    screenshot_slot: std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>,
 }
 
 struct View3d {
@@ -194,6 +226,11 @@ impl LabApp {
             view: None,
             last_frame: None,
             view_rect: None,
+            shown: None,
+            show_help: false,
+            screenshots: 0,
+            screenshot_dir: std::path::Path::new("out").join("screenshots"),
+            screenshot_slot: Default::default(),
         }
     }
 
@@ -341,8 +378,62 @@ impl LabApp {
                 UiCommand::SetOverlays(o) => self.overlays = o,
                 UiCommand::SetWindow(w) => self.window_cycles = w,
                 UiCommand::ShowPlots(v) => self.show_plots = v,
+                UiCommand::ToggleHelp => self.show_help = !self.show_help,
+                // Sent to the window by `ui` (it needs the egui context); the image arrives as an
+                // event in a later frame and is saved by `save_screenshot`.
+                UiCommand::Screenshot => {}
             }
         }
+    }
+
+    /// Saves a window image the integration delivered (after [`UiCommand::Screenshot`]) as
+    /// `<screenshot_dir>/<scenario>-seed<N>-cycle<C>-<k>.png` and says where in the status line.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn save_screenshot(&mut self, ctx: &egui::Context) {
+        let image = match self.screenshot_slot.lock() {
+            Ok(mut s) => s.take(),
+            Err(_) => None,
+        };
+        let Some(image) = image else {
+            return;
+        };
+        self.screenshots += 1;
+        let name: String = self
+            .scenario
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let dir = self.screenshot_dir.clone();
+        let path = dir.join(format!(
+            "{name}-seed{}-cycle{:.0}-{}.png",
+            self.scenario.seed,
+            self.world.cycle(),
+            self.screenshots
+        ));
+        let rgba: Vec<u8> = image
+            .pixels
+            .iter()
+            .flat_map(|c| c.to_srgba_unmultiplied())
+            .collect();
+        let [w, h] = image.size;
+        let saved = std::fs::create_dir_all(&dir)
+            .map_err(|e| e.to_string())
+            .and_then(|()| {
+                crate::render::write_png(&path, w as u32, h as u32, &rgba)
+                    .map_err(|e| e.to_string())
+            });
+        self.message = Some(match saved {
+            Ok(()) => format!("screenshot saved: {}", path.display()),
+            Err(e) => format!("screenshot not saved to `{}`: {e}", path.display()),
+        });
+        ctx.request_repaint();
     }
 
     /// The damage (or repair) a click on `part` asks for: a fin or lower leg toggles between
@@ -413,22 +504,32 @@ impl LabApp {
                 size,
             });
         }
-        let scene = self.world.scene();
-        if self.follow {
-            self.camera.target = scene.com;
-        }
-        let Some(v) = self.view.as_mut() else {
+        let Some(v) = self.view.as_ref() else {
             return out;
         };
-        v.renderer.highlight = self.hover;
-        v.renderer.overlays = self.overlays;
-        v.renderer
-            .render(&v.view, size[0], size[1], &scene, &self.camera);
         let response = ui.add(
             egui::Image::new((v.id, egui::vec2(size[0] as f32 / ppp, size[1] as f32 / ppp)))
                 .sense(egui::Sense::click_and_drag()),
         );
         self.view_rect = Some(response.rect);
+        // Hover and click first, against the frame the user saw (the texture shown until now).
+        self.hover = None;
+        if let (Some(pos), Some((shown_scene, shown_camera))) =
+            (response.hover_pos(), self.shown.as_ref())
+        {
+            let local = pos - response.rect.min;
+            let (rw, rh) = (
+                response.rect.width().max(1.0),
+                response.rect.height().max(1.0),
+            );
+            let (o, d) = shown_camera.ray(local.x, local.y, rw, rh);
+            self.hover = pick::pick(shown_scene, o, d);
+        }
+        if response.clicked() {
+            if let Some(damage) = self.hover.and_then(|p| self.click_damage(p)) {
+                out.push(UiCommand::Sim(Command::Damage(damage)));
+            }
+        }
         let pan = response.dragged_by(egui::PointerButton::Secondary)
             || response.dragged_by(egui::PointerButton::Middle)
             || (response.dragged_by(egui::PointerButton::Primary)
@@ -456,21 +557,19 @@ impl LabApp {
             self.camera.distance_m =
                 (self.camera.distance_m * (1.0 - scroll * 0.002)).clamp(0.3, 50.0);
         }
-        self.hover = None;
-        if let Some(pos) = response.hover_pos() {
-            let local = pos - response.rect.min;
-            let (rw, rh) = (
-                response.rect.width().max(1.0),
-                response.rect.height().max(1.0),
-            );
-            let (o, d) = self.camera.ray(local.x, local.y, rw, rh);
-            self.hover = pick::pick(&scene, o, d);
+        // Then draw the present state into the texture egui paints at the end of this frame.
+        let scene = self.world.scene();
+        if self.follow && !pan {
+            self.camera.target = scene.com;
         }
-        if response.clicked() {
-            if let Some(damage) = self.hover.and_then(|p| self.click_damage(p)) {
-                out.push(UiCommand::Sim(Command::Damage(damage)));
-            }
-        }
+        let Some(v) = self.view.as_mut() else {
+            return out;
+        };
+        v.renderer.highlight = self.hover;
+        v.renderer.overlays = self.overlays;
+        v.renderer
+            .render(&v.view, size[0], size[1], &scene, &self.camera);
+        self.shown = Some((scene, self.camera));
         out
     }
 }
@@ -483,15 +582,29 @@ impl eframe::App for LabApp {
             .map_or(0.0, |t| now.duration_since(t).as_secs_f64());
         self.last_frame = Some(now);
         self.advance(wall_dt);
-        let mut commands = Vec::new();
-        ui.input(|i| {
-            if i.key_pressed(egui::Key::Space) {
-                commands.push(UiCommand::TogglePause);
+        let mut commands = shortcut_commands(ui.ctx(), self);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.save_screenshot(ui.ctx());
+        if self.show_help {
+            let mut open = true;
+            egui::Window::new("Keys and mouse")
+                .open(&mut open)
+                .collapsible(false)
+                .resizable(false)
+                .anchor(egui::Align2::CENTER_CENTER, egui::vec2(0.0, 0.0))
+                .show(ui.ctx(), |ui| {
+                    egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                        for (key, what) in SHORTCUTS {
+                            ui.strong(*key);
+                            ui.label(*what);
+                            ui.end_row();
+                        }
+                    });
+                });
+            if !open {
+                commands.push(UiCommand::ToggleHelp);
             }
-            if i.key_pressed(egui::Key::ArrowRight) && self.driver.paused {
-                commands.push(UiCommand::Step);
-            }
-        });
+        }
         egui::Panel::left("controls")
             .resizable(true)
             .default_size(270.0)
@@ -510,6 +623,14 @@ impl eframe::App for LabApp {
         egui::CentralPanel::no_frame().show(ui, |ui| {
             commands.extend(self.view_ui(ui, frame));
         });
+        if commands.contains(&UiCommand::Screenshot) {
+            let slot = self.screenshot_slot.clone();
+            ui.ctx().request_screenshot(move |image| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(image);
+                }
+            });
+        }
         self.apply(commands);
         if let Some(last) = self.perf_log {
             if now.duration_since(last).as_secs_f64() >= 1.0 {
@@ -528,6 +649,42 @@ impl eframe::App for LabApp {
         }
         ui.ctx().request_repaint();
     }
+}
+
+/// The commands of this frame's shortcut keys ([`SHORTCUTS`]). The keys are consumed here, before
+/// any panel is drawn, so a focused button or slider never takes them (Space would otherwise
+/// click a focused button); a focused text field keeps its keys.
+pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
+    use egui::{Key, Modifiers};
+    let mut out = Vec::new();
+    if ctx.text_edit_focused() {
+        return out;
+    }
+    ctx.input_mut(|i| {
+        if i.consume_key(Modifiers::NONE, Key::Space) {
+            out.push(UiCommand::TogglePause);
+        }
+        if i.consume_key(Modifiers::NONE, Key::ArrowRight) && app.driver.paused {
+            out.push(UiCommand::Step);
+        }
+        if i.consume_key(Modifiers::NONE, Key::F) {
+            out.push(UiCommand::SetFollow(!app.follow));
+        }
+        if i.consume_key(Modifiers::NONE, Key::P) {
+            out.push(UiCommand::ShowPlots(!app.show_plots));
+        }
+        if i.consume_key(Modifiers::NONE, Key::F12) || i.consume_key(Modifiers::COMMAND, Key::P) {
+            out.push(UiCommand::Screenshot);
+        }
+        if i.consume_key(Modifiers::NONE, Key::F1)
+            || i.consume_key(Modifiers::SHIFT, Key::Questionmark)
+            || i.consume_key(Modifiers::NONE, Key::Questionmark)
+            || i.consume_key(Modifiers::NONE, Key::Escape) && app.show_help
+        {
+            out.push(UiCommand::ToggleHelp);
+        }
+    });
+    out
 }
 
 /// Simulation wall time per frame at "as fast as possible", given the frame's drawing time: the
@@ -640,6 +797,17 @@ pub fn without_source_paths(message: &str) -> String {
     }
     out.push_str(rest);
     out
+}
+
+/// Hands a window image to the app as the integration does after a screenshot request (for
+/// tests, which have no integration).
+impl LabApp {
+    /// Delivers `image` as if the window had been captured.
+    pub fn deliver_screenshot(&self, image: egui::ColorImage) {
+        if let Ok(mut s) = self.screenshot_slot.lock() {
+            *s = Some(std::sync::Arc::new(image));
+        }
+    }
 }
 
 #[cfg(test)]

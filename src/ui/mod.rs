@@ -69,6 +69,19 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             out.push(UiCommand::Step);
         }
     });
+    ui.horizontal(|ui| {
+        if ui.button("Keys (F1)").clicked() {
+            out.push(UiCommand::ToggleHelp);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        if ui
+            .button("Screenshot (F12)")
+            .on_hover_text("PNG of the window under out/screenshots/")
+            .clicked()
+        {
+            out.push(UiCommand::Screenshot);
+        }
+    });
     ui.horizontal_wrapped(|ui| {
         ui.label("speed");
         for (label, s) in [
