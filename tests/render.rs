@@ -189,3 +189,50 @@ fn overlays_draw_the_loads_and_the_trail() {
         "the trail changes the image: {changed} pixels"
     );
 }
+
+#[test]
+fn snapshot_frames_make_an_animated_gif_of_the_moving_robot() {
+    if renderer("snapshot_frames_make_an_animated_gif_of_the_moving_robot").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("run.gif");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args([
+            "snapshot", "swimmer", "--cycles", "3", "--frames", "4", "--every", "0.25",
+        ])
+        .args(["--size", "96x64", "--fps", "20", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run chaoslab");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&out).expect("gif written"))
+        .expect("a GIF");
+    assert_eq!((decoder.width(), decoder.height()), (96, 64));
+    let mut frames = Vec::new();
+    while let Some(f) = decoder.read_next_frame().expect("frame") {
+        assert_eq!(f.delay, 5, "20 fps = 5/100 s per frame");
+        frames.push(f.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), 4);
+    // The arms swing between frames a quarter cycle apart: the pictures differ.
+    for pair in frames.windows(2) {
+        let changed = pair[0]
+            .chunks(4)
+            .zip(pair[1].chunks(4))
+            .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 24))
+            .count();
+        assert!(changed > 20, "only {changed} pixels changed between frames");
+    }
+    // A PNG cannot hold an animation: refused with the fix named.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args(["snapshot", "swimmer", "--frames", "4", "--out"])
+        .arg(dir.path().join("x.png"))
+        .output()
+        .expect("run chaoslab");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".gif"));
+}

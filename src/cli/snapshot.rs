@@ -1,5 +1,6 @@
 //! `chaoslab snapshot`: simulate a scenario for some cycles, then render the 3D view off-screen to
-//! a PNG — no window, no display — through the same renderer the window uses.
+//! a PNG — no window, no display — through the same renderer the window uses; with `--frames N`,
+//! N pictures `--every` cycles apart as an animated GIF (a gait to share as a picture that moves).
 
 use std::path::PathBuf;
 
@@ -29,10 +30,22 @@ pub struct SnapshotArgs {
     /// Overlays to draw, comma-separated: trail, forces, torques, or none.
     #[arg(long, value_delimiter = ',', default_value = "trail")]
     pub overlay: Vec<Overlay>,
-    /// Output PNG.
+    /// Output: a PNG, or with `--frames` above 1 an animated GIF (`.gif`).
     #[arg(long)]
     pub out: PathBuf,
+    /// Pictures to take (1: one PNG; more: an animated GIF, the camera following the robot).
+    #[arg(long, default_value_t = 1)]
+    pub frames: u32,
+    /// Cycles simulated between two frames of a GIF.
+    #[arg(long, default_value_t = 0.25)]
+    pub every: f64,
+    /// Playback rate of a GIF (frames per second; GIF delays are in 1/100 s).
+    #[arg(long, default_value_t = 10.0)]
+    pub fps: f64,
 }
+
+/// The most frames one GIF may have.
+pub const MAX_FRAMES: u32 = 5000;
 
 /// An overlay of the 3D view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -93,11 +106,39 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<()> {
         "--cycles {} is out of range: allowed ≥ 0",
         args.cycles
     );
+    let gif = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    anyhow::ensure!(
+        (1..=MAX_FRAMES).contains(&args.frames),
+        "--frames {} is out of range: allowed 1–{MAX_FRAMES}",
+        args.frames
+    );
+    anyhow::ensure!(
+        args.frames == 1 || gif,
+        "--frames {} makes an animation: give an --out ending in .gif (not `{}`)",
+        args.frames,
+        args.out.display()
+    );
+    anyhow::ensure!(
+        args.every.is_finite() && args.every > 0.0 && args.every <= 1e4,
+        "--every {} is out of range: allowed 0 < every ≤ 1e4 cycles",
+        args.every
+    );
+    anyhow::ensure!(
+        args.fps.is_finite() && (0.5..=100.0).contains(&args.fps),
+        "--fps {} is out of range: allowed 0.5–100",
+        args.fps
+    );
     let scenario = super::load_scenario(&args.scenario, args.seed, None, &args.sets)?;
     let mut world = World::new(&scenario);
     advance(&mut world, args.cycles)?;
     let mut renderer = Renderer::headless()?;
     renderer.overlays = overlays(&args.overlay);
+    if gif {
+        return animate(args, &scenario.name, &mut world, &mut renderer, w, h);
+    }
     let scene = world.scene();
     let rgba = renderer.render_to_rgba(&scene, &OrbitCamera::framing(&scene), w, h)?;
     write_png(&args.out, w, h, &rgba)
@@ -108,6 +149,54 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<()> {
         world.cycle(),
         w,
         h,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Renders `args.frames` frames `args.every` cycles apart into an animated GIF that loops.
+fn animate(
+    args: &SnapshotArgs,
+    name: &str,
+    world: &mut World,
+    renderer: &mut Renderer,
+    w: u32,
+    h: u32,
+) -> Result<()> {
+    let (gw, gh) = (
+        u16::try_from(w).context("--size: a GIF side is at most 65535")?,
+        u16::try_from(h).context("--size: a GIF side is at most 65535")?,
+    );
+    let file = std::fs::File::create(&args.out)
+        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+    let mut encoder = gif::Encoder::new(std::io::BufWriter::new(file), gw, gh, &[])
+        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+    encoder
+        .set_repeat(gif::Repeat::Infinite)
+        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+    let delay = (100.0 / args.fps).round().max(1.0) as u16;
+    let start = world.cycle();
+    for k in 0..args.frames {
+        advance(world, start + k as f64 * args.every)?;
+        let scene = world.scene();
+        let mut rgba = renderer.render_to_rgba(&scene, &OrbitCamera::framing(&scene), w, h)?;
+        // NeuQuant at speed 10: a good palette per frame in a few tens of ms.
+        let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 10);
+        frame.delay = delay;
+        encoder
+            .write_frame(&frame)
+            .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+    }
+    drop(encoder);
+    println!(
+        "{name}: {} frames, cycles {:.2}–{:.2} every {}, {}×{} at {} fps → {}",
+        args.frames,
+        start,
+        world.cycle(),
+        args.every,
+        w,
+        h,
+        args.fps,
         args.out.display()
     );
     Ok(())
