@@ -125,9 +125,9 @@ fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
 }
 
 /// Under the controller at maximal chaos (μ = μ_c) the joint ranges hold within a stated
-/// tolerance. With the default single solver iteration (for speed) the hard knee stop gives way
-/// by up to ≈ 0.07 rad (seeds 1–6 measured 0.02–0.068), the hips by < 0.01; two iterations
-/// hold the knees within 0.015. Tolerances: hips 0.03, knees 0.08 (1 iteration) and 0.03
+/// tolerance. With a single solver iteration the hard knee stop gives way by up to ≈ 0.07 rad
+/// (seeds 1–6 measured 0.02–0.068), the hips by < 0.01; the default two iterations hold the
+/// knees within 0.015. Tolerances: hips 0.03, knees 0.08 (1 iteration) and 0.03
 /// (2 iterations), on ±0.471 and ±0.314 rad.
 #[test]
 fn joint_ranges_hold_under_the_chaotic_controller() {

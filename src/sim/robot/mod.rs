@@ -91,9 +91,9 @@ impl Body {
     /// Motor unit `k`'s joint range ±range (rad) and how far beyond it the solver may let the
     /// joint go (rad): the plausibility guard's bound. None where no range is enforced.
     ///
-    /// Tolerances: a hard stop 0.15 rad (3× the largest excess measured, 0.044 rad, the
-    /// quadruped at 1 solver iteration; the swimmer's reduced engine stops exactly); a soft limit
-    /// 0.5 rad (its spring yields by design).
+    /// Tolerances: a hard stop 0.25 rad (2× the largest excess measured at any setting, 0.117 rad:
+    /// the quadruped at 1 solver iteration, EXPERIMENTS.md Stage 0Q2; 0.034 at its default 2; the
+    /// swimmer's reduced engine stops exactly); a soft limit 0.5 rad (its spring yields by design).
     pub fn joint_range_rad(&self, k: usize) -> Option<(f64, f64)> {
         let (mode, range) = match self {
             Body::Swimmer(s) => (s.params().joint_limit_mode, s.params().joint_limit_rad),
@@ -108,7 +108,7 @@ impl Body {
             }
         };
         match mode {
-            swimmer::JointLimitMode::Hard => Some((range, 0.15)),
+            swimmer::JointLimitMode::Hard => Some((range, 0.25)),
             swimmer::JointLimitMode::Soft => Some((range, 0.5)),
             swimmer::JointLimitMode::None => None,
         }

@@ -61,7 +61,9 @@ pub struct QuadrupedParams {
     pub friction: f64,
     /// Gravity (m/s²).
     pub gravity_m_s2: f64,
-    /// rapier solver iterations (substeps). [choice]
+    /// rapier solver iterations (substeps). [choice] 2: the cheapest setting whose distribution of
+    /// closed-loop speeds over 24 seeds matches 16 iterations' (EXPERIMENTS.md, Stage 0Q2: median
+    /// ratio 0.95, KS 0.125; 1 iteration 0.72 and a joint 0.117 rad past its stop).
     pub solver_iterations: usize,
     /// rapier PGS iterations inside each solver iteration. [choice]
     pub pgs_iterations: usize,
@@ -89,7 +91,7 @@ impl Default for QuadrupedParams {
             soft_limit_damping_nms: 4.0,
             friction: 1.0,
             gravity_m_s2: 9.81,
-            solver_iterations: 1,
+            solver_iterations: 2,
             pgs_iterations: 1,
             warmstart_joints: false,
             muscle: MuscleParams::quadruped(),
