@@ -90,3 +90,53 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
         w.step().expect("no blow-up after repair");
     }
 }
+
+/// The viewer's push (a spring-damper from a grabbed point to a target, `Command::Push`) moves
+/// either robot toward the target, is drawn as a load while it acts, and stops on `Push(None)`.
+#[test]
+fn a_push_pulls_the_robot_toward_its_target_and_stops_when_released() {
+    use chaoslab::sim::scene::{LoadKind, Part};
+    use chaoslab::sim::world::{Command, Push};
+    for name in ["swimmer", "quadruped"] {
+        let text = chaoslab::scenario::builtin(name).expect("built-in");
+        let s = chaoslab::Scenario::parse(text, name, &["controller.search=false".into()])
+            .expect("valid");
+        let run = |push: bool| {
+            let mut w = chaoslab::World::new(&s);
+            let start = w.body().com().0;
+            let grab = w
+                .scene()
+                .bodies
+                .iter()
+                .find(|b| b.part == Part::Torso)
+                .expect("torso")
+                .translation;
+            if push {
+                w.apply(&Command::Push(Some(Push {
+                    part: Part::Torso,
+                    grab_m: grab,
+                    target_m: [grab[0] + 0.3, grab[1], grab[2]],
+                })));
+            }
+            for _ in 0..800 {
+                w.step().expect("no blow-up");
+            }
+            let arrow = w.scene().loads.iter().any(|l| l.kind == LoadKind::Push);
+            assert_eq!(arrow, push, "{name}: the push is drawn while it acts");
+            w.apply(&Command::Push(None));
+            assert!(w.pushing().is_none());
+            assert!(!w.scene().loads.iter().any(|l| l.kind == LoadKind::Push));
+            w.body().com().0[0] - start[0]
+        };
+        let (free, pushed) = (run(false), run(true));
+        eprintln!("{name}: 2 s free {free:.4} m, pushed {pushed:.4} m");
+        assert!(
+            pushed > free + 0.05,
+            "{name}: pushed {pushed} m vs free {free} m in 2 s"
+        );
+        assert!(
+            pushed < 0.35,
+            "{name}: the spring does not overshoot far ({pushed} m)"
+        );
+    }
+}

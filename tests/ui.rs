@@ -293,3 +293,64 @@ fn a_delivered_screenshot_is_saved_as_a_png() {
     let message = h.state().message.clone().unwrap_or_default();
     assert!(message.contains("screenshot saved"), "{message}");
 }
+
+#[test]
+fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
+    let Some(mut h) = harness("ctrl_drag_on_the_torso_pushes_it_through_the_command_queue") else {
+        return;
+    };
+    let rect = h.state().view_rect.expect("the 3D view was drawn");
+    let (scene, camera) = h.state().shown.clone().expect("a frame was shown");
+    let torso = scene
+        .bodies
+        .iter()
+        .find(|b| b.part == chaoslab::sim::scene::Part::Torso)
+        .expect("torso");
+    let ndc = camera
+        .view_proj(rect.width() / rect.height())
+        .project_point3(glam::Vec3::from(torso.translation));
+    let start = egui::pos2(
+        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
+        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
+    );
+    let yaw = h.state().camera.yaw_rad;
+    let button = |pos, pressed, modifiers| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers,
+    };
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::COMMAND));
+    h.hover_at(start);
+    h.event(button(start, true, egui::Modifiers::COMMAND));
+    h.run_steps(1);
+    for k in 1..=6 {
+        h.event(egui::Event::PointerMoved(
+            start + egui::vec2(12.0 * k as f32, 0.0),
+        ));
+        h.run_steps(1);
+    }
+    assert_eq!(
+        h.state().world.pushing(),
+        Some(chaoslab::sim::scene::Part::Torso),
+        "the drag holds a push on the torso"
+    );
+    assert_eq!(
+        h.state().camera.yaw_rad,
+        yaw,
+        "a push does not orbit the camera"
+    );
+    assert_eq!(
+        h.state().push_marks.len(),
+        1,
+        "the plots mark the push once"
+    );
+    h.event(button(
+        start + egui::vec2(72.0, 0.0),
+        false,
+        egui::Modifiers::COMMAND,
+    ));
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.run_steps(2);
+    assert_eq!(h.state().world.pushing(), None, "released");
+}

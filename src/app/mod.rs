@@ -88,6 +88,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("right / middle / Shift+left drag", "pan"),
     ("wheel", "zoom"),
     ("click a fin (lower leg)", "shorten it, or restore it"),
+    (
+        "Ctrl+left drag on a body",
+        "push it toward the mouse (orange arrow: the force)",
+    ),
 ];
 
 /// One history sample.
@@ -186,6 +190,11 @@ pub struct LabApp {
     pub shown: Option<(crate::sim::scene::Scene, OrbitCamera)>,
     /// The help overlay is open.
     pub show_help: bool,
+    /// A Ctrl+drag push in progress: the part, the point grabbed (m) and the normal of the plane
+    /// through it, facing the camera, in which the mouse moves the target.
+    grab: Option<(Part, glam::Vec3, glam::Vec3)>,
+    /// Cycles at which a push started (for plot markers, like damage).
+    pub push_marks: Vec<f64>,
     /// Screenshots saved so far (for their file names).
     screenshots: u32,
     /// Where screenshots go (default `out/screenshots`).
@@ -228,6 +237,8 @@ impl LabApp {
             view_rect: None,
             shown: None,
             show_help: false,
+            grab: None,
+            push_marks: Vec::new(),
             screenshots: 0,
             screenshot_dir: std::path::Path::new("out").join("screenshots"),
             screenshot_slot: Default::default(),
@@ -338,6 +349,9 @@ impl LabApp {
                     if matches!(c, Command::Damage(_)) {
                         self.damage_marks.push(self.world.cycle());
                     }
+                    if matches!(c, Command::Push(Some(_))) && self.world.pushing().is_none() {
+                        self.push_marks.push(self.world.cycle());
+                    }
                     if let Command::SetController(p) = &c {
                         if let Err(e) = p.validate("controller.", self.scenario.robot.form()) {
                             self.message = Some(e.to_string());
@@ -359,6 +373,7 @@ impl LabApp {
                     self.tracker = RunTracker::default();
                     self.history.clear();
                     self.damage_marks.clear();
+                    self.push_marks.clear();
                 }
                 UiCommand::Load(name) => {
                     match crate::scenario::builtin(&name).map(|t| Scenario::parse(t, &name, &[])) {
@@ -368,6 +383,7 @@ impl LabApp {
                             self.tracker = RunTracker::default();
                             self.history.clear();
                             self.damage_marks.clear();
+                            self.push_marks.clear();
                             self.camera = OrbitCamera::framing(&self.world.scene());
                         }
                         Some(Err(e)) => self.message = Some(e.to_string()),
@@ -530,10 +546,61 @@ impl LabApp {
                 out.push(UiCommand::Sim(Command::Damage(damage)));
             }
         }
-        let pan = response.dragged_by(egui::PointerButton::Secondary)
-            || response.dragged_by(egui::PointerButton::Middle)
-            || (response.dragged_by(egui::PointerButton::Primary)
-                && ui.input(|i| i.modifiers.shift));
+        // Ctrl+left drag on a body pushes it: a spring from the point grabbed to the mouse, in
+        // the plane through that point facing the camera (MuJoCo's viewer perturbation).
+        let ctrl = ui.input(|i| i.modifiers.command);
+        if response.drag_started_by(egui::PointerButton::Primary) && ctrl {
+            if let (Some(pos), Some((shown_scene, shown_camera))) =
+                (response.interact_pointer_pos(), self.shown.as_ref())
+            {
+                let local = pos - response.rect.min;
+                let (o, d) = shown_camera.ray(
+                    local.x,
+                    local.y,
+                    response.rect.width().max(1.0),
+                    response.rect.height().max(1.0),
+                );
+                if let Some((part, t)) = pick::pick_at(shown_scene, o, d) {
+                    let normal = (o - glam::Vec3::from(shown_camera.target)).normalize_or_zero();
+                    self.grab = Some((part, o + d * t, normal));
+                }
+            }
+        }
+        let pushing = self.grab.is_some();
+        if let Some((part, grab, normal)) = self.grab {
+            if let Some(pos) = response
+                .interact_pointer_pos()
+                .filter(|_| response.dragged())
+            {
+                let local = pos - response.rect.min;
+                let (o, d) = self.camera.ray(
+                    local.x,
+                    local.y,
+                    response.rect.width().max(1.0),
+                    response.rect.height().max(1.0),
+                );
+                let denom = d.dot(normal);
+                if denom.abs() > 1e-4 {
+                    let target = o + d * ((grab - o).dot(normal) / denom);
+                    out.push(UiCommand::Sim(Command::Push(Some(
+                        crate::sim::world::Push {
+                            part,
+                            grab_m: grab.to_array(),
+                            target_m: target.to_array(),
+                        },
+                    ))));
+                }
+            }
+            if response.drag_stopped() || !response.dragged() {
+                self.grab = None;
+                out.push(UiCommand::Sim(Command::Push(None)));
+            }
+        }
+        let pan = !pushing
+            && (response.dragged_by(egui::PointerButton::Secondary)
+                || response.dragged_by(egui::PointerButton::Middle)
+                || (response.dragged_by(egui::PointerButton::Primary)
+                    && ui.input(|i| i.modifiers.shift)));
         if pan {
             // Move the target in the ground plane, as far as the mouse moved at that distance.
             let d = response.drag_delta();
@@ -547,7 +614,7 @@ impl LabApp {
             if self.follow {
                 out.push(UiCommand::SetFollow(false));
             }
-        } else if response.dragged() {
+        } else if response.dragged() && !pushing {
             let d = response.drag_delta();
             self.camera.yaw_rad -= d.x * 0.01;
             self.camera.pitch_rad = (self.camera.pitch_rad + d.y * 0.01).clamp(0.05, 1.5);

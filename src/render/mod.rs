@@ -158,6 +158,8 @@ pub const TRAIL_COLOUR: [f32; 4] = [0.95, 0.95, 0.92, 1.0];
 pub const FORCE_COLOUR: [f32; 4] = [0.10, 0.95, 0.95, 1.0];
 /// Colour of muscle-torque arrows.
 pub const TORQUE_COLOUR: [f32; 4] = [0.95, 0.20, 0.95, 1.0];
+/// Colour of a push arrow (orange).
+const PUSH_COLOUR: [f32; 4] = [1.0, 0.55, 0.1, 1.0];
 /// Longest arrow drawn (m); longer loads are clipped to it.
 pub const MAX_ARROW_M: f32 = 0.6;
 /// Most trail segments drawn; longer trails are thinned evenly.
@@ -455,6 +457,7 @@ impl Renderer {
             let (on, colour) = match l.kind {
                 LoadKind::FluidForce => (o.fluid_forces, FORCE_COLOUR),
                 LoadKind::JointTorque => (o.joint_torques, TORQUE_COLOUR),
+                LoadKind::Push => (true, PUSH_COLOUR),
             };
             let v = Vec3::from(l.vector) * scale;
             let len = v.length();

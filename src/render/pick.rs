@@ -31,6 +31,11 @@ fn ray_obb(origin: Vec3, dir: Vec3, centre: Vec3, rotation: Quat, half: Vec3) ->
 
 /// The nearest part hit by the ray (`origin`, unit `dir`), if any.
 pub fn pick(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<Part> {
+    pick_at(scene, origin, dir).map(|(p, _)| p)
+}
+
+/// The nearest part hit by the ray and the distance along it to the hit (m).
+pub fn pick_at(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<(Part, f32)> {
     let mut best: Option<(f32, Part)> = None;
     for b in &scene.bodies {
         let half = match b.shape {
@@ -53,7 +58,7 @@ pub fn pick(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<Part> {
             }
         }
     }
-    best.map(|(_, p)| p)
+    best.map(|(t, p)| (p, t))
 }
 
 #[cfg(test)]

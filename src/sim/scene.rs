@@ -97,6 +97,8 @@ pub enum LoadKind {
     FluidForce,
     /// Muscle torque about a joint axis (Nm), drawn from the joint, right-hand rule.
     JointTorque,
+    /// A push from the viewer (N), drawn from the point pushed (always shown while it acts).
+    Push,
 }
 
 /// One load, in physical units, for an overlay arrow.

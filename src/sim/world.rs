@@ -18,7 +18,7 @@ use crate::sim::neural::{Controller, ControllerInputs, ControllerParams};
 use crate::sim::robot::quadruped::{Quadruped, N_JOINTS};
 use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
 use crate::sim::robot::{Body, RobotKind};
-use crate::sim::scene::Scene;
+use crate::sim::scene::{Part, Scene};
 use crate::sim::DT_S;
 
 /// The plausibility guard's bound on a motor unit's joint rate (rad/s): the gaits swing ≈ ±0.8 rad
@@ -41,7 +41,38 @@ pub enum Command {
     SetController(ControllerParams),
     /// Set E_d to the current E.
     ResetEd,
+    /// Push a body (the viewer's perturbation, as MuJoCo's): a spring-damper pulls the point
+    /// grabbed toward a target until `Push(None)`. Repeating it with the same part moves the
+    /// target and keeps the point.
+    Push(Option<Push>),
 }
+
+/// A push: which part, the point grabbed and where it is pulled to (world frame, m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// The body pushed.
+    pub part: Part,
+    /// The point grabbed, on the body (m).
+    pub grab_m: [f32; 3],
+    /// Where the spring pulls it (m).
+    pub target_m: [f32; 3],
+}
+
+/// A push in progress: the point in the body's frame, and last step's force for drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ActivePush {
+    part: Part,
+    local_point_m: glam::Vec3,
+    target_m: glam::Vec3,
+    point_m: glam::Vec3,
+    force_n: glam::Vec3,
+}
+
+/// The push spring's stiffness per kilogram of robot (N/m/kg): a point held 10 cm from its
+/// target pulls the robot with 2 m/s² (critically damped on the whole robot's mass).
+pub const PUSH_STIFFNESS_N_PER_M_PER_KG: f32 = 20.0;
+/// The largest push per kilogram of robot (N/kg): 5 m/s².
+pub const PUSH_MAX_N_PER_KG: f32 = 5.0;
 
 /// The simulation: scenario, body, controller, RNG and clock.
 ///
@@ -73,6 +104,8 @@ pub struct World {
     torques_nm: Vec<f64>,
     /// Centre-of-mass trail for drawing (derived; not part of the digest).
     trail: VecDeque<[f32; 3]>,
+    /// The viewer's push, while it acts (an input like a command, not part of the digest).
+    push: Option<ActivePush>,
 }
 
 impl World {
@@ -100,6 +133,7 @@ impl World {
             sensors: vec![0.0; 2 * n_units],
             torques_nm: vec![0.0; n_units],
             trail: VecDeque::with_capacity(TRAIL_LEN),
+            push: None,
         };
         w.record_trail();
         w.apply_due_events();
@@ -170,7 +204,59 @@ impl World {
             },
             Command::SetController(p) => self.controller.set_params(p),
             Command::ResetEd => self.controller.reset_e_d(),
+            Command::Push(None) => self.push = None,
+            Command::Push(Some(p)) => {
+                let target_m = glam::Vec3::from(p.target_m);
+                match &mut self.push {
+                    Some(a) if a.part == p.part => a.target_m = target_m,
+                    _ => {
+                        let Some(h) = self.body.part_handle(p.part) else {
+                            return;
+                        };
+                        let b = &self.body.physics_mut().bodies[h];
+                        let grab = glam::Vec3::from(p.grab_m);
+                        self.push = Some(ActivePush {
+                            part: p.part,
+                            local_point_m: b.rotation().inverse() * (grab - b.translation()),
+                            target_m,
+                            point_m: grab,
+                            force_n: glam::Vec3::ZERO,
+                        });
+                    }
+                }
+            }
         }
+    }
+
+    /// Whether a push acts now, on which part.
+    pub fn pushing(&self) -> Option<Part> {
+        self.push.map(|a| a.part)
+    }
+
+    /// Adds the push's spring-damper force at its point (after the step's other loads).
+    fn apply_push(&mut self) {
+        let Some(mut a) = self.push else {
+            return;
+        };
+        let Some(h) = self.body.part_handle(a.part) else {
+            self.push = None;
+            return;
+        };
+        let bodies = &mut self.body.physics_mut().bodies;
+        let mass_kg: f32 = bodies.iter().map(|(_, b)| b.mass()).sum();
+        let b = &mut bodies[h];
+        let point = b.translation() + *b.rotation() * a.local_point_m;
+        let k = PUSH_STIFFNESS_N_PER_M_PER_KG * mass_kg;
+        let c = 2.0 * (k * mass_kg).sqrt();
+        let mut f = k * (a.target_m - point) - c * b.velocity_at_point(point);
+        let max = PUSH_MAX_N_PER_KG * mass_kg;
+        if f.length() > max {
+            f = f.normalize() * max;
+        }
+        b.add_force_at_point(f, point, true);
+        a.point_m = point;
+        a.force_n = f;
+        self.push = Some(a);
     }
 
     fn apply_due_events(&mut self) {
@@ -263,6 +349,7 @@ impl World {
                 quad.apply_loads(&torques);
             }
         }
+        self.apply_push();
     }
 
     /// The rapier step alone (the bench times it separately).
@@ -380,6 +467,14 @@ impl World {
         trail.push(com);
         let mut loads = Vec::with_capacity(20);
         self.body.loads(&self.torques_nm, &mut loads);
+        if let Some(a) = self.push {
+            loads.push(crate::sim::scene::Load {
+                kind: crate::sim::scene::LoadKind::Push,
+                part: a.part,
+                origin: a.point_m.to_array(),
+                vector: a.force_n.to_array(),
+            });
+        }
         Scene {
             bodies,
             com,

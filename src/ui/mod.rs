@@ -290,6 +290,9 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
         for &m in &app.damage_marks {
             plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
         }
+        for &m in &app.push_marks {
+            plot_ui.vline(VLine::new("push", m).color(egui::Color32::from_rgb(255, 140, 25)));
+        }
     };
     let n_sensors = app.world.controller().n_osc().min(crate::app::MAX_SENSORS);
     // Sensor i belongs to unit i / 2; units are spread evenly over the four limbs.

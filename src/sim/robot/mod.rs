@@ -172,6 +172,24 @@ impl Body {
             Body::Quadruped(q) => q.step_physics(),
         }
     }
+    /// The rapier world holding the bodies (the reduced swimmer's mirror included: loads put on
+    /// its bodies reach the reduced step).
+    pub fn physics_mut(&mut self) -> &mut rapier3d::pipeline::PhysicsWorld {
+        match self {
+            Body::Swimmer(s) => &mut s.physics,
+            Body::Quadruped(q) => &mut q.physics,
+        }
+    }
+    /// The rapier body of `part`, if the robot has it.
+    pub fn part_handle(
+        &self,
+        part: crate::sim::scene::Part,
+    ) -> Option<rapier3d::dynamics::RigidBodyHandle> {
+        match self {
+            Body::Swimmer(s) => s.part_handle(part),
+            Body::Quadruped(q) => q.part_handle(part),
+        }
+    }
     /// The swimmer, if it is one.
     pub fn as_swimmer(&self) -> Option<&swimmer::Swimmer> {
         match self {

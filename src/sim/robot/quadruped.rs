@@ -283,6 +283,15 @@ impl Quadruped {
             .collision_groups(robot_groups())
     }
 
+    /// The rapier body of `part`: the torso, upper leg k (`Arm(k)`) or lower leg k (`Fin(k)`).
+    pub fn part_handle(&self, part: Part) -> Option<RigidBodyHandle> {
+        match part {
+            Part::Torso => Some(self.torso),
+            Part::Arm(k) => self.upper.get(k as usize).copied(),
+            Part::Fin(k) => self.lower.get(k as usize).copied(),
+        }
+    }
+
     /// The parameters it was built with.
     pub fn params(&self) -> &QuadrupedParams {
         &self.params
@@ -367,6 +376,8 @@ impl Quadruped {
     /// bodies (zero for disabled muscles).
     pub fn apply_loads(&mut self, torques_nm: &[f64; N_JOINTS]) {
         for (_, b) in self.physics.bodies.iter_mut() {
+            // Forces too: a push from the viewer adds one each step.
+            b.reset_forces(false);
             b.reset_torques(false);
         }
         let p = &self.params;

@@ -410,6 +410,15 @@ impl Swimmer {
         self.mirror_planar(false);
     }
 
+    /// The rapier body of `part` (a removed arm has none).
+    pub fn part_handle(&self, part: Part) -> Option<RigidBodyHandle> {
+        match part {
+            Part::Torso => Some(self.torso),
+            Part::Arm(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.arm),
+            Part::Fin(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.fin),
+        }
+    }
+
     /// The parameters it was built with.
     pub fn params(&self) -> &SwimmerParams {
         &self.params
