@@ -133,3 +133,38 @@ fn bound_antiphase_stays_in_place_at_the_default_and_drifts_in_one_rapier_iterat
         coarse.mean_speed_mps
     );
 }
+
+/// The quadruped's default (2 solver iterations, chosen by the distributional criterion of
+/// EXPERIMENTS.md Stage 0Q2) keeps criterion (c) there: at μ = 0 no joint goes more than 0.05 rad
+/// past its range over 200 cycles, on the two seeds of that study where 1 iteration did not
+/// (3001: 0.066 rad, 3005: 0.117). The test fails if the default drifts back to 1 iteration.
+#[test]
+fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
+    let text = chaoslab::scenario::builtin("quadruped").expect("built-in quadruped");
+    let probe = |seed: u64, extra: &[&str]| {
+        let mut sets: Vec<String> = [
+            "controller.search=false",
+            "controller.mu_fixed=0.0",
+            "controller.learning=false",
+            "cycles=200",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        sets.push(format!("seed={seed}"));
+        sets.extend(extra.iter().map(|s| s.to_string()));
+        let s = Scenario::parse(text, "quadruped", &sets).expect("valid overrides");
+        closed_loop(&s, 100)
+            .expect("no blow-up")
+            .max_limit_excess_rad
+    };
+    for seed in [3001, 3005] {
+        let excess = probe(seed, &[]);
+        assert!(
+            excess <= 0.05,
+            "seed {seed}: {excess} rad past a stop at the default"
+        );
+    }
+    let coarse = probe(3005, &["quadruped.solver_iterations=1"]);
+    assert!(coarse > 0.05, "seed 3005 at 1 iteration: {coarse} rad");
+}
