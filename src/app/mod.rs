@@ -73,6 +73,13 @@ pub enum UiCommand {
     Screenshot,
 }
 
+/// The plots' three phase-difference lines (limbs 1–2, 1–3, 1–4; points of cycle and π), shared
+/// between the cache and the frame that draws them.
+pub type PhaseLines = std::rc::Rc<[Vec<[f64; 2]>; 3]>;
+
+/// The 3D view's resolution on a software rasteriser (a third fewer pixels to draw).
+pub const SOFTWARE_VIEW_SCALE: f32 = 0.7;
+
 /// The keyboard shortcuts, as the help overlay lists them (MuJoCo's viewer habits where they fit).
 pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Space", "pause / resume"),
@@ -134,6 +141,32 @@ pub struct Driver {
     pub draw_s: f64,
     /// Wall time spent simulating in the last frame (s).
     pub sim_s: f64,
+    /// Where a frame's drawing time goes (s, smoothed): the 3D view (scene, our render pass),
+    /// the left panel, the plots; the rest of `draw_s` is egui's tessellation, paint and present.
+    pub parts_s: FrameParts,
+}
+
+/// A frame's drawing time by part (s).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameParts {
+    /// The 3D view: scene snapshot, picking, our render pass.
+    pub view_s: f64,
+    /// The left panel.
+    pub panel_s: f64,
+    /// The plots (phase analysis included).
+    pub plots_s: f64,
+}
+
+impl FrameParts {
+    fn smooth(&mut self, now: FrameParts) {
+        for (a, b) in [
+            (&mut self.view_s, now.view_s),
+            (&mut self.panel_s, now.panel_s),
+            (&mut self.plots_s, now.plots_s),
+        ] {
+            *a = if *a == 0.0 { b } else { 0.9 * *a + 0.1 * b };
+        }
+    }
 }
 
 impl Default for Driver {
@@ -147,6 +180,7 @@ impl Default for Driver {
             fps: 0.0,
             draw_s: 0.0,
             sim_s: 0.0,
+            parts_s: FrameParts::default(),
         }
     }
 }
@@ -195,6 +229,12 @@ pub struct LabApp {
     grab: Option<(Part, glam::Vec3, glam::Vec3)>,
     /// Cycles at which a push started (for plot markers, like damage).
     pub push_marks: Vec<f64>,
+    /// The phase-difference lines last computed for the plots: (window start, end, stride) and
+    /// the three lines; reused until the window moves on by a hundredth of its length.
+    phase_cache: std::cell::RefCell<Option<((f64, f64, usize), PhaseLines)>>,
+    /// The 3D view's render resolution relative to the screen (1: full; less on a software
+    /// rasteriser, where its pixels are a large share of a frame).
+    pub view_scale: f32,
     /// Screenshots saved so far (for their file names).
     screenshots: u32,
     /// Where screenshots go (default `out/screenshots`).
@@ -239,6 +279,8 @@ impl LabApp {
             show_help: false,
             grab: None,
             push_marks: Vec::new(),
+            view_scale: 1.0,
+            phase_cache: Default::default(),
             screenshots: 0,
             screenshot_dir: std::path::Path::new("out").join("screenshots"),
             screenshot_slot: Default::default(),
@@ -402,6 +444,47 @@ impl LabApp {
         }
     }
 
+    /// The phase differences of limbs 1–2, 1–3, 1–4 (in π) over the history from cycle `start`
+    /// to `end`, every `stride`-th sample: the analytic signal of each limb's joint angle (rustfft),
+    /// cached while the window has moved less than 1 % of its length (at least 0.5 cycle), so a
+    /// frame does not redo four FFTs of up to 20 000 samples.
+    pub fn phase_lines(
+        &self,
+        start: f64,
+        end: f64,
+        stride: usize,
+    ) -> std::rc::Rc<[Vec<[f64; 2]>; 3]> {
+        let span = if start.is_finite() { end - start } else { end };
+        let tolerance = (0.01 * span).max(0.5);
+        if let Some(((s0, e0, st0), lines)) = self.phase_cache.borrow().as_ref() {
+            let same_window =
+                (s0.is_infinite() && start.is_infinite()) || (end - start - (e0 - s0)).abs() < 1e-9;
+            if same_window && *st0 == stride && end >= *e0 && end - e0 < tolerance {
+                return lines.clone();
+            }
+        }
+        let samples: Vec<&Sample> = self.history.iter().filter(|s| s.cycle >= start).collect();
+        let phases: Vec<Vec<f64>> = (0..4)
+            .map(|k| {
+                crate::analysis::phase::instantaneous_phase(
+                    &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        let lines: [Vec<[f64; 2]>; 3] = std::array::from_fn(|i| {
+            let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i + 1]);
+            samples
+                .iter()
+                .zip(d.iter())
+                .step_by(stride.max(1))
+                .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
+                .collect()
+        });
+        let lines = std::rc::Rc::new(lines);
+        *self.phase_cache.borrow_mut() = Some(((start, end, stride), lines.clone()));
+        lines
+    }
+
     /// Saves a window image the integration delivered (after [`UiCommand::Screenshot`]) as
     /// `<screenshot_dir>/<scenario>-seed<N>-cycle<C>-<k>.png` and says where in the status line.
     #[cfg(not(target_arch = "wasm32"))]
@@ -485,9 +568,10 @@ impl LabApp {
         };
         let avail = ui.available_size();
         let ppp = ui.ctx().pixels_per_point();
+        let scale = self.view_scale;
         let size = [
-            (avail.x * ppp).max(16.0) as u32,
-            (avail.y * ppp).max(16.0) as u32,
+            (avail.x * ppp * scale).max(16.0) as u32,
+            (avail.y * ppp * scale).max(16.0) as u32,
         ];
         if self.view.as_ref().is_none_or(|v| v.size != size) {
             let renderer = match self.view.take() {
@@ -524,8 +608,11 @@ impl LabApp {
             return out;
         };
         let response = ui.add(
-            egui::Image::new((v.id, egui::vec2(size[0] as f32 / ppp, size[1] as f32 / ppp)))
-                .sense(egui::Sense::click_and_drag()),
+            egui::Image::new((
+                v.id,
+                egui::vec2(size[0] as f32 / ppp / scale, size[1] as f32 / ppp / scale),
+            ))
+            .sense(egui::Sense::click_and_drag()),
         );
         self.view_rect = Some(response.rect);
         // Hover and click first, against the frame the user saw (the texture shown until now).
@@ -672,12 +759,16 @@ impl eframe::App for LabApp {
                 commands.push(UiCommand::ToggleHelp);
             }
         }
+        let mut parts = FrameParts::default();
+        let t = Instant::now();
         egui::Panel::left("controls")
             .resizable(true)
             .default_size(270.0)
             .show(ui, |ui| {
                 commands.extend(crate::ui::controls_ui(ui, self));
             });
+        parts.panel_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
         if self.show_plots {
             egui::Panel::bottom("plots")
                 .resizable(true)
@@ -687,9 +778,13 @@ impl eframe::App for LabApp {
                     commands.extend(crate::ui::plots_ui(ui, self));
                 });
         }
+        parts.plots_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
         egui::CentralPanel::no_frame().show(ui, |ui| {
             commands.extend(self.view_ui(ui, frame));
         });
+        parts.view_s = t.elapsed().as_secs_f64();
+        self.driver.parts_s.smooth(parts);
         if commands.contains(&UiCommand::Screenshot) {
             let slot = self.screenshot_slot.clone();
             ui.ctx().request_screenshot(move |image| {
@@ -703,13 +798,16 @@ impl eframe::App for LabApp {
             if now.duration_since(last).as_secs_f64() >= 1.0 {
                 let d = &self.driver;
                 println!(
-                    "lab: cycle {:.1} fps {:.1} steps_per_s {:.0} real_time {:.2} draw_ms {:.1} sim_ms {:.1}",
+                    "lab: cycle {:.1} fps {:.1} steps_per_s {:.0} real_time {:.2} draw_ms {:.1} sim_ms {:.1} view_ms {:.1} panel_ms {:.1} plots_ms {:.1}",
                     self.world.cycle(),
                     d.fps,
                     d.steps_per_s,
                     d.real_time_factor,
                     1e3 * d.draw_s,
-                    1e3 * d.sim_s
+                    1e3 * d.sim_s,
+                    1e3 * d.parts_s.view_s,
+                    1e3 * d.parts_s.panel_s,
+                    1e3 * d.parts_s.plots_s
                 );
                 self.perf_log = Some(now);
             }
@@ -814,8 +912,17 @@ pub fn run_window(start: LabStart) -> anyhow::Result<()> {
     eframe::run_native(
         "chaoslab",
         options,
-        Box::new(move |_cc| {
+        Box::new(move |cc| {
+            let software = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
+                rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+            });
             let mut app = LabApp::new(start.scenario);
+            if software {
+                // On a software rasteriser (llvmpipe), measured: egui's anti-aliasing feathering
+                // costs ≈ 8 % of a frame and the 3D view's pixels ≈ 15 ms; both are cut.
+                cc.egui_ctx.tessellation_options_mut(|o| o.feathering = false);
+                app.view_scale = SOFTWARE_VIEW_SCALE;
+            }
             app.driver.speed = start.speed;
             app.perf_log = start.perf_log.then(Instant::now);
             app.show_plots = start.plots;

@@ -315,29 +315,18 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
                 p.line(Line::new("η × 0.1", pts(&|s| 0.1 * s.eta)));
                 marks(p);
             });
-        // Phase differences from the analytic signal of each limb's angle over the window.
-        let samples: Vec<&crate::app::Sample> =
-            app.history.iter().filter(|s| s.cycle >= start).collect();
-        let phases: Vec<Vec<f64>> = (0..4)
-            .map(|k| {
-                crate::analysis::phase::instantaneous_phase(
-                    &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
-                )
-            })
-            .collect();
+        // Phase differences from the analytic signal of each limb's angle over the window,
+        // recomputed only when the window has moved on by a hundredth of its length.
+        let phase_lines = app.phase_lines(start, end, stride);
         Plot::new("phases")
             .height(height)
             .legend(Legend::default())
             .show(&mut cols[1], |p| {
-                for k in 1..4 {
-                    let d = crate::analysis::phase::phase_difference(&phases[0], &phases[k]);
-                    let pts: Vec<[f64; 2]> = samples
-                        .iter()
-                        .zip(d.iter())
-                        .step_by(stride)
-                        .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
-                        .collect();
-                    p.line(Line::new(format!("phase 1–{} (π)", k + 1), pts).color(arm_colour(k)));
+                for (k, pts) in phase_lines.iter().enumerate() {
+                    p.line(
+                        Line::new(format!("phase 1–{} (π)", k + 2), pts.clone())
+                            .color(arm_colour(k + 1)),
+                    );
                 }
                 marks(p);
             });
