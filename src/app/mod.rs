@@ -77,6 +77,9 @@ pub enum UiCommand {
 /// between the cache and the frame that draws them.
 pub type PhaseLines = std::rc::Rc<[Vec<[f64; 2]>; 3]>;
 
+/// The phase lines with the (window start, end, stride) they were computed for.
+type PhaseCache = ((f64, f64, usize), PhaseLines);
+
 /// The 3D view's resolution on a software rasteriser (a third fewer pixels to draw).
 pub const SOFTWARE_VIEW_SCALE: f32 = 0.7;
 
@@ -231,7 +234,7 @@ pub struct LabApp {
     pub push_marks: Vec<f64>,
     /// The phase-difference lines last computed for the plots: (window start, end, stride) and
     /// the three lines; reused until the window moves on by a hundredth of its length.
-    phase_cache: std::cell::RefCell<Option<((f64, f64, usize), PhaseLines)>>,
+    phase_cache: std::cell::RefCell<Option<PhaseCache>>,
     /// The 3D view's render resolution relative to the screen (1: full; less on a software
     /// rasteriser, where its pixels are a large share of a frame).
     pub view_scale: f32,
