@@ -17,7 +17,12 @@ use chaoslab::Scenario;
 const BA_DRIFT_MAX_MPS: f64 = 0.05 * 0.037;
 
 fn mu_zero_swimmer(seed: u64, extra: &[&str]) -> Scenario {
-    let text = chaoslab::scenario::builtin("swimmer").expect("built-in swimmer");
+    mu_zero("swimmer", seed, extra)
+}
+
+/// The closed-loop probe's scenario: `robot` at μ = 0 for 300 cycles (search and learning off).
+fn mu_zero(robot: &str, seed: u64, extra: &[&str]) -> Scenario {
+    let text = chaoslab::scenario::builtin(robot).expect("built-in robot");
     let mut sets: Vec<String> = [
         "controller.search=false",
         "controller.mu_fixed=0.0",
@@ -29,7 +34,7 @@ fn mu_zero_swimmer(seed: u64, extra: &[&str]) -> Scenario {
     .collect();
     sets.push(format!("seed={seed}"));
     sets.extend(extra.iter().map(|s| s.to_string()));
-    Scenario::parse(text, "swimmer", &sets).expect("valid overrides")
+    Scenario::parse(text, robot, &sets).expect("valid overrides")
 }
 
 fn rapier(iterations: usize) -> SwimmerParams {
@@ -140,21 +145,10 @@ fn bound_antiphase_stays_in_place_at_the_default_and_drifts_in_one_rapier_iterat
 /// (3001: 0.066 rad, 3005: 0.117). The test fails if the default drifts back to 1 iteration.
 #[test]
 fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
-    let text = chaoslab::scenario::builtin("quadruped").expect("built-in quadruped");
     let probe = |seed: u64, extra: &[&str]| {
-        let mut sets: Vec<String> = [
-            "controller.search=false",
-            "controller.mu_fixed=0.0",
-            "controller.learning=false",
-            "cycles=200",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        sets.push(format!("seed={seed}"));
-        sets.extend(extra.iter().map(|s| s.to_string()));
-        let s = Scenario::parse(text, "quadruped", &sets).expect("valid overrides");
-        closed_loop(&s, 100)
+        let mut extra = extra.to_vec();
+        extra.push("cycles=200");
+        closed_loop(&mu_zero("quadruped", seed, &extra), 100)
             .expect("no blow-up")
             .max_limit_excess_rad
     };

@@ -24,6 +24,17 @@ fn harness(test: &str) -> Option<Harness<'static, LabApp>> {
     Some(h)
 }
 
+/// Where world point `p` appears on screen in the 3D view drawn at `rect` by `camera`.
+fn on_screen(rect: egui::Rect, camera: &chaoslab::render::OrbitCamera, p: [f32; 3]) -> egui::Pos2 {
+    let ndc = camera
+        .view_proj(rect.width() / rect.height())
+        .project_point3(glam::Vec3::from(p));
+    egui::pos2(
+        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
+        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
+    )
+}
+
 fn fin4(h: &Harness<'_, LabApp>) -> f64 {
     h.state()
         .world
@@ -61,12 +72,7 @@ fn clicking_the_fin_in_the_view_damages_it() {
         .iter()
         .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
         .expect("fin 4");
-    let vp = h.state().camera.view_proj(rect.width() / rect.height());
-    let ndc = vp.project_point3(glam::Vec3::from(fin.translation));
-    let pos = egui::pos2(
-        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
-        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
-    );
+    let pos = on_screen(rect, &h.state().camera, fin.translation);
     h.hover_at(pos);
     h.run_steps(2);
     assert_eq!(
@@ -245,15 +251,8 @@ fn hover_picks_against_the_frame_that_was_shown() {
         .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
         .expect("fin 4");
     fin.translation[0] += 0.6;
-    let shown_at = glam::Vec3::from(fin.translation);
+    let pos = on_screen(rect, &camera, fin.translation);
     h.state_mut().shown = Some((scene, camera));
-    let ndc = camera
-        .view_proj(rect.width() / rect.height())
-        .project_point3(shown_at);
-    let pos = egui::pos2(
-        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
-        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
-    );
     h.hover_at(pos);
     h.run_steps(1);
     assert_eq!(
@@ -306,13 +305,7 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
         .iter()
         .find(|b| b.part == chaoslab::sim::scene::Part::Torso)
         .expect("torso");
-    let ndc = camera
-        .view_proj(rect.width() / rect.height())
-        .project_point3(glam::Vec3::from(torso.translation));
-    let start = egui::pos2(
-        rect.min.x + (ndc.x + 1.0) * 0.5 * rect.width(),
-        rect.min.y + (1.0 - ndc.y) * 0.5 * rect.height(),
-    );
+    let start = on_screen(rect, &camera, torso.translation);
     let yaw = h.state().camera.yaw_rad;
     let button = |pos, pressed, modifiers| egui::Event::PointerButton {
         pos,
