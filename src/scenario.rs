@@ -305,7 +305,7 @@ impl Scenario {
         range(
             "cycles",
             self.cycles,
-            (0.5..=MAX_STEPS as f64).contains(&steps.round()),
+            (1..=MAX_STEPS).contains(&self.total_steps()),
             &format!(
                 "a run of 1 to {MAX_STEPS:e} steps: {steps:.3e} steps of dt = {} s at τ = {} s (one cycle is {:.0} steps)",
                 crate::sim::DT_S,
@@ -432,18 +432,40 @@ fn position(text: &str, offset: usize) -> String {
     format!("line {line}, column {column}: `{}`", content.trim_end())
 }
 
-/// The line (1-based) where the last part of dotted `field` is set in `text`, if it is.
+/// The line (1-based) where dotted `field` is set in `text`, if it is: a `key =` line in its
+/// `[section]` (or a dotted key at the top), else the first line that sets its last part (an
+/// inline table, an array of tables).
 fn key_line(text: &str, field: &str) -> Option<usize> {
     let last = field.rsplit('.').next()?;
-    text.lines()
-        .position(|line| {
-            let line = line.trim_start();
-            line.strip_prefix(last)
-                .is_some_and(|rest| rest.trim_start().starts_with('='))
-                || line.starts_with(&format!("[{last}]"))
-                || line.starts_with(&format!("[[{last}]]"))
-        })
-        .map(|i| i + 1)
+    let mut section = String::new();
+    let mut fallback = None;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim_start();
+        if let Some(header) = line.strip_prefix('[') {
+            let name = header.trim_start_matches('[');
+            section = name.split(']').next().unwrap_or("").trim().to_string();
+            if section == field {
+                return Some(i + 1);
+            }
+            continue;
+        }
+        let Some((key, _)) = line.split_once('=') else {
+            continue;
+        };
+        let key = key.trim();
+        let full = if section.is_empty() {
+            key.to_string()
+        } else {
+            format!("{section}.{key}")
+        };
+        if full == field {
+            return Some(i + 1);
+        }
+        if fallback.is_none() && (key == last || line.contains(&format!("{last} ="))) {
+            fallback = Some(i + 1);
+        }
+    }
+    fallback
 }
 
 /// The dotted path of a table nested more than [`MAX_KEY_PARTS`] deep, if any (walked without
@@ -451,7 +473,8 @@ fn key_line(text: &str, field: &str) -> Option<usize> {
 fn too_deep(root: &toml::Table) -> Option<String> {
     let mut stack: Vec<(String, &toml::Table, usize)> = vec![(String::new(), root, 0)];
     while let Some((path, table, depth)) = stack.pop() {
-        if depth > MAX_KEY_PARTS {
+        // A table at depth d holds keys of d + 1 parts.
+        if depth >= MAX_KEY_PARTS {
             return Some(path);
         }
         for (k, v) in table {

@@ -619,6 +619,8 @@ fn the_issue_14_inputs_are_refused_by_name_or_accepted_as_they_should() {
     assert!(summary.contains("18446744073709551615"), "{summary}");
 }
 
+/// Linux only: a killed run's staging folder is recognised as dead through `/proc`.
+#[cfg(target_os = "linux")]
 #[test]
 fn a_killed_run_leaves_the_previous_files_untouched() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -270,18 +270,7 @@ fn the_binary_on_mutated_files_exits_0_or_1_in_bounded_time_and_writes_only_unde
     let cwd = root.path().join("a").join("cwd");
     std::fs::create_dir_all(&cwd).expect("mkdir");
     let file = cwd.join("fuzzed.toml");
-    // Besides random edits, the names that tried to escape `out/` (issue 14).
-    let strategy = prop_oneof![
-        proptest::collection::vec(edit(), 1..4).prop_map(|e| apply(FULL, &e)),
-        prop_oneof![
-            Just("/elsewhere/x"),
-            Just("../../x"),
-            Just(".."),
-            Just("a/../../b"),
-            Just("")
-        ]
-        .prop_map(|n| FULL.replace("name = \"fuzzed\"", &format!("name = \"{n}\""))),
-    ];
+    let strategy = proptest::collection::vec(edit(), 1..4).prop_map(|e| apply(FULL, &e));
     runner(24)
         .run(&strategy, |text| {
             std::fs::write(&file, &text).expect("write");
@@ -311,15 +300,39 @@ fn the_binary_on_mutated_files_exits_0_or_1_in_bounded_time_and_writes_only_unde
                 prop_assert!(name == "fuzzed.toml" || name == "out", "wrote `{}`", name);
             }
             for name in entries(&cwd.join("out")) {
-                prop_assert!(
-                    !name.starts_with('.') && !name.contains('/'),
-                    "out/{} is not a plain folder name",
-                    name
-                );
+                prop_assert!(!name.starts_with('.'), "out/{} is hidden", name);
             }
             Ok(())
         })
         .expect("clean exits only");
+    // The names that tried to escape `out/` (issue 14), each: the run succeeds, inside `out/`.
+    for (name, folder) in [
+        ("/elsewhere/x", "_elsewhere_x-seed4"),
+        ("../../x", "_._.._x-seed4"),
+        ("..", "scenario-seed4"),
+        ("a/../../b", "a_.._.._b-seed4"),
+        ("", "scenario-seed4"),
+    ] {
+        let text = FULL.replace("name = \"fuzzed\"", &format!("name = \"{name}\""));
+        std::fs::write(&file, &text).expect("write");
+        let o = run_bounded(
+            &cwd,
+            &["run", "fuzzed.toml", "--cycles", "0.5", "--quiet"],
+            Duration::from_secs(120),
+        )
+        .expect("no hang");
+        assert!(
+            o.status.success(),
+            "name `{name}`: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            cwd.join("out").join(folder).join("summary.json").exists(),
+            "name `{name}`: {:?}",
+            entries(&cwd.join("out"))
+        );
+        assert_eq!(entries(root.path()), vec!["a".to_string()], "name `{name}`");
+    }
 }
 
 /// (condition, seed, digest) of every record in `runs.jsonl`, sorted.
@@ -384,15 +397,26 @@ fn a_batch_killed_at_random_points_resumes_to_every_run_exactly_once() {
     // Kill points from a fixed-seed generator, spread over the batch's run time.
     let mut rng = <rand_chacha::ChaCha8Rng as rand_core::SeedableRng>::seed_from_u64(3);
     let mut counts = Vec::new();
-    for round in 0..4 {
-        let delay = Duration::from_millis(100 + rand_core::RngCore::next_u64(&mut rng) % 1500);
+    for round in 0..4u64 {
+        // Kill once the batch has written k more records (k = 1–3), a random 0–150 ms later:
+        // inside a run, or inside a write, whatever the machine's speed.
+        let before = records_lenient(&killed);
+        let k = 1 + rand_core::RngCore::next_u64(&mut rng) % 3;
+        let extra = Duration::from_millis(rand_core::RngCore::next_u64(&mut rng) % 150);
         let mut child = Command::new(env!("CARGO_BIN_EXE_chaoslab"))
             .args(&a)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
             .expect("spawn");
-        std::thread::sleep(delay);
+        let started = Instant::now();
+        while records_lenient(&killed) < (before + k as usize).min(11)
+            && child.try_wait().expect("wait").is_none()
+            && started.elapsed() < Duration::from_secs(120)
+        {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(extra);
         let _ = child.kill();
         let _ = child.wait();
         counts.push(records_lenient(&killed));

@@ -62,7 +62,7 @@ fn every_range_is_enforced_at_both_ends_with_the_key_named() {
                 .err()
                 .unwrap_or_else(|| panic!("`{set}` was accepted"));
             assert!(
-                err.contains(l.key),
+                err.contains(&format!("`{}`", l.key)),
                 "`{set}`: the message does not name the key: {err}"
             );
             checked += 1;

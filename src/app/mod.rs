@@ -500,18 +500,7 @@ impl LabApp {
             return;
         };
         self.screenshots += 1;
-        let name: String = self
-            .scenario
-            .name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
+        let name = crate::cli::folder_name(&self.scenario.name);
         let dir = self.screenshot_dir.clone();
         let path = dir.join(format!(
             "{name}-seed{}-cycle{:.0}-{}.png",
@@ -658,12 +647,14 @@ impl LabApp {
         }
         let pushing = self.grab.is_some();
         if let Some((part, grab, normal)) = self.grab {
+            // The mouse is over the frame shown: its camera makes the ray, as for the grab.
+            let camera = self.shown.as_ref().map_or(self.camera, |(_, c)| *c);
             if let Some(pos) = response
                 .interact_pointer_pos()
                 .filter(|_| response.dragged())
             {
                 let local = pos - response.rect.min;
-                let (o, d) = self.camera.ray(
+                let (o, d) = camera.ray(
                     local.x,
                     local.y,
                     response.rect.width().max(1.0),
@@ -832,7 +823,8 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
         if i.consume_key(Modifiers::NONE, Key::Space) {
             out.push(UiCommand::TogglePause);
         }
-        if i.consume_key(Modifiers::NONE, Key::ArrowRight) && app.driver.paused {
+        // Taken only when it acts: running, Right stays the focused slider's.
+        if app.driver.paused && i.consume_key(Modifiers::NONE, Key::ArrowRight) {
             out.push(UiCommand::Step);
         }
         if i.consume_key(Modifiers::NONE, Key::F) {
@@ -844,10 +836,10 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
         if i.consume_key(Modifiers::NONE, Key::F12) || i.consume_key(Modifiers::COMMAND, Key::P) {
             out.push(UiCommand::Screenshot);
         }
+        // Escape only while the help is open: otherwise it stays egui's (closing popups).
         if i.consume_key(Modifiers::NONE, Key::F1)
-            || i.consume_key(Modifiers::SHIFT, Key::Questionmark)
             || i.consume_key(Modifiers::NONE, Key::Questionmark)
-            || i.consume_key(Modifiers::NONE, Key::Escape) && app.show_help
+            || (app.show_help && i.consume_key(Modifiers::NONE, Key::Escape))
         {
             out.push(UiCommand::ToggleHelp);
         }
@@ -949,8 +941,9 @@ pub fn without_source_paths(message: &str) -> String {
     while let Some(at) = rest.find(" at /").or_else(|| rest.find(" at C:\\")) {
         out.push_str(&rest[..at]);
         let tail = &rest[at + 4..];
-        // Skip the path and its `:line` (and `:column`), up to the next ": " or the end.
-        match tail.find(".rs:") {
+        // Skip the path (up to the next whitespace) if it is a source location `….rs:line`.
+        let token = tail.find(char::is_whitespace).unwrap_or(tail.len());
+        match tail[..token].find(".rs:") {
             Some(rs) => {
                 // `line` and an optional `:column`.
                 let mut after = &tail[rs + 4..];

@@ -206,11 +206,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .with_context(|| format!("cannot create `{}`", staging.display()))?;
     let final_csv = out_dir.join("series.csv");
     let csv_path = staging.join("series.csv");
-    let mut csv = BufWriter::new(
-        File::create(&csv_path)
-            .with_context(|| format!("cannot write `{}`", csv_path.display()))?,
-    );
     let cannot_write = || format!("cannot write `{}`", csv_path.display());
+    let mut csv = BufWriter::new(File::create(&csv_path).with_context(cannot_write)?);
     header(&mut csv, scenario.robot.n_units()).with_context(cannot_write)?;
     let mut world = World::new(&scenario);
     let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
@@ -227,8 +224,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     );
     let mut first_row = Vec::new();
     row(&mut first_row, &world)?;
-    csv.write_all(&first_row)
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    csv.write_all(&first_row).with_context(cannot_write)?;
     let rows = scenario.total_steps() / every;
     let estimate_bytes = rows.saturating_mul(first_row.len() as u64);
     if estimate_bytes > CSV_WARN_BYTES {
@@ -255,8 +251,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    csv.flush()
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    csv.flush().with_context(cannot_write)?;
     drop(csv);
     bar.finish_and_clear();
     let summary = summarize(&world, &tracker, error.as_ref());

@@ -127,8 +127,9 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<()> {
         args.every
     );
     anyhow::ensure!(
-        args.fps.is_finite() && (0.5..=100.0).contains(&args.fps),
-        "--fps {} is out of range: allowed 0.5–100",
+        args.fps.is_finite() && (0.5..=50.0).contains(&args.fps),
+        "--fps {} is out of range: allowed 0.5–50 (GIF delays are whole 1/100 s, and players \
+         slow delays under 2/100 s down to 1/10 s)",
         args.fps
     );
     let scenario = super::load_scenario(&args.scenario, args.seed, None, &args.sets)?;
@@ -167,36 +168,52 @@ fn animate(
         u16::try_from(w).context("--size: a GIF side is at most 65535")?,
         u16::try_from(h).context("--size: a GIF side is at most 65535")?,
     );
-    let file = std::fs::File::create(&args.out)
-        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
-    let mut encoder = gif::Encoder::new(std::io::BufWriter::new(file), gw, gh, &[])
-        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+    // Written beside the target and renamed when complete: a blow-up or a kill mid-animation
+    // leaves no truncated GIF under the asked name.
+    let partial = args.out.with_extension("gif.partial");
+    let cannot_write = || format!("cannot write `{}`", partial.display());
+    let file = std::fs::File::create(&partial).with_context(cannot_write)?;
+    let mut encoder =
+        gif::Encoder::new(std::io::BufWriter::new(file), gw, gh, &[]).with_context(cannot_write)?;
     encoder
         .set_repeat(gif::Repeat::Infinite)
-        .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+        .with_context(cannot_write)?;
     let delay = (100.0 / args.fps).round().max(1.0) as u16;
     let start = world.cycle();
     for k in 0..args.frames {
-        advance(world, start + k as f64 * args.every)?;
+        if let Err(e) = advance(world, start + k as f64 * args.every) {
+            drop(encoder);
+            let _ = std::fs::remove_file(&partial);
+            return Err(e);
+        }
         let scene = world.scene();
         let mut rgba = renderer.render_to_rgba(&scene, &OrbitCamera::framing(&scene), w, h)?;
         // NeuQuant at speed 10: a good palette per frame in a few tens of ms.
         let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 10);
         frame.delay = delay;
-        encoder
-            .write_frame(&frame)
-            .with_context(|| format!("cannot write `{}`", args.out.display()))?;
+        encoder.write_frame(&frame).with_context(cannot_write)?;
     }
-    drop(encoder);
+    encoder
+        .into_inner()
+        .and_then(|mut w| std::io::Write::flush(&mut w).map_err(Into::into))
+        .with_context(cannot_write)?;
+    std::fs::rename(&partial, &args.out).with_context(|| {
+        format!(
+            "cannot move `{}` to `{}`",
+            partial.display(),
+            args.out.display()
+        )
+    })?;
     println!(
-        "{name}: {} frames, cycles {:.2}–{:.2} every {}, {}×{} at {} fps → {}",
+        "{name}: {} frames, cycles {:.2}–{:.2} every {}, {}×{} at {:.1} fps ({}/100 s a frame) → {}",
         args.frames,
         start,
         world.cycle(),
         args.every,
         w,
         h,
-        args.fps,
+        100.0 / delay as f64,
+        delay,
         args.out.display()
     );
     Ok(())

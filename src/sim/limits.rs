@@ -400,7 +400,7 @@ pub fn check(prefix: &str, value: &serde_json::Value) -> Result<(), ConfigError>
         let Some(l) = limit(&key) else {
             return Err(ConfigError::Invalid {
                 field: key,
-                message: "has no range in the validation table (src/scenario/limits.rs)".into(),
+                message: "has no range in the validation table (src/sim/limits.rs)".into(),
             });
         };
         if !l.contains(v) {

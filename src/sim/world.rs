@@ -66,6 +66,8 @@ struct ActivePush {
     target_m: glam::Vec3,
     point_m: glam::Vec3,
     force_n: glam::Vec3,
+    /// The whole robot's mass, which sets the spring (kg).
+    robot_mass_kg: f32,
 }
 
 /// The push spring's stiffness per kilogram of robot (N/m/kg): a point held 10 cm from its
@@ -213,7 +215,9 @@ impl World {
                         let Some(h) = self.body.part_handle(p.part) else {
                             return;
                         };
-                        let b = &self.body.physics_mut().bodies[h];
+                        let bodies = &self.body.physics_mut().bodies;
+                        let robot_mass_kg = bodies.iter().map(|(_, b)| b.mass()).sum();
+                        let b = &bodies[h];
                         let grab = glam::Vec3::from(p.grab_m);
                         self.push = Some(ActivePush {
                             part: p.part,
@@ -221,6 +225,7 @@ impl World {
                             target_m,
                             point_m: grab,
                             force_n: glam::Vec3::ZERO,
+                            robot_mass_kg,
                         });
                     }
                 }
@@ -242,9 +247,8 @@ impl World {
             self.push = None;
             return;
         };
-        let bodies = &mut self.body.physics_mut().bodies;
-        let mass_kg: f32 = bodies.iter().map(|(_, b)| b.mass()).sum();
-        let b = &mut bodies[h];
+        let mass_kg = a.robot_mass_kg;
+        let b = &mut self.body.physics_mut().bodies[h];
         let point = b.translation() + *b.rotation() * a.local_point_m;
         let k = PUSH_STIFFNESS_N_PER_M_PER_KG * mass_kg;
         let c = 2.0 * (k * mass_kg).sqrt();

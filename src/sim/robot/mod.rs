@@ -93,10 +93,20 @@ impl Body {
     ///
     /// Tolerances: a hard stop 0.25 rad (2× the largest excess measured at any setting, 0.117 rad:
     /// the quadruped at 1 solver iteration, EXPERIMENTS.md Stage 0Q2; 0.034 at its default 2; the
-    /// swimmer's reduced engine stops exactly); a soft limit 0.5 rad (its spring yields by design).
+    /// swimmer's reduced engine stops exactly); a soft limit 0.5 rad plus twice the deflection at
+    /// which its spring balances the muscle's largest torque (it yields by design).
     pub fn joint_range_rad(&self, k: usize) -> Option<(f64, f64)> {
-        let (mode, range) = match self {
-            Body::Swimmer(s) => (s.params().joint_limit_mode, s.params().joint_limit_rad),
+        let (mode, range, soft_nm_per_rad, alpha_nm) = match self {
+            Body::Swimmer(s) => {
+                let p = s.params();
+                let stiff = p.soft_limit_stiffness_nm_per_rad;
+                (
+                    p.joint_limit_mode,
+                    p.joint_limit_rad,
+                    stiff,
+                    p.muscle.alpha_nm,
+                )
+            }
             Body::Quadruped(q) => {
                 let p = q.params();
                 let range = if k % 2 == 0 {
@@ -104,13 +114,18 @@ impl Body {
                 } else {
                     p.knee_limit_rad
                 };
-                (p.joint_limit_mode, range)
+                let stiff = p.soft_limit_stiffness_nm_per_rad;
+                (p.joint_limit_mode, range, stiff, p.muscle.alpha_nm)
             }
         };
         match mode {
             swimmer::JointLimitMode::Hard => Some((range, 0.25)),
-            swimmer::JointLimitMode::Soft => Some((range, 0.5)),
-            swimmer::JointLimitMode::None => None,
+            // A soft spring yields until it balances the muscle (at most ≈ 2α at full
+            // activation): twice that deflection on top of 0.5 rad; no spring, no range.
+            swimmer::JointLimitMode::Soft if soft_nm_per_rad > 0.0 => {
+                Some((range, 0.5 + 4.0 * alpha_nm / soft_nm_per_rad))
+            }
+            swimmer::JointLimitMode::Soft | swimmer::JointLimitMode::None => None,
         }
     }
     /// Centre of mass in the plane of travel (m) and its velocity (m/s).
