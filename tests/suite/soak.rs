@@ -1,4 +1,4 @@
-//! The soak test, outside the normal suite (`cargo test --release --test soak -- --ignored`):
+//! The soak test, outside the normal suite (`cargo test --release --test suite soak -- --ignored`):
 //! 10⁷ steps of the full swimmer (search, SAM, learning) with the resident memory sampled from
 //! `/proc/self/statm` after the first 10⁶ steps and at the end: it must stay flat within 5 %.
 

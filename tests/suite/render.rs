@@ -18,7 +18,7 @@ const H: u32 = 180;
 /// The headless renderer, or `None` (one loud SKIPPED line) on a machine without an adapter;
 /// CI sets `CHAOSLAB_REQUIRE_ADAPTER`, which turns that into a failure.
 fn renderer(test: &str) -> Option<Renderer> {
-    Renderer::headless_or_skip(&format!("tests/render.rs {test}"))
+    Renderer::headless_or_skip(&format!("tests/suite/render.rs {test}"))
 }
 
 fn world(name: &str, cycles: f64) -> World {

@@ -12,7 +12,7 @@ use egui_kittest::Harness;
 /// The lab app in a kittest harness on the wgpu adapter, or `None` (one loud SKIPPED line) on a
 /// machine without one; CI sets `CHAOSLAB_REQUIRE_ADAPTER`, which turns that into a failure.
 fn harness(test: &str) -> Option<Harness<'static, LabApp>> {
-    chaoslab::render::Renderer::headless_or_skip(&format!("tests/ui.rs {test}"))?;
+    chaoslab::render::Renderer::headless_or_skip(&format!("tests/suite/ui.rs {test}"))?;
     let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
     let scenario = Scenario::parse(text, "swimmer", &[]).expect("valid");
     let mut h = Harness::builder()

@@ -1,0 +1,19 @@
+//! The integration tests, as one test binary with a module per area (one link of the whole GUI
+//! stack instead of one per file; `tests/alloc.rs` stays its own binary because it installs a
+//! counting global allocator). Run one area with `cargo test --release --test suite ui::`.
+
+mod classify;
+mod cli;
+mod convergence;
+mod damage;
+mod determinism;
+mod emergence;
+mod fuzz;
+mod overlays;
+mod physics;
+mod quadruped;
+mod render;
+mod shaders;
+mod soak;
+mod ui;
+mod validation;
