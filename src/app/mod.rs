@@ -612,12 +612,7 @@ impl LabApp {
         if let (Some(pos), Some((shown_scene, shown_camera))) =
             (response.hover_pos(), self.shown.as_ref())
         {
-            let local = pos - response.rect.min;
-            let (rw, rh) = (
-                response.rect.width().max(1.0),
-                response.rect.height().max(1.0),
-            );
-            let (o, d) = shown_camera.ray(local.x, local.y, rw, rh);
+            let (o, d) = view_ray(shown_camera, response.rect, pos);
             self.hover = pick::pick(shown_scene, o, d);
         }
         if response.clicked() {
@@ -632,13 +627,7 @@ impl LabApp {
             if let (Some(pos), Some((shown_scene, shown_camera))) =
                 (response.interact_pointer_pos(), self.shown.as_ref())
             {
-                let local = pos - response.rect.min;
-                let (o, d) = shown_camera.ray(
-                    local.x,
-                    local.y,
-                    response.rect.width().max(1.0),
-                    response.rect.height().max(1.0),
-                );
+                let (o, d) = view_ray(shown_camera, response.rect, pos);
                 if let Some((part, t)) = pick::pick_at(shown_scene, o, d) {
                     let normal = (o - glam::Vec3::from(shown_camera.target)).normalize_or_zero();
                     self.grab = Some((part, o + d * t, normal));
@@ -653,13 +642,7 @@ impl LabApp {
                 .interact_pointer_pos()
                 .filter(|_| response.dragged())
             {
-                let local = pos - response.rect.min;
-                let (o, d) = camera.ray(
-                    local.x,
-                    local.y,
-                    response.rect.width().max(1.0),
-                    response.rect.height().max(1.0),
-                );
+                let (o, d) = view_ray(&camera, response.rect, pos);
                 let denom = d.dot(normal);
                 if denom.abs() > 1e-4 {
                     let target = o + d * ((grab - o).dot(normal) / denom);
@@ -808,6 +791,18 @@ impl eframe::App for LabApp {
         }
         ui.ctx().request_repaint();
     }
+}
+
+/// The world ray (origin, unit direction) under screen point `pos` of the 3D view drawn at
+/// `rect` by `camera`.
+fn view_ray(camera: &OrbitCamera, rect: egui::Rect, pos: egui::Pos2) -> (glam::Vec3, glam::Vec3) {
+    let local = pos - rect.min;
+    camera.ray(
+        local.x,
+        local.y,
+        rect.width().max(1.0),
+        rect.height().max(1.0),
+    )
 }
 
 /// The commands of this frame's shortcut keys ([`SHORTCUTS`]). The keys are consumed here, before
