@@ -13,7 +13,8 @@ pub mod app;
 pub mod cli;
 #[cfg(feature = "gui")]
 pub mod render;
-pub mod scenario;
+/// Scenarios live in the core (`sim::scenario`); this is the short path the edges use.
+pub use sim::scenario;
 pub mod sim;
 #[cfg(feature = "gui")]
 pub mod ui;

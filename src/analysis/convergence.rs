@@ -10,12 +10,12 @@
 
 use crate::analysis::classify::{classify, Thresholds};
 use crate::analysis::summary::RunTracker;
-use crate::scenario::Scenario;
 use crate::sim::error::BlowUp;
 use crate::sim::muscle::MuscleParams;
 use crate::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
+use crate::sim::scenario::Scenario;
+use crate::sim::world::World;
 use crate::sim::DT_S;
-use crate::World;
 
 /// What a prescribed stroke pattern did.
 #[derive(Debug, Clone, Copy, PartialEq)]

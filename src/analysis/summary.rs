@@ -94,7 +94,7 @@ pub struct RunSummary {
 
 impl RunTracker {
     /// Records the step `world` just took: limb angles, heading, μ, centre of mass.
-    pub fn observe(&mut self, world: &crate::World) {
+    pub fn observe(&mut self, world: &crate::sim::world::World) {
         let cycle = world.cycle();
         self.record_body(cycle, world.limb_angles(), world.body().heading_rad());
         self.record(

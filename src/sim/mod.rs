@@ -8,6 +8,7 @@ pub mod limits;
 pub mod muscle;
 pub mod neural;
 pub mod robot;
+pub mod scenario;
 pub mod scene;
 pub mod world;
 

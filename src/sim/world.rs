@@ -12,12 +12,12 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 use sha2::{Digest, Sha256};
 
-use crate::scenario::{Damage, Scenario};
 use crate::sim::error::BlowUp;
 use crate::sim::neural::{Controller, ControllerInputs, ControllerParams};
 use crate::sim::robot::quadruped::{Quadruped, N_JOINTS};
 use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
 use crate::sim::robot::{Body, RobotKind};
+use crate::sim::scenario::{Damage, Scenario};
 use crate::sim::scene::{Part, Scene};
 use crate::sim::DT_S;
 

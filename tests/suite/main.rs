@@ -9,6 +9,7 @@ mod damage;
 mod determinism;
 mod emergence;
 mod fuzz;
+mod layers;
 mod overlays;
 mod physics;
 mod quadruped;

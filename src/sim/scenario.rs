@@ -130,19 +130,19 @@ pub enum ScenarioError {
 
 /// The scenarios shipped in `assets/`, built into the binary (so the web build has them too).
 pub const BUILTIN: &[(&str, &str)] = &[
-    ("swimmer", include_str!("../assets/swimmer.toml")),
+    ("swimmer", include_str!("../../assets/swimmer.toml")),
     (
         "swimmer-damaged-fin",
-        include_str!("../assets/swimmer-damaged-fin.toml"),
+        include_str!("../../assets/swimmer-damaged-fin.toml"),
     ),
     (
         "swimmer-three-arms",
-        include_str!("../assets/swimmer-three-arms.toml"),
+        include_str!("../../assets/swimmer-three-arms.toml"),
     ),
-    ("quadruped", include_str!("../assets/quadruped.toml")),
+    ("quadruped", include_str!("../../assets/quadruped.toml")),
     (
         "quadruped-no-sam",
-        include_str!("../assets/quadruped-no-sam.toml"),
+        include_str!("../../assets/quadruped-no-sam.toml"),
     ),
 ];
 

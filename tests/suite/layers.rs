@@ -1,0 +1,97 @@
+//! The layering rule of ARCHITECTURE.md, checked on the sources: the core (`src/sim/`,
+//! `src/analysis/`) names nothing above it — no `crate::` path outside `sim` and `analysis`, no
+//! GUI, window or web crate — and stays pure: no file system, clock, threads or hash-ordered maps.
+//! (`cargo check --no-default-features --lib` proves the GUI part again from the compiler's side.)
+
+use std::path::{Path, PathBuf};
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("source folder")
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// What the core may not mention, and why.
+const FORBIDDEN: &[(&str, &str)] = &[
+    ("egui", "GUI crate"),
+    ("eframe", "GUI crate"),
+    ("wgpu", "GPU crate"),
+    ("winit", "window crate"),
+    ("web_sys", "web crate"),
+    ("wasm_bindgen", "web crate"),
+    ("std::fs", "file system"),
+    ("std::time", "clock"),
+    ("Instant::", "clock"),
+    ("SystemTime", "clock"),
+    ("std::thread", "threads"),
+    ("rayon", "threads"),
+    ("HashMap", "hash order"),
+    ("HashSet", "hash order"),
+];
+
+/// The rule's breaches in one file's text: (line, what).
+fn violations(text: &str) -> Vec<(usize, String)> {
+    let mut wrong = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        let mut rest = code;
+        while let Some(at) = rest.find("crate::") {
+            let path = &rest[at + "crate::".len()..];
+            if !(path.starts_with("sim") || path.starts_with("analysis")) {
+                wrong.push((n + 1, format!("upward `crate::{}`", path.trim())));
+            }
+            rest = path;
+        }
+        for (word, why) in FORBIDDEN {
+            if code.contains(word) {
+                wrong.push((n + 1, format!("{why} (`{word}`)")));
+            }
+        }
+    }
+    wrong
+}
+
+#[test]
+fn the_core_imports_nothing_above_it_and_stays_pure() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root.join("sim"), &mut files);
+    rust_files(&root.join("analysis"), &mut files);
+    assert!(files.len() >= 20, "found only {} core files", files.len());
+    let mut wrong = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (line, what) in violations(&text) {
+            wrong.push(format!("{}:{line}: {what}", f.display()));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "the core reaches outside its layer:\n{}",
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn the_scan_catches_each_kind_of_breach_and_passes_clean_code() {
+    let bad =
+        "use crate::app::LabApp;\nlet t = std::time::Instant::now();\nlet m: HashMap<u8, u8>;";
+    let found = violations(bad);
+    assert_eq!(
+        found.iter().map(|(l, _)| *l).collect::<Vec<_>>(),
+        vec![1, 2, 2, 3],
+        "{found:?}"
+    );
+    let good = "use crate::sim::world::World; // crate::app in a comment is fine\nuse crate::analysis::phase;";
+    assert!(violations(good).is_empty());
+}
