@@ -69,6 +69,12 @@ pub enum UiCommand {
     ShowPlots(bool),
     /// Show or hide the help overlay (keys and mouse).
     ToggleHelp,
+    /// The 3D view's camera.
+    SetCamera(OrbitCamera),
+    /// The part under the mouse (highlighted), or none.
+    SetHover(Option<Part>),
+    /// A Ctrl+drag push starts (part, point grabbed, normal of the drag plane) or ends.
+    SetGrab(Option<(Part, glam::Vec3, glam::Vec3)>),
     /// Save a PNG of the whole window (native: under `out/screenshots/`).
     Screenshot,
 }
@@ -440,6 +446,9 @@ impl LabApp {
                 UiCommand::SetWindow(w) => self.window_cycles = w,
                 UiCommand::ShowPlots(v) => self.show_plots = v,
                 UiCommand::ToggleHelp => self.show_help = !self.show_help,
+                UiCommand::SetCamera(c) => self.camera = c,
+                UiCommand::SetHover(p) => self.hover = p,
+                UiCommand::SetGrab(g) => self.grab = g,
                 // Sent to the window by `ui` (it needs the egui context); the image arrives as an
                 // event in a later frame and is saved by `save_screenshot`.
                 UiCommand::Screenshot => {}
@@ -552,11 +561,105 @@ impl LabApp {
         }
     }
 
-    fn view_ui(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) -> Vec<UiCommand> {
+    /// The 3D view's input this frame as commands, from the state it reads: hover and clicks
+    /// picked against the frame shown, Ctrl+drag grabs and pushes, drags and the wheel move the
+    /// camera (a pan stops following).
+    fn view_input(&self, ui: &egui::Ui, response: &egui::Response) -> Vec<UiCommand> {
         let mut out = Vec::new();
+        // Hover and click first, against the frame the user saw (the texture shown until now).
+        let mut hover = None;
+        if let (Some(pos), Some((shown_scene, shown_camera))) =
+            (response.hover_pos(), self.shown.as_ref())
+        {
+            let (o, d) = view_ray(shown_camera, response.rect, pos);
+            hover = pick::pick(shown_scene, o, d);
+        }
+        out.push(UiCommand::SetHover(hover));
+        if response.clicked() {
+            if let Some(damage) = hover.and_then(|p| self.click_damage(p)) {
+                out.push(UiCommand::Sim(Command::Damage(damage)));
+            }
+        }
+        // Ctrl+left drag on a body pushes it: a spring from the point grabbed to the mouse, in
+        // the plane through that point facing the camera (MuJoCo's viewer perturbation).
+        let ctrl = ui.input(|i| i.modifiers.command);
+        let mut grab = self.grab;
+        if response.drag_started_by(egui::PointerButton::Primary) && ctrl {
+            if let (Some(pos), Some((shown_scene, shown_camera))) =
+                (response.interact_pointer_pos(), self.shown.as_ref())
+            {
+                let (o, d) = view_ray(shown_camera, response.rect, pos);
+                if let Some((part, t)) = pick::pick_at(shown_scene, o, d) {
+                    let normal = (o - glam::Vec3::from(shown_camera.target)).normalize_or_zero();
+                    grab = Some((part, o + d * t, normal));
+                    out.push(UiCommand::SetGrab(grab));
+                }
+            }
+        }
+        let pushing = grab.is_some();
+        if let Some((part, grab, normal)) = grab {
+            // The mouse is over the frame shown: its camera makes the ray, as for the grab.
+            let camera = self.shown.as_ref().map_or(self.camera, |(_, c)| *c);
+            if let Some(pos) = response
+                .interact_pointer_pos()
+                .filter(|_| response.dragged())
+            {
+                let (o, d) = view_ray(&camera, response.rect, pos);
+                let denom = d.dot(normal);
+                if denom.abs() > 1e-4 {
+                    let target = o + d * ((grab - o).dot(normal) / denom);
+                    out.push(UiCommand::Sim(Command::Push(Some(
+                        crate::sim::world::Push {
+                            part,
+                            grab_m: grab.to_array(),
+                            target_m: target.to_array(),
+                        },
+                    ))));
+                }
+            }
+            if response.drag_stopped() || !response.dragged() {
+                out.push(UiCommand::SetGrab(None));
+                out.push(UiCommand::Sim(Command::Push(None)));
+            }
+        }
+        let mut camera = self.camera;
+        let pan = !pushing
+            && (response.dragged_by(egui::PointerButton::Secondary)
+                || response.dragged_by(egui::PointerButton::Middle)
+                || (response.dragged_by(egui::PointerButton::Primary)
+                    && ui.input(|i| i.modifiers.shift)));
+        if pan {
+            // Move the target in the ground plane, as far as the mouse moved at that distance.
+            let d = response.drag_delta();
+            let scale = camera.distance_m * 0.0015;
+            let (sy, cy) = camera.yaw_rad.sin_cos();
+            let right = glam::Vec3::new(-sy, cy, 0.0);
+            let toward = glam::Vec3::new(-cy, -sy, 0.0);
+            let t = glam::Vec3::from(camera.target) - right * d.x * scale + toward * d.y * scale;
+            camera.target = t.to_array();
+            if self.follow {
+                out.push(UiCommand::SetFollow(false));
+            }
+        } else if response.dragged() && !pushing {
+            let d = response.drag_delta();
+            camera.yaw_rad -= d.x * 0.01;
+            camera.pitch_rad = (camera.pitch_rad + d.y * 0.01).clamp(0.05, 1.5);
+        }
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if response.hovered() && scroll != 0.0 {
+            camera.distance_m = (camera.distance_m * (1.0 - scroll * 0.002)).clamp(0.3, 50.0);
+        }
+        if camera != self.camera {
+            out.push(UiCommand::SetCamera(camera));
+        }
+        out
+    }
+
+    /// The 3D view: its texture, its input (as commands, applied at once) and the frame drawn.
+    fn view_ui(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
         let Some(rs) = frame.wgpu_render_state() else {
             ui.label("no wgpu render state");
-            return out;
+            return;
         };
         let avail = ui.available_size();
         let ppp = ui.ctx().pixels_per_point();
@@ -597,7 +700,7 @@ impl LabApp {
             });
         }
         let Some(v) = self.view.as_ref() else {
-            return out;
+            return;
         };
         let response = ui.add(
             egui::Image::new((
@@ -607,101 +710,23 @@ impl LabApp {
             .sense(egui::Sense::click_and_drag()),
         );
         self.view_rect = Some(response.rect);
-        // Hover and click first, against the frame the user saw (the texture shown until now).
-        self.hover = None;
-        if let (Some(pos), Some((shown_scene, shown_camera))) =
-            (response.hover_pos(), self.shown.as_ref())
-        {
-            let (o, d) = view_ray(shown_camera, response.rect, pos);
-            self.hover = pick::pick(shown_scene, o, d);
-        }
-        if response.clicked() {
-            if let Some(damage) = self.hover.and_then(|p| self.click_damage(p)) {
-                out.push(UiCommand::Sim(Command::Damage(damage)));
-            }
-        }
-        // Ctrl+left drag on a body pushes it: a spring from the point grabbed to the mouse, in
-        // the plane through that point facing the camera (MuJoCo's viewer perturbation).
-        let ctrl = ui.input(|i| i.modifiers.command);
-        if response.drag_started_by(egui::PointerButton::Primary) && ctrl {
-            if let (Some(pos), Some((shown_scene, shown_camera))) =
-                (response.interact_pointer_pos(), self.shown.as_ref())
-            {
-                let (o, d) = view_ray(shown_camera, response.rect, pos);
-                if let Some((part, t)) = pick::pick_at(shown_scene, o, d) {
-                    let normal = (o - glam::Vec3::from(shown_camera.target)).normalize_or_zero();
-                    self.grab = Some((part, o + d * t, normal));
-                }
-            }
-        }
-        let pushing = self.grab.is_some();
-        if let Some((part, grab, normal)) = self.grab {
-            // The mouse is over the frame shown: its camera makes the ray, as for the grab.
-            let camera = self.shown.as_ref().map_or(self.camera, |(_, c)| *c);
-            if let Some(pos) = response
-                .interact_pointer_pos()
-                .filter(|_| response.dragged())
-            {
-                let (o, d) = view_ray(&camera, response.rect, pos);
-                let denom = d.dot(normal);
-                if denom.abs() > 1e-4 {
-                    let target = o + d * ((grab - o).dot(normal) / denom);
-                    out.push(UiCommand::Sim(Command::Push(Some(
-                        crate::sim::world::Push {
-                            part,
-                            grab_m: grab.to_array(),
-                            target_m: target.to_array(),
-                        },
-                    ))));
-                }
-            }
-            if response.drag_stopped() || !response.dragged() {
-                self.grab = None;
-                out.push(UiCommand::Sim(Command::Push(None)));
-            }
-        }
-        let pan = !pushing
-            && (response.dragged_by(egui::PointerButton::Secondary)
-                || response.dragged_by(egui::PointerButton::Middle)
-                || (response.dragged_by(egui::PointerButton::Primary)
-                    && ui.input(|i| i.modifiers.shift)));
-        if pan {
-            // Move the target in the ground plane, as far as the mouse moved at that distance.
-            let d = response.drag_delta();
-            let scale = self.camera.distance_m * 0.0015;
-            let (sy, cy) = self.camera.yaw_rad.sin_cos();
-            let right = glam::Vec3::new(-sy, cy, 0.0);
-            let toward = glam::Vec3::new(-cy, -sy, 0.0);
-            let t =
-                glam::Vec3::from(self.camera.target) - right * d.x * scale + toward * d.y * scale;
-            self.camera.target = t.to_array();
-            if self.follow {
-                out.push(UiCommand::SetFollow(false));
-            }
-        } else if response.dragged() && !pushing {
-            let d = response.drag_delta();
-            self.camera.yaw_rad -= d.x * 0.01;
-            self.camera.pitch_rad = (self.camera.pitch_rad + d.y * 0.01).clamp(0.05, 1.5);
-        }
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if response.hovered() && scroll != 0.0 {
-            self.camera.distance_m =
-                (self.camera.distance_m * (1.0 - scroll * 0.002)).clamp(0.3, 50.0);
-        }
+        // The view's input becomes commands (camera, hover, grab, damage, push), applied here by
+        // the one `apply` before the frame is drawn with them.
+        let commands = self.view_input(ui, &response);
+        self.apply(commands);
         // Then draw the present state into the texture egui paints at the end of this frame.
         let scene = self.world.scene();
-        if self.follow && !pan {
+        if self.follow {
             self.camera.target = scene.com;
         }
         let Some(v) = self.view.as_mut() else {
-            return out;
+            return;
         };
         v.renderer.highlight = self.hover;
         v.renderer.overlays = self.overlays;
         v.renderer
             .render(&v.view, size[0], size[1], &scene, &self.camera);
         self.shown = Some((scene, self.camera));
-        out
     }
 }
 
@@ -758,7 +783,7 @@ impl eframe::App for LabApp {
         parts.plots_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            commands.extend(self.view_ui(ui, frame));
+            self.view_ui(ui, frame);
         });
         parts.view_s = t.elapsed().as_secs_f64();
         self.driver.parts_s.smooth(parts);
