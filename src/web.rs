@@ -65,8 +65,8 @@ impl eframe::App for WebLab {
             &format!(
                 "running · {} · {} seed {} · step {} · cycle {:.2} · frame {} · {:.0} steps/s · {:.2}× real time",
                 self.backend,
-                self.lab.scenario.name,
-                self.lab.scenario.seed,
+                self.lab.scenario().name,
+                self.lab.scenario().seed,
                 w.step_index(),
                 w.cycle(),
                 self.frames,

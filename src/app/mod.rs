@@ -198,8 +198,6 @@ impl Default for Driver {
 pub struct LabApp {
     /// The simulation.
     pub world: World,
-    /// The scenario it was built from.
-    pub scenario: Scenario,
     /// The stepping policy.
     pub driver: Driver,
     /// Bounded history for the plots.
@@ -244,7 +242,8 @@ pub struct LabApp {
     /// The 3D view's render resolution relative to the screen (1: full; less on a software
     /// rasteriser, where its pixels are a large share of a frame).
     pub view_scale: f32,
-    /// Screenshots saved so far (for their file names).
+    /// Screenshots saved so far (for their file names; the web page saves none).
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     screenshots: u32,
     /// Where screenshots go (default `out/screenshots`).
     pub screenshot_dir: std::path::PathBuf,
@@ -268,7 +267,6 @@ impl LabApp {
         let camera = OrbitCamera::framing(&world.scene());
         Self {
             world,
-            scenario,
             driver: Driver::default(),
             history: VecDeque::with_capacity(HISTORY_LEN),
             damage_marks: Vec::new(),
@@ -294,6 +292,11 @@ impl LabApp {
             screenshot_dir: std::path::Path::new("out").join("screenshots"),
             screenshot_slot: Default::default(),
         }
+    }
+
+    /// The scenario the world runs (the world's own: live parameter changes included).
+    pub fn scenario(&self) -> &Scenario {
+        self.world.scenario()
     }
 
     fn sample(&mut self) {
@@ -404,11 +407,10 @@ impl LabApp {
                         self.push_marks.push(self.world.cycle());
                     }
                     if let Command::SetController(p) = &c {
-                        if let Err(e) = p.validate("controller.", self.scenario.robot.form()) {
+                        if let Err(e) = p.validate("controller.", self.scenario().robot.form()) {
                             self.message = Some(e.to_string());
                             continue;
                         }
-                        self.scenario.controller = p.clone();
                     }
                     self.world.apply(&c);
                 }
@@ -419,8 +421,9 @@ impl LabApp {
                 },
                 UiCommand::SetSpeed(s) => self.driver.speed = s,
                 UiCommand::Reset(seed) => {
-                    self.scenario.seed = seed;
-                    self.world = World::new(&self.scenario);
+                    let mut scenario = self.scenario().clone();
+                    scenario.seed = seed;
+                    self.world = World::new(&scenario);
                     self.tracker = RunTracker::default();
                     self.history.clear();
                     self.damage_marks.clear();
@@ -429,8 +432,7 @@ impl LabApp {
                 UiCommand::Load(name) => {
                     match crate::scenario::builtin(&name).map(|t| Scenario::parse(t, &name, &[])) {
                         Some(Ok(s)) => {
-                            self.scenario = s;
-                            self.world = World::new(&self.scenario);
+                            self.world = World::new(&s);
                             self.tracker = RunTracker::default();
                             self.history.clear();
                             self.damage_marks.clear();
@@ -509,11 +511,11 @@ impl LabApp {
             return;
         };
         self.screenshots += 1;
-        let name = crate::cli::folder_name(&self.scenario.name);
+        let name = crate::cli::folder_name(&self.scenario().name);
         let dir = self.screenshot_dir.clone();
         let path = dir.join(format!(
             "{name}-seed{}-cycle{:.0}-{}.png",
-            self.scenario.seed,
+            self.scenario().seed,
             self.world.cycle(),
             self.screenshots
         ));

@@ -204,7 +204,11 @@ impl World {
                 // wrong kind does nothing.
                 _ => {}
             },
-            Command::SetController(p) => self.controller.set_params(p),
+            Command::SetController(p) => {
+                self.controller.set_params(p);
+                // The scenario stays the one description of this world.
+                self.scenario.controller = p.clone();
+            }
             Command::ResetEd => self.controller.reset_e_d(),
             Command::Push(None) => self.push = None,
             Command::Push(Some(p)) => {

@@ -128,11 +128,11 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     }
     ui.separator();
     egui::ComboBox::from_label("scenario")
-        .selected_text(app.scenario.name.clone())
+        .selected_text(app.scenario().name.clone())
         .show_ui(ui, |ui| {
             for (name, _) in BUILTIN {
                 if ui
-                    .selectable_label(app.scenario.name == *name, *name)
+                    .selectable_label(app.scenario().name == *name, *name)
                     .clicked()
                 {
                     out.push(UiCommand::Load(name.to_string()));
@@ -140,18 +140,18 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             }
         });
     ui.horizontal(|ui| {
-        ui.label(format!("seed {}", app.scenario.seed));
+        ui.label(format!("seed {}", app.scenario().seed));
         if ui.button("reset").clicked() {
-            out.push(UiCommand::Reset(app.scenario.seed));
+            out.push(UiCommand::Reset(app.scenario().seed));
         }
         if ui.button("new seed").clicked() {
-            out.push(UiCommand::Reset(app.scenario.seed.wrapping_add(1)));
+            out.push(UiCommand::Reset(app.scenario().seed.wrapping_add(1)));
         }
     });
     ui.separator();
     ui.label("controller");
     let mut p = c.params().clone();
-    let mu_max = crate::sim::neural::bvp::mu_c_max(app.scenario.robot.form());
+    let mu_max = crate::sim::neural::bvp::mu_c_max(app.scenario().robot.form());
     let mut changed = false;
     changed |= ui
         .add(egui::Slider::new(&mut p.mu_c, 0.0..=mu_max).text("μ_c"))
