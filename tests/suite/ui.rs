@@ -114,7 +114,8 @@ fn mu_c_slider_changes_the_controller() {
     assert!(after < before - 0.1, "μ_c {before} → {after}");
     // One description of the run: the world's scenario follows the change, and a reset keeps it.
     assert_eq!(h.state().scenario().controller.mu_c, after);
-    h.state_mut().apply(vec![chaoslab::app::UiCommand::Reset(7)]);
+    h.state_mut()
+        .apply(vec![chaoslab::app::UiCommand::Reset(7)]);
     assert_eq!(h.state().world.controller().params().mu_c, after);
     assert_eq!(h.state().scenario().seed, 7);
 }
