@@ -15,6 +15,7 @@ mod physics;
 mod quadruped;
 mod render;
 mod shaders;
+mod signs;
 mod soak;
 mod ui;
 mod validation;
