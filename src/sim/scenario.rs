@@ -346,6 +346,14 @@ impl Scenario {
                     "0 < fraction ≤ 1",
                 )
             };
+            let arm_ok = |arm: usize| {
+                range(
+                    &format!("{f}.damage.arm"),
+                    arm as f64,
+                    (1..=N_ARMS).contains(&arm),
+                    "arm 1–4",
+                )
+            };
             let wrong_robot = |kind: &str, for_robot: &str| ConfigError::Invalid {
                 field: format!("{f}.damage.kind"),
                 message: format!(
@@ -355,20 +363,10 @@ impl Scenario {
             match (self.robot, ev.damage) {
                 (RobotKind::Swimmer, Damage::ShortenFin { arm, fraction }) => {
                     fraction_ok(fraction)?;
-                    range(
-                        &format!("{f}.damage.arm"),
-                        arm as f64,
-                        (1..=N_ARMS).contains(&arm),
-                        "arm 1–4",
-                    )?;
+                    arm_ok(arm)?;
                 }
                 (RobotKind::Swimmer, Damage::RemoveArm { arm } | Damage::RestoreArm { arm }) => {
-                    range(
-                        &format!("{f}.damage.arm"),
-                        arm as f64,
-                        (1..=N_ARMS).contains(&arm),
-                        "arm 1–4",
-                    )?;
+                    arm_ok(arm)?;
                 }
                 (
                     RobotKind::Quadruped,
