@@ -1,8 +1,9 @@
 //! `chaoslab experiment`: batches of headless runs over seeds and conditions, in parallel (rayon),
 //! each finished run appended as one JSON line in one write so an interrupted batch resumes
 //! without losing or repeating a run (a cut last line is set aside in `runs.jsonl.partial`;
-//! `manifest.json` refuses a resume with other settings, `.lock` a second process; `--shard i/n`
-//! takes every n-th seed; the shards' `runs.jsonl` concatenate),
+//! `manifest.json` refuses a resume with other settings, `.lock` a second process; a Slurm or
+//! Kubernetes job array, or `--shard i/n`, runs one task's share and `--merge` the report: see
+//! [`super::batch`]),
 //! a CSV of per-run results and a markdown report beside the paper's numbers, with 95 %
 //! intervals.
 //!
@@ -13,17 +14,17 @@
 //! only need their settled behaviour stop once μ has stayed 0 for [`STOP_AFTER_MU0_CYCLES`].
 
 use std::collections::BTreeSet;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
+use super::batch::{self, BatchFolder};
+pub use super::batch::{csv, Manifest, RunRecord};
 use super::figures::{self, RunTrace, TimesOfRuns};
+use super::stats::median;
+pub use super::stats::{median_ci, wilson};
 use crate::analysis::summary::{RunSummary, RunTracker, SETTLE_CYCLES};
 use crate::sim::error::BlowUp;
 use crate::World;
@@ -301,9 +302,20 @@ pub struct ExperimentArgs {
     /// Output folder (runs.jsonl, runs.csv, report.md); default out/<experiment>.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run only shard i of n (1-based): the seeds s with (s − first_seed) mod n = i − 1.
+    /// Run only task i of n (1-based) of the batch: its items (conditions × seeds, in order) k
+    /// with k mod n = i − 1, appended to `runs.shard-I-of-N.jsonl`. Inside a Slurm job array the
+    /// task comes from `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` without this flag.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Tasks of a Kubernetes Indexed Job (its `completions`): the task index comes from
+    /// `JOB_COMPLETION_INDEX`.
+    #[arg(long, value_name = "N")]
+    pub task_count: Option<u64>,
+    /// Run nothing: read every runs file of --out (the array's tasks') and write the report,
+    /// CSV and figures, as a one-process run of the same batch would. Fails, counting them,
+    /// while runs are missing.
+    #[arg(long)]
+    pub merge: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -311,68 +323,6 @@ pub struct ExperimentArgs {
     /// fig13 and fig15).
     #[arg(long)]
     pub no_figures: bool,
-}
-
-/// Parses `--shard i/n`.
-pub fn parse_shard(text: &str) -> Result<(u64, u64)> {
-    let bad = || anyhow::anyhow!("--shard `{text}`: expected I/N with 1 ≤ I ≤ N, e.g. 2/4");
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (u64, u64) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    anyhow::ensure!(n >= 1 && (1..=n).contains(&i), bad());
-    Ok((i, n))
-}
-
-/// One finished run of an experiment.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Condition name, e.g. `sam_on_learning_on`.
-    pub condition: String,
-    /// The run's summary.
-    pub summary: RunSummary,
-    /// Mid-run damage only: the cycle of the damage (null if it never came: no settle on a
-    /// fast enough gait in time).
-    #[serde(default)]
-    pub damage_cycle: Option<f64>,
-    /// Mid-run damage only: whether μ left 0 within 100 cycles of the damage (the search
-    /// restarted).
-    #[serde(default)]
-    pub searched_within_100: Option<bool>,
-    /// Mid-run damage only: cycles from the damage to the start of the first 100-cycle μ = 0
-    /// stretch after μ left 0 (null if it never re-settled while watched).
-    #[serde(default)]
-    pub recovery_cycles: Option<f64>,
-    /// Mid-run damage only: mean speed over the 100 cycles before the damage (m/s).
-    #[serde(default)]
-    pub speed_before_mps: Option<f64>,
-    /// Mid-run damage only: mean speed over the last 100 cycles (m/s).
-    #[serde(default)]
-    pub speed_after_mps: Option<f64>,
-}
-
-/// Wilson 95 % interval of a proportion k/n (as fractions).
-pub fn wilson(k: usize, n: usize) -> (f64, f64) {
-    if n == 0 {
-        return (0.0, 1.0);
-    }
-    let (k, n, z) = (k as f64, n as f64, 1.96f64);
-    let p = k / n;
-    let centre = (p + z * z / (2.0 * n)) / (1.0 + z * z / n);
-    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / (1.0 + z * z / n);
-    ((centre - half).max(0.0), (centre + half).min(1.0))
-}
-
-/// The median and its distribution-free 95 % interval (order statistics), of unsorted values.
-pub fn median_ci(values: &[f64]) -> Option<(f64, f64, f64)> {
-    let mut v = values.to_vec();
-    let m = median(&mut v)?;
-    let n = v.len() as f64;
-    let half = 0.98 * n.sqrt();
-    let lo = ((n / 2.0 - half).floor().max(1.0) as usize).min(v.len()) - 1;
-    let hi = ((n / 2.0 + 1.0 + half).ceil() as usize).clamp(1, v.len()) - 1;
-    Some((m, v[lo], v[hi]))
 }
 
 /// The paper's result that each experiment is compared with (SPEC §5).
@@ -583,40 +533,6 @@ pub fn fig13_report(records: &[RunRecord]) -> String {
     )
 }
 
-/// The per-run CSV.
-pub fn csv(records: &[RunRecord]) -> String {
-    let mut out = String::from("condition,seed,cycles,settled_cycle,behaviour,mean_speed_last100,net_speed_last100,settled_speed_mps,hold_cycles,mu_zero_fraction,longest_mu_zero_cycles,turn_deg_per_cycle_last100,phase_12_pi,phase_13_pi,phase_14_pi,damage_cycle,searched_within_100,recovery_cycles,speed_before_mps,speed_after_mps\n");
-    let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
-    for r in records {
-        let s = &r.summary;
-        out += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            r.condition,
-            s.seed,
-            s.cycles,
-            o(s.settled_cycle),
-            s.behaviour.as_deref().unwrap_or(""),
-            s.mean_speed_last100,
-            s.net_speed_last100,
-            o(s.settled_speed_mps),
-            o(s.hold_cycles),
-            s.mu_zero_fraction,
-            s.longest_mu_zero_cycles,
-            s.turn_deg_per_cycle_last100,
-            o(s.phase_diffs_pi[0]),
-            o(s.phase_diffs_pi[1]),
-            o(s.phase_diffs_pi[2]),
-            o(r.damage_cycle),
-            r.searched_within_100
-                .map_or(String::new(), |b| b.to_string()),
-            o(r.recovery_cycles),
-            o(r.speed_before_mps),
-            o(r.speed_after_mps),
-        );
-    }
-    out
-}
-
 /// The four conditions of Fig. 15: (name, sam, learning).
 pub const FIG15_CONDITIONS: [(&str, bool, bool); 4] = [
     ("sam_off_learning_off", false, false),
@@ -624,19 +540,6 @@ pub const FIG15_CONDITIONS: [(&str, bool, bool); 4] = [
     ("sam_on_learning_off", true, false),
     ("sam_on_learning_on", true, true),
 ];
-
-fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
-}
 
 /// The markdown table of Fig. 15 from finished runs.
 pub fn fig15_report(records: &[RunRecord]) -> String {
@@ -938,157 +841,7 @@ pub fn write_figures(
     Ok(written)
 }
 
-/// What an experiment folder holds (`manifest.json`): a resume must ask for the same.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// Experiment name.
-    pub experiment: String,
-    /// Cycles per run.
-    pub cycles: f64,
-    /// `--set` overrides, in order.
-    pub sets: Vec<String>,
-    /// The build's crate version (a difference only warns: records stay valid, digests may
-    /// differ).
-    pub version: String,
-}
-
-/// Writes `manifest.json` into a new folder; in a folder that has one, refuses settings that
-/// differ from it, naming the difference. A folder of runs from before manifests adopts these.
-pub fn check_manifest(out_dir: &Path, want: &Manifest) -> Result<()> {
-    let path = out_dir.join("manifest.json");
-    if path.exists() {
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read `{}`", path.display()))?;
-        let have: Manifest = serde_json::from_str(&text)
-            .with_context(|| format!("`{}` is not an experiment manifest", path.display()))?;
-        let mut diff = Vec::new();
-        if have.experiment != want.experiment {
-            diff.push(format!(
-                "experiment `{}` (asked: `{}`)",
-                have.experiment, want.experiment
-            ));
-        }
-        if have.cycles != want.cycles {
-            diff.push(format!("--cycles {} (asked: {})", have.cycles, want.cycles));
-        }
-        if have.sets != want.sets {
-            diff.push(format!("--set {:?} (asked: {:?})", have.sets, want.sets));
-        }
-        anyhow::ensure!(
-            diff.is_empty(),
-            "`{}` holds runs made with {}: resume with the same settings, or use another --out",
-            out_dir.display(),
-            diff.join(", ")
-        );
-        if have.version != want.version {
-            eprintln!(
-                "note: `{}` was started by chaoslab {}, this is {}",
-                out_dir.display(),
-                have.version,
-                want.version
-            );
-        }
-        return Ok(());
-    }
-    std::fs::write(&path, serde_json::to_string_pretty(want)? + "\n")
-        .with_context(|| format!("cannot write `{}`", path.display()))
-}
-
-/// `out/.lock` while an experiment writes a folder: a second process on the same folder is
-/// refused. It holds the owner's process id; a lock whose process is gone (a killed batch) is
-/// taken over with a note. Removed when dropped.
-pub struct OutLock {
-    path: PathBuf,
-}
-
-impl OutLock {
-    /// Takes the folder's lock or says who holds it.
-    pub fn take(out_dir: &Path) -> Result<Self> {
-        let path = out_dir.join(".lock");
-        let me = std::process::id();
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&path)
-            {
-                Ok(mut f) => {
-                    f.write_all(format!("{me}\n").as_bytes())
-                        .with_context(|| format!("cannot write `{}`", path.display()))?;
-                    return Ok(Self { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let owner = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|t| t.trim().parse::<u32>().ok());
-                    let alive = owner.is_some_and(|pid| {
-                        !Path::new("/proc/self").exists()
-                            || Path::new(&format!("/proc/{pid}")).exists()
-                    });
-                    anyhow::ensure!(
-                        !alive,
-                        "another chaoslab (process {}) is writing `{}`: wait for it, or use another --out (if no such process runs, delete `{}`)",
-                        owner.map_or("?".to_string(), |p| p.to_string()),
-                        out_dir.display(),
-                        path.display()
-                    );
-                    eprintln!(
-                        "note: taking over `{}` from process {}, which is gone",
-                        path.display(),
-                        owner.map_or("?".to_string(), |p| p.to_string())
-                    );
-                    std::fs::remove_file(&path)
-                        .with_context(|| format!("cannot remove `{}`", path.display()))?;
-                }
-                Err(e) => {
-                    return Err(e).with_context(|| format!("cannot create `{}`", path.display()))
-                }
-            }
-        }
-        anyhow::bail!("cannot take the lock `{}`", path.display())
-    }
-}
-
-impl Drop for OutLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
-/// A `runs.jsonl` whose last line has no newline was cut by a kill mid-write: that line is
-/// moved to `runs.jsonl.partial` (appended, so nothing is lost) and the file truncated to its last
-/// complete record, so the run is redone on resume. Says so on stderr.
-pub fn set_aside_partial_line(jsonl: &Path) -> Result<()> {
-    let bytes =
-        std::fs::read(jsonl).with_context(|| format!("cannot read `{}`", jsonl.display()))?;
-    if bytes.is_empty() || bytes.ends_with(b"\n") {
-        return Ok(());
-    }
-    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let partial_path = jsonl.with_extension("jsonl.partial");
-    let mut partial = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&partial_path)
-        .with_context(|| format!("cannot write `{}`", partial_path.display()))?;
-    partial
-        .write_all(&bytes[keep..])
-        .and_then(|_| partial.write_all(b"\n"))
-        .with_context(|| format!("cannot write `{}`", partial_path.display()))?;
-    std::fs::OpenOptions::new()
-        .write(true)
-        .open(jsonl)
-        .and_then(|f| f.set_len(keep as u64))
-        .with_context(|| format!("cannot truncate `{}`", jsonl.display()))?;
-    eprintln!(
-        "note: the last line of `{}` was cut off (a run killed mid-write); it was moved to `{}` and that run will be redone",
-        jsonl.display(),
-        partial_path.display()
-    );
-    Ok(())
-}
-
-/// Runs the experiment.
+/// Runs the experiment, or this process's task of it, or (`--merge`) only its report.
 pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     anyhow::ensure!(args.runs >= 1, "--runs must be ≥ 1");
     let which = args.which;
@@ -1097,9 +850,12 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         cycles.is_finite() && cycles > 0.0,
         "--cycles {cycles} is out of range: allowed > 0"
     );
-    let (shard_i, shard_n) = match &args.shard {
-        Some(s) => parse_shard(s)?,
-        None => (1, 1),
+    let task = if args.merge {
+        None
+    } else {
+        batch::select_task(args.shard.as_deref(), args.task_count, |k| {
+            std::env::var(k).ok()
+        })?
     };
     let pool = super::thread_pool(args.jobs)?;
     // Every condition's scenario must load before anything is written.
@@ -1116,45 +872,13 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(which.name()));
-    std::fs::create_dir_all(&out_dir)
-        .with_context(|| format!("cannot create `{}`", out_dir.display()))?;
-    let _lock = OutLock::take(&out_dir)?;
-    check_manifest(
-        &out_dir,
-        &Manifest {
-            experiment: which.name().to_string(),
-            cycles,
-            sets: args.sets.clone(),
-            version: env!("CARGO_PKG_VERSION").to_string(),
-        },
-    )?;
-    let jsonl = out_dir.join("runs.jsonl");
-    let mut records: Vec<RunRecord> = Vec::new();
-    if jsonl.exists() {
-        set_aside_partial_line(&jsonl)?;
-        let text = std::fs::read_to_string(&jsonl)
-            .with_context(|| format!("cannot read `{}`", jsonl.display()))?;
-        for (i, line) in text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-        {
-            let r: RunRecord = serde_json::from_str(line).with_context(|| {
-                format!(
-                    "`{}` line {}: not a run record (delete that line to rerun its run, or use another --out)",
-                    jsonl.display(),
-                    i + 1
-                )
-            })?;
-            records.push(r);
-        }
-    }
-    let done: BTreeSet<(String, u64)> = records
-        .iter()
-        .map(|r| (r.condition.clone(), r.summary.seed))
-        .collect();
-    let conditions = which.conditions_with(&args.sets);
-    let mut todo = Vec::new();
+    let manifest = Manifest {
+        experiment: which.name().to_string(),
+        cycles,
+        sets: args.sets.clone(),
+        grid: Vec::new(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+    };
     let last = args
         .first_seed
         .checked_add(args.runs - 1)
@@ -1164,66 +888,53 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
                 args.first_seed, args.runs
             )
         })?;
-    let seeds = args.first_seed..=last;
-    for c in &conditions {
-        for seed in seeds
-            .clone()
-            .filter(|s| (s - args.first_seed) % shard_n == shard_i - 1)
-        {
-            if !done.contains(&(c.name.to_string(), seed)) {
-                todo.push((c, seed));
-            }
-        }
-    }
-    let bar = if args.quiet {
-        ProgressBar::hidden()
+    let conditions = which.conditions_with(&args.sets);
+    // The batch's items in their fixed order: conditions as listed, seeds ascending.
+    let items: Vec<(&Condition, u64)> = conditions
+        .iter()
+        .flat_map(|c| (args.first_seed..=last).map(move |seed| (c, seed)))
+        .collect();
+    let records = if args.merge {
+        anyhow::ensure!(
+            out_dir.join("manifest.json").exists(),
+            "--merge: `{}` holds no batch (no manifest.json): give the --out of the array's tasks",
+            out_dir.display()
+        );
+        batch::check_manifest(&out_dir, &manifest)?;
+        let records = batch::read_records(&out_dir, None)?;
+        let want: Vec<(String, u64)> = items
+            .iter()
+            .map(|(c, s)| (c.name.to_string(), *s))
+            .collect();
+        batch::ensure_complete(&records, &want)?;
+        records
     } else {
-        ProgressBar::new(todo.len() as u64)
+        let folder = BatchFolder::open(&out_dir, &manifest, task.as_ref().map(|(t, _)| *t))?;
+        let records = folder.records()?;
+        let done: BTreeSet<(&str, u64)> = records
+            .iter()
+            .map(|r| (r.condition.as_str(), r.summary.seed))
+            .collect();
+        let todo: Vec<(&Condition, u64)> = items
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| task.as_ref().is_none_or(|(t, _)| t.takes(*k)))
+            .map(|(_, &item)| item)
+            .filter(|(c, seed)| !done.contains(&(c.name, *seed)))
+            .collect();
+        let new = folder.run(&pool, &todo, args.quiet, |&(c, seed)| {
+            run_one(c, seed, cycles)
+        })?;
+        if let Some((t, source)) = &task {
+            println!(
+                "{}",
+                batch::task_done_note(*t, source, new.len(), &folder.runs_path)
+            );
+            return Ok(());
+        }
+        records.into_iter().chain(new).collect()
     };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs  ETA {eta}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&jsonl)
-        .with_context(|| format!("cannot write `{}`", jsonl.display()))?;
-    let file = Mutex::new(file);
-    let new_records = Mutex::new(Vec::new());
-    pool.install(|| {
-        todo.par_iter().try_for_each(|&(c, seed)| -> Result<()> {
-            let record = run_one(c, seed, cycles)?;
-            let line = serde_json::to_string(&record)?;
-            {
-                let mut f = file
-                    .lock()
-                    .map_err(|_| anyhow::anyhow!("results file lock poisoned"))?;
-                // One write of the whole line: a kill leaves a complete record or a partial
-                // last line, which the next resume sets aside.
-                f.write_all(format!("{line}\n").as_bytes())
-                    .with_context(|| format!("cannot write `{}`", jsonl.display()))?;
-                f.flush()?;
-            }
-            new_records
-                .lock()
-                .map_err(|_| anyhow::anyhow!("lock poisoned"))?
-                .push(record);
-            bar.inc(1);
-            Ok(())
-        })
-    })?;
-    bar.finish_and_clear();
-    records.extend(
-        new_records
-            .into_inner()
-            .map_err(|_| anyhow::anyhow!("lock poisoned"))?,
-    );
-    records.sort_by(|a, b| {
-        (a.condition.as_str(), a.summary.seed).cmp(&(b.condition.as_str(), b.summary.seed))
-    });
+    let records = batch::sorted(records);
     let csv_path = out_dir.join("runs.csv");
     std::fs::write(&csv_path, csv(&records))
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;

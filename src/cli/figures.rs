@@ -481,3 +481,121 @@ mod tests {
         }
     }
 }
+
+/// A colour of the viridis map for `t` in [0, 1] (linear between five of its anchors).
+fn viridis(t: f64) -> RGBColor {
+    const ANCHORS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (ANCHORS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(ANCHORS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
+    let mix = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A heat map of a two-key sweep: `cells[i][j]` is the value at the `i`-th value of `y` and the
+/// `j`-th of `x` (None: no runs, drawn grey), coloured on viridis from the smallest to the
+/// largest value and written in each cell with `digits` decimals.
+pub fn heat_map(
+    path: &Path,
+    title: &str,
+    x: (&str, &[String]),
+    y: (&str, &[String]),
+    cells: &[Vec<Option<f64>>],
+    digits: usize,
+) -> Result<()> {
+    let (nx, ny) = (x.1.len(), y.1.len());
+    let values: Vec<f64> = cells.iter().flatten().flatten().copied().collect();
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let scale = |v: f64| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    draw_png(path, |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .margin_left(24)
+            .x_label_area_size(56)
+            .y_label_area_size(110)
+            .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+            .map_err(plot_err)?;
+        // The axes carry the grid values at the cells' centres, drawn here (a mesh's own
+        // labels fall on round numbers, not on cells).
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .disable_y_axis()
+            .draw()
+            .map_err(plot_err)?;
+        fn centred(ink: &'static RGBColor, size: u32) -> TextStyle<'static> {
+            TextStyle::from((FONT, size).into_font()).color(ink).pos(
+                plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Center,
+                ),
+            )
+        }
+        for (i, row) in cells.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                let (i, j) = (i as f64, j as f64);
+                let fill = v.map_or(RGBColor(200, 200, 200), |v| viridis(scale(v)));
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(j, i), (j + 1.0, i + 1.0)],
+                        fill.filled(),
+                    )))
+                    .map_err(plot_err)?;
+                let text = v.map_or("—".to_string(), |v| format!("{v:.digits$}"));
+                let ink: &'static RGBColor = if v.is_some_and(|v| scale(v) < 0.6) {
+                    &WHITE
+                } else {
+                    &BLACK
+                };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        text,
+                        (j + 0.5, i + 0.5),
+                        centred(ink, 18),
+                    )))
+                    .map_err(plot_err)?;
+            }
+        }
+        let (x0, y0) = chart.backend_coord(&(0.0, 0.0));
+        let (x1, y1) = chart.backend_coord(&(nx as f64, ny as f64));
+        for (j, name) in x.1.iter().enumerate() {
+            let (px, _) = chart.backend_coord(&(j as f64 + 0.5, 0.0));
+            root.draw(&Text::new(name.clone(), (px, y0 + 14), centred(&BLACK, 16)))
+                .map_err(plot_err)?;
+        }
+        for (i, name) in y.1.iter().enumerate() {
+            let (_, py) = chart.backend_coord(&(0.0, i as f64 + 0.5));
+            root.draw(&Text::new(name.clone(), (x0 - 40, py), centred(&BLACK, 16)))
+                .map_err(plot_err)?;
+        }
+        root.draw(&Text::new(
+            x.0.to_string(),
+            ((x0 + x1) / 2, y0 + 40),
+            centred(&BLACK, 16),
+        ))
+        .map_err(plot_err)?;
+        root.draw(&Text::new(
+            y.0.to_string(),
+            (x0 - 40, y1 - 20),
+            centred(&BLACK, 16),
+        ))
+        .map_err(plot_err)?;
+        Ok(())
+    })
+}

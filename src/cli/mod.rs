@@ -1,6 +1,7 @@
 //! The headless commands (`run`, `bench`, `scenarios`): argument parsing with clap, progress with
 //! indicatif, files written here. This is an edge of the program, so errors are `anyhow`.
 
+pub mod batch;
 pub mod bench;
 pub mod converge;
 pub mod experiment;
@@ -8,6 +9,8 @@ pub mod figures;
 pub mod run;
 #[cfg(feature = "gui")]
 pub mod snapshot;
+pub mod stats;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +42,9 @@ pub enum Command {
     Probe(converge::ProbeArgs),
     /// Run a batch experiment of the paper over seeds, in parallel, resumable.
     Experiment(experiment::ExperimentArgs),
+    /// Run a scenario over a grid of parameter values × seeds (a batch like `experiment`:
+    /// parallel, resumable, a Slurm/Kubernetes job array), with a report per grid point.
+    Sweep(sweep::SweepArgs),
     /// Simulate, then render the 3D view off-screen to a PNG (no window, no display).
     #[cfg(feature = "gui")]
     Snapshot(snapshot::SnapshotArgs),
@@ -138,6 +144,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Experiment(args)) => experiment::experiment(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
         Some(Command::Converge(args)) => converge::converge(&args),
         Some(Command::Probe(args)) => converge::probe(&args),
         #[cfg(feature = "gui")]
