@@ -575,3 +575,72 @@ pub fn task_done_note(task: Task, source: &str, new: usize, runs_path: &Path) ->
         task.count
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env_of<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| {
+            pairs
+                .iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| v.to_string())
+        }
+    }
+
+    #[test]
+    fn tasks_come_from_shard_slurm_or_kubernetes_in_that_order() {
+        let none = select_task(None, None, env_of(&[])).expect("no task");
+        assert!(none.is_none());
+        let slurm = [
+            ("SLURM_ARRAY_TASK_ID", "12"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "10"),
+            ("SLURM_ARRAY_TASK_STEP", "1"),
+        ];
+        let (t, _) = select_task(None, None, env_of(&slurm))
+            .expect("slurm")
+            .expect("a task");
+        assert_eq!(t, Task { index: 2, count: 4 });
+        assert!(t.takes(6) && !t.takes(7));
+        assert_eq!(t.runs_file(), "runs.shard-3-of-4.jsonl");
+        // --shard wins over the environment.
+        let (t, _) = select_task(Some("1/2"), None, env_of(&slurm))
+            .expect("shard")
+            .expect("a task");
+        assert_eq!(t, Task { index: 0, count: 2 });
+        let k8s = [("JOB_COMPLETION_INDEX", "3")];
+        let (t, _) = select_task(None, Some(5), env_of(&k8s))
+            .expect("k8s")
+            .expect("a task");
+        assert_eq!(t, Task { index: 3, count: 5 });
+        // A stepped array: ids 0, 2, 4.
+        let stepped = [
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+        ];
+        let (t, _) = select_task(None, None, env_of(&stepped))
+            .expect("stepped")
+            .expect("a task");
+        assert_eq!(t, Task { index: 2, count: 3 });
+        // An array of one task is the whole batch.
+        let single = [
+            ("SLURM_ARRAY_TASK_ID", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "1"),
+        ];
+        assert!(select_task(None, None, env_of(&single))
+            .expect("one")
+            .is_none());
+        for bad in [
+            select_task(None, Some(5), env_of(&[("JOB_COMPLETION_INDEX", "5")])),
+            select_task(None, None, env_of(&[("SLURM_ARRAY_TASK_ID", "x")])),
+            select_task(None, None, env_of(&[("SLURM_ARRAY_TASK_ID", "1")])),
+            select_task(Some("0/3"), None, env_of(&[])),
+        ] {
+            assert!(bad.is_err());
+        }
+    }
+}

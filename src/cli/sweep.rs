@@ -567,3 +567,46 @@ fn heat_maps(
     }
     Ok(written)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_evenly_spaced_with_short_values_and_lists_keep_their_text() {
+        let a = parse_axis("controller.mu_c=0.1:0.3:3").expect("range");
+        assert_eq!(a.values, ["0.1", "0.2", "0.3"]);
+        assert_eq!(a.canonical(), "controller.mu_c=0.1,0.2,0.3");
+        assert_eq!(
+            parse_axis("controller.mu_c=0.1,0.2,0.3")
+                .expect("list")
+                .canonical(),
+            a.canonical(),
+            "a range and the same list are the same axis"
+        );
+        assert_eq!(
+            parse_axis("k=-1:1:3").expect("range").values,
+            ["-1", "0", "1"]
+        );
+        assert_eq!(parse_axis("k=5:9:1").expect("one").values, ["5"]);
+        assert_eq!(
+            parse_axis("controller.mu_zero_rule = reset, hold")
+                .expect("words")
+                .values,
+            ["reset", "hold"]
+        );
+    }
+
+    #[test]
+    fn points_are_the_cartesian_product_last_axis_fastest() {
+        let axes = [
+            parse_axis("a=1,2").expect("a"),
+            parse_axis("b=x,y,z").expect("b"),
+        ];
+        let ps = points(&axes, &["c=0".to_string()]);
+        assert_eq!(ps.len(), 6);
+        assert_eq!(ps[1].label, "a=1 b=y");
+        assert_eq!(ps[1].at, [0, 1]);
+        assert_eq!(ps[3].sets, ["c=0", "a=2", "b=x"]);
+    }
+}

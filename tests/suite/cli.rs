@@ -8,6 +8,9 @@ use std::process::{Command, Output};
 fn chaoslab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_chaoslab"))
         .args(args)
+        // A test run inside a job array must not make each command one task of it.
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
         .output()
         .expect("run chaoslab")
 }
@@ -307,66 +310,8 @@ fn experiment_fig15_resumes_without_repeating_runs() {
     assert_eq!(rec["summary"]["digest"], summary["digest"]);
 }
 
-#[test]
-fn experiment_shards_merge_into_the_whole() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let run = |shard: &str, out: &Path| {
-        let o = chaoslab(&[
-            "experiment",
-            "table1",
-            "--runs",
-            "3",
-            "--cycles",
-            "2",
-            "--quiet",
-            "--shard",
-            shard,
-            "--out",
-            out.to_str().expect("utf8"),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        std::fs::read_to_string(out.join("runs.jsonl")).expect("runs.jsonl")
-    };
-    let a = run("1/2", &dir.path().join("a"));
-    let b = run("2/2", &dir.path().join("b"));
-    let seeds = |text: &str| -> Vec<u64> {
-        let mut v: Vec<u64> = text
-            .lines()
-            .map(|l| {
-                serde_json::from_str::<serde_json::Value>(l).expect("json")["summary"]["seed"]
-                    .as_u64()
-                    .expect("seed")
-            })
-            .collect();
-        v.sort();
-        v
-    };
-    // Three conditions (SAM, gain 7.4, matched gain): shard 1/2 has seeds 1 and 3, shard 2/2
-    // seed 2.
-    assert_eq!(seeds(&a), vec![1, 1, 1, 3, 3, 3]);
-    assert_eq!(seeds(&b), vec![2, 2, 2]);
-    // Concatenated, they are the whole experiment: nothing left to run.
-    let merged = dir.path().join("merged");
-    std::fs::create_dir_all(&merged).expect("mkdir");
-    std::fs::write(merged.join("runs.jsonl"), format!("{a}{b}")).expect("write");
-    let whole = run("1/1", &merged);
-    assert_eq!(seeds(&whole), vec![1, 1, 1, 2, 2, 2, 3, 3, 3]);
-    let csv = std::fs::read_to_string(merged.join("runs.csv")).expect("csv");
-    assert_eq!(csv.lines().count(), 10, "header and nine runs");
-    let report = std::fs::read_to_string(merged.join("report.md")).expect("report");
-    assert!(
-        report.contains("| mu0_sam | 3 |") && report.contains("Table 1"),
-        "{report}"
-    );
-    assert_eq!(png_size(&merged.join("behaviours.png")), (960, 540));
-    assert_clean_error(
-        &chaoslab(&["experiment", "fig6", "--shard", "3/2", "--out", "x"]),
-        &["--shard `3/2`", "I/N"],
-    );
-}
-
 /// Width and height of a PNG file.
-fn png_size(path: &Path) -> (u32, u32) {
+pub fn png_size(path: &Path) -> (u32, u32) {
     let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let reader = png::Decoder::new(std::io::BufReader::new(file))
         .read_info()

@@ -2,6 +2,7 @@
 //! stack instead of one per file; `tests/alloc.rs` stays its own binary because it installs a
 //! counting global allocator). Run one area with `cargo test --release --test suite ui::`.
 
+mod batch;
 mod classify;
 mod cli;
 mod convergence;
