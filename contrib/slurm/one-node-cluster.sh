@@ -21,6 +21,21 @@ stop() {
   done
   pkill -x slurmd 2>/dev/null || true
   pkill -x slurmctld 2>/dev/null || true
+  # munged only if this script started it (a machine's own munge service is left alone).
+  local names=(slurmd slurmctld)
+  if [ -f "$dir/munged.started" ]; then
+    pkill -x munged 2>/dev/null || true
+    rm -f "$dir/munged.started"
+    names+=(munged)
+  fi
+  # Wait until they are gone (a daemon still shutting down would confuse the next start).
+  for _ in $(seq 1 50); do
+    local left=0
+    for d in "${names[@]}"; do pgrep -x "$d" >/dev/null && left=1; done
+    [ "$left" -eq 0 ] && return 0
+    sleep 0.2
+  done
+  for d in "${names[@]}"; do pkill -9 -x "$d" 2>/dev/null || true; done
 }
 
 start() {
@@ -62,10 +77,18 @@ NodeName=$node CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN
 PartitionName=lab Nodes=$node Default=YES MaxTime=INFINITE State=UP
 CONF
   rm -f /etc/slurm/cgroup.conf
-  if ! pgrep -x munged >/dev/null; then
-    runuser -u munge -- /usr/sbin/munged --pid-file=/run/munge/munged.pid 2>/dev/null \
-      || /usr/sbin/munged --force
-  fi
+  # Start munged unless one runs with its socket (one still exiting is waited for).
+  for _ in $(seq 1 50); do
+    if pgrep -x munged >/dev/null; then
+      [ -S /run/munge/munge.socket.2 ] && break
+    else
+      runuser -u munge -- /usr/sbin/munged --pid-file=/run/munge/munged.pid 2>/dev/null \
+        || /usr/sbin/munged --force
+      touch "$dir/munged.started"
+    fi
+    sleep 0.2
+  done
+  [ -S /run/munge/munge.socket.2 ] || { echo "one-node-cluster: munged did not start" >&2; return 1; }
   /usr/sbin/slurmctld -i
   /usr/sbin/slurmd
   for _ in $(seq 1 60); do
