@@ -17,4 +17,8 @@
 #SBATCH --output=chaoslab-%A_%a.out
 set -euo pipefail
 : "${SLURM_ARRAY_TASK_ID:?submit this script as a job array: sbatch --array=0-N ...}"
-exec "${CHAOSLAB:-chaoslab}" "$@" --jobs "${SLURM_CPUS_PER_TASK:-1}" --quiet
+# One worker per CPU Slurm gave the task, unless the arguments say otherwise.
+extra=(--quiet)
+case " $* " in *" --jobs "*) ;; *) extra+=(--jobs "${SLURM_CPUS_PER_TASK:-1}") ;; esac
+case " $* " in *" --quiet "*) extra=("${extra[@]:1}") ;; esac
+exec "${CHAOSLAB:-chaoslab}" "$@" "${extra[@]}"

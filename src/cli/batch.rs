@@ -312,7 +312,7 @@ pub fn parse_shard(text: &str) -> Result<Task> {
         i.trim().parse().map_err(|_| bad())?,
         n.trim().parse().map_err(|_| bad())?,
     );
-    anyhow::ensure!(n >= 1 && n <= MAX_TASKS && (1..=n).contains(&i), bad());
+    anyhow::ensure!((1..=MAX_TASKS).contains(&n) && (1..=n).contains(&i), bad());
     Ok(Task {
         index: i - 1,
         count: n,

@@ -374,114 +374,6 @@ pub fn speed_traces(
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn read_rgb(path: &Path) -> (u32, u32, Vec<u8>) {
-        let dec = png::Decoder::new(std::io::BufReader::new(
-            std::fs::File::open(path).expect("figure written"),
-        ));
-        let mut reader = dec.read_info().expect("a PNG");
-        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
-        let info = reader.next_frame(&mut buf).expect("one frame");
-        assert_eq!(info.color_type, png::ColorType::Rgb);
-        (info.width, info.height, buf)
-    }
-
-    /// Pixels of exactly colour `c` per image column.
-    fn column_counts(img: &(u32, u32, Vec<u8>), c: RGBColor) -> Vec<usize> {
-        let (w, h, px) = img;
-        (0..*w)
-            .map(|x| {
-                (0..*h)
-                    .filter(|&y| {
-                        let i = 3 * (y * w + x) as usize;
-                        px[i..i + 3] == [c.0, c.1, c.2]
-                    })
-                    .count()
-            })
-            .collect()
-    }
-
-    #[test]
-    fn visit_ratio_bars_are_as_tall_as_the_shares() {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("bars.png");
-        // Condition A: 3 ST, 1 BA of 4 runs; B: 4 ST of 4.
-        let a = [3, 0, 0, 0, 0, 1, 0];
-        let b = [4, 0, 0, 0, 0, 0, 0];
-        behaviour_bars(&path, "test", &[("A".into(), a), ("B".into(), b)]).expect("drawn");
-        let img = read_rgb(&path);
-        assert_eq!((img.0, img.1), FIG_SIZE_PX);
-        let ca = column_counts(&img, CONDITION_COLOURS[0]);
-        let cb = column_counts(&img, CONDITION_COLOURS[1]);
-        // Bar heights: the tallest column of each colour left of the middle (the ST group) and,
-        // for A, in the BA group (x > 2/3 of the width).
-        let (w, _) = FIG_SIZE_PX;
-        let third = (w / 3) as usize;
-        let st_a = *ca[..third].iter().max().expect("columns") as f64;
-        let st_b = *cb[..third].iter().max().expect("columns") as f64;
-        let ba_a = *ca[2 * third..].iter().max().expect("columns") as f64;
-        assert!(st_b > 100.0, "B's ST bar is drawn: {st_b} px");
-        assert!(
-            (st_a / st_b - 0.75).abs() < 0.03,
-            "ST bars 3/4 : 4/4, got {st_a}/{st_b}"
-        );
-        assert!(
-            (ba_a / st_b - 0.25).abs() < 0.03,
-            "BA bar 1/4, got {ba_a}/{st_b}"
-        );
-        // B has no BA runs: no B-coloured bar there (the legend box sits top right, so count
-        // only columns with a tall run of the colour).
-        assert!(cb[2 * third..].iter().all(|&n| n < 20), "no BA bar for B");
-        // Text is drawn (dark pixels in the caption strip at the top).
-        let (w, _, px) = &img;
-        let dark = (0..40u32)
-            .flat_map(|y| (0..*w).map(move |x| 3 * (y * w + x) as usize))
-            .filter(|&i| px[i] < 100 && px[i + 1] < 100 && px[i + 2] < 100)
-            .count();
-        assert!(dark > 30, "caption text drawn: {dark} dark pixels");
-    }
-
-    #[test]
-    fn phase_trace_recovers_prescribed_lags() {
-        // Limbs lag limb 1 by 0.5π, π, 1.5π; 16 samples per cycle, 200 cycles.
-        let m = 16;
-        let lags = [0.0, 0.5, 1.0, 1.5];
-        let theta: Vec<[f64; 4]> = (0..200 * m)
-            .map(|i| {
-                let t = i as f64 / m as f64;
-                std::array::from_fn(|k| {
-                    (std::f64::consts::TAU * t - lags[k] * std::f64::consts::PI).sin()
-                })
-            })
-            .collect();
-        let trace = RunTrace {
-            samples_per_cycle: m,
-            theta_rad: theta,
-            mu_per_cycle: vec![0.0; 200],
-            speed_mps_per_cycle: vec![0.01; 200],
-        };
-        let d = trace.phase_diffs_pi_per_cycle();
-        assert_eq!(d.len(), 200);
-        for row in &d[10..190] {
-            for j in 0..3 {
-                assert!((row[j] - lags[j + 1]).abs() < 0.02, "{row:?}");
-            }
-        }
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("phase.png");
-        phase_trace(&path, "test", &trace, Some(100.0)).expect("drawn");
-        let img = read_rgb(&path);
-        // The three differences are drawn as horizontal bands of their colours.
-        for c in PHASE_COLOURS {
-            let n: usize = column_counts(&img, c).iter().sum();
-            assert!(n > 500, "colour {c:?}: {n} px");
-        }
-    }
-}
-
 /// A colour of the viridis map for `t` in [0, 1] (linear between five of its anchors).
 fn viridis(t: f64) -> RGBColor {
     const ANCHORS: [(f64, f64, f64); 5] = [
@@ -598,4 +490,112 @@ pub fn heat_map(
         .map_err(plot_err)?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read_rgb(path: &Path) -> (u32, u32, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(path).expect("figure written"),
+        ));
+        let mut reader = dec.read_info().expect("a PNG");
+        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+        let info = reader.next_frame(&mut buf).expect("one frame");
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        (info.width, info.height, buf)
+    }
+
+    /// Pixels of exactly colour `c` per image column.
+    fn column_counts(img: &(u32, u32, Vec<u8>), c: RGBColor) -> Vec<usize> {
+        let (w, h, px) = img;
+        (0..*w)
+            .map(|x| {
+                (0..*h)
+                    .filter(|&y| {
+                        let i = 3 * (y * w + x) as usize;
+                        px[i..i + 3] == [c.0, c.1, c.2]
+                    })
+                    .count()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn visit_ratio_bars_are_as_tall_as_the_shares() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("bars.png");
+        // Condition A: 3 ST, 1 BA of 4 runs; B: 4 ST of 4.
+        let a = [3, 0, 0, 0, 0, 1, 0];
+        let b = [4, 0, 0, 0, 0, 0, 0];
+        behaviour_bars(&path, "test", &[("A".into(), a), ("B".into(), b)]).expect("drawn");
+        let img = read_rgb(&path);
+        assert_eq!((img.0, img.1), FIG_SIZE_PX);
+        let ca = column_counts(&img, CONDITION_COLOURS[0]);
+        let cb = column_counts(&img, CONDITION_COLOURS[1]);
+        // Bar heights: the tallest column of each colour left of the middle (the ST group) and,
+        // for A, in the BA group (x > 2/3 of the width).
+        let (w, _) = FIG_SIZE_PX;
+        let third = (w / 3) as usize;
+        let st_a = *ca[..third].iter().max().expect("columns") as f64;
+        let st_b = *cb[..third].iter().max().expect("columns") as f64;
+        let ba_a = *ca[2 * third..].iter().max().expect("columns") as f64;
+        assert!(st_b > 100.0, "B's ST bar is drawn: {st_b} px");
+        assert!(
+            (st_a / st_b - 0.75).abs() < 0.03,
+            "ST bars 3/4 : 4/4, got {st_a}/{st_b}"
+        );
+        assert!(
+            (ba_a / st_b - 0.25).abs() < 0.03,
+            "BA bar 1/4, got {ba_a}/{st_b}"
+        );
+        // B has no BA runs: no B-coloured bar there (the legend box sits top right, so count
+        // only columns with a tall run of the colour).
+        assert!(cb[2 * third..].iter().all(|&n| n < 20), "no BA bar for B");
+        // Text is drawn (dark pixels in the caption strip at the top).
+        let (w, _, px) = &img;
+        let dark = (0..40u32)
+            .flat_map(|y| (0..*w).map(move |x| 3 * (y * w + x) as usize))
+            .filter(|&i| px[i] < 100 && px[i + 1] < 100 && px[i + 2] < 100)
+            .count();
+        assert!(dark > 30, "caption text drawn: {dark} dark pixels");
+    }
+
+    #[test]
+    fn phase_trace_recovers_prescribed_lags() {
+        // Limbs lag limb 1 by 0.5π, π, 1.5π; 16 samples per cycle, 200 cycles.
+        let m = 16;
+        let lags = [0.0, 0.5, 1.0, 1.5];
+        let theta: Vec<[f64; 4]> = (0..200 * m)
+            .map(|i| {
+                let t = i as f64 / m as f64;
+                std::array::from_fn(|k| {
+                    (std::f64::consts::TAU * t - lags[k] * std::f64::consts::PI).sin()
+                })
+            })
+            .collect();
+        let trace = RunTrace {
+            samples_per_cycle: m,
+            theta_rad: theta,
+            mu_per_cycle: vec![0.0; 200],
+            speed_mps_per_cycle: vec![0.01; 200],
+        };
+        let d = trace.phase_diffs_pi_per_cycle();
+        assert_eq!(d.len(), 200);
+        for row in &d[10..190] {
+            for j in 0..3 {
+                assert!((row[j] - lags[j + 1]).abs() < 0.02, "{row:?}");
+            }
+        }
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("phase.png");
+        phase_trace(&path, "test", &trace, Some(100.0)).expect("drawn");
+        let img = read_rgb(&path);
+        // The three differences are drawn as horizontal bands of their colours.
+        for c in PHASE_COLOURS {
+            let n: usize = column_counts(&img, c).iter().sum();
+            assert!(n > 500, "colour {c:?}: {n} px");
+        }
+    }
 }

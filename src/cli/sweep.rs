@@ -533,7 +533,9 @@ fn heat_maps(
             .map(|row| row.iter().map(f).collect())
             .collect()
     };
-    let maps: [(&str, &str, Vec<Vec<Option<f64>>>, usize); 3] = [
+    // (file, title, cells, decimals)
+    type Map<'a> = (&'a str, &'a str, Vec<Vec<Option<f64>>>, usize);
+    let maps: [Map; 3] = [
         (
             "heat_settled.png",
             "share of runs settled",
