@@ -325,7 +325,9 @@ impl LabApp {
     /// The swimmer's behaviour class over the last [`LABEL_WINDOW_CYCLES`] cycles (`None` for
     /// the quadruped, whose classes the paper does not define).
     pub fn behaviour(&self) -> Option<Behaviour> {
-        self.world.body().as_swimmer()?;
+        if !self.world.body().has_behaviour_classes() {
+            return None;
+        }
         let f = self.tracker.features(
             LABEL_WINDOW_CYCLES,
             self.world.controller().params().cycle_s(),
@@ -541,26 +543,7 @@ impl LabApp {
     /// The damage (or repair) a click on `part` asks for: a fin or lower leg toggles between
     /// shortened and whole.
     pub fn click_damage(&self, part: Part) -> Option<Damage> {
-        let body = self.world.body();
-        match (part, body.as_swimmer(), body.as_quadruped()) {
-            (Part::Fin(k), Some(s), _) => {
-                let k = k as usize;
-                let fraction = if s.fin_fraction(k) < 1.0 { 1.0 } else { 0.1 };
-                Some(Damage::ShortenFin {
-                    arm: k + 1,
-                    fraction,
-                })
-            }
-            (Part::Fin(k), _, Some(q)) => {
-                let k = k as usize;
-                let fraction = if q.lower_fraction(k) < 1.0 { 1.0 } else { 0.5 };
-                Some(Damage::ShortenLowerLeg {
-                    leg: k + 1,
-                    fraction,
-                })
-            }
-            _ => None,
-        }
+        self.world.body().click_damage(part)
     }
 
     /// The 3D view's input this frame as commands, from the state it reads: hover and clicks

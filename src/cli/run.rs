@@ -136,7 +136,7 @@ pub fn summarize(world: &World, tracker: &RunTracker, error: Option<&BlowUp>) ->
         world.digest(),
         error.map(|e| e.to_string()),
     );
-    if world.body().as_swimmer().is_some() {
+    if world.body().has_behaviour_classes() {
         let f = tracker.features(100, s.controller.cycle_s(), world.body().body_length_m());
         summary.behaviour = Some(classify(&f, &Thresholds::default()).label().to_string());
     }

@@ -13,10 +13,8 @@ use rand_core::SeedableRng;
 use sha2::{Digest, Sha256};
 
 use crate::sim::error::BlowUp;
-use crate::sim::neural::{Controller, ControllerInputs, ControllerParams};
-use crate::sim::robot::quadruped::{Quadruped, N_JOINTS};
-use crate::sim::robot::swimmer::{Swimmer, N_ARMS};
-use crate::sim::robot::{Body, RobotKind};
+use crate::sim::neural::{Controller, ControllerParams};
+use crate::sim::robot::Body;
 use crate::sim::scenario::{Damage, Scenario};
 use crate::sim::scene::{Part, Scene};
 use crate::sim::DT_S;
@@ -106,6 +104,8 @@ pub struct World {
     torques_nm: Vec<f64>,
     /// Centre-of-mass trail for drawing (derived; not part of the digest).
     trail: VecDeque<[f32; 3]>,
+    /// Trail points kept ([`TRAIL_LEN`] unless set).
+    trail_len: usize,
     /// The viewer's push, while it acts (an input like a command, not part of the digest).
     push: Option<ActivePush>,
 }
@@ -114,10 +114,7 @@ impl World {
     /// Builds the world of a (validated) scenario: body at rest, oscillators from the seed.
     pub fn new(scenario: &Scenario) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-        let body = match scenario.robot {
-            RobotKind::Swimmer => Body::Swimmer(Swimmer::new(&scenario.swimmer)),
-            RobotKind::Quadruped => Body::Quadruped(Quadruped::new(&scenario.quadruped)),
-        };
+        let body = Body::new(scenario);
         let n_units = scenario.robot.n_units();
         let controller = Controller::new(
             &scenario.controller,
@@ -135,6 +132,7 @@ impl World {
             sensors: vec![0.0; 2 * n_units],
             torques_nm: vec![0.0; n_units],
             trail: VecDeque::with_capacity(TRAIL_LEN),
+            trail_len: TRAIL_LEN,
             push: None,
         };
         w.record_trail();
@@ -185,25 +183,7 @@ impl World {
     /// Applies a command now.
     pub fn apply(&mut self, cmd: &Command) {
         match cmd {
-            Command::Damage(d) => match (&mut self.body, *d) {
-                (Body::Swimmer(s), Damage::ShortenFin { arm, fraction }) => {
-                    s.set_fin_fraction(arm - 1, fraction)
-                }
-                (Body::Swimmer(s), Damage::RemoveArm { arm }) => s.set_arm_present(arm - 1, false),
-                (Body::Swimmer(s), Damage::RestoreArm { arm }) => s.set_arm_present(arm - 1, true),
-                (Body::Quadruped(q), Damage::DisableJoint { joint }) => {
-                    q.set_muscles_on(joint - 1, false)
-                }
-                (Body::Quadruped(q), Damage::EnableJoint { joint }) => {
-                    q.set_muscles_on(joint - 1, true)
-                }
-                (Body::Quadruped(q), Damage::ShortenLowerLeg { leg, fraction }) => {
-                    q.set_lower_fraction(leg - 1, fraction)
-                }
-                // Validation refuses damage that does not fit the robot; a UI command of the
-                // wrong kind does nothing.
-                _ => {}
-            },
+            Command::Damage(d) => self.body.apply_damage(*d),
             Command::SetController(p) => {
                 self.controller.set_params(p);
                 // The scenario stays the one description of this world.
@@ -281,82 +261,11 @@ impl World {
 
     /// Everything before the rapier step: sensors, controller, muscles, loads.
     pub fn pre_physics(&mut self) {
-        match &mut self.body {
-            Body::Swimmer(swimmer) => {
-                let states = swimmer.arm_states();
-                for (k, st) in states.iter().enumerate() {
-                    self.sensors[2 * k] = st.phi_rad;
-                    self.sensors[2 * k + 1] = -st.phi_rad;
-                }
-                let (_, v) = swimmer.com();
-                self.controller.step(
-                    DT_S,
-                    &ControllerInputs {
-                        sensors: &self.sensors,
-                        velocity_mps: v,
-                    },
-                );
-                let muscle = swimmer.params().muscle;
-                let mut torques = [0.0; N_ARMS];
-                for (k, st) in states.iter().enumerate() {
-                    let (x_l, x_r) = (
-                        self.controller.x_out(2 * k),
-                        self.controller.x_out(2 * k + 1),
-                    );
-                    let out = muscle.torque(x_l, x_r, st.theta_rad, st.theta_dot_rad_s);
-                    torques[k] = if swimmer.has_arm(k) {
-                        out.torque_nm
-                    } else {
-                        0.0
-                    };
-                }
-                self.torques_nm.copy_from_slice(&torques);
-                swimmer.apply_loads(&torques, &states);
-            }
-            Body::Quadruped(quad) => {
-                // Eq. A.13: each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2, from the
-                // activations of the current outputs and the current joint angle.
-                let muscle = quad.params().muscle;
-                let phi = muscle.phi_rad();
-                let mut joints = [(0.0, 0.0); N_JOINTS];
-                for (j, js) in joints.iter_mut().enumerate() {
-                    *js = quad.joint(j);
-                    let (th, thd) = *js;
-                    let out = muscle.torque(
-                        self.controller.x_out(2 * j),
-                        self.controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    self.sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
-                    self.sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
-                }
-                let (_, v) = quad.com();
-                self.controller.step(
-                    DT_S,
-                    &ControllerInputs {
-                        sensors: &self.sensors,
-                        velocity_mps: v,
-                    },
-                );
-                let mut torques = [0.0; N_JOINTS];
-                for (j, &(th, thd)) in joints.iter().enumerate() {
-                    let out = muscle.torque(
-                        self.controller.x_out(2 * j),
-                        self.controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    torques[j] = if quad.muscles_on(j) {
-                        out.torque_nm
-                    } else {
-                        0.0
-                    };
-                }
-                self.torques_nm.copy_from_slice(&torques);
-                quad.apply_loads(&torques);
-            }
-        }
+        self.body.control(
+            &mut self.controller,
+            &mut self.sensors,
+            &mut self.torques_nm,
+        );
         self.apply_push();
     }
 
@@ -453,14 +362,27 @@ impl World {
 
     fn record_trail(&mut self) {
         let (c, _) = self.body.com();
-        if self.trail.len() == TRAIL_LEN {
+        while self.trail.len() >= self.trail_len.max(1) {
             self.trail.pop_front();
         }
         self.trail.push_back([c[0] as f32, c[1] as f32, 0.0]);
     }
 
+    /// How many trail points are kept (at least 1; the oldest beyond it are dropped now).
+    pub fn set_trail_len(&mut self, len: usize) {
+        self.trail_len = len.max(1);
+        while self.trail.len() > self.trail_len {
+            self.trail.pop_front();
+        }
+    }
+
+    /// How many trail points are kept.
+    pub fn trail_len(&self) -> usize {
+        self.trail_len
+    }
+
     /// The centre-of-mass trail, oldest first: one point every [`TRAIL_EVERY_STEPS`] steps, at
-    /// most [`TRAIL_LEN`].
+    /// most [`World::trail_len`] ([`TRAIL_LEN`] by default).
     pub fn trail(&self) -> impl ExactSizeIterator<Item = &[f32; 3]> {
         self.trail.iter()
     }
@@ -490,7 +412,7 @@ impl World {
             loads,
             time_s: self.time_s(),
             cycle: self.cycle(),
-            in_water: matches!(self.body, Body::Swimmer(_)),
+            in_water: self.body.in_water(),
         }
     }
 
@@ -508,22 +430,7 @@ impl World {
         for w in words {
             h.update(w.to_bits().to_le_bytes());
         }
-        match &self.body {
-            Body::Swimmer(s) => {
-                for k in 0..N_ARMS {
-                    h.update([u8::from(s.has_arm(k))]);
-                    h.update(s.fin_fraction(k).to_bits().to_le_bytes());
-                }
-            }
-            Body::Quadruped(q) => {
-                for j in 0..N_JOINTS {
-                    h.update([u8::from(q.muscles_on(j))]);
-                }
-                for l in 0..crate::sim::robot::quadruped::N_LEGS {
-                    h.update(q.lower_fraction(l).to_bits().to_le_bytes());
-                }
-            }
-        }
+        self.body.hash_damage(&mut h);
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 }

@@ -5,7 +5,7 @@ use eframe::egui;
 use egui_plot::{Legend, Line, Plot, VLine};
 
 use crate::app::{LabApp, UiCommand};
-use crate::scenario::{Damage, BUILTIN};
+use crate::scenario::BUILTIN;
 use crate::sim::scene::ARM_COLOURS;
 use crate::sim::world::Command;
 
@@ -107,7 +107,7 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     let mut changed = false;
     ui.horizontal_wrapped(|ui| {
         changed |= ui.checkbox(&mut o.trail, "COM trail").changed();
-        if w.body().as_swimmer().is_some() {
+        if w.body().in_water() {
             changed |= ui.checkbox(&mut o.fluid_forces, "fluid forces").changed();
         }
         changed |= ui
@@ -192,55 +192,19 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     }
     ui.separator();
     ui.label("damage (or click a fin / lower leg in the view)");
-    if let Some(s) = w.body().as_swimmer() {
-        for k in 0..4 {
-            ui.horizontal(|ui| {
-                ui.colored_label(arm_colour(k), format!("arm {}", k + 1));
-                let mut short = s.fin_fraction(k) < 1.0;
-                if ui.checkbox(&mut short, "fin 10 %").changed() {
-                    let fraction = if short { 0.1 } else { 1.0 };
-                    out.push(UiCommand::Sim(Command::Damage(Damage::ShortenFin {
-                        arm: k + 1,
-                        fraction,
-                    })));
-                }
-                let mut removed = !s.has_arm(k);
-                if ui.checkbox(&mut removed, "removed").changed() {
-                    let d = if removed {
-                        Damage::RemoveArm { arm: k + 1 }
-                    } else {
-                        Damage::RestoreArm { arm: k + 1 }
-                    };
+    let body = w.body();
+    let toggles = body.damage_toggles();
+    for limb in 0..body.limb_count() {
+        ui.horizontal(|ui| {
+            ui.colored_label(arm_colour(limb), body.limb_name(limb));
+            for t in toggles.iter().filter(|t| t.limb == limb) {
+                let mut damaged = t.damaged;
+                if ui.checkbox(&mut damaged, t.label).changed() {
+                    let d = if damaged { t.damage } else { t.repair };
                     out.push(UiCommand::Sim(Command::Damage(d)));
                 }
-            });
-        }
-    }
-    if let Some(q) = w.body().as_quadruped() {
-        for leg in 0..4 {
-            ui.horizontal(|ui| {
-                ui.colored_label(arm_colour(leg), format!("leg {}", leg + 1));
-                let mut short = q.lower_fraction(leg) < 1.0;
-                if ui.checkbox(&mut short, "short").changed() {
-                    let fraction = if short { 0.5 } else { 1.0 };
-                    out.push(UiCommand::Sim(Command::Damage(Damage::ShortenLowerLeg {
-                        leg: leg + 1,
-                        fraction,
-                    })));
-                }
-                for (j, name) in [(2 * leg, "hip off"), (2 * leg + 1, "knee off")] {
-                    let mut off = !q.muscles_on(j);
-                    if ui.checkbox(&mut off, name).changed() {
-                        let d = if off {
-                            Damage::DisableJoint { joint: j + 1 }
-                        } else {
-                            Damage::EnableJoint { joint: j + 1 }
-                        };
-                        out.push(UiCommand::Sim(Command::Damage(d)));
-                    }
-                }
-            });
-        }
+            }
+        });
     }
     out
 }

@@ -95,3 +95,53 @@ fn the_scan_catches_each_kind_of_breach_and_passes_clean_code() {
     let good = "use crate::sim::world::World; // crate::app in a comment is fine\nuse crate::analysis::phase;";
     assert!(violations(good).is_empty());
 }
+
+/// Names that pick one robot out by kind: outside `src/sim/robot/` code reads a body through
+/// its interface (`Body`'s methods), never by asking which robot it is.
+const ROBOT_KIND_NAMES: &[&str] = &[
+    "Body::Swimmer",
+    "Body::Quadruped",
+    "as_swimmer()",
+    "as_quadruped()",
+    "RobotKind::Swimmer",
+    "RobotKind::Quadruped",
+];
+
+/// The files that read the body for the world step, the summary, the classifier, the scene and
+/// the UI (issue 15's list); the scenario's per-robot parameter tables and the robot-specific
+/// probes of `analysis/convergence.rs` are the robot files' work still to come.
+const READ_THROUGH_THE_INTERFACE: &[&str] = &[
+    "sim/world.rs",
+    "sim/scene.rs",
+    "analysis/summary.rs",
+    "analysis/classify.rs",
+    "render/mod.rs",
+    "ui/mod.rs",
+    "app/mod.rs",
+    "cli/run.rs",
+    "web.rs",
+];
+
+#[test]
+fn world_summary_scene_and_ui_never_ask_which_robot_it_is() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut wrong = Vec::new();
+    for rel in READ_THROUGH_THE_INTERFACE {
+        let path = root.join(rel);
+        let text =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for name in ROBOT_KIND_NAMES {
+                if code.contains(name) {
+                    wrong.push(format!("src/{rel}:{}: `{name}`", n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "code outside the robot module picks a robot by kind:\n{}",
+        wrong.join("\n")
+    );
+}

@@ -10,6 +10,7 @@ mod damage;
 mod determinism;
 mod emergence;
 mod fuzz;
+mod golden;
 mod layers;
 mod overlays;
 mod physics;

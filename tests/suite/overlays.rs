@@ -14,17 +14,17 @@ fn world(name: &str) -> World {
 #[test]
 fn trail_is_bounded_and_ends_at_the_centre_of_mass() {
     let mut w = world("swimmer");
-    let steps = (TRAIL_LEN as u64 + 50) * TRAIL_EVERY_STEPS;
+    assert_eq!(w.trail_len(), TRAIL_LEN, "the default ring");
+    // A short ring shows the same bound without simulating TRAIL_LEN points (205 000 steps).
+    let len = 40;
+    w.set_trail_len(len);
+    let steps = (len as u64 + 5) * TRAIL_EVERY_STEPS;
     for _ in 0..steps {
         w.step().expect("finite");
     }
-    assert_eq!(
-        w.trail().len(),
-        TRAIL_LEN,
-        "the ring keeps at most TRAIL_LEN points"
-    );
+    assert_eq!(w.trail().len(), len, "the ring keeps at most its length");
     let scene = w.scene();
-    assert_eq!(scene.trail.len(), TRAIL_LEN + 1);
+    assert_eq!(scene.trail.len(), len + 1);
     assert_eq!(scene.trail.last(), Some(&scene.com));
     // Consecutive points 0.25 s apart cannot be further apart than a fast swimmer moves.
     let max_jump = scene
@@ -36,7 +36,7 @@ fn trail_is_bounded_and_ends_at_the_centre_of_mass() {
     let moved = ((scene.trail[0][0] - scene.com[0]).powi(2)
         + (scene.trail[0][1] - scene.com[1]).powi(2))
     .sqrt();
-    assert!(moved > 0.0, "the swimmer moved over 500 s");
+    assert!(moved > 0.0, "the swimmer moved over 10 s");
 }
 
 #[test]

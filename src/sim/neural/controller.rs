@@ -692,4 +692,224 @@ mod tests {
         assert_eq!(c.sam_a(0), 0.0);
         assert_eq!(c.sam_b(7), 0.0);
     }
+
+    /// The controller's equations written out as plainly as possible (SPEC §2), p materialised in
+    /// the state, for [`reference_step`]: dS/dt at `y` with the inputs held.
+    fn reference_rhs(c: &Controller, y: &[f64], inputs: &ControllerInputs<'_>, out: &mut [f64]) {
+        let (l, p, d) = (c.layout, &c.params, c.derived);
+        let nv = l.n_vars();
+        let mu = y[l.eval + 3];
+        let eta = y[l.learn];
+        let v = &y[..nv];
+        let means = &y[l.learn + 1..l.learn + 1 + nv];
+        let pm = &y[l.learn + 1 + nv..];
+        // Couplings F = g·p·v (g = α(1 − η)) and the learning rate γ = η/τ_E.
+        let (g, gamma) = if p.learning {
+            (d.alpha * (1.0 - eta), eta / d.tau_e_s)
+        } else {
+            (0.0, 0.0)
+        };
+        let mut f = vec![0.0; nv];
+        learning::couplings(pm, v, g, &mut f);
+        for i in 0..l.n_osc {
+            let partner = i ^ 1;
+            let s = inputs.sensors[i];
+            let sam_y = &y[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
+            let h = if p.sam {
+                sam::adapted(sam_y, s)
+            } else {
+                p.fixed_sensor_gain * s
+            };
+            // z1 = z2 − μ on the l oscillator, z2 on the r one (μ below threshold counts as 0).
+            let z = if i % 2 == 0 {
+                bvp::Z2 - mu_effective(mu, p.mu_threshold)
+            } else {
+                bvp::Z2
+            };
+            let (dx, dy) = bvp::rhs(c.form, y[2 * i], y[2 * i + 1], z, h, f[2 * i], f[2 * i + 1]);
+            out[2 * i] = dx / d.tau_s;
+            out[2 * i + 1] = dy / d.tau_s;
+            let sam_out = &mut out[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
+            if p.sam {
+                let n_ref = match c.form {
+                    BvpForm::Swimmer => y[2 * partner] - y[2 * i],
+                    BvpForm::Quadruped => y[2 * partner],
+                };
+                sam::rhs(sam_y, s, n_ref, h, sam_out);
+                for o in sam_out.iter_mut() {
+                    *o /= d.tau_h_s;
+                }
+            } else {
+                sam_out.fill(0.0);
+            }
+        }
+        let e = libm::hypot(y[l.eval], y[l.eval + 1]);
+        let e_d = y[l.eval + 2];
+        out[l.eval] = (inputs.velocity_mps[0] - y[l.eval]) / d.tau_e_s;
+        out[l.eval + 1] = (inputs.velocity_mps[1] - y[l.eval + 1]) / d.tau_e_s;
+        out[l.eval + 2] = (e - e_d) / d.tau_d_s;
+        out[l.eval + 3] = if p.search {
+            (p.mu_c * g_sigmoid(performance_ratio(e, e_d)) - mu) / d.tau_mu_s
+        } else {
+            0.0
+        };
+        let learn_out = &mut out[l.learn..];
+        if p.learning {
+            learn_out[0] = ((if mu > p.mu_threshold { 1.0 } else { 0.0 }) - eta) / d.tau_eta_s;
+            let dev: Vec<f64> = (0..nv).map(|a| v[a] - means[a]).collect();
+            for a in 0..nv {
+                learn_out[1 + a] = dev[a] / d.tau_e_s;
+            }
+            let mut bracket = vec![0.0; nv];
+            learning::rhs_p(pm, &dev, gamma, &mut bracket, &mut learn_out[1 + nv..]);
+        } else {
+            learn_out.fill(0.0);
+        }
+    }
+
+    /// Classical RK4 on the whole state (p included), then the same bounds as `step`.
+    fn reference_step(c: &mut Controller, dt: f64, inputs: &ControllerInputs<'_>) {
+        let n = c.state.len();
+        let y0 = c.state.clone();
+        let mut k: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
+        for stage in 0..4 {
+            let h = [0.0, 0.5 * dt, 0.5 * dt, dt][stage];
+            let y: Vec<f64> = if stage == 0 {
+                y0.clone()
+            } else {
+                (0..n).map(|j| y0[j] + h * k[stage - 1][j]).collect()
+            };
+            let mut out = vec![0.0; n];
+            reference_rhs(c, &y, inputs, &mut out);
+            k[stage] = out;
+        }
+        for j in 0..n {
+            c.state[j] = y0[j] + dt / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
+        let (l, p) = (c.layout, c.params.clone());
+        let nv = l.n_vars();
+        for a in 0..nv {
+            let own = 2 * (a / 2);
+            c.state[l.learn + 1 + nv + a * nv + own] = 0.0;
+            c.state[l.learn + 1 + nv + a * nv + own + 1] = 0.0;
+        }
+        c.state[l.eval + 2] = c.state[l.eval + 2].max(p.e_d_floor_mps);
+        c.state[l.eval + 3] = if p.search {
+            let mu = c.state[l.eval + 3].clamp(0.0, p.mu_c);
+            if p.mu_zero_rule == MuZeroRule::Reset && mu < p.mu_threshold {
+                0.0
+            } else {
+                mu
+            }
+        } else {
+            p.mu_fixed
+        };
+        let eta = c.state[l.learn].clamp(0.0, 1.0);
+        c.state[l.learn] = if eta < 1e-12 { 0.0 } else { eta };
+        if c.state[l.eval + 3] < 1e-30 {
+            c.state[l.eval + 3] = 0.0;
+        }
+    }
+
+    /// The optimised step (p's stages never materialised, fused sweeps) against the plain RK4 of
+    /// the equations: one step from many random states of both forms with learning, coupling,
+    /// SAM and search all acting (η strictly between 0 and 1), and 4000 steps of a closed loop
+    /// fed by a body-like sensor signal. Differences are rounding only (summation order).
+    #[test]
+    fn optimised_rk4_equals_the_reference_equations_rk4() {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let mut uniform = |lo: f64, hi: f64| {
+            lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        for (form, params, units) in [
+            (BvpForm::Swimmer, ControllerParams::swimmer(), 4),
+            (BvpForm::Quadruped, ControllerParams::quadruped(), 8),
+        ] {
+            for trial in 0..20 {
+                let mut c =
+                    Controller::new(&params, form, units, &mut ChaCha8Rng::seed_from_u64(trial));
+                let l = c.layout;
+                let nv = l.n_vars();
+                for j in 0..l.len {
+                    c.state[j] = uniform(-1.0, 1.0);
+                }
+                for i in 0..l.n_osc {
+                    let b = l.sam + SAM_STATE_LEN * i;
+                    c.state[b + SamState::N_MS] = uniform(0.0, 1.0);
+                    c.state[b + SamState::H_MS] = uniform(0.0, 1.0);
+                }
+                c.state[l.eval + 2] = uniform(0.01, 0.1);
+                c.state[l.eval + 3] = uniform(0.0, params.mu_c);
+                c.state[l.learn] = uniform(0.05, 0.95);
+                for a in 0..nv {
+                    let own = 2 * (a / 2);
+                    c.state[l.learn + 1 + nv + a * nv + own] = 0.0;
+                    c.state[l.learn + 1 + nv + a * nv + own + 1] = 0.0;
+                }
+                let sensors: Vec<f64> = (0..l.n_osc).map(|_| uniform(-0.5, 0.5)).collect();
+                let inputs = ControllerInputs {
+                    sensors: &sensors,
+                    velocity_mps: [uniform(-0.1, 0.1), uniform(-0.1, 0.1)],
+                };
+                let mut r = c.clone();
+                c.step(0.0025, &inputs);
+                reference_step(&mut r, 0.0025, &inputs);
+                for j in 0..l.len {
+                    let (a, b) = (c.state[j], r.state[j]);
+                    assert!(
+                        (a - b).abs() <= 1e-13 * (1.0 + b.abs()),
+                        "{form:?} trial {trial}: state[{j}] optimised {a:e}, reference {b:e}"
+                    );
+                }
+            }
+        }
+        // A closed loop: 4000 steps, learning on from the start, sensors following the
+        // oscillators as a passive fin would (s = 0.3·(x_r − x_l)), body speed from their mean.
+        let params = ControllerParams::swimmer();
+        let mut c = Controller::new(
+            &params,
+            BvpForm::Swimmer,
+            4,
+            &mut ChaCha8Rng::seed_from_u64(7),
+        );
+        let mut r = c.clone();
+        let mut worst: f64 = 0.0;
+        for _ in 0..4000 {
+            let feed = |c: &Controller| -> (Vec<f64>, [f64; 2]) {
+                let s: Vec<f64> = (0..8)
+                    .map(|i| 0.3 * (c.x_out(i ^ 1) - c.x_out(i)))
+                    .collect();
+                let v = 0.02 * (c.x_out(0) + c.x_out(2)).abs();
+                (s, [v, 0.0])
+            };
+            let (s, v) = feed(&c);
+            let (sr, vr) = feed(&r);
+            c.step(
+                0.0025,
+                &ControllerInputs {
+                    sensors: &s,
+                    velocity_mps: v,
+                },
+            );
+            reference_step(
+                &mut r,
+                0.0025,
+                &ControllerInputs {
+                    sensors: &sr,
+                    velocity_mps: vr,
+                },
+            );
+            for j in 0..c.state.len() {
+                worst = worst.max((c.state[j] - r.state[j]).abs() / (1.0 + r.state[j].abs()));
+            }
+        }
+        assert!(
+            worst < 1e-9,
+            "largest relative difference over 4000 steps: {worst:e}"
+        );
+        assert!(
+            c.eta() < 1.0 && c.p().iter().any(|&x| x != 0.0),
+            "learning acted"
+        );
+    }
 }

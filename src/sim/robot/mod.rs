@@ -8,9 +8,30 @@ pub mod quadruped;
 pub mod swimmer;
 
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 
-use crate::sim::neural::BvpForm;
-use crate::sim::scene::{Load, SceneBody};
+use crate::sim::neural::{BvpForm, Controller, ControllerInputs};
+use crate::sim::scenario::{Damage, Scenario};
+use crate::sim::scene::{Load, Part, SceneBody};
+use crate::sim::DT_S;
+use quadruped::{N_JOINTS, N_LEGS};
+use swimmer::N_ARMS;
+
+/// One switch of a body's damage panel (and of a click in the view): which limb it belongs to,
+/// its label, whether the damage is in place now, and the commands that make and undo it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamageToggle {
+    /// The limb (0-based), see [`Body::limb_name`].
+    pub limb: usize,
+    /// The switch's label, e.g. `fin 10 %`.
+    pub label: &'static str,
+    /// Whether the damage is in place now.
+    pub damaged: bool,
+    /// The damage.
+    pub damage: Damage,
+    /// Its repair.
+    pub repair: Damage,
+}
 
 /// Names of the 13 words [`body_words`] gives per body.
 pub const BODY_WORD_NAMES: [&str; 13] = [
@@ -81,6 +102,232 @@ pub enum Body {
 }
 
 impl Body {
+    /// Builds the body a scenario names, at rest.
+    pub fn new(scenario: &Scenario) -> Self {
+        match scenario.robot {
+            RobotKind::Swimmer => Body::Swimmer(swimmer::Swimmer::new(&scenario.swimmer)),
+            RobotKind::Quadruped => Body::Quadruped(quadruped::Quadruped::new(&scenario.quadruped)),
+        }
+    }
+
+    /// One control step before the physics: reads the body's sensors into `sensors` (one per
+    /// oscillator: the swimmer's fin angle φ and −φ; the quadruped's muscle stretch, eq. A.13),
+    /// advances `controller` by [`DT_S`] with them and the COM velocity, and applies the muscle
+    /// torques (written to `torques_nm`, one per motor unit; 0 for a removed arm or a disabled
+    /// joint).
+    pub fn control(
+        &mut self,
+        controller: &mut Controller,
+        sensors: &mut [f64],
+        torques_nm: &mut [f64],
+    ) {
+        match self {
+            Body::Swimmer(swimmer) => {
+                let states = swimmer.arm_states();
+                for (k, st) in states.iter().enumerate() {
+                    sensors[2 * k] = st.phi_rad;
+                    sensors[2 * k + 1] = -st.phi_rad;
+                }
+                let (_, v) = swimmer.com();
+                controller.step(
+                    DT_S,
+                    &ControllerInputs {
+                        sensors: &*sensors,
+                        velocity_mps: v,
+                    },
+                );
+                let muscle = swimmer.params().muscle;
+                let mut torques = [0.0; N_ARMS];
+                for (k, st) in states.iter().enumerate() {
+                    let (x_l, x_r) = (controller.x_out(2 * k), controller.x_out(2 * k + 1));
+                    let out = muscle.torque(x_l, x_r, st.theta_rad, st.theta_dot_rad_s);
+                    torques[k] = if swimmer.has_arm(k) {
+                        out.torque_nm
+                    } else {
+                        0.0
+                    };
+                }
+                torques_nm.copy_from_slice(&torques);
+                swimmer.apply_loads(&torques, &states);
+            }
+            Body::Quadruped(quad) => {
+                // Eq. A.13: each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2, from the
+                // activations of the current outputs and the current joint angle.
+                let muscle = quad.params().muscle;
+                let phi = muscle.phi_rad();
+                let mut joints = [(0.0, 0.0); N_JOINTS];
+                for (j, js) in joints.iter_mut().enumerate() {
+                    *js = quad.joint(j);
+                    let (th, thd) = *js;
+                    let out = muscle.torque(
+                        controller.x_out(2 * j),
+                        controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
+                    sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
+                }
+                let (_, v) = quad.com();
+                controller.step(
+                    DT_S,
+                    &ControllerInputs {
+                        sensors: &*sensors,
+                        velocity_mps: v,
+                    },
+                );
+                let mut torques = [0.0; N_JOINTS];
+                for (j, &(th, thd)) in joints.iter().enumerate() {
+                    let out = muscle.torque(
+                        controller.x_out(2 * j),
+                        controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    torques[j] = if quad.muscles_on(j) {
+                        out.torque_nm
+                    } else {
+                        0.0
+                    };
+                }
+                torques_nm.copy_from_slice(&torques);
+                quad.apply_loads(&torques);
+            }
+        }
+    }
+
+    /// Applies a damage (or its repair). Validation refuses damage that does not fit the robot;
+    /// a UI command of the wrong kind does nothing.
+    pub fn apply_damage(&mut self, d: Damage) {
+        match (self, d) {
+            (Body::Swimmer(s), Damage::ShortenFin { arm, fraction }) => {
+                s.set_fin_fraction(arm - 1, fraction)
+            }
+            (Body::Swimmer(s), Damage::RemoveArm { arm }) => s.set_arm_present(arm - 1, false),
+            (Body::Swimmer(s), Damage::RestoreArm { arm }) => s.set_arm_present(arm - 1, true),
+            (Body::Quadruped(q), Damage::DisableJoint { joint }) => {
+                q.set_muscles_on(joint - 1, false)
+            }
+            (Body::Quadruped(q), Damage::EnableJoint { joint }) => {
+                q.set_muscles_on(joint - 1, true)
+            }
+            (Body::Quadruped(q), Damage::ShortenLowerLeg { leg, fraction }) => {
+                q.set_lower_fraction(leg - 1, fraction)
+            }
+            // Validation refuses damage that does not fit the robot; a UI command of the
+            // wrong kind does nothing.
+            _ => {}
+        }
+    }
+
+    /// Feeds the damage state (arms present, fin and lower-leg fractions, muscles on) into a
+    /// state digest.
+    pub fn hash_damage(&self, h: &mut Sha256) {
+        match self {
+            Body::Swimmer(s) => {
+                for k in 0..N_ARMS {
+                    h.update([u8::from(s.has_arm(k))]);
+                    h.update(s.fin_fraction(k).to_bits().to_le_bytes());
+                }
+            }
+            Body::Quadruped(q) => {
+                for j in 0..N_JOINTS {
+                    h.update([u8::from(q.muscles_on(j))]);
+                }
+                for l in 0..N_LEGS {
+                    h.update(q.lower_fraction(l).to_bits().to_le_bytes());
+                }
+            }
+        }
+    }
+
+    /// Whether the body moves in water (the scene draws water and fluid forces).
+    pub fn in_water(&self) -> bool {
+        matches!(self, Body::Swimmer(_))
+    }
+
+    /// Whether the paper's behaviour classes (ST, STC, R, PL, VB, BA: `analysis::classify`)
+    /// describe this body's gaits: the swimmer's; the paper defines none for the quadruped.
+    pub fn has_behaviour_classes(&self) -> bool {
+        matches!(self, Body::Swimmer(_))
+    }
+
+    /// Limbs (the swimmer's arms, the quadruped's legs), each one row of the damage panel and one
+    /// colour in the plots.
+    pub fn limb_count(&self) -> usize {
+        match self {
+            Body::Swimmer(_) => swimmer::N_ARMS,
+            Body::Quadruped(_) => quadruped::N_LEGS,
+        }
+    }
+
+    /// Limb `k`'s name (0-based `k`, numbered from 1 as the paper does).
+    pub fn limb_name(&self, k: usize) -> String {
+        match self {
+            Body::Swimmer(_) => format!("arm {}", k + 1),
+            Body::Quadruped(_) => format!("leg {}", k + 1),
+        }
+    }
+
+    /// The body's damage handles as switches, limb by limb, with their state now.
+    pub fn damage_toggles(&self) -> Vec<DamageToggle> {
+        let mut out = Vec::new();
+        match self {
+            Body::Swimmer(s) => {
+                for k in 0..swimmer::N_ARMS {
+                    let arm = k + 1;
+                    out.push(DamageToggle {
+                        limb: k,
+                        label: "fin 10 %",
+                        damaged: s.fin_fraction(k) < 1.0,
+                        damage: Damage::ShortenFin { arm, fraction: 0.1 },
+                        repair: Damage::ShortenFin { arm, fraction: 1.0 },
+                    });
+                    out.push(DamageToggle {
+                        limb: k,
+                        label: "removed",
+                        damaged: !s.has_arm(k),
+                        damage: Damage::RemoveArm { arm },
+                        repair: Damage::RestoreArm { arm },
+                    });
+                }
+            }
+            Body::Quadruped(q) => {
+                for k in 0..quadruped::N_LEGS {
+                    let leg = k + 1;
+                    out.push(DamageToggle {
+                        limb: k,
+                        label: "short",
+                        damaged: q.lower_fraction(k) < 1.0,
+                        damage: Damage::ShortenLowerLeg { leg, fraction: 0.5 },
+                        repair: Damage::ShortenLowerLeg { leg, fraction: 1.0 },
+                    });
+                    for (j, label) in [(2 * k, "hip off"), (2 * k + 1, "knee off")] {
+                        out.push(DamageToggle {
+                            limb: k,
+                            label,
+                            damaged: !q.muscles_on(j),
+                            damage: Damage::DisableJoint { joint: j + 1 },
+                            repair: Damage::EnableJoint { joint: j + 1 },
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// What a click on `part` in the view asks for: the first switch of the clicked limb's
+    /// distal part (a fin, a lower leg) flipped; nothing for the torso or an upper limb.
+    pub fn click_damage(&self, part: Part) -> Option<Damage> {
+        let Part::Fin(k) = part else {
+            return None;
+        };
+        self.damage_toggles()
+            .into_iter()
+            .find(|t| t.limb == k as usize)
+            .map(|t| if t.damaged { t.repair } else { t.damage })
+    }
     /// Joint angle (rad) and rate (rad/s) of motor unit `k`.
     pub fn joint(&self, k: usize) -> (f64, f64) {
         match self {
