@@ -79,9 +79,13 @@ impl eframe::App for WebLab {
 
 /// Digest of a headless run of the scenario's `cycles`: the `digest` that the native
 /// `chaoslab run` writes to summary.json for the same scenario, seed and cycles.
+/// It steps through the same runner as `run` ([`crate::analysis::runner`]).
 pub fn headless_digest(scenario: &Scenario) -> Result<(u64, String), String> {
     let mut world = World::new(scenario);
-    steps(&mut world, scenario.total_steps())?;
+    let (_, blow_up) = crate::analysis::runner::simulate(&mut world, |_, _| Ok::<(), String>(()))?;
+    if let Some(e) = blow_up {
+        return Err(e.to_string());
+    }
     Ok((world.step_index(), world.digest()))
 }
 

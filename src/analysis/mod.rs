@@ -4,4 +4,5 @@
 pub mod classify;
 pub mod convergence;
 pub mod phase;
+pub mod runner;
 pub mod summary;

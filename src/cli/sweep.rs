@@ -208,7 +208,7 @@ pub fn points(axes: &[Axis], base_sets: &[String]) -> Vec<Point> {
 fn run_point(scenario: &str, point: &Point, seed: u64, cycles: f64) -> Result<RunRecord> {
     let s = super::load_scenario(scenario, Some(seed), Some(cycles), &point.sets)?;
     let mut world = World::new(&s);
-    let (tracker, error) = super::run::simulate(&mut world, |_, _| Ok(()))?;
+    let (tracker, error) = super::run::simulate(&mut world, |_, _| Ok::<(), anyhow::Error>(()))?;
     Ok(RunRecord {
         condition: point.label.clone(),
         summary: super::run::summarize(&world, &tracker, error.as_ref()),
