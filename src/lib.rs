@@ -2,7 +2,8 @@
 //!
 //! Layers (see ARCHITECTURE.md): [`sim`] is the pure deterministic core (controller, muscles,
 //! robots, fluid, world step, scene snapshot); [`analysis`] measures runs; [`scenario`] loads and
-//! validates run descriptions; `cli` holds the headless commands (native only). The `gui` feature
+//! validates run descriptions; [`lab`] runs a world live (driver, history, commands) for the
+//! window, the page and the tests, without any GUI crate; `cli` holds the headless commands (native only). The `gui` feature
 //! adds the renderer, the window's UI and app, and `web` (the browser entry, wasm32 only) on top;
 //! nothing below depends on them.
 
@@ -11,6 +12,7 @@ pub mod analysis;
 pub mod app;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
+pub mod lab;
 #[cfg(feature = "gui")]
 pub mod render;
 /// Scenarios live in the core (`sim::scenario`); this is the short path the edges use.

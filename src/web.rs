@@ -40,7 +40,7 @@ pub fn show_error(message: &str) {
 
 /// The native [`LabApp`] plus the page's status line.
 struct WebLab {
-    lab: LabApp,
+    app: LabApp,
     backend: String,
     frames: u64,
 }
@@ -56,17 +56,17 @@ impl eframe::App for WebLab {
                 }
             });
         }
-        self.lab.ui(ui, frame);
+        self.app.ui(ui, frame);
         self.frames += 1;
-        let w = &self.lab.world;
-        let d = &self.lab.driver;
+        let w = &self.app.lab.world;
+        let d = &self.app.lab.driver;
         set_text(
             "status",
             &format!(
                 "running · {} · {} seed {} · step {} · cycle {:.2} · frame {} · {:.0} steps/s · {:.2}× real time",
                 self.backend,
-                self.lab.scenario().name,
-                self.lab.scenario().seed,
+                self.app.scenario().name,
+                self.app.scenario().seed,
                 w.step_index(),
                 w.cycle(),
                 self.frames,
@@ -166,10 +166,10 @@ pub fn start() {
                 canvas,
                 eframe::WebOptions::default(),
                 Box::new(move |_cc| {
-                    let mut lab = LabApp::new(scenario);
-                    lab.driver.speed = speed;
+                    let mut app = LabApp::new(scenario);
+                    app.lab.driver.speed = speed;
                     Ok(Box::new(WebLab {
-                        lab,
+                        app,
                         backend: String::new(),
                         frames: 0,
                     }))

@@ -4,46 +4,26 @@
 //!
 //! The UI (`crate::ui`) only reads state and returns [`UiCommand`]s; [`LabApp::apply`] applies them.
 
-pub mod link;
-
-use std::collections::VecDeque;
+/// The page's links live in the lab layer; this is the path the app and page used.
+pub use crate::lab::link;
+pub use crate::lab::{
+    fast_budget_s, parse_speed, Driver, FrameParts, Lab, LabCommand, Sample, FAST_SHARE,
+    HISTORY_LEN, LABEL_WINDOW_CYCLES, MAX_FAST_SIM_WALL_PER_FRAME_S, MAX_FRAME_CREDIT_S,
+    MAX_SENSORS, MAX_SIM_WALL_PER_FRAME_S, MAX_STEPS_PER_FRAME, SAMPLE_EVERY,
+};
 
 use eframe::egui;
 use web_time::Instant;
 
-use crate::analysis::classify::{classify, Behaviour, Thresholds};
-use crate::analysis::summary::RunTracker;
+use crate::analysis::classify::Behaviour;
 use crate::render::{pick, OrbitCamera, Overlays, Renderer};
 use crate::scenario::{Damage, Scenario};
 use crate::sim::scene::Part;
 use crate::sim::world::Command;
-use crate::World;
 
-/// Wall time spent simulating in one frame at a set speed (s), so the UI never freezes.
-pub const MAX_SIM_WALL_PER_FRAME_S: f64 = 0.025;
-/// At "as fast as possible" the simulation gets [`FAST_SHARE`] / (1 − share) times the frame's
-/// drawing time, between [`MAX_SIM_WALL_PER_FRAME_S`] and this (s): the UI keeps ≥ ~5 fps.
-pub const MAX_FAST_SIM_WALL_PER_FRAME_S: f64 = 0.1;
-/// Longest wall time one frame is credited with (s): slow frames (a software rasteriser draws at
-/// ~8 fps) still keep 1× in step with the clock; a stall longer than this is not made up.
-pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
-/// Most steps one frame may take whatever the clock says (25 s of simulated time): a safety net
-/// for clocks that do not advance while a frame runs (a browser's virtual time).
-pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
-/// Share of wall time the simulation aims for at "as fast as possible".
-pub const FAST_SHARE: f64 = 0.8;
-/// Cycles the live behaviour label looks back over.
-pub const LABEL_WINDOW_CYCLES: usize = 20;
-/// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
-pub const MAX_SENSORS: usize = 16;
 /// Plot windows offered, in cycles (`None` = all the history).
 pub const PLOT_WINDOWS: [Option<f64>; 5] =
     [Some(10.0), Some(50.0), Some(200.0), Some(1000.0), None];
-/// History length (samples); one sample every [`SAMPLE_EVERY`] steps.
-pub const HISTORY_LEN: usize = 20_000;
-/// Steps between history samples (0.1 s of simulated time).
-pub const SAMPLE_EVERY: u64 = 40;
-
 /// A request from the UI.
 #[derive(Debug, Clone, PartialEq)]
 pub enum UiCommand {
@@ -110,116 +90,22 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ),
 ];
 
-/// One history sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// Cycle.
-    pub cycle: f64,
-    /// Performance E (m/s).
-    pub e: f64,
-    /// Desired performance E_d (m/s).
-    pub e_d: f64,
-    /// μ.
-    pub mu: f64,
-    /// η.
-    pub eta: f64,
-    /// Joint angles of the first four limbs (rad).
-    pub theta: [f64; 4],
-    /// SAM gain A of each sensor (first [`MAX_SENSORS`]).
-    pub sam_a: [f64; MAX_SENSORS],
-    /// SAM bias B of each sensor.
-    pub sam_b: [f64; MAX_SENSORS],
-}
-
-/// Frame-rate-independent stepping.
-#[derive(Debug, Clone)]
-pub struct Driver {
-    /// Paused.
-    pub paused: bool,
-    /// Simulated seconds per wall second; `None` = as fast as possible.
-    pub speed: Option<f64>,
-    /// Simulated time owed to the clock (s).
-    debt_s: f64,
-    /// Measured steps per wall second.
-    pub steps_per_s: f64,
-    /// Measured real-time factor.
-    pub real_time_factor: f64,
-    /// Measured frames per second.
-    pub fps: f64,
-    /// Wall time of the last frame not spent simulating: drawing, UI, plots (s, smoothed).
-    pub draw_s: f64,
-    /// Wall time spent simulating in the last frame (s).
-    pub sim_s: f64,
-    /// Where a frame's drawing time goes (s, smoothed): the 3D view (scene, our render pass),
-    /// the left panel, the plots; the rest of `draw_s` is egui's tessellation, paint and present.
-    pub parts_s: FrameParts,
-}
-
-/// A frame's drawing time by part (s).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct FrameParts {
-    /// The 3D view: scene snapshot, picking, our render pass.
-    pub view_s: f64,
-    /// The left panel.
-    pub panel_s: f64,
-    /// The plots (phase analysis included).
-    pub plots_s: f64,
-}
-
-impl FrameParts {
-    fn smooth(&mut self, now: FrameParts) {
-        for (a, b) in [
-            (&mut self.view_s, now.view_s),
-            (&mut self.panel_s, now.panel_s),
-            (&mut self.plots_s, now.plots_s),
-        ] {
-            *a = if *a == 0.0 { b } else { 0.9 * *a + 0.1 * b };
-        }
-    }
-}
-
-impl Default for Driver {
-    fn default() -> Self {
-        Self {
-            paused: false,
-            speed: Some(1.0),
-            debt_s: 0.0,
-            steps_per_s: 0.0,
-            real_time_factor: 0.0,
-            fps: 0.0,
-            draw_s: 0.0,
-            sim_s: 0.0,
-            parts_s: FrameParts::default(),
-        }
-    }
-}
-
 /// The lab application state.
 pub struct LabApp {
-    /// The simulation.
-    pub world: World,
-    /// The stepping policy.
-    pub driver: Driver,
-    /// Bounded history for the plots.
-    pub history: VecDeque<Sample>,
-    /// Cycles at which damage happened (for plot markers).
-    pub damage_marks: Vec<f64>,
+    /// The world, its driver, history, marks and tracker (no GUI in it).
+    pub lab: Lab,
     /// Camera.
     pub camera: OrbitCamera,
     /// Camera follows the centre of mass.
     pub follow: bool,
     /// Part under the mouse.
     pub hover: Option<Part>,
-    /// Last error to show.
-    pub message: Option<String>,
     /// Plot window in cycles (`None` = all the history).
     pub window_cycles: Option<f64>,
     /// Overlays of the 3D view.
     pub overlays: Overlays,
     /// The plots panel is shown.
     pub show_plots: bool,
-    /// What the run did so far, for the live behaviour label.
-    pub tracker: RunTracker,
     /// When set, the driver's figures are printed once a second (time of the last print).
     pub perf_log: Option<Instant>,
     view: Option<View3d>,
@@ -234,8 +120,6 @@ pub struct LabApp {
     /// A Ctrl+drag push in progress: the part, the point grabbed (m) and the normal of the plane
     /// through it, facing the camera, in which the mouse moves the target.
     grab: Option<(Part, glam::Vec3, glam::Vec3)>,
-    /// Cycles at which a push started (for plot markers, like damage).
-    pub push_marks: Vec<f64>,
     /// The phase-difference lines last computed for the plots: (window start, end, stride) and
     /// the three lines; reused until the window moves on by a hundredth of its length.
     phase_cache: std::cell::RefCell<Option<PhaseCache>>,
@@ -263,29 +147,23 @@ struct View3d {
 impl LabApp {
     /// A lab running `scenario`.
     pub fn new(scenario: Scenario) -> Self {
-        let world = World::new(&scenario);
-        let camera = OrbitCamera::framing(&world.scene());
+        let lab = Lab::new(&scenario);
+        let camera = OrbitCamera::framing(&lab.world.scene());
         Self {
-            world,
-            driver: Driver::default(),
-            history: VecDeque::with_capacity(HISTORY_LEN),
-            damage_marks: Vec::new(),
+            lab,
             camera,
             follow: true,
             hover: None,
-            message: None,
             window_cycles: Some(200.0),
             overlays: Overlays::default(),
             perf_log: None,
             show_plots: true,
-            tracker: RunTracker::default(),
             view: None,
             last_frame: None,
             view_rect: None,
             shown: None,
             show_help: false,
             grab: None,
-            push_marks: Vec::new(),
             view_scale: 1.0,
             phase_cache: Default::default(),
             screenshots: 0,
@@ -296,155 +174,63 @@ impl LabApp {
 
     /// The scenario the world runs (the world's own: live parameter changes included).
     pub fn scenario(&self) -> &Scenario {
-        self.world.scenario()
-    }
-
-    fn sample(&mut self) {
-        let c = self.world.controller();
-        let n_sensors = c.n_osc().min(MAX_SENSORS);
-        let s = Sample {
-            cycle: self.world.cycle(),
-            e: c.e(),
-            e_d: c.e_d(),
-            mu: c.mu(),
-            eta: c.eta(),
-            theta: self.world.limb_angles(),
-            sam_a: std::array::from_fn(|i| if i < n_sensors { c.sam_a(i) } else { 0.0 }),
-            sam_b: std::array::from_fn(|i| if i < n_sensors { c.sam_b(i) } else { 0.0 }),
-        };
-        if self.history.len() == HISTORY_LEN {
-            self.history.pop_front();
-        }
-        self.history.push_back(s);
-    }
-
-    fn track(&mut self) {
-        self.tracker.observe(&self.world);
+        self.lab.scenario()
     }
 
     /// The swimmer's behaviour class over the last [`LABEL_WINDOW_CYCLES`] cycles (`None` for
     /// the quadruped, whose classes the paper does not define).
     pub fn behaviour(&self) -> Option<Behaviour> {
-        if !self.world.body().has_behaviour_classes() {
-            return None;
-        }
-        let f = self.tracker.features(
-            LABEL_WINDOW_CYCLES,
-            self.world.controller().params().cycle_s(),
-            self.world.body().body_length_m(),
-        );
-        Some(classify(&f, &Thresholds::default()))
+        self.lab.behaviour()
     }
 
-    /// Advances the simulation for one frame of `wall_dt_s` seconds.
+    /// Advances the simulation for one frame of `wall_dt_s` seconds (the lab's driver, on this
+    /// platform's clock).
     pub fn advance(&mut self, wall_dt_s: f64) {
-        if wall_dt_s > 0.0 {
-            self.driver.fps = 0.9 * self.driver.fps + 0.1 / wall_dt_s;
-            let draw = (wall_dt_s - self.driver.sim_s).max(0.0);
-            self.driver.draw_s = if self.driver.draw_s == 0.0 {
-                draw
-            } else {
-                0.9 * self.driver.draw_s + 0.1 * draw
-            };
-        }
-        self.driver.sim_s = 0.0;
-        if self.driver.paused {
-            self.driver.debt_s = 0.0;
-            return;
-        }
-        let dt = crate::sim::DT_S;
-        let started = Instant::now();
-        let (target_steps, budget_s) = match self.driver.speed {
-            Some(s) => {
-                self.driver.debt_s += wall_dt_s.min(MAX_FRAME_CREDIT_S) * s;
-                (
-                    (self.driver.debt_s / dt).floor() as u64,
-                    MAX_SIM_WALL_PER_FRAME_S,
-                )
-            }
-            None => (u64::MAX, fast_budget_s(self.driver.draw_s)),
-        };
-        let mut done = 0u64;
-        let target_steps = target_steps.min(MAX_STEPS_PER_FRAME);
-        while done < target_steps {
-            if let Err(e) = self.world.step() {
-                self.message = Some(e.to_string());
-                self.driver.paused = true;
-                break;
-            }
-            done += 1;
-            self.track();
-            if self.world.step_index() % SAMPLE_EVERY == 0 {
-                self.sample();
-            }
-            if done % 64 == 0 && started.elapsed().as_secs_f64() > budget_s {
-                break;
-            }
-        }
-        self.driver.sim_s = started.elapsed().as_secs_f64();
-        if self.driver.speed.is_some() {
-            self.driver.debt_s = (self.driver.debt_s - done as f64 * dt).max(0.0);
-            // Do not build up a backlog that the cap cannot pay.
-            self.driver.debt_s = self
-                .driver
-                .debt_s
-                .min(MAX_FRAME_CREDIT_S * s_or_one(self.driver.speed));
-        }
-        if wall_dt_s > 0.0 {
-            let rate = done as f64 / wall_dt_s;
-            self.driver.steps_per_s = 0.9 * self.driver.steps_per_s + 0.1 * rate;
-            self.driver.real_time_factor = self.driver.steps_per_s * dt;
-        }
+        let origin = Instant::now();
+        self.lab
+            .advance(wall_dt_s, &mut || origin.elapsed().as_secs_f64());
     }
 
     /// Applies UI commands: the one place the UI changes the simulation.
     pub fn apply(&mut self, commands: Vec<UiCommand>) {
         for cmd in commands {
-            match cmd {
-                UiCommand::Sim(c) => {
-                    if matches!(c, Command::Damage(_)) {
-                        self.damage_marks.push(self.world.cycle());
-                    }
-                    if matches!(c, Command::Push(Some(_))) && self.world.pushing().is_none() {
-                        self.push_marks.push(self.world.cycle());
-                    }
-                    if let Command::SetController(p) = &c {
-                        if let Err(e) = p.validate("controller.", self.scenario().robot.form()) {
-                            self.message = Some(e.to_string());
-                            continue;
-                        }
-                    }
-                    self.world.apply(&c);
-                }
-                UiCommand::TogglePause => self.driver.paused = !self.driver.paused,
-                UiCommand::Step => match self.world.step() {
-                    Ok(()) => self.track(),
-                    Err(e) => self.message = Some(e.to_string()),
-                },
-                UiCommand::SetSpeed(s) => self.driver.speed = s,
-                UiCommand::Reset(seed) => {
-                    let mut scenario = self.scenario().clone();
-                    scenario.seed = seed;
-                    self.world = World::new(&scenario);
-                    self.tracker = RunTracker::default();
-                    self.history.clear();
-                    self.damage_marks.clear();
-                    self.push_marks.clear();
-                }
+            let lab_cmd = match cmd {
+                UiCommand::Sim(c) => Some(LabCommand::Sim(c)),
+                UiCommand::TogglePause => Some(LabCommand::TogglePause),
+                UiCommand::Step => Some(LabCommand::Step),
+                UiCommand::SetSpeed(s) => Some(LabCommand::SetSpeed(s)),
+                UiCommand::Reset(seed) => Some(LabCommand::Reset(seed)),
                 UiCommand::Load(name) => {
                     match crate::scenario::builtin(&name).map(|t| Scenario::parse(t, &name, &[])) {
-                        Some(Ok(s)) => {
-                            self.world = World::new(&s);
-                            self.tracker = RunTracker::default();
-                            self.history.clear();
-                            self.damage_marks.clear();
-                            self.push_marks.clear();
-                            self.camera = OrbitCamera::framing(&self.world.scene());
+                        Some(Ok(s)) => Some(LabCommand::Load(Box::new(s))),
+                        Some(Err(e)) => {
+                            self.lab.message = Some(e.to_string());
+                            None
                         }
-                        Some(Err(e)) => self.message = Some(e.to_string()),
-                        None => self.message = Some(format!("no built-in scenario `{name}`")),
+                        None => {
+                            self.lab.message = Some(format!("no built-in scenario `{name}`"));
+                            None
+                        }
                     }
                 }
+                other => {
+                    self.apply_view(other);
+                    None
+                }
+            };
+            if let Some(c) = lab_cmd {
+                let loaded = matches!(c, LabCommand::Load(_));
+                if self.lab.apply(c) && loaded {
+                    self.camera = OrbitCamera::framing(&self.lab.world.scene());
+                }
+            }
+        }
+    }
+
+    /// Applies a command of the window itself (camera, overlays, panels).
+    fn apply_view(&mut self, cmd: UiCommand) {
+        {
+            match cmd {
                 UiCommand::SetFollow(f) => self.follow = f,
                 UiCommand::SetOverlays(o) => self.overlays = o,
                 UiCommand::SetWindow(w) => self.window_cycles = w,
@@ -456,6 +242,13 @@ impl LabApp {
                 // Sent to the window by `ui` (it needs the egui context); the image arrives as an
                 // event in a later frame and is saved by `save_screenshot`.
                 UiCommand::Screenshot => {}
+                // Handled by the lab in `apply`.
+                UiCommand::Sim(_)
+                | UiCommand::TogglePause
+                | UiCommand::Step
+                | UiCommand::SetSpeed(_)
+                | UiCommand::Reset(_)
+                | UiCommand::Load(_) => {}
             }
         }
     }
@@ -479,7 +272,12 @@ impl LabApp {
                 return lines.clone();
             }
         }
-        let samples: Vec<&Sample> = self.history.iter().filter(|s| s.cycle >= start).collect();
+        let samples: Vec<&Sample> = self
+            .lab
+            .history
+            .iter()
+            .filter(|s| s.cycle >= start)
+            .collect();
         let phases: Vec<Vec<f64>> = (0..4)
             .map(|k| {
                 crate::analysis::phase::instantaneous_phase(
@@ -518,7 +316,7 @@ impl LabApp {
         let path = dir.join(format!(
             "{name}-seed{}-cycle{:.0}-{}.png",
             self.scenario().seed,
-            self.world.cycle(),
+            self.lab.world.cycle(),
             self.screenshots
         ));
         let rgba: Vec<u8> = image
@@ -533,7 +331,7 @@ impl LabApp {
                 crate::render::write_png(&path, w as u32, h as u32, &rgba)
                     .map_err(|e| e.to_string())
             });
-        self.message = Some(match saved {
+        self.lab.message = Some(match saved {
             Ok(()) => format!("screenshot saved: {}", path.display()),
             Err(e) => format!("screenshot not saved to `{}`: {e}", path.display()),
         });
@@ -543,7 +341,7 @@ impl LabApp {
     /// The damage (or repair) a click on `part` asks for: a fin or lower leg toggles between
     /// shortened and whole.
     pub fn click_damage(&self, part: Part) -> Option<Damage> {
-        self.world.body().click_damage(part)
+        self.lab.world.body().click_damage(part)
     }
 
     /// The 3D view's input this frame as commands, from the state it reads: hover and clicks
@@ -700,7 +498,7 @@ impl LabApp {
         let commands = self.view_input(ui, &response);
         self.apply(commands);
         // Then draw the present state into the texture egui paints at the end of this frame.
-        let scene = self.world.scene();
+        let scene = self.lab.world.scene();
         if self.follow {
             self.camera.target = scene.com;
         }
@@ -771,7 +569,7 @@ impl eframe::App for LabApp {
             self.view_ui(ui, frame);
         });
         parts.view_s = t.elapsed().as_secs_f64();
-        self.driver.parts_s.smooth(parts);
+        self.lab.driver.parts_s.smooth(parts);
         if commands.contains(&UiCommand::Screenshot) {
             let slot = self.screenshot_slot.clone();
             ui.ctx().request_screenshot(move |image| {
@@ -783,10 +581,10 @@ impl eframe::App for LabApp {
         self.apply(commands);
         if let Some(last) = self.perf_log {
             if now.duration_since(last).as_secs_f64() >= 1.0 {
-                let d = &self.driver;
+                let d = &self.lab.driver;
                 println!(
                     "lab: cycle {:.1} fps {:.1} steps_per_s {:.0} real_time {:.2} draw_ms {:.1} sim_ms {:.1} view_ms {:.1} panel_ms {:.1} plots_ms {:.1}",
-                    self.world.cycle(),
+                    self.lab.world.cycle(),
                     d.fps,
                     d.steps_per_s,
                     d.real_time_factor,
@@ -829,7 +627,7 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
             out.push(UiCommand::TogglePause);
         }
         // Taken only when it acts: running, Right stays the focused slider's.
-        if app.driver.paused && i.consume_key(Modifiers::NONE, Key::ArrowRight) {
+        if app.lab.driver.paused && i.consume_key(Modifiers::NONE, Key::ArrowRight) {
             out.push(UiCommand::Step);
         }
         if i.consume_key(Modifiers::NONE, Key::F) {
@@ -850,32 +648,6 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
         }
     });
     out
-}
-
-/// Simulation wall time per frame at "as fast as possible", given the frame's drawing time: the
-/// simulation's share of the frame is [`FAST_SHARE`], within the per-frame limits.
-pub fn fast_budget_s(draw_s: f64) -> f64 {
-    (draw_s * FAST_SHARE / (1.0 - FAST_SHARE))
-        .clamp(MAX_SIM_WALL_PER_FRAME_S, MAX_FAST_SIM_WALL_PER_FRAME_S)
-}
-
-fn s_or_one(speed: Option<f64>) -> f64 {
-    speed.unwrap_or(1.0)
-}
-
-/// Parses a speed: simulated seconds per wall second in 0.01–1000, or `max` (as fast as
-/// possible, `None`).
-pub fn parse_speed(text: &str) -> Result<Option<f64>, String> {
-    let t = text.trim();
-    if t.eq_ignore_ascii_case("max") {
-        return Ok(None);
-    }
-    match t.parse::<f64>() {
-        Ok(v) if (0.01..=1000.0).contains(&v) => Ok(Some(v)),
-        _ => Err(format!(
-            "speed `{text}` is out of range: give simulated seconds per wall second in 0.01–1000, or `max`"
-        )),
-    }
 }
 
 /// How the lab window starts.
@@ -923,7 +695,7 @@ pub fn run_window(start: LabStart) -> anyhow::Result<()> {
                 cc.egui_ctx.tessellation_options_mut(|o| o.feathering = false);
                 app.view_scale = SOFTWARE_VIEW_SCALE;
             }
-            app.driver.speed = start.speed;
+            app.lab.driver.speed = start.speed;
             app.perf_log = start.perf_log.then(Instant::now);
             app.show_plots = start.plots;
             Ok(Box::new(app))

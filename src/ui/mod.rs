@@ -21,18 +21,18 @@ fn arm_colour(k: usize) -> egui::Color32 {
 /// The control panel: clock, speed, scenario, controller parameters and toggles, damage.
 pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     let mut out = Vec::new();
-    let w = &app.world;
+    let w = &app.lab.world;
     let c = w.controller();
     ui.heading("chaoslab");
     ui.label(format!("t = {:.1} s, cycle {:.1}", w.time_s(), w.cycle()));
     ui.label(format!(
         "{:.0} fps, {:.0} steps/s, {:.1}× real time",
-        app.driver.fps, app.driver.steps_per_s, app.driver.real_time_factor
+        app.lab.driver.fps, app.lab.driver.steps_per_s, app.lab.driver.real_time_factor
     ));
     ui.label(format!(
         "per frame: draw {:.1} ms, simulate {:.1} ms",
-        1e3 * app.driver.draw_s,
-        1e3 * app.driver.sim_s
+        1e3 * app.lab.driver.draw_s,
+        1e3 * app.lab.driver.sim_s
     ));
     ui.label(format!(
         "E {:.4} m/s  E_d {:.4}  μ {:.2e}  η {:.2}",
@@ -48,12 +48,12 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             b.label()
         ));
     }
-    if let Some(m) = &app.message {
+    if let Some(m) = &app.lab.message {
         ui.colored_label(egui::Color32::LIGHT_RED, m);
     }
     ui.horizontal(|ui| {
         if ui
-            .button(if app.driver.paused {
+            .button(if app.lab.driver.paused {
                 "Resume (Space)"
             } else {
                 "Pause (Space)"
@@ -63,7 +63,7 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             out.push(UiCommand::TogglePause);
         }
         if ui
-            .add_enabled(app.driver.paused, egui::Button::new("Step (Right)"))
+            .add_enabled(app.lab.driver.paused, egui::Button::new("Step (Right)"))
             .clicked()
         {
             out.push(UiCommand::Step);
@@ -90,7 +90,10 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             ("10×", Some(10.0)),
             ("max", None),
         ] {
-            if ui.selectable_label(app.driver.speed == s, label).clicked() {
+            if ui
+                .selectable_label(app.lab.driver.speed == s, label)
+                .clicked()
+            {
                 out.push(UiCommand::SetSpeed(s));
             }
         }
@@ -231,16 +234,17 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
                 out.push(UiCommand::SetWindow(w));
             }
         }
-        ui.label(format!("({} samples kept)", app.history.len()));
+        ui.label(format!("({} samples kept)", app.lab.history.len()));
     });
-    let end = app.history.back().map_or(0.0, |s| s.cycle);
+    let end = app.lab.history.back().map_or(0.0, |s| s.cycle);
     let start = app.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
     // Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be seen, and drawing
     // them is most of a frame's cost on a software rasteriser.
-    let in_window = app.history.iter().filter(|s| s.cycle >= start).count();
+    let in_window = app.lab.history.iter().filter(|s| s.cycle >= start).count();
     let stride = in_window.div_ceil(MAX_PLOT_POINTS).max(1);
     let pts = |f: &dyn Fn(&crate::app::Sample) -> f64| -> Vec<[f64; 2]> {
-        app.history
+        app.lab
+            .history
             .iter()
             .filter(|s| s.cycle >= start)
             .step_by(stride)
@@ -251,14 +255,19 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     let spacing = ui.spacing().item_spacing.y;
     let height = ((ui.available_height() - spacing) / 2.0).floor().max(60.0);
     let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
-        for &m in &app.damage_marks {
+        for &m in &app.lab.damage_marks {
             plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
         }
-        for &m in &app.push_marks {
+        for &m in &app.lab.push_marks {
             plot_ui.vline(VLine::new("push", m).color(egui::Color32::from_rgb(255, 140, 25)));
         }
     };
-    let n_sensors = app.world.controller().n_osc().min(crate::app::MAX_SENSORS);
+    let n_sensors = app
+        .lab
+        .world
+        .controller()
+        .n_osc()
+        .min(crate::app::MAX_SENSORS);
     // Sensor i belongs to unit i / 2; units are spread evenly over the four limbs.
     let units_per_limb = (n_sensors / 2 / 4).max(1);
     let sensor_limb = |i: usize| (i / 2 / units_per_limb).min(3);

@@ -145,3 +145,39 @@ fn world_summary_scene_and_ui_never_ask_which_robot_it_is() {
         wrong.join("\n")
     );
 }
+
+#[test]
+fn the_lab_layer_names_no_gui_and_reads_no_clock() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root.join("lab"), &mut files);
+    assert!(!files.is_empty(), "src/lab/ has files");
+    let above = [
+        "crate::app",
+        "crate::ui",
+        "crate::render",
+        "crate::web",
+        "crate::cli",
+    ];
+    let mut wrong = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            let gui_or_clock = FORBIDDEN
+                .iter()
+                .filter(|(_, why)| !matches!(*why, "file system" | "hash order" | "threads"))
+                .map(|(w, _)| *w);
+            for word in gui_or_clock.chain(above) {
+                if code.contains(word) {
+                    wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "the lab layer reaches up:\n{}",
+        wrong.join("\n")
+    );
+}

@@ -11,6 +11,7 @@ mod determinism;
 mod emergence;
 mod fuzz;
 mod golden;
+mod lab;
 mod layers;
 mod overlays;
 mod physics;

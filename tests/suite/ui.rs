@@ -19,7 +19,7 @@ fn harness(test: &str) -> Option<Harness<'static, LabApp>> {
         .with_size(egui::vec2(1280.0, 820.0))
         .wgpu()
         .build_eframe(move |_cc| LabApp::new(scenario));
-    h.state_mut().driver.paused = true;
+    h.state_mut().lab.driver.paused = true;
     h.run_steps(3);
     Some(h)
 }
@@ -37,6 +37,7 @@ fn on_screen(rect: egui::Rect, camera: &chaoslab::render::OrbitCamera, p: [f32; 
 
 fn fin4(h: &Harness<'_, LabApp>) -> f64 {
     h.state()
+        .lab
         .world
         .body()
         .as_swimmer()
@@ -56,7 +57,11 @@ fn damage_toggle_shortens_the_fin() {
         .click();
     h.run_steps(3);
     assert_eq!(fin4(&h), 0.1);
-    assert_eq!(h.state().damage_marks.len(), 1, "the plots mark the damage");
+    assert_eq!(
+        h.state().lab.damage_marks.len(),
+        1,
+        "the plots mark the damage"
+    );
 }
 
 #[test]
@@ -66,7 +71,7 @@ fn clicking_the_fin_in_the_view_damages_it() {
     };
     let rect = h.state().view_rect.expect("the 3D view was drawn");
     // Project fin 4's centre to the screen with the app's own camera.
-    let scene = h.state().world.scene();
+    let scene = h.state().lab.world.scene();
     let fin = scene
         .bodies
         .iter()
@@ -97,7 +102,7 @@ fn mu_c_slider_changes_the_controller() {
     let Some(mut h) = harness("mu_c_slider_changes_the_controller") else {
         return;
     };
-    let before = h.state().world.controller().params().mu_c;
+    let before = h.state().lab.world.controller().params().mu_c;
     // The slider and its value box share the label: the slider is the wider of the two.
     let rect = h
         .query_all_by_label("μ_c")
@@ -110,13 +115,13 @@ fn mu_c_slider_changes_the_controller() {
     h.run_steps(1);
     h.drop_at(pos);
     h.run_steps(3);
-    let after = h.state().world.controller().params().mu_c;
+    let after = h.state().lab.world.controller().params().mu_c;
     assert!(after < before - 0.1, "μ_c {before} → {after}");
     // One description of the run: the world's scenario follows the change, and a reset keeps it.
     assert_eq!(h.state().scenario().controller.mu_c, after);
     h.state_mut()
         .apply(vec![chaoslab::app::UiCommand::Reset(7)]);
-    assert_eq!(h.state().world.controller().params().mu_c, after);
+    assert_eq!(h.state().lab.world.controller().params().mu_c, after);
     assert_eq!(h.state().scenario().seed, 7);
 }
 
@@ -195,25 +200,25 @@ fn shortcuts_work_from_the_start_and_after_a_button_took_focus() {
     let Some(mut h) = harness("shortcuts_work_from_the_start_and_after_a_button_took_focus") else {
         return;
     };
-    assert!(h.state().driver.paused);
+    assert!(h.state().lab.driver.paused);
     h.key_press(egui::Key::Space);
     h.run_steps(2);
-    assert!(!h.state().driver.paused, "Space resumes at once");
+    assert!(!h.state().lab.driver.paused, "Space resumes at once");
     h.key_press(egui::Key::Space);
     h.run_steps(2);
-    assert!(h.state().driver.paused, "and pauses");
+    assert!(h.state().lab.driver.paused, "and pauses");
     // A clicked button keeps keyboard focus, and egui clicks a focused button on Space: the
     // shortcut must act once, not also click the Resume/Pause button (which would undo it).
     h.get_by_label("Resume (Space)").click();
     h.run_steps(2);
-    assert!(!h.state().driver.paused);
+    assert!(!h.state().lab.driver.paused);
     h.get_by_label("Pause (Space)").focus();
     h.run_steps(2);
     assert!(h.get_by_label("Pause (Space)").is_focused());
     h.key_press(egui::Key::Space);
     h.run_steps(2);
     assert!(
-        h.state().driver.paused,
+        h.state().lab.driver.paused,
         "Space pauses with the Pause button focused"
     );
     // F1 opens the help overlay, which lists the keys; Escape closes it.
@@ -295,7 +300,7 @@ fn a_delivered_screenshot_is_saved_as_a_png() {
     assert_eq!((info.width, info.height), (8, 4));
     assert_eq!(&buf[..4], &[1, 2, 3, 255]);
     assert_eq!(&buf[4..8], &[200, 10, 30, 255]);
-    let message = h.state().message.clone().unwrap_or_default();
+    let message = h.state().lab.message.clone().unwrap_or_default();
     assert!(message.contains("screenshot saved"), "{message}");
 }
 
@@ -330,7 +335,7 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
         h.run_steps(1);
     }
     assert_eq!(
-        h.state().world.pushing(),
+        h.state().lab.world.pushing(),
         Some(chaoslab::sim::scene::Part::Torso),
         "the drag holds a push on the torso"
     );
@@ -340,7 +345,7 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
         "a push does not orbit the camera"
     );
     assert_eq!(
-        h.state().push_marks.len(),
+        h.state().lab.push_marks.len(),
         1,
         "the plots mark the push once"
     );
@@ -351,5 +356,5 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
     ));
     h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
     h.run_steps(2);
-    assert_eq!(h.state().world.pushing(), None, "released");
+    assert_eq!(h.state().lab.world.pushing(), None, "released");
 }

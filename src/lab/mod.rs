@@ -1,0 +1,352 @@
+//! The lab without a window: the running world, the fixed-dt driver that steps it in step with a
+//! wall clock it is given, the plots' bounded history, the damage and push marks, the run's
+//! tracker, and [`LabCommand`]s with the one [`Lab::apply`] that changes them. The native window,
+//! the web page and the tests all drive this; it names no GUI crate and reads no clock (the
+//! caller passes one), so `cargo check --no-default-features` builds it.
+
+pub mod link;
+
+use std::collections::VecDeque;
+
+use crate::analysis::classify::{classify, Behaviour, Thresholds};
+use crate::analysis::summary::RunTracker;
+use crate::scenario::Scenario;
+use crate::sim::world::Command;
+use crate::World;
+
+/// Wall time spent simulating in one frame at a set speed (s), so the UI never freezes.
+pub const MAX_SIM_WALL_PER_FRAME_S: f64 = 0.025;
+/// At "as fast as possible" the simulation gets [`FAST_SHARE`] / (1 − share) times the frame's
+/// drawing time, between [`MAX_SIM_WALL_PER_FRAME_S`] and this (s): the UI keeps ≥ ~5 fps.
+pub const MAX_FAST_SIM_WALL_PER_FRAME_S: f64 = 0.1;
+/// Longest wall time one frame is credited with (s): slow frames (a software rasteriser draws at
+/// ~8 fps) still keep 1× in step with the clock; a stall longer than this is not made up.
+pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
+/// Most steps one frame may take whatever the clock says (25 s of simulated time): a safety net
+/// for clocks that do not advance while a frame runs (a browser's virtual time).
+pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
+/// Share of wall time the simulation aims for at "as fast as possible".
+pub const FAST_SHARE: f64 = 0.8;
+/// Cycles the live behaviour label looks back over.
+pub const LABEL_WINDOW_CYCLES: usize = 20;
+/// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
+pub const MAX_SENSORS: usize = 16;
+/// History length (samples); one sample every [`SAMPLE_EVERY`] steps.
+pub const HISTORY_LEN: usize = 20_000;
+/// Steps between history samples (0.1 s of simulated time).
+pub const SAMPLE_EVERY: u64 = 40;
+
+/// One history sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Cycle.
+    pub cycle: f64,
+    /// Performance E (m/s).
+    pub e: f64,
+    /// Desired performance E_d (m/s).
+    pub e_d: f64,
+    /// μ.
+    pub mu: f64,
+    /// η.
+    pub eta: f64,
+    /// Joint angles of the first four limbs (rad).
+    pub theta: [f64; 4],
+    /// SAM gain A of each sensor (first [`MAX_SENSORS`]).
+    pub sam_a: [f64; MAX_SENSORS],
+    /// SAM bias B of each sensor.
+    pub sam_b: [f64; MAX_SENSORS],
+}
+
+/// Frame-rate-independent stepping.
+#[derive(Debug, Clone)]
+pub struct Driver {
+    /// Paused.
+    pub paused: bool,
+    /// Simulated seconds per wall second; `None` = as fast as possible.
+    pub speed: Option<f64>,
+    /// Simulated time owed to the clock (s).
+    debt_s: f64,
+    /// Measured steps per wall second.
+    pub steps_per_s: f64,
+    /// Measured real-time factor.
+    pub real_time_factor: f64,
+    /// Measured frames per second.
+    pub fps: f64,
+    /// Wall time of the last frame not spent simulating: drawing, UI, plots (s, smoothed).
+    pub draw_s: f64,
+    /// Wall time spent simulating in the last frame (s).
+    pub sim_s: f64,
+    /// Where a frame's drawing time goes (s, smoothed): the 3D view (scene, our render pass),
+    /// the left panel, the plots; the rest of `draw_s` is egui's tessellation, paint and present.
+    pub parts_s: FrameParts,
+}
+
+/// A frame's drawing time by part (s).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameParts {
+    /// The 3D view: scene snapshot, picking, our render pass.
+    pub view_s: f64,
+    /// The left panel.
+    pub panel_s: f64,
+    /// The plots (phase analysis included).
+    pub plots_s: f64,
+}
+
+impl FrameParts {
+    /// Folds one frame's figures into the smoothed ones (10 % weight; the first frame as is).
+    pub fn smooth(&mut self, now: FrameParts) {
+        for (a, b) in [
+            (&mut self.view_s, now.view_s),
+            (&mut self.panel_s, now.panel_s),
+            (&mut self.plots_s, now.plots_s),
+        ] {
+            *a = if *a == 0.0 { b } else { 0.9 * *a + 0.1 * b };
+        }
+    }
+}
+
+impl Default for Driver {
+    fn default() -> Self {
+        Self {
+            paused: false,
+            speed: Some(1.0),
+            debt_s: 0.0,
+            steps_per_s: 0.0,
+            real_time_factor: 0.0,
+            fps: 0.0,
+            draw_s: 0.0,
+            sim_s: 0.0,
+            parts_s: FrameParts::default(),
+        }
+    }
+}
+
+/// Simulation wall time per frame at "as fast as possible", given the frame's drawing time: the
+/// simulation's share of the frame is [`FAST_SHARE`], within the per-frame limits.
+pub fn fast_budget_s(draw_s: f64) -> f64 {
+    (draw_s * FAST_SHARE / (1.0 - FAST_SHARE))
+        .clamp(MAX_SIM_WALL_PER_FRAME_S, MAX_FAST_SIM_WALL_PER_FRAME_S)
+}
+
+fn s_or_one(speed: Option<f64>) -> f64 {
+    speed.unwrap_or(1.0)
+}
+
+/// Parses a speed: simulated seconds per wall second in 0.01–1000, or `max` (as fast as
+/// possible, `None`).
+pub fn parse_speed(text: &str) -> Result<Option<f64>, String> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("max") {
+        return Ok(None);
+    }
+    match t.parse::<f64>() {
+        Ok(v) if (0.01..=1000.0).contains(&v) => Ok(Some(v)),
+        _ => Err(format!(
+            "speed `{text}` is out of range: give simulated seconds per wall second in 0.01–1000, or `max`"
+        )),
+    }
+}
+
+/// A request to the lab: to the simulation, or to how it runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LabCommand {
+    /// A change to the simulation (damage, parameters, E_d reset, push).
+    Sim(Command),
+    /// Pause or resume.
+    TogglePause,
+    /// One step while paused.
+    Step,
+    /// Simulated seconds per wall second; `None` = as fast as possible.
+    SetSpeed(Option<f64>),
+    /// Restart the current scenario with this seed.
+    Reset(u64),
+    /// Run another scenario from its start.
+    Load(Box<Scenario>),
+}
+
+/// The lab: the world and what is kept about its run.
+pub struct Lab {
+    /// The simulation.
+    pub world: World,
+    /// The stepping policy.
+    pub driver: Driver,
+    /// Bounded history for the plots.
+    pub history: VecDeque<Sample>,
+    /// Cycles at which damage happened (for plot markers).
+    pub damage_marks: Vec<f64>,
+    /// Cycles at which a push started (for plot markers, like damage).
+    pub push_marks: Vec<f64>,
+    /// What the run did so far, for the live behaviour label.
+    pub tracker: RunTracker,
+    /// Last error to show.
+    pub message: Option<String>,
+}
+
+impl Lab {
+    /// A lab running `scenario` from its start.
+    pub fn new(scenario: &Scenario) -> Self {
+        Self {
+            world: World::new(scenario),
+            driver: Driver::default(),
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            damage_marks: Vec::new(),
+            push_marks: Vec::new(),
+            tracker: RunTracker::default(),
+            message: None,
+        }
+    }
+
+    /// The scenario the world runs (the world's own: live parameter changes included).
+    pub fn scenario(&self) -> &Scenario {
+        self.world.scenario()
+    }
+
+    /// Replaces the world with a fresh one of `scenario`; the history, marks and tracker start
+    /// again.
+    fn restart(&mut self, scenario: &Scenario) {
+        self.world = World::new(scenario);
+        self.tracker = RunTracker::default();
+        self.history.clear();
+        self.damage_marks.clear();
+        self.push_marks.clear();
+    }
+
+    /// Appends the current state to the history (dropping the oldest past [`HISTORY_LEN`]).
+    pub fn sample(&mut self) {
+        let c = self.world.controller();
+        let n_sensors = c.n_osc().min(MAX_SENSORS);
+        let s = Sample {
+            cycle: self.world.cycle(),
+            e: c.e(),
+            e_d: c.e_d(),
+            mu: c.mu(),
+            eta: c.eta(),
+            theta: self.world.limb_angles(),
+            sam_a: std::array::from_fn(|i| if i < n_sensors { c.sam_a(i) } else { 0.0 }),
+            sam_b: std::array::from_fn(|i| if i < n_sensors { c.sam_b(i) } else { 0.0 }),
+        };
+        if self.history.len() == HISTORY_LEN {
+            self.history.pop_front();
+        }
+        self.history.push_back(s);
+    }
+
+    fn track(&mut self) {
+        self.tracker.observe(&self.world);
+    }
+
+    /// The swimmer's behaviour class over the last [`LABEL_WINDOW_CYCLES`] cycles (`None` for
+    /// the quadruped, whose classes the paper does not define).
+    pub fn behaviour(&self) -> Option<Behaviour> {
+        if !self.world.body().has_behaviour_classes() {
+            return None;
+        }
+        let f = self.tracker.features(
+            LABEL_WINDOW_CYCLES,
+            self.world.controller().params().cycle_s(),
+            self.world.body().body_length_m(),
+        );
+        Some(classify(&f, &Thresholds::default()))
+    }
+
+    /// Advances the simulation for one frame of `wall_dt_s` seconds. `clock_s` reads a wall
+    /// clock (seconds from any origin): stepping stops once the frame's budget is spent.
+    pub fn advance(&mut self, wall_dt_s: f64, clock_s: &mut dyn FnMut() -> f64) {
+        if wall_dt_s > 0.0 {
+            self.driver.fps = 0.9 * self.driver.fps + 0.1 / wall_dt_s;
+            let draw = (wall_dt_s - self.driver.sim_s).max(0.0);
+            self.driver.draw_s = if self.driver.draw_s == 0.0 {
+                draw
+            } else {
+                0.9 * self.driver.draw_s + 0.1 * draw
+            };
+        }
+        self.driver.sim_s = 0.0;
+        if self.driver.paused {
+            self.driver.debt_s = 0.0;
+            return;
+        }
+        let dt = crate::sim::DT_S;
+        let started = clock_s();
+        let (target_steps, budget_s) = match self.driver.speed {
+            Some(s) => {
+                self.driver.debt_s += wall_dt_s.min(MAX_FRAME_CREDIT_S) * s;
+                (
+                    (self.driver.debt_s / dt).floor() as u64,
+                    MAX_SIM_WALL_PER_FRAME_S,
+                )
+            }
+            None => (u64::MAX, fast_budget_s(self.driver.draw_s)),
+        };
+        let mut done = 0u64;
+        let target_steps = target_steps.min(MAX_STEPS_PER_FRAME);
+        while done < target_steps {
+            if let Err(e) = self.world.step() {
+                self.message = Some(e.to_string());
+                self.driver.paused = true;
+                break;
+            }
+            done += 1;
+            self.track();
+            if self.world.step_index() % SAMPLE_EVERY == 0 {
+                self.sample();
+            }
+            if done % 64 == 0 && (clock_s() - started) > budget_s {
+                break;
+            }
+        }
+        self.driver.sim_s = clock_s() - started;
+        if self.driver.speed.is_some() {
+            self.driver.debt_s = (self.driver.debt_s - done as f64 * dt).max(0.0);
+            // Do not build up a backlog that the cap cannot pay.
+            self.driver.debt_s = self
+                .driver
+                .debt_s
+                .min(MAX_FRAME_CREDIT_S * s_or_one(self.driver.speed));
+        }
+        if wall_dt_s > 0.0 {
+            let rate = done as f64 / wall_dt_s;
+            self.driver.steps_per_s = 0.9 * self.driver.steps_per_s + 0.1 * rate;
+            self.driver.real_time_factor = self.driver.steps_per_s * dt;
+        }
+    }
+
+    /// Applies one command: the one place the simulation is changed from outside. Returns true
+    /// when the world was replaced (a reset or a load), so a view can reframe.
+    pub fn apply(&mut self, cmd: LabCommand) -> bool {
+        match cmd {
+            LabCommand::Sim(c) => {
+                if let Command::SetController(p) = &c {
+                    if let Err(e) = p.validate("controller.", self.scenario().robot.form()) {
+                        self.message = Some(e.to_string());
+                        return false;
+                    }
+                }
+                if matches!(c, Command::Damage(_)) {
+                    self.damage_marks.push(self.world.cycle());
+                }
+                if matches!(c, Command::Push(Some(_))) && self.world.pushing().is_none() {
+                    self.push_marks.push(self.world.cycle());
+                }
+                self.world.apply(&c);
+            }
+            LabCommand::TogglePause => self.driver.paused = !self.driver.paused,
+            LabCommand::Step => match self.world.step() {
+                Ok(()) => self.track(),
+                Err(e) => self.message = Some(e.to_string()),
+            },
+            LabCommand::SetSpeed(s) => self.driver.speed = s,
+            LabCommand::Reset(seed) => {
+                let mut scenario = self.scenario().clone();
+                scenario.seed = seed;
+                self.restart(&scenario);
+                return true;
+            }
+            LabCommand::Load(scenario) => {
+                self.restart(&scenario);
+                return true;
+            }
+        }
+        false
+    }
+}
