@@ -11,60 +11,17 @@ pub use crate::lab::{
     HISTORY_LEN, LABEL_WINDOW_CYCLES, MAX_FAST_SIM_WALL_PER_FRAME_S, MAX_FRAME_CREDIT_S,
     MAX_SENSORS, MAX_SIM_WALL_PER_FRAME_S, MAX_STEPS_PER_FRAME, SAMPLE_EVERY,
 };
+/// What the panels emit and read is defined by `ui`; these are the paths the app and tests use.
+pub use crate::ui::{PhaseLines, UiCommand, UiState, PLOT_WINDOWS};
 
 use eframe::egui;
 use web_time::Instant;
 
 use crate::analysis::classify::Behaviour;
-use crate::render::{pick, OrbitCamera, Overlays, Renderer};
+use crate::render::{pick, OrbitCamera, Renderer};
 use crate::scenario::{Damage, Scenario};
 use crate::sim::scene::Part;
 use crate::sim::world::Command;
-
-/// Plot windows offered, in cycles (`None` = all the history).
-pub const PLOT_WINDOWS: [Option<f64>; 5] =
-    [Some(10.0), Some(50.0), Some(200.0), Some(1000.0), None];
-/// A request from the UI.
-#[derive(Debug, Clone, PartialEq)]
-pub enum UiCommand {
-    /// A change to the simulation (damage, parameters, E_d reset).
-    Sim(Command),
-    /// Pause or resume.
-    TogglePause,
-    /// One step while paused.
-    Step,
-    /// Simulated seconds per wall second; `None` = as fast as possible.
-    SetSpeed(Option<f64>),
-    /// Restart the current scenario with this seed.
-    Reset(u64),
-    /// Load a built-in scenario.
-    Load(String),
-    /// Follow the robot with the camera, or not.
-    SetFollow(bool),
-    /// Which overlays the 3D view draws.
-    SetOverlays(Overlays),
-    /// Plot window in cycles (`None` = all the history).
-    SetWindow(Option<f64>),
-    /// Show or hide the plots panel.
-    ShowPlots(bool),
-    /// Show or hide the help overlay (keys and mouse).
-    ToggleHelp,
-    /// The 3D view's camera.
-    SetCamera(OrbitCamera),
-    /// The part under the mouse (highlighted), or none.
-    SetHover(Option<Part>),
-    /// A Ctrl+drag push starts (part, point grabbed, normal of the drag plane) or ends.
-    SetGrab(Option<(Part, glam::Vec3, glam::Vec3)>),
-    /// Save a PNG of the whole window (native: under `out/screenshots/`).
-    Screenshot,
-}
-
-/// The plots' three phase-difference lines (limbs 1–2, 1–3, 1–4; points of cycle and π), shared
-/// between the cache and the frame that draws them.
-pub type PhaseLines = std::rc::Rc<[Vec<[f64; 2]>; 3]>;
-
-/// The phase lines with the (window start, end, stride) they were computed for.
-type PhaseCache = ((f64, f64, usize), PhaseLines);
 
 /// The 3D view's resolution on a software rasteriser (a third fewer pixels to draw).
 pub const SOFTWARE_VIEW_SCALE: f32 = 0.7;
@@ -94,18 +51,12 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
 pub struct LabApp {
     /// The world, its driver, history, marks and tracker (no GUI in it).
     pub lab: Lab,
+    /// The panels' own settings (follow, overlays, plot window, panels shown).
+    pub ui_state: UiState,
     /// Camera.
     pub camera: OrbitCamera,
-    /// Camera follows the centre of mass.
-    pub follow: bool,
     /// Part under the mouse.
     pub hover: Option<Part>,
-    /// Plot window in cycles (`None` = all the history).
-    pub window_cycles: Option<f64>,
-    /// Overlays of the 3D view.
-    pub overlays: Overlays,
-    /// The plots panel is shown.
-    pub show_plots: bool,
     /// When set, the driver's figures are printed once a second (time of the last print).
     pub perf_log: Option<Instant>,
     view: Option<View3d>,
@@ -115,14 +66,9 @@ pub struct LabApp {
     /// The scene and camera of the frame last shown: hover and clicks pick against what the user
     /// saw, not the state the simulation has moved on to since.
     pub shown: Option<(crate::sim::scene::Scene, OrbitCamera)>,
-    /// The help overlay is open.
-    pub show_help: bool,
     /// A Ctrl+drag push in progress: the part, the point grabbed (m) and the normal of the plane
     /// through it, facing the camera, in which the mouse moves the target.
     grab: Option<(Part, glam::Vec3, glam::Vec3)>,
-    /// The phase-difference lines last computed for the plots: (window start, end, stride) and
-    /// the three lines; reused until the window moves on by a hundredth of its length.
-    phase_cache: std::cell::RefCell<Option<PhaseCache>>,
     /// The 3D view's render resolution relative to the screen (1: full; less on a software
     /// rasteriser, where its pixels are a large share of a frame).
     pub view_scale: f32,
@@ -151,21 +97,16 @@ impl LabApp {
         let camera = OrbitCamera::framing(&lab.world.scene());
         Self {
             lab,
+            ui_state: UiState::default(),
             camera,
-            follow: true,
             hover: None,
-            window_cycles: Some(200.0),
-            overlays: Overlays::default(),
             perf_log: None,
-            show_plots: true,
             view: None,
             last_frame: None,
             view_rect: None,
             shown: None,
-            show_help: false,
             grab: None,
             view_scale: 1.0,
-            phase_cache: Default::default(),
             screenshots: 0,
             screenshot_dir: std::path::Path::new("out").join("screenshots"),
             screenshot_slot: Default::default(),
@@ -231,11 +172,11 @@ impl LabApp {
     fn apply_view(&mut self, cmd: UiCommand) {
         {
             match cmd {
-                UiCommand::SetFollow(f) => self.follow = f,
-                UiCommand::SetOverlays(o) => self.overlays = o,
-                UiCommand::SetWindow(w) => self.window_cycles = w,
-                UiCommand::ShowPlots(v) => self.show_plots = v,
-                UiCommand::ToggleHelp => self.show_help = !self.show_help,
+                UiCommand::SetFollow(f) => self.ui_state.follow = f,
+                UiCommand::SetOverlays(o) => self.ui_state.overlays = o,
+                UiCommand::SetWindow(w) => self.ui_state.window_cycles = w,
+                UiCommand::ShowPlots(v) => self.ui_state.show_plots = v,
+                UiCommand::ToggleHelp => self.ui_state.show_help = !self.ui_state.show_help,
                 UiCommand::SetCamera(c) => self.camera = c,
                 UiCommand::SetHover(p) => self.hover = p,
                 UiCommand::SetGrab(g) => self.grab = g,
@@ -251,52 +192,6 @@ impl LabApp {
                 | UiCommand::Load(_) => {}
             }
         }
-    }
-
-    /// The phase differences of limbs 1–2, 1–3, 1–4 (in π) over the history from cycle `start`
-    /// to `end`, every `stride`-th sample: the analytic signal of each limb's joint angle (rustfft),
-    /// cached while the window has moved less than 1 % of its length (at least 0.5 cycle), so a
-    /// frame does not redo four FFTs of up to 20 000 samples.
-    pub fn phase_lines(
-        &self,
-        start: f64,
-        end: f64,
-        stride: usize,
-    ) -> std::rc::Rc<[Vec<[f64; 2]>; 3]> {
-        let span = if start.is_finite() { end - start } else { end };
-        let tolerance = (0.01 * span).max(0.5);
-        if let Some(((s0, e0, st0), lines)) = self.phase_cache.borrow().as_ref() {
-            let same_window =
-                (s0.is_infinite() && start.is_infinite()) || (end - start - (e0 - s0)).abs() < 1e-9;
-            if same_window && *st0 == stride && end >= *e0 && end - e0 < tolerance {
-                return lines.clone();
-            }
-        }
-        let samples: Vec<&Sample> = self
-            .lab
-            .history
-            .iter()
-            .filter(|s| s.cycle >= start)
-            .collect();
-        let phases: Vec<Vec<f64>> = (0..4)
-            .map(|k| {
-                crate::analysis::phase::instantaneous_phase(
-                    &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
-                )
-            })
-            .collect();
-        let lines: [Vec<[f64; 2]>; 3] = std::array::from_fn(|i| {
-            let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i + 1]);
-            samples
-                .iter()
-                .zip(d.iter())
-                .step_by(stride.max(1))
-                .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
-                .collect()
-        });
-        let lines = std::rc::Rc::new(lines);
-        *self.phase_cache.borrow_mut() = Some(((start, end, stride), lines.clone()));
-        lines
     }
 
     /// Saves a window image the integration delivered (after [`UiCommand::Screenshot`]) as
@@ -420,7 +315,7 @@ impl LabApp {
             let toward = glam::Vec3::new(-cy, -sy, 0.0);
             let t = glam::Vec3::from(camera.target) - right * d.x * scale + toward * d.y * scale;
             camera.target = t.to_array();
-            if self.follow {
+            if self.ui_state.follow {
                 out.push(UiCommand::SetFollow(false));
             }
         } else if response.dragged() && !pushing {
@@ -499,14 +394,14 @@ impl LabApp {
         self.apply(commands);
         // Then draw the present state into the texture egui paints at the end of this frame.
         let scene = self.lab.world.scene();
-        if self.follow {
+        if self.ui_state.follow {
             self.camera.target = scene.com;
         }
         let Some(v) = self.view.as_mut() else {
             return;
         };
         v.renderer.highlight = self.hover;
-        v.renderer.overlays = self.overlays;
+        v.renderer.overlays = self.ui_state.overlays;
         v.renderer
             .render(&v.view, size[0], size[1], &scene, &self.camera);
         self.shown = Some((scene, self.camera));
@@ -524,7 +419,7 @@ impl eframe::App for LabApp {
         let mut commands = shortcut_commands(ui.ctx(), self);
         #[cfg(not(target_arch = "wasm32"))]
         self.save_screenshot(ui.ctx());
-        if self.show_help {
+        if self.ui_state.show_help {
             let mut open = true;
             egui::Window::new("Keys and mouse")
                 .open(&mut open)
@@ -550,17 +445,17 @@ impl eframe::App for LabApp {
             .resizable(true)
             .default_size(270.0)
             .show(ui, |ui| {
-                commands.extend(crate::ui::controls_ui(ui, self));
+                commands.extend(crate::ui::controls_ui(ui, &self.lab, &self.ui_state));
             });
         parts.panel_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        if self.show_plots {
+        if self.ui_state.show_plots {
             egui::Panel::bottom("plots")
                 .resizable(true)
                 .default_size(300.0)
                 .min_size(180.0)
                 .show(ui, |ui| {
-                    commands.extend(crate::ui::plots_ui(ui, self));
+                    commands.extend(crate::ui::plots_ui(ui, &self.lab, &self.ui_state));
                 });
         }
         parts.plots_s = t.elapsed().as_secs_f64();
@@ -631,10 +526,10 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
             out.push(UiCommand::Step);
         }
         if i.consume_key(Modifiers::NONE, Key::F) {
-            out.push(UiCommand::SetFollow(!app.follow));
+            out.push(UiCommand::SetFollow(!app.ui_state.follow));
         }
         if i.consume_key(Modifiers::NONE, Key::P) {
-            out.push(UiCommand::ShowPlots(!app.show_plots));
+            out.push(UiCommand::ShowPlots(!app.ui_state.show_plots));
         }
         if i.consume_key(Modifiers::NONE, Key::F12) || i.consume_key(Modifiers::COMMAND, Key::P) {
             out.push(UiCommand::Screenshot);
@@ -642,7 +537,7 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
         // Escape only while the help is open: otherwise it stays egui's (closing popups).
         if i.consume_key(Modifiers::NONE, Key::F1)
             || i.consume_key(Modifiers::NONE, Key::Questionmark)
-            || (app.show_help && i.consume_key(Modifiers::NONE, Key::Escape))
+            || (app.ui_state.show_help && i.consume_key(Modifiers::NONE, Key::Escape))
         {
             out.push(UiCommand::ToggleHelp);
         }
@@ -697,7 +592,7 @@ pub fn run_window(start: LabStart) -> anyhow::Result<()> {
             }
             app.lab.driver.speed = start.speed;
             app.perf_log = start.perf_log.then(Instant::now);
-            app.show_plots = start.plots;
+            app.ui_state.show_plots = start.plots;
             Ok(Box::new(app))
         }),
     )

@@ -1,13 +1,137 @@
-//! egui panels of the lab. They read the app's state and return commands; they never change the
-//! simulation themselves (the app applies the commands in one place).
+//! egui panels of the lab. They read the lab ([`crate::lab::Lab`]) and their own [`UiState`] and
+//! return [`UiCommand`]s, defined here; they never change anything themselves (the app applies
+//! the commands in one place). `ui` knows nothing of the app.
 
 use eframe::egui;
 use egui_plot::{Legend, Line, Plot, VLine};
 
-use crate::app::{LabApp, UiCommand};
+use crate::lab::{Lab, Sample, LABEL_WINDOW_CYCLES, MAX_SENSORS};
+use crate::render::{OrbitCamera, Overlays};
 use crate::scenario::BUILTIN;
+use crate::sim::scene::Part;
 use crate::sim::scene::ARM_COLOURS;
 use crate::sim::world::Command;
+
+/// Plot windows offered, in cycles (`None` = all the history).
+pub const PLOT_WINDOWS: [Option<f64>; 5] =
+    [Some(10.0), Some(50.0), Some(200.0), Some(1000.0), None];
+/// A request from the UI.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UiCommand {
+    /// A change to the simulation (damage, parameters, E_d reset).
+    Sim(Command),
+    /// Pause or resume.
+    TogglePause,
+    /// One step while paused.
+    Step,
+    /// Simulated seconds per wall second; `None` = as fast as possible.
+    SetSpeed(Option<f64>),
+    /// Restart the current scenario with this seed.
+    Reset(u64),
+    /// Load a built-in scenario.
+    Load(String),
+    /// Follow the robot with the camera, or not.
+    SetFollow(bool),
+    /// Which overlays the 3D view draws.
+    SetOverlays(Overlays),
+    /// Plot window in cycles (`None` = all the history).
+    SetWindow(Option<f64>),
+    /// Show or hide the plots panel.
+    ShowPlots(bool),
+    /// Show or hide the help overlay (keys and mouse).
+    ToggleHelp,
+    /// The 3D view's camera.
+    SetCamera(OrbitCamera),
+    /// The part under the mouse (highlighted), or none.
+    SetHover(Option<Part>),
+    /// A Ctrl+drag push starts (part, point grabbed, normal of the drag plane) or ends.
+    SetGrab(Option<(Part, glam::Vec3, glam::Vec3)>),
+    /// Save a PNG of the whole window (native: under `out/screenshots/`).
+    Screenshot,
+}
+
+/// The plots' three phase-difference lines (limbs 1–2, 1–3, 1–4; points of cycle and π), shared
+/// between the cache and the frame that draws them.
+pub type PhaseLines = std::rc::Rc<[Vec<[f64; 2]>; 3]>;
+
+/// The phase lines with the (window start, end, stride) they were computed for.
+type PhaseCache = ((f64, f64, usize), PhaseLines);
+
+/// The panels' own settings, which the window holds and the panels read (they change them only
+/// through [`UiCommand`]s), with the plots' phase-line cache.
+#[derive(Debug)]
+pub struct UiState {
+    /// Camera follows the centre of mass.
+    pub follow: bool,
+    /// Overlays of the 3D view.
+    pub overlays: Overlays,
+    /// Plot window in cycles (`None` = all the history).
+    pub window_cycles: Option<f64>,
+    /// The plots panel is shown.
+    pub show_plots: bool,
+    /// The help overlay is open.
+    pub show_help: bool,
+    /// The phase-difference lines last computed for the plots: (window start, end, stride) and
+    /// the three lines; reused until the window moves on by a hundredth of its length.
+    phase_cache: std::cell::RefCell<Option<PhaseCache>>,
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        Self {
+            follow: true,
+            overlays: Overlays::default(),
+            window_cycles: Some(200.0),
+            show_plots: true,
+            show_help: false,
+            phase_cache: Default::default(),
+        }
+    }
+}
+
+impl UiState {
+    /// The phase differences of limbs 1–2, 1–3, 1–4 (in π) over the history from cycle `start`
+    /// to `end`, every `stride`-th sample: the analytic signal of each limb's joint angle (rustfft),
+    /// cached while the window has moved less than 1 % of its length (at least 0.5 cycle), so a
+    /// frame does not redo four FFTs of up to 20 000 samples.
+    pub fn phase_lines(
+        &self,
+        lab: &Lab,
+        start: f64,
+        end: f64,
+        stride: usize,
+    ) -> std::rc::Rc<[Vec<[f64; 2]>; 3]> {
+        let span = if start.is_finite() { end - start } else { end };
+        let tolerance = (0.01 * span).max(0.5);
+        if let Some(((s0, e0, st0), lines)) = self.phase_cache.borrow().as_ref() {
+            let same_window =
+                (s0.is_infinite() && start.is_infinite()) || (end - start - (e0 - s0)).abs() < 1e-9;
+            if same_window && *st0 == stride && end >= *e0 && end - e0 < tolerance {
+                return lines.clone();
+            }
+        }
+        let samples: Vec<&Sample> = lab.history.iter().filter(|s| s.cycle >= start).collect();
+        let phases: Vec<Vec<f64>> = (0..4)
+            .map(|k| {
+                crate::analysis::phase::instantaneous_phase(
+                    &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        let lines: [Vec<[f64; 2]>; 3] = std::array::from_fn(|i| {
+            let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i + 1]);
+            samples
+                .iter()
+                .zip(d.iter())
+                .step_by(stride.max(1))
+                .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
+                .collect()
+        });
+        let lines = std::rc::Rc::new(lines);
+        *self.phase_cache.borrow_mut() = Some(((start, end, stride), lines.clone()));
+        lines
+    }
+}
 
 fn arm_colour(k: usize) -> egui::Color32 {
     let c = ARM_COLOURS[k % 4];
@@ -19,20 +143,20 @@ fn arm_colour(k: usize) -> egui::Color32 {
 }
 
 /// The control panel: clock, speed, scenario, controller parameters and toggles, damage.
-pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
+pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
     let mut out = Vec::new();
-    let w = &app.lab.world;
+    let w = &lab.world;
     let c = w.controller();
     ui.heading("chaoslab");
     ui.label(format!("t = {:.1} s, cycle {:.1}", w.time_s(), w.cycle()));
     ui.label(format!(
         "{:.0} fps, {:.0} steps/s, {:.1}× real time",
-        app.lab.driver.fps, app.lab.driver.steps_per_s, app.lab.driver.real_time_factor
+        lab.driver.fps, lab.driver.steps_per_s, lab.driver.real_time_factor
     ));
     ui.label(format!(
         "per frame: draw {:.1} ms, simulate {:.1} ms",
-        1e3 * app.lab.driver.draw_s,
-        1e3 * app.lab.driver.sim_s
+        1e3 * lab.driver.draw_s,
+        1e3 * lab.driver.sim_s
     ));
     ui.label(format!(
         "E {:.4} m/s  E_d {:.4}  μ {:.2e}  η {:.2}",
@@ -41,19 +165,19 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
         c.mu(),
         c.eta()
     ));
-    if let Some(b) = app.behaviour() {
+    if let Some(b) = lab.behaviour() {
         ui.label(format!(
             "behaviour (last {} cycles): {}",
-            crate::app::LABEL_WINDOW_CYCLES,
+            LABEL_WINDOW_CYCLES,
             b.label()
         ));
     }
-    if let Some(m) = &app.lab.message {
+    if let Some(m) = &lab.message {
         ui.colored_label(egui::Color32::LIGHT_RED, m);
     }
     ui.horizontal(|ui| {
         if ui
-            .button(if app.lab.driver.paused {
+            .button(if lab.driver.paused {
                 "Resume (Space)"
             } else {
                 "Pause (Space)"
@@ -63,7 +187,7 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             out.push(UiCommand::TogglePause);
         }
         if ui
-            .add_enabled(app.lab.driver.paused, egui::Button::new("Step (Right)"))
+            .add_enabled(lab.driver.paused, egui::Button::new("Step (Right)"))
             .clicked()
         {
             out.push(UiCommand::Step);
@@ -90,23 +214,20 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             ("10×", Some(10.0)),
             ("max", None),
         ] {
-            if ui
-                .selectable_label(app.lab.driver.speed == s, label)
-                .clicked()
-            {
+            if ui.selectable_label(lab.driver.speed == s, label).clicked() {
                 out.push(UiCommand::SetSpeed(s));
             }
         }
     });
-    let mut show = app.show_plots;
+    let mut show = state.show_plots;
     if ui.checkbox(&mut show, "plots").changed() {
         out.push(UiCommand::ShowPlots(show));
     }
-    let mut follow = app.follow;
+    let mut follow = state.follow;
     if ui.checkbox(&mut follow, "follow robot").changed() {
         out.push(UiCommand::SetFollow(follow));
     }
-    let mut o = app.overlays;
+    let mut o = state.overlays;
     let mut changed = false;
     ui.horizontal_wrapped(|ui| {
         changed |= ui.checkbox(&mut o.trail, "COM trail").changed();
@@ -131,11 +252,11 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     }
     ui.separator();
     egui::ComboBox::from_label("scenario")
-        .selected_text(app.scenario().name.clone())
+        .selected_text(lab.scenario().name.clone())
         .show_ui(ui, |ui| {
             for (name, _) in BUILTIN {
                 if ui
-                    .selectable_label(app.scenario().name == *name, *name)
+                    .selectable_label(lab.scenario().name == *name, *name)
                     .clicked()
                 {
                     out.push(UiCommand::Load(name.to_string()));
@@ -143,18 +264,18 @@ pub fn controls_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             }
         });
     ui.horizontal(|ui| {
-        ui.label(format!("seed {}", app.scenario().seed));
+        ui.label(format!("seed {}", lab.scenario().seed));
         if ui.button("reset").clicked() {
-            out.push(UiCommand::Reset(app.scenario().seed));
+            out.push(UiCommand::Reset(lab.scenario().seed));
         }
         if ui.button("new seed").clicked() {
-            out.push(UiCommand::Reset(app.scenario().seed.wrapping_add(1)));
+            out.push(UiCommand::Reset(lab.scenario().seed.wrapping_add(1)));
         }
     });
     ui.separator();
     ui.label("controller");
     let mut p = c.params().clone();
-    let mu_max = crate::sim::neural::bvp::mu_c_max(app.scenario().robot.form());
+    let mu_max = crate::sim::neural::bvp::mu_c_max(lab.scenario().robot.form());
     let mut changed = false;
     changed |= ui
         .add(egui::Slider::new(&mut p.mu_c, 0.0..=mu_max).text("μ_c"))
@@ -222,29 +343,28 @@ fn window_label(w: Option<f64>) -> String {
 /// The plots: E and E_d, μ and η, phase differences of limbs 1–2, 1–3, 1–4 (Hilbert), the joint
 /// angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of cycles, each
 /// damage marked. Returns the window the user picked, if changed.
-pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
+pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
     let mut out = Vec::new();
     ui.horizontal(|ui| {
         ui.label("plot window");
-        for w in crate::app::PLOT_WINDOWS {
+        for w in PLOT_WINDOWS {
             if ui
-                .selectable_label(app.window_cycles == w, window_label(w))
+                .selectable_label(state.window_cycles == w, window_label(w))
                 .clicked()
             {
                 out.push(UiCommand::SetWindow(w));
             }
         }
-        ui.label(format!("({} samples kept)", app.lab.history.len()));
+        ui.label(format!("({} samples kept)", lab.history.len()));
     });
-    let end = app.lab.history.back().map_or(0.0, |s| s.cycle);
-    let start = app.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
+    let end = lab.history.back().map_or(0.0, |s| s.cycle);
+    let start = state.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
     // Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be seen, and drawing
     // them is most of a frame's cost on a software rasteriser.
-    let in_window = app.lab.history.iter().filter(|s| s.cycle >= start).count();
+    let in_window = lab.history.iter().filter(|s| s.cycle >= start).count();
     let stride = in_window.div_ceil(MAX_PLOT_POINTS).max(1);
-    let pts = |f: &dyn Fn(&crate::app::Sample) -> f64| -> Vec<[f64; 2]> {
-        app.lab
-            .history
+    let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<[f64; 2]> {
+        lab.history
             .iter()
             .filter(|s| s.cycle >= start)
             .step_by(stride)
@@ -255,19 +375,14 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
     let spacing = ui.spacing().item_spacing.y;
     let height = ((ui.available_height() - spacing) / 2.0).floor().max(60.0);
     let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
-        for &m in &app.lab.damage_marks {
+        for &m in &lab.damage_marks {
             plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
         }
-        for &m in &app.lab.push_marks {
+        for &m in &lab.push_marks {
             plot_ui.vline(VLine::new("push", m).color(egui::Color32::from_rgb(255, 140, 25)));
         }
     };
-    let n_sensors = app
-        .lab
-        .world
-        .controller()
-        .n_osc()
-        .min(crate::app::MAX_SENSORS);
+    let n_sensors = lab.world.controller().n_osc().min(MAX_SENSORS);
     // Sensor i belongs to unit i / 2; units are spread evenly over the four limbs.
     let units_per_limb = (n_sensors / 2 / 4).max(1);
     let sensor_limb = |i: usize| (i / 2 / units_per_limb).min(3);
@@ -290,7 +405,7 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
             });
         // Phase differences from the analytic signal of each limb's angle over the window,
         // recomputed only when the window has moved on by a hundredth of its length.
-        let phase_lines = app.phase_lines(start, end, stride);
+        let phase_lines = state.phase_lines(lab, start, end, stride);
         Plot::new("phases")
             .height(height)
             .legend(Legend::default())
@@ -319,7 +434,7 @@ pub fn plots_ui(ui: &mut egui::Ui, app: &LabApp) -> Vec<UiCommand> {
                 marks(p);
             });
         // Lines of one limb's sensors share a name, so the legend has one entry per limb.
-        type Param = fn(&crate::app::Sample, usize) -> f64;
+        type Param = fn(&Sample, usize) -> f64;
         let params: [(&str, &str, Param); 2] = [
             ("sam_a", "A", |s, i| s.sam_a[i]),
             ("sam_b", "B", |s, i| s.sam_b[i]),

@@ -181,3 +181,28 @@ fn the_lab_layer_names_no_gui_and_reads_no_clock() {
         wrong.join("\n")
     );
 }
+
+#[test]
+fn the_panels_and_the_renderer_know_nothing_of_the_app() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root.join("ui"), &mut files);
+    rust_files(&root.join("render"), &mut files);
+    let mut wrong = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for word in ["crate::app", "LabApp", "crate::web", "crate::cli"] {
+                if code.contains(word) {
+                    wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "ui/render reach up into the app:\n{}",
+        wrong.join("\n")
+    );
+}

@@ -130,21 +130,24 @@ fn plot_window_and_overlays_are_selectable() {
     let Some(mut h) = harness("plot_window_and_overlays_are_selectable") else {
         return;
     };
-    assert_eq!(h.state().window_cycles, Some(200.0));
+    assert_eq!(h.state().ui_state.window_cycles, Some(200.0));
     h.get_by_label("50 cycles").click();
     h.run_steps(2);
-    assert_eq!(h.state().window_cycles, Some(50.0));
+    assert_eq!(h.state().ui_state.window_cycles, Some(50.0));
     h.get_by_label("all").click();
     h.run_steps(2);
-    assert_eq!(h.state().window_cycles, None);
-    assert!(!h.state().overlays.fluid_forces);
+    assert_eq!(h.state().ui_state.window_cycles, None);
+    assert!(!h.state().ui_state.overlays.fluid_forces);
     h.get_by_label("fluid forces").click();
     h.run_steps(2);
     assert!(
-        h.state().overlays.fluid_forces,
+        h.state().ui_state.overlays.fluid_forces,
         "the overlay switch reaches the app"
     );
-    assert!(h.state().overlays.trail, "other overlays unchanged");
+    assert!(
+        h.state().ui_state.overlays.trail,
+        "other overlays unchanged"
+    );
 }
 
 #[test]
@@ -168,7 +171,7 @@ fn right_drag_pans_the_camera_and_stops_following() {
     };
     let rect = h.state().view_rect.expect("the 3D view was drawn");
     let before = h.state().camera.target;
-    assert!(h.state().follow);
+    assert!(h.state().ui_state.follow);
     let start = rect.center();
     let end = start + egui::vec2(120.0, 40.0);
     let button = |pos, pressed| egui::Event::PointerButton {
@@ -189,7 +192,10 @@ fn right_drag_pans_the_camera_and_stops_following() {
     h.event(button(end, false));
     h.run_steps(2);
     let after = h.state().camera.target;
-    assert!(!h.state().follow, "panning stops following the robot");
+    assert!(
+        !h.state().ui_state.follow,
+        "panning stops following the robot"
+    );
     let moved = ((after[0] - before[0]).powi(2) + (after[1] - before[1]).powi(2)).sqrt();
     assert!(moved > 0.05, "the target moved {moved} m");
     assert_eq!(after[2], before[2], "panning stays in the ground plane");
@@ -225,7 +231,7 @@ fn shortcuts_work_from_the_start_and_after_a_button_took_focus() {
     assert!(h.query_by_label("Keys and mouse").is_none());
     h.key_press(egui::Key::F1);
     h.run_steps(2);
-    assert!(h.state().show_help);
+    assert!(h.state().ui_state.show_help);
     assert!(
         h.query_by_label("Keys and mouse").is_some(),
         "the overlay is drawn"
@@ -236,15 +242,15 @@ fn shortcuts_work_from_the_start_and_after_a_button_took_focus() {
     );
     h.key_press(egui::Key::Escape);
     h.run_steps(2);
-    assert!(!h.state().show_help);
+    assert!(!h.state().ui_state.show_help);
     // F toggles following, P the plots.
-    let follow = h.state().follow;
+    let follow = h.state().ui_state.follow;
     h.key_press(egui::Key::F);
     h.run_steps(1);
-    assert_eq!(h.state().follow, !follow);
+    assert_eq!(h.state().ui_state.follow, !follow);
     h.key_press(egui::Key::P);
     h.run_steps(1);
-    assert!(!h.state().show_plots);
+    assert!(!h.state().ui_state.show_plots);
 }
 
 #[test]
