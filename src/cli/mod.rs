@@ -18,6 +18,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::scenario::{builtin, Scenario, BUILTIN};
+use crate::sim::robot::spec::RobotSpec;
 
 /// chaoslab: watch a robot discover how to move.
 #[derive(Debug, Parser)]
@@ -107,13 +108,51 @@ pub fn load_scenario(
         let path = Path::new(spec);
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
-        Scenario::parse(&text, &path.display().to_string(), &overrides)?
+        if RobotSpec::looks_like_robot_file(&text) {
+            // A robot file alone runs in the built-in quadruped scenario (its controller form).
+            let robot = RobotSpec::parse(&text, &path.display().to_string())?;
+            let base = builtin("quadruped").context("the built-in quadruped scenario")?;
+            let mut s = Scenario::parse(base, &robot.name, &overrides)?;
+            s.description = robot.description.clone();
+            s.with_robot(robot)
+                .with_context(|| format!("robot file `{}`", path.display()))?
+        } else {
+            let s = Scenario::parse(&text, &path.display().to_string(), &overrides)?;
+            attach_robot_file(s, path)?
+        }
     };
     // Set after parsing: a seed is any u64, and TOML's integers stop at 2⁶³ − 1.
     if let Some(s) = seed {
         scenario.seed = s;
     }
     Ok(scenario)
+}
+
+/// Reads and attaches the robot file a scenario file names (`robot_file`, relative to the
+/// scenario file's folder), unless it named a built-in robot (attached by the parser).
+fn attach_robot_file(s: Scenario, scenario_path: &Path) -> Result<Scenario> {
+    let Some(file) = s.robot_file.clone().filter(|_| s.robot_spec.is_none()) else {
+        return Ok(s);
+    };
+    let path = scenario_path
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(&file);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "robot_file `{file}` (from `{}`): cannot read `{}`",
+            scenario_path.display(),
+            path.display()
+        )
+    })?;
+    let robot = RobotSpec::parse(&text, &path.display().to_string())?;
+    s.with_robot(robot).with_context(|| {
+        format!(
+            "scenario `{}` with robot file `{}`",
+            scenario_path.display(),
+            path.display()
+        )
+    })
 }
 
 /// The most worker threads `--jobs` may ask for.

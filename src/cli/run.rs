@@ -152,8 +152,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let csv_path = staging.join("series.csv");
     let cannot_write = || format!("cannot write `{}`", csv_path.display());
     let mut csv = BufWriter::new(File::create(&csv_path).with_context(cannot_write)?);
-    header(&mut csv, scenario.robot.n_units()).with_context(cannot_write)?;
     let mut world = World::new(&scenario);
+    header(&mut csv, world.body().n_units()).with_context(cannot_write)?;
     let every = ((1.0 / args.csv_hz) / DT_S).round().max(1.0) as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()

@@ -53,6 +53,14 @@ pub enum Damage {
         /// New length as a fraction of the full length, in (0, 1].
         fraction: f64,
     },
+    /// A robot from a file: put its damage handle `handle` (1-based, in the file's order) in
+    /// place (`active = true`) or undo it.
+    Handle {
+        /// Handle number, 1 to the file's count.
+        handle: usize,
+        /// In place (true) or undone (false).
+        active: bool,
+    },
 }
 
 /// A damage at a given cycle (0 = at the start).
@@ -85,6 +93,14 @@ pub struct Scenario {
     pub swimmer: SwimmerParams,
     /// Quadruped body (used when `robot = "quadruped"`).
     pub quadruped: QuadrupedParams,
+    /// A robot file (`assets/robots/*.toml`) whose body replaces the built-in one; the controller
+    /// keeps `robot`'s form (`quadruped`). A path relative to the scenario file's folder, read
+    /// by the caller (parsing stays pure) and attached with [`Scenario::with_robot`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_file: Option<String>,
+    /// The robot file's contents, once attached.
+    #[serde(skip)]
+    pub robot_spec: Option<Box<crate::sim::robot::spec::RobotSpec>>,
     /// Timed damage, sorted by cycle on load.
     pub events: Vec<DamageEvent>,
 }
@@ -128,6 +144,20 @@ pub enum ScenarioError {
     },
 }
 
+/// The built-in robot files (`assets/robots/`), by name: a scenario's `robot_file` may name one.
+pub const BUILTIN_ROBOTS: &[(&str, &str)] = &[(
+    "quadruped",
+    include_str!("../../assets/robots/quadruped.toml"),
+)];
+
+/// A built-in robot file's text by name.
+pub fn builtin_robot(name: &str) -> Option<&'static str> {
+    BUILTIN_ROBOTS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+}
+
 /// The scenarios shipped in `assets/`, built into the binary (so the web build has them too).
 pub const BUILTIN: &[(&str, &str)] = &[
     ("swimmer", include_str!("../../assets/swimmer.toml")),
@@ -143,6 +173,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "quadruped-no-sam",
         include_str!("../../assets/quadruped-no-sam.toml"),
+    ),
+    (
+        "quadruped-file",
+        include_str!("../../assets/quadruped-file.toml"),
     ),
 ];
 
@@ -181,8 +215,22 @@ impl Scenario {
             },
             swimmer: SwimmerParams::default(),
             quadruped: QuadrupedParams::default(),
+            robot_file: None,
+            robot_spec: None,
             events: Vec::new(),
         }
+    }
+
+    /// Attaches a robot file's contents (its body replaces the built-in one) and checks the
+    /// scenario again with it: the robot must be `quadruped` (the controller form of every file
+    /// robot's motor units) and damage events must name the file's handles.
+    pub fn with_robot(
+        mut self,
+        spec: crate::sim::robot::spec::RobotSpec,
+    ) -> Result<Self, ConfigError> {
+        self.robot_spec = Some(Box::new(spec));
+        self.validate()?;
+        Ok(self)
     }
 
     /// Parses scenario TOML `text` from `source_name`, applies `overrides` (`key=value`, the value
@@ -279,6 +327,24 @@ impl Scenario {
             source_name: source_name.to_string(),
             error,
         })?;
+        // A built-in robot file is attached here (its text is part of the program); a path is
+        // the caller's to read and attach with `with_robot`.
+        if let Some(text) = scenario.robot_file.as_deref().and_then(builtin_robot) {
+            let name = scenario.robot_file.clone().unwrap_or_default();
+            let spec = crate::sim::robot::spec::RobotSpec::parse(text, &name).map_err(|e| {
+                ScenarioError::Field {
+                    source_name: source_name.to_string(),
+                    field: "robot_file".into(),
+                    message: e.to_string(),
+                }
+            })?;
+            scenario = scenario
+                .with_robot(spec)
+                .map_err(|error| ScenarioError::Range {
+                    source_name: source_name.to_string(),
+                    error,
+                })?;
+        }
         Ok(scenario)
     }
 
@@ -327,6 +393,12 @@ impl Scenario {
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
         let robot = self.robot.name();
+        if self.robot_spec.is_some() && self.robot != RobotKind::Quadruped {
+            return Err(ConfigError::Invalid {
+                field: "robot".into(),
+                message: "a robot file's motor units use the quadruped's controller form: set robot = \"quadruped\"".into(),
+            });
+        }
         for (i, ev) in self.events.iter().enumerate() {
             let f = format!("events[{i}]");
             range(
@@ -360,6 +432,38 @@ impl Scenario {
                     "`{kind}` applies to the {for_robot}, but this scenario's robot is the {robot}"
                 ),
             };
+            if let Damage::Handle { handle, .. } = ev.damage {
+                match &self.robot_spec {
+                    Some(spec) => range(
+                        &format!("{f}.damage.handle"),
+                        handle as f64,
+                        (1..=spec.damages.len()).contains(&handle),
+                        &format!(
+                            "handle 1–{} (`{}`'s damage handles)",
+                            spec.damages.len(),
+                            spec.name
+                        ),
+                    )?,
+                    // Checked once the robot file is attached.
+                    None if self.robot_file.is_some() => {}
+                    None => {
+                        return Err(ConfigError::Invalid {
+                            field: format!("{f}.damage.kind"),
+                            message: "`handle` applies to robots from files (`robot_file`)".into(),
+                        })
+                    }
+                }
+                continue;
+            }
+            if self.robot_spec.is_some() || self.robot_file.is_some() {
+                return Err(ConfigError::Invalid {
+                    field: format!("{f}.damage.kind"),
+                    message: format!(
+                        "a robot from a file is damaged through its handles (kind = \"handle\"), not `{}`",
+                        damage_kind(&ev.damage)
+                    ),
+                });
+            }
             match (self.robot, ev.damage) {
                 (RobotKind::Swimmer, Damage::ShortenFin { arm, fraction }) => {
                     fraction_ok(fraction)?;
@@ -404,6 +508,7 @@ fn damage_kind(d: &Damage) -> &'static str {
         Damage::DisableJoint { .. } => "disable_joint",
         Damage::EnableJoint { .. } => "enable_joint",
         Damage::ShortenLowerLeg { .. } => "shorten_lower_leg",
+        Damage::Handle { .. } => "handle",
     }
 }
 

@@ -115,7 +115,7 @@ impl World {
     pub fn new(scenario: &Scenario) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
         let body = Body::new(scenario);
-        let n_units = scenario.robot.n_units();
+        let n_units = body.n_units();
         let controller = Controller::new(
             &scenario.controller,
             scenario.robot.form(),

@@ -323,7 +323,7 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
             ui.colored_label(arm_colour(limb), body.limb_name(limb));
             for t in toggles.iter().filter(|t| t.limb == limb) {
                 let mut damaged = t.damaged;
-                if ui.checkbox(&mut damaged, t.label).changed() {
+                if ui.checkbox(&mut damaged, t.label.as_str()).changed() {
                     let d = if damaged { t.damage } else { t.repair };
                     out.push(UiCommand::Sim(Command::Damage(d)));
                 }

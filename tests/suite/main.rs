@@ -17,6 +17,7 @@ mod overlays;
 mod physics;
 mod quadruped;
 mod render;
+mod robots;
 mod shaders;
 mod signs;
 mod soak;

@@ -3,8 +3,10 @@
 //! A [`Body`] hides which robot it is from the world step: it reports joint states, centre of
 //! mass and scene shapes, takes one torque per motor unit, and steps its own rapier world.
 
+pub mod articulated;
 pub mod planar;
 pub mod quadruped;
+pub mod spec;
 pub mod swimmer;
 
 use serde::{Deserialize, Serialize};
@@ -19,12 +21,12 @@ use swimmer::N_ARMS;
 
 /// One switch of a body's damage panel (and of a click in the view): which limb it belongs to,
 /// its label, whether the damage is in place now, and the commands that make and undo it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DamageToggle {
     /// The limb (0-based), see [`Body::limb_name`].
     pub limb: usize,
     /// The switch's label, e.g. `fin 10 %`.
-    pub label: &'static str,
+    pub label: String,
     /// Whether the damage is in place now.
     pub damaged: bool,
     /// The damage.
@@ -99,11 +101,16 @@ pub enum Body {
     Swimmer(swimmer::Swimmer),
     /// The quadruped.
     Quadruped(quadruped::Quadruped),
+    /// A robot from a file.
+    Articulated(Box<articulated::Articulated>),
 }
 
 impl Body {
     /// Builds the body a scenario names, at rest.
     pub fn new(scenario: &Scenario) -> Self {
+        if let Some(spec) = &scenario.robot_spec {
+            return Body::Articulated(Box::new(articulated::Articulated::new(spec)));
+        }
         match scenario.robot {
             RobotKind::Swimmer => Body::Swimmer(swimmer::Swimmer::new(&scenario.swimmer)),
             RobotKind::Quadruped => Body::Quadruped(quadruped::Quadruped::new(&scenario.quadruped)),
@@ -193,6 +200,41 @@ impl Body {
                 torques_nm.copy_from_slice(&torques);
                 quad.apply_loads(&torques);
             }
+            Body::Articulated(a) => {
+                // The quadruped's rules for every motor unit: the muscle-stretch sensor of
+                // eq. A.13 and the file's muscle constants.
+                let muscle = a.spec().muscle;
+                let phi = muscle.phi_rad();
+                let joints: Vec<(f64, f64)> = (0..a.n_units()).map(|j| a.joint(j)).collect();
+                for (j, &(th, thd)) in joints.iter().enumerate() {
+                    let out = muscle.torque(
+                        controller.x_out(2 * j),
+                        controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
+                    sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
+                }
+                let (_, v) = a.com();
+                controller.step(
+                    DT_S,
+                    &ControllerInputs {
+                        sensors: &*sensors,
+                        velocity_mps: v,
+                    },
+                );
+                for (j, &(th, thd)) in joints.iter().enumerate() {
+                    let out = muscle.torque(
+                        controller.x_out(2 * j),
+                        controller.x_out(2 * j + 1),
+                        th,
+                        thd,
+                    );
+                    torques_nm[j] = if a.muscles_on(j) { out.torque_nm } else { 0.0 };
+                }
+                a.apply_loads(torques_nm);
+            }
         }
     }
 
@@ -213,6 +255,9 @@ impl Body {
             }
             (Body::Quadruped(q), Damage::ShortenLowerLeg { leg, fraction }) => {
                 q.set_lower_fraction(leg - 1, fraction)
+            }
+            (Body::Articulated(a), Damage::Handle { handle, active }) if handle >= 1 => {
+                a.set_handle(handle - 1, active)
             }
             // Validation refuses damage that does not fit the robot; a UI command of the
             // wrong kind does nothing.
@@ -238,6 +283,30 @@ impl Body {
                     h.update(q.lower_fraction(l).to_bits().to_le_bytes());
                 }
             }
+            Body::Articulated(a) => {
+                let (flags, scales) = a.damage_words();
+                h.update(&flags);
+                for f in scales {
+                    h.update(f.to_bits().to_le_bytes());
+                }
+            }
+        }
+    }
+
+    /// Number of motor units (one BVP pair and one muscle pair each).
+    pub fn n_units(&self) -> usize {
+        match self {
+            Body::Swimmer(_) => swimmer::N_ARMS,
+            Body::Quadruped(_) => quadruped::N_JOINTS,
+            Body::Articulated(a) => a.n_units(),
+        }
+    }
+
+    /// The robot file's body, if it is one.
+    pub fn as_articulated(&self) -> Option<&articulated::Articulated> {
+        match self {
+            Body::Articulated(a) => Some(a),
+            _ => None,
         }
     }
 
@@ -258,6 +327,7 @@ impl Body {
         match self {
             Body::Swimmer(_) => swimmer::N_ARMS,
             Body::Quadruped(_) => quadruped::N_LEGS,
+            Body::Articulated(a) => a.spec().limb_count(),
         }
     }
 
@@ -266,6 +336,7 @@ impl Body {
         match self {
             Body::Swimmer(_) => format!("arm {}", k + 1),
             Body::Quadruped(_) => format!("leg {}", k + 1),
+            Body::Articulated(_) => format!("limb {}", k + 1),
         }
     }
 
@@ -278,14 +349,14 @@ impl Body {
                     let arm = k + 1;
                     out.push(DamageToggle {
                         limb: k,
-                        label: "fin 10 %",
+                        label: "fin 10 %".into(),
                         damaged: s.fin_fraction(k) < 1.0,
                         damage: Damage::ShortenFin { arm, fraction: 0.1 },
                         repair: Damage::ShortenFin { arm, fraction: 1.0 },
                     });
                     out.push(DamageToggle {
                         limb: k,
-                        label: "removed",
+                        label: "removed".into(),
                         damaged: !s.has_arm(k),
                         damage: Damage::RemoveArm { arm },
                         repair: Damage::RestoreArm { arm },
@@ -297,7 +368,7 @@ impl Body {
                     let leg = k + 1;
                     out.push(DamageToggle {
                         limb: k,
-                        label: "short",
+                        label: "short".into(),
                         damaged: q.lower_fraction(k) < 1.0,
                         damage: Damage::ShortenLowerLeg { leg, fraction: 0.5 },
                         repair: Damage::ShortenLowerLeg { leg, fraction: 1.0 },
@@ -305,12 +376,30 @@ impl Body {
                     for (j, label) in [(2 * k, "hip off"), (2 * k + 1, "knee off")] {
                         out.push(DamageToggle {
                             limb: k,
-                            label,
+                            label: label.into(),
                             damaged: !q.muscles_on(j),
                             damage: Damage::DisableJoint { joint: j + 1 },
                             repair: Damage::EnableJoint { joint: j + 1 },
                         });
                     }
+                }
+            }
+            Body::Articulated(a) => {
+                for (i, d) in a.spec().damages.iter().enumerate() {
+                    let handle = i + 1;
+                    out.push(DamageToggle {
+                        limb: a.handle_limb(i).unwrap_or(0),
+                        label: d.label().to_string(),
+                        damaged: a.handle_active(i),
+                        damage: Damage::Handle {
+                            handle,
+                            active: true,
+                        },
+                        repair: Damage::Handle {
+                            handle,
+                            active: false,
+                        },
+                    });
                 }
             }
         }
@@ -333,6 +422,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.joint(k),
             Body::Quadruped(q) => q.joint(k),
+            Body::Articulated(a) => a.joint(k),
         }
     }
     /// Motor unit `k`'s joint range ±range (rad) and how far beyond it the solver may let the
@@ -364,6 +454,8 @@ impl Body {
                 let stiff = p.soft_limit_stiffness_nm_per_rad;
                 (p.joint_limit_mode, range, stiff, p.muscle.alpha_nm)
             }
+            // A file's joints stop hard at their ranges.
+            Body::Articulated(a) => return Some((a.range_rad(k), 0.25)),
         };
         match mode {
             swimmer::JointLimitMode::Hard => Some((range, 0.25)),
@@ -380,6 +472,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.com(),
             Body::Quadruped(q) => q.com(),
+            Body::Articulated(a) => a.com(),
         }
     }
     /// Heading (rad).
@@ -387,6 +480,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.heading_rad(),
             Body::Quadruped(q) => q.heading_rad(),
+            Body::Articulated(a) => a.heading_rad(),
         }
     }
     /// The length used for "body lengths per cycle" (m).
@@ -397,6 +491,7 @@ impl Body {
                 p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m)
             }
             Body::Quadruped(q) => q.body_length_m(),
+            Body::Articulated(a) => a.spec().body_length_m,
         }
     }
     /// Body poses and shapes for a renderer.
@@ -404,6 +499,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.scene_bodies(out),
             Body::Quadruped(q) => q.scene_bodies(out),
+            Body::Articulated(a) => a.scene_bodies(out),
         }
     }
     /// Fluid forces and muscle torques for overlays, given the last step's muscle torques.
@@ -411,6 +507,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.loads(torques_nm, out),
             Body::Quadruped(q) => q.loads(torques_nm, out),
+            Body::Articulated(a) => a.loads(torques_nm, out),
         }
     }
     /// Every body's pose and velocity, fixed order.
@@ -418,6 +515,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.state_words(out),
             Body::Quadruped(q) => q.state_words(out),
+            Body::Articulated(a) => a.state_words(out),
         }
     }
     /// The first non-finite body variable.
@@ -425,6 +523,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.first_non_finite(),
             Body::Quadruped(q) => q.first_non_finite(),
+            Body::Articulated(a) => a.first_non_finite(),
         }
     }
     /// One rapier step.
@@ -432,6 +531,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.step_physics(),
             Body::Quadruped(q) => q.step_physics(),
+            Body::Articulated(a) => a.step_physics(),
         }
     }
     /// The rapier world holding the bodies (the reduced swimmer's mirror included: loads put on
@@ -440,6 +540,7 @@ impl Body {
         match self {
             Body::Swimmer(s) => &mut s.physics,
             Body::Quadruped(q) => &mut q.physics,
+            Body::Articulated(a) => &mut a.physics,
         }
     }
     /// The rapier body of `part`, if the robot has it.
@@ -450,20 +551,21 @@ impl Body {
         match self {
             Body::Swimmer(s) => s.part_handle(part),
             Body::Quadruped(q) => q.part_handle(part),
+            Body::Articulated(a) => a.part_handle(part),
         }
     }
     /// The swimmer, if it is one.
     pub fn as_swimmer(&self) -> Option<&swimmer::Swimmer> {
         match self {
             Body::Swimmer(s) => Some(s),
-            Body::Quadruped(_) => None,
+            Body::Quadruped(_) | Body::Articulated(_) => None,
         }
     }
     /// The quadruped, if it is one.
     pub fn as_quadruped(&self) -> Option<&quadruped::Quadruped> {
         match self {
             Body::Quadruped(q) => Some(q),
-            Body::Swimmer(_) => None,
+            Body::Swimmer(_) | Body::Articulated(_) => None,
         }
     }
 }

@@ -1,0 +1,418 @@
+//! Robot files: a robot as data (`assets/robots/*.toml`). A file lists links (shape, size, mass,
+//! parent, the joint that carries it: anchor, rotation, axis, range, whether a motor unit drives
+//! it), the environment, the muscle constants and named damage handles; [`RobotSpec::parse`]
+//! checks it and names the field of any mistake. [`super::articulated::Articulated`] compiles a
+//! spec into rapier once (the constant model); the world holds the changing state. Every
+//! motor joint gets a motor unit by the quadruped's rules: a BVP pair (the quadruped form), an
+//! Ekeberg muscle with the file's constants, and the muscle-stretch sensor of eq. A.13.
+//!
+//! Supported now: ground robots (gravity, friction, a half-space floor). The swimmer's fluid
+//! and its reduced planar engine are not yet expressible as a file.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::sim::muscle::MuscleParams;
+
+/// A robot file that cannot be used.
+#[derive(Debug, Error, PartialEq)]
+pub enum RobotError {
+    /// Not valid TOML, an unknown key or a wrong type.
+    #[error("{source_name}: {message}")]
+    Syntax {
+        /// File name.
+        source_name: String,
+        /// The parser's message (line and field included).
+        message: String,
+    },
+    /// A value that does not make a robot.
+    #[error("{source_name}: `{field}`: {message}")]
+    Invalid {
+        /// File name.
+        source_name: String,
+        /// The field, e.g. `link[3].joint.axis`.
+        field: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+}
+
+/// Where the robot lives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Environment {
+    /// A flat floor (the half-space z ≤ 0) with Coulomb friction, gravity along −z.
+    Ground {
+        /// Gravity (m/s²).
+        #[serde(default = "default_gravity")]
+        gravity_m_s2: f64,
+        /// Friction coefficient of the robot's links on the floor.
+        #[serde(default = "default_friction")]
+        friction: f64,
+        /// rapier solver iterations per step (the quadruped's converged 2 by default).
+        #[serde(default = "default_iterations")]
+        solver_iterations: usize,
+    },
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_friction() -> f64 {
+    1.0
+}
+fn default_iterations() -> usize {
+    2
+}
+
+/// A link's collision and drawing shape, in the link's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A capsule along local x: a cylinder of half length `half_height_m` with hemispherical
+    /// caps of `radius_m`, centred at `offset_m`.
+    Capsule {
+        /// Half length of the cylinder (m).
+        half_height_m: f64,
+        /// Radius (m).
+        radius_m: f64,
+        /// Centre in the link's frame (m).
+        #[serde(default)]
+        offset_m: [f64; 3],
+    },
+    /// A box of half extents `half_extents_m`, centred at `offset_m`.
+    Box {
+        /// Half extents along local x, y, z (m).
+        half_extents_m: [f64; 3],
+        /// Centre in the link's frame (m).
+        #[serde(default)]
+        offset_m: [f64; 3],
+    },
+}
+
+/// The revolute joint that carries a link on its parent.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// The joint's position in the parent's frame (m); the link's frame starts there.
+    pub anchor_m: [f64; 3],
+    /// The link's frame relative to the parent's at zero angle: roll, pitch, yaw about x, y, z
+    /// (rad), applied as R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    #[serde(default)]
+    pub rpy_rad: [f64; 3],
+    /// The joint axis in the link's frame; a positive angle and a positive muscle torque turn
+    /// the link about it (right-hand rule).
+    pub axis: [f64; 3],
+    /// The range ±this (rad), a hard stop.
+    pub range_rad: f64,
+    /// Whether a motor unit (two oscillators, a muscle pair, their sensors) drives the joint.
+    #[serde(default = "yes")]
+    pub motor: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// One rigid link.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Unique name.
+    pub name: String,
+    /// The parent link's name; none for the one root (the torso), which comes first.
+    #[serde(default)]
+    pub parent: Option<String>,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Shape.
+    pub shape: ShapeSpec,
+    /// Limb number (1, 2, …: the plots' limbs and the damage panel's rows); none for the torso.
+    #[serde(default)]
+    pub limb: Option<usize>,
+    /// The joint to the parent (every link but the root has one).
+    #[serde(default)]
+    pub joint: Option<JointSpec>,
+}
+
+/// A named damage handle (a switch in the damage panel, a scenario event) and what it does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DamageSpec {
+    /// Scale a link's length along its x (and its mass) by `fraction` (0 < fraction ≤ 1).
+    ScaleLink {
+        /// The switch's label, e.g. `short`.
+        label: String,
+        /// The link's name.
+        link: String,
+        /// Length and mass fraction while damaged.
+        fraction: f64,
+    },
+    /// Switch off both muscles of the joint that carries `link`.
+    DisableJoint {
+        /// The switch's label, e.g. `knee off`.
+        label: String,
+        /// The link whose joint loses its muscles.
+        link: String,
+    },
+}
+
+impl DamageSpec {
+    /// The switch's label.
+    pub fn label(&self) -> &str {
+        match self {
+            DamageSpec::ScaleLink { label, .. } | DamageSpec::DisableJoint { label, .. } => label,
+        }
+    }
+
+    /// The link it acts on.
+    pub fn link(&self) -> &str {
+        match self {
+            DamageSpec::ScaleLink { link, .. } | DamageSpec::DisableJoint { link, .. } => link,
+        }
+    }
+}
+
+/// A robot file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Its name.
+    pub name: String,
+    /// One line for people.
+    #[serde(default)]
+    pub description: String,
+    /// The length "body lengths per cycle" divides by (m).
+    pub body_length_m: f64,
+    /// Where it lives.
+    pub environment: Environment,
+    /// Muscle constants of every motor unit (default: the quadruped's, Table 2).
+    #[serde(default = "MuscleParams::quadruped")]
+    pub muscle: MuscleParams,
+    /// The links, the root first, each after its parent.
+    #[serde(rename = "link")]
+    pub links: Vec<LinkSpec>,
+    /// Damage handles, in the order the panel lists them.
+    #[serde(default, rename = "damage")]
+    pub damages: Vec<DamageSpec>,
+}
+
+/// The most links a robot file may have.
+pub const MAX_LINKS: usize = 64;
+
+impl RobotSpec {
+    /// Parses and checks a robot file's text (`source_name` names it in errors).
+    pub fn parse(text: &str, source_name: &str) -> Result<Self, RobotError> {
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| RobotError::Syntax {
+                source_name: source_name.to_string(),
+                message: format!("not valid TOML: {}", e.to_string().trim()),
+            })?;
+        let spec: RobotSpec =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                RobotError::Syntax {
+                    source_name: source_name.to_string(),
+                    message: format!("field `{}`: {}", e.path(), e.inner().message()),
+                }
+            })?;
+        spec.validate(source_name)?;
+        Ok(spec)
+    }
+
+    /// Whether a TOML text is a robot file rather than a scenario (it has `[[link]]` tables).
+    pub fn looks_like_robot_file(text: &str) -> bool {
+        text.lines().any(|l| l.trim() == "[[link]]")
+    }
+
+    /// Indices of the links whose joints carry motor units, in unit order.
+    pub fn motor_links(&self) -> Vec<usize> {
+        self.links
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.joint.is_some_and(|j| j.motor))
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// The index of a link by name.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Number of limbs (the largest limb number).
+    pub fn limb_count(&self) -> usize {
+        self.links.iter().filter_map(|l| l.limb).max().unwrap_or(0)
+    }
+
+    fn validate(&self, source_name: &str) -> Result<(), RobotError> {
+        let bad = |field: String, message: String| RobotError::Invalid {
+            source_name: source_name.to_string(),
+            field,
+            message,
+        };
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.body_length_m) {
+            return Err(bad("body_length_m".into(), "must be a length > 0 m".into()));
+        }
+        let Environment::Ground {
+            gravity_m_s2,
+            friction,
+            solver_iterations,
+        } = self.environment;
+        if !(gravity_m_s2.is_finite() && (0.0..=100.0).contains(&gravity_m_s2)) {
+            return Err(bad(
+                "environment.gravity_m_s2".into(),
+                "allowed 0 ≤ value ≤ 100 m/s²".into(),
+            ));
+        }
+        if !(friction.is_finite() && (0.0..=10.0).contains(&friction)) {
+            return Err(bad(
+                "environment.friction".into(),
+                "allowed 0 ≤ value ≤ 10".into(),
+            ));
+        }
+        if !(1..=64).contains(&solver_iterations) {
+            return Err(bad(
+                "environment.solver_iterations".into(),
+                "allowed 1 ≤ value ≤ 64".into(),
+            ));
+        }
+        if self.links.is_empty() || self.links.len() > MAX_LINKS {
+            return Err(bad(
+                "link".into(),
+                format!(
+                    "a robot needs 1 to {MAX_LINKS} links, this has {}",
+                    self.links.len()
+                ),
+            ));
+        }
+        for (i, l) in self.links.iter().enumerate() {
+            let f = |what: &str| format!("link[{}].{what}", i + 1);
+            let bad = |field: String, message: String| {
+                bad(field, format!("{message} (link `{}`)", l.name))
+            };
+            if l.name.trim().is_empty() || self.links[..i].iter().any(|o| o.name == l.name) {
+                return Err(bad(f("name"), "names must be non-empty and unique".into()));
+            }
+            if !pos(l.mass_kg) {
+                return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
+            }
+            let sizes_ok = match l.shape {
+                ShapeSpec::Capsule {
+                    half_height_m,
+                    radius_m,
+                    offset_m,
+                } => {
+                    half_height_m.is_finite()
+                        && half_height_m >= 0.0
+                        && pos(radius_m)
+                        && offset_m.iter().all(|v| v.is_finite())
+                }
+                ShapeSpec::Box {
+                    half_extents_m,
+                    offset_m,
+                } => {
+                    half_extents_m.iter().all(|&v| pos(v)) && offset_m.iter().all(|v| v.is_finite())
+                }
+            };
+            if !sizes_ok {
+                return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
+            }
+            if let Some(k) = l.limb {
+                if k == 0 {
+                    return Err(bad(f("limb"), "limbs are numbered from 1".into()));
+                }
+            }
+            match (i, &l.parent, &l.joint) {
+                (0, None, None) => {}
+                (0, _, _) => {
+                    return Err(bad(
+                        f("parent"),
+                        "the first link is the root: no parent, no joint".into(),
+                    ))
+                }
+                (_, None, _) => {
+                    return Err(bad(
+                        f("parent"),
+                        "only the first link is a root: name this link's parent".into(),
+                    ))
+                }
+                (_, Some(_), None) => {
+                    return Err(bad(
+                        f("joint"),
+                        "a link with a parent needs its joint".into(),
+                    ))
+                }
+                (_, Some(p), Some(j)) => {
+                    if !self.links[..i].iter().any(|o| &o.name == p) {
+                        return Err(bad(
+                            f("parent"),
+                            format!("`{p}` is not a link listed before this one"),
+                        ));
+                    }
+                    let norm = j.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if !(norm.is_finite() && (norm - 1.0).abs() < 1e-6) {
+                        return Err(bad(f("joint.axis"), "must be a unit vector".into()));
+                    }
+                    if !(j.range_rad.is_finite()
+                        && j.range_rad > 0.0
+                        && j.range_rad < std::f64::consts::PI)
+                    {
+                        return Err(bad(f("joint.range_rad"), "allowed 0 < value < π".into()));
+                    }
+                    if !j
+                        .anchor_m
+                        .iter()
+                        .chain(j.rpy_rad.iter())
+                        .all(|v| v.is_finite())
+                    {
+                        return Err(bad(f("joint"), "anchor and rotation must be finite".into()));
+                    }
+                }
+            }
+        }
+        if self.motor_links().is_empty() {
+            return Err(bad(
+                "link".into(),
+                "no joint has a motor unit (`motor = true`)".into(),
+            ));
+        }
+        let limbs = self.limb_count();
+        for k in 1..=limbs {
+            if !self.links.iter().any(|l| l.limb == Some(k)) {
+                return Err(bad(
+                    "link.limb".into(),
+                    format!("limbs are numbered 1 to {limbs} without gaps: no link has limb {k}"),
+                ));
+            }
+        }
+        for (i, d) in self.damages.iter().enumerate() {
+            let f = |what: &str| format!("damage[{}].{what}", i + 1);
+            if let DamageSpec::ScaleLink { fraction, .. } = d {
+                if !(fraction.is_finite() && *fraction > 0.0 && *fraction <= 1.0) {
+                    return Err(bad(f("fraction"), "allowed 0 < value ≤ 1".into()));
+                }
+            }
+            let link = d.link();
+            let Some(at) = self.link_index(link) else {
+                return Err(bad(f("link"), format!("no link is named `{link}`")));
+            };
+            if matches!(d, DamageSpec::DisableJoint { .. })
+                && !self.links[at].joint.is_some_and(|j| j.motor)
+            {
+                return Err(bad(
+                    f("link"),
+                    format!("`{link}`'s joint has no motor unit to disable"),
+                ));
+            }
+            if self.links[at].limb.is_none() {
+                return Err(bad(
+                    f("link"),
+                    format!("`{link}` belongs to no limb (give it `limb`)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,172 @@
+//! Robot files: the quadruped's file (`assets/robots/quadruped.toml`) compiles, through the
+//! generic articulated body, into the built-in quadruped — the same bodies at the same poses
+//! and masses, the same joints (angles agree while both run the same controller) — its handles
+//! damage it, +1 Nm raises every joint angle, it stands, and it moves under the chaotic search;
+//! malformed files are refused with the field named.
+
+use chaoslab::sim::robot::spec::{RobotError, RobotSpec};
+use chaoslab::sim::world::Command;
+use chaoslab::{Scenario, World};
+
+fn scenario(name: &str) -> Scenario {
+    let text = chaoslab::scenario::builtin(name).expect("built-in");
+    Scenario::parse(text, name, &[]).expect("valid")
+}
+
+fn words(w: &World) -> Vec<f32> {
+    let mut v = Vec::new();
+    w.body().state_words(&mut v);
+    v
+}
+
+#[test]
+fn the_quadruped_file_builds_the_built_in_quadruped() {
+    let (mut file, mut built_in) = (
+        World::new(&scenario("quadruped-file")),
+        World::new(&scenario("quadruped")),
+    );
+    assert!(
+        file.body().as_articulated().is_some(),
+        "the file robot is the generic body"
+    );
+    assert_eq!(file.body().n_units(), 8);
+    // At rest: every body's pose, to rounding (the file's anchors are decimal numbers, the
+    // built-in model computes them from trigonometry).
+    let (a, b) = (words(&file), words(&built_in));
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-6, "initial poses differ by {worst}");
+    // The same controller seed: joint angles stay together over 400 steps (1 s).
+    let mut worst_angle: f64 = 0.0;
+    for _ in 0..400 {
+        file.step().expect("finite");
+        built_in.step().expect("finite");
+        for k in 0..8 {
+            worst_angle =
+                worst_angle.max((file.body().joint(k).0 - built_in.body().joint(k).0).abs());
+        }
+    }
+    assert!(
+        worst_angle < 1e-3,
+        "joint angles differ by {worst_angle} rad after 1 s"
+    );
+    println!("largest joint-angle difference over 400 steps: {worst_angle:e} rad");
+}
+
+/// The built-in quadruped file with `gravity_m_s2` replaced.
+fn quadruped_spec(gravity: &str) -> RobotSpec {
+    let text = chaoslab::scenario::builtin_robot("quadruped").expect("built-in robot");
+    let text = text.replace("gravity_m_s2 = 9.81", &format!("gravity_m_s2 = {gravity}"));
+    RobotSpec::parse(&text, "quadruped.toml").expect("valid")
+}
+
+#[test]
+fn a_positive_torque_raises_every_joint_angle_of_the_file_robot() {
+    let spec = quadruped_spec("0.0");
+    for k in 0..8 {
+        let mut body = chaoslab::sim::robot::articulated::Articulated::new(&spec);
+        let mut torques = vec![0.0; 8];
+        torques[k] = 1.0;
+        for _ in 0..40 {
+            body.apply_loads(&torques);
+            body.step_physics();
+        }
+        let (angle, rate) = body.joint(k);
+        assert!(
+            angle > 1e-3 && rate > 0.0,
+            "unit {k}: +1 Nm gave θ = {angle}, θ̇ = {rate}"
+        );
+    }
+}
+
+#[test]
+fn the_file_robot_stands_its_handles_damage_it_and_it_moves_under_the_search() {
+    let mut w = World::new(&scenario("quadruped-file"));
+    let up = |w: &World| w.body().as_articulated().expect("file robot").uprightness();
+    // 20 cycles of the chaotic search: upright throughout, and it has moved.
+    let steps = (20.0 * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+    let start = w.body().com().0;
+    let mut lowest_up: f64 = 1.0;
+    for _ in 0..steps {
+        w.step().expect("finite");
+        lowest_up = lowest_up.min(up(&w));
+    }
+    let end = w.body().com().0;
+    let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
+    assert!(lowest_up > 0.9, "the torso tipped to {lowest_up}");
+    assert!(moved > 0.05, "moved {moved} m in 20 cycles");
+    // Handles: the panel's switches are the file's, limb by limb, and a click on a lower leg
+    // toggles the limb's first handle.
+    let toggles = w.body().damage_toggles();
+    assert_eq!(toggles.len(), 12);
+    assert_eq!((toggles[0].label.as_str(), toggles[0].limb), ("short", 0));
+    assert_eq!(w.body().limb_count(), 4);
+    let click = w
+        .body()
+        .click_damage(chaoslab::sim::scene::Part::Fin(2))
+        .expect("a handle");
+    w.apply(&Command::Damage(click));
+    let after = w.body().damage_toggles();
+    assert!(
+        after.iter().filter(|t| t.damaged).count() == 1 && after[6].damaged,
+        "{after:?}"
+    );
+    let before = w.digest();
+    w.apply(&Command::Damage(after[6].repair));
+    assert_ne!(w.digest(), before, "the damage state is in the digest");
+    // `knee off` of leg 1 (handle 3) zeroes that unit's torque.
+    w.apply(&Command::Damage(chaoslab::scenario::Damage::Handle {
+        handle: 3,
+        active: true,
+    }));
+    w.step().expect("finite");
+    assert_eq!(w.torques_nm()[1], 0.0);
+}
+
+#[test]
+fn malformed_robot_files_are_refused_with_the_field_named() {
+    let good = chaoslab::scenario::builtin_robot("quadruped").expect("built-in robot");
+    let cases: [(&str, &str, &str); 6] = [
+        (
+            "parent = \"torso\"",
+            "parent = \"tail\"",
+            "not a link listed before",
+        ),
+        (
+            "axis = [0.0, 0.0, 1.0]",
+            "axis = [0.0, 0.0, 3.0]",
+            "unit vector",
+        ),
+        ("mass_kg = 7.6", "mass_kg = -1.0", "mass > 0"),
+        (
+            "link = \"lower_1\"",
+            "link = \"lower_9\"",
+            "no link is named",
+        ),
+        ("fraction = 0.5", "fraction = 1.5", "0 < value ≤ 1"),
+        (
+            "body_length_m = 0.9",
+            "body_length_m = 0.9\nwheels = 4",
+            "unknown field",
+        ),
+    ];
+    for (from, to, needle) in cases {
+        assert!(good.contains(from), "{from}");
+        let text = good.replacen(from, to, 1);
+        let e = RobotSpec::parse(&text, "bad.toml").expect_err(needle);
+        let msg = e.to_string();
+        assert!(msg.starts_with("bad.toml") && msg.contains(needle), "{msg}");
+        assert!(matches!(
+            e,
+            RobotError::Syntax { .. } | RobotError::Invalid { .. }
+        ));
+    }
+    assert!(RobotSpec::looks_like_robot_file(good));
+    assert!(!RobotSpec::looks_like_robot_file(
+        chaoslab::scenario::builtin("quadruped").expect("s")
+    ));
+}
