@@ -154,6 +154,11 @@ impl LabApp {
                         }
                     }
                 }
+                UiCommand::Open(s) => Some(LabCommand::Load(s)),
+                UiCommand::Message(m) => {
+                    self.lab.message = Some(m);
+                    None
+                }
                 other => {
                     self.apply_view(other);
                     None
@@ -189,7 +194,9 @@ impl LabApp {
                 | UiCommand::Step
                 | UiCommand::SetSpeed(_)
                 | UiCommand::Reset(_)
-                | UiCommand::Load(_) => {}
+                | UiCommand::Load(_)
+                | UiCommand::Open(_)
+                | UiCommand::Message(_) => {}
             }
         }
     }
@@ -418,6 +425,8 @@ impl eframe::App for LabApp {
         self.advance(wall_dt);
         let mut commands = shortcut_commands(ui.ctx(), self);
         #[cfg(not(target_arch = "wasm32"))]
+        commands.extend(dropped_commands(ui.ctx()));
+        #[cfg(not(target_arch = "wasm32"))]
         self.save_screenshot(ui.ctx());
         if self.ui_state.show_help {
             let mut open = true;
@@ -543,6 +552,29 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
         }
     });
     out
+}
+
+/// Files dropped on the window this frame as commands: a robot file or a scenario file opens from
+/// its start; one that cannot be read or loaded becomes a message naming the file and the field.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn dropped_commands(ctx: &egui::Context) -> Vec<UiCommand> {
+    let files = ctx.input(|i| i.raw.dropped_files.clone());
+    files
+        .iter()
+        .map(|f| {
+            let path = f.path().to_path_buf();
+            let read = |p: &std::path::Path| std::fs::read_to_string(p).map_err(|e| e.to_string());
+            let opened = f
+                .bytes()
+                .and_then(|b| String::from_utf8(b).map_err(|_| "not a UTF-8 text file".to_string()))
+                .map_err(|e| format!("`{}`: {e}", path.display()))
+                .and_then(|text| crate::lab::scenario_from_text(&text, &path, &read));
+            match opened {
+                Ok(s) => UiCommand::Open(Box::new(s)),
+                Err(e) => UiCommand::Message(format!("could not open the dropped file: {e}")),
+            }
+        })
+        .collect()
 }
 
 /// How the lab window starts.

@@ -350,3 +350,35 @@ impl Lab {
         false
     }
 }
+
+/// A scenario from a file's text, as the window loads a dropped file: a robot file runs in the
+/// built-in quadruped scenario (its controller form); a scenario file is parsed, and a
+/// `robot_file` path in it is read through `read` (the caller's file access; the lab does none),
+/// relative to `source`'s folder.
+pub fn scenario_from_text(
+    text: &str,
+    source: &std::path::Path,
+    read: &dyn Fn(&std::path::Path) -> Result<String, String>,
+) -> Result<Scenario, String> {
+    use crate::sim::robot::spec::RobotSpec;
+    let name = source.display().to_string();
+    if RobotSpec::looks_like_robot_file(text) {
+        let robot = RobotSpec::parse(text, &name).map_err(|e| e.to_string())?;
+        let base = crate::scenario::builtin("quadruped").ok_or("no built-in quadruped scenario")?;
+        let mut s = Scenario::parse(base, &robot.name, &[]).map_err(|e| e.to_string())?;
+        s.description = robot.description.clone();
+        return s.with_robot(robot).map_err(|e| format!("{name}: {e}"));
+    }
+    let s = Scenario::parse(text, &name, &[]).map_err(|e| e.to_string())?;
+    let Some(file) = s.robot_file.clone().filter(|_| s.robot_spec.is_none()) else {
+        return Ok(s);
+    };
+    let path = source
+        .parent()
+        .unwrap_or(std::path::Path::new("."))
+        .join(&file);
+    let robot_text = read(&path).map_err(|e| format!("{name}: robot_file `{file}`: {e}"))?;
+    let robot =
+        RobotSpec::parse(&robot_text, &path.display().to_string()).map_err(|e| e.to_string())?;
+    s.with_robot(robot).map_err(|e| format!("{name}: {e}"))
+}

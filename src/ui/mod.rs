@@ -48,6 +48,10 @@ pub enum UiCommand {
     SetGrab(Option<(Part, glam::Vec3, glam::Vec3)>),
     /// Save a PNG of the whole window (native: under `out/screenshots/`).
     Screenshot,
+    /// Run this scenario from its start (a file dropped on the window).
+    Open(Box<crate::scenario::Scenario>),
+    /// Show this message (e.g. why a dropped file could not be loaded).
+    Message(String),
 }
 
 /// The plots' three phase-difference lines (limbs 1–2, 1–3, 1–4; points of cycle and π), shared

@@ -364,3 +364,63 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
     h.run_steps(2);
     assert_eq!(h.state().lab.world.pushing(), None, "released");
 }
+
+/// A file dropped on the window, as the integration hands it over.
+#[derive(Debug)]
+struct Dropped {
+    path: std::path::PathBuf,
+    bytes: Vec<u8>,
+}
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.path
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        Ok(self.bytes.clone())
+    }
+}
+
+#[test]
+fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
+    let Some(mut h) = harness("dropping_a_robot_file_loads_it_and_a_bad_one_says_why") else {
+        return;
+    };
+    let robot = chaoslab::scenario::builtin_robot("quadruped").expect("built-in robot");
+    let drop = |h: &mut Harness<'static, LabApp>, name: &str, text: &str| {
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped {
+                path: std::path::PathBuf::from(name),
+                bytes: text.as_bytes().to_vec(),
+            }));
+        h.run_steps(2);
+    };
+    drop(&mut h, "bot.toml", robot);
+    assert!(
+        h.state().lab.world.body().as_articulated().is_some(),
+        "the dropped robot file runs: {:?}",
+        h.state().lab.message
+    );
+    assert_eq!(
+        h.state().lab.world.step_index(),
+        0,
+        "from its start (paused)"
+    );
+    // Its damage panel lists the file's handles.
+    assert_eq!(h.get_all_by_label("knee off").count(), 4, "one per leg");
+    drop(
+        &mut h,
+        "broken.toml",
+        &robot.replacen("mass_kg = 7.6", "mass_kg = 0.0", 1),
+    );
+    let msg = h.state().lab.message.clone().unwrap_or_default();
+    assert!(
+        msg.contains("broken.toml") && msg.contains("mass_kg"),
+        "a bad file is named with its field: {msg}"
+    );
+    assert!(
+        h.state().lab.world.body().as_articulated().is_some(),
+        "the robot running stays"
+    );
+}
