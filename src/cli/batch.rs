@@ -644,3 +644,85 @@ mod tests {
         }
     }
 }
+
+/// The flags every batch command shares: parallelism, job-array tasks, merging, progress.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BatchArgs {
+    /// Parallel runs (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only task i of n (1-based) of the batch: its items (conditions or grid points ×
+    /// seeds, in order) k with k mod n = i − 1, appended to `runs.shard-I-of-N.jsonl`. Inside a
+    /// Slurm job array the task comes from `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT`
+    /// without this flag.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Tasks of a Kubernetes Indexed Job (its `completions`): the task index comes from
+    /// `JOB_COMPLETION_INDEX`.
+    #[arg(long, value_name = "N")]
+    pub task_count: Option<u64>,
+    /// Run nothing: read every runs file of --out (the array's tasks') and write the report,
+    /// CSV and figures, as a one-process run of the same batch would. Fails, counting them,
+    /// while runs are missing.
+    #[arg(long)]
+    pub merge: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs a batch's `items` (in their fixed order, each named by its (condition, seed)) into
+/// `out_dir`: the whole batch, this process's task of an array, or with `--merge` nothing.
+/// Returns every record of the batch for the report, or `None` when this process was one task
+/// (it has printed where it wrote).
+pub fn run_batch<T: Sync>(
+    args: &BatchArgs,
+    out_dir: &Path,
+    manifest: &Manifest,
+    items: &[T],
+    key: impl Fn(&T) -> (String, u64),
+    run_one: impl Fn(&T) -> Result<RunRecord> + Sync,
+) -> Result<Option<Vec<RunRecord>>> {
+    let task = if args.merge {
+        None
+    } else {
+        select_task(args.shard.as_deref(), args.task_count, |k| {
+            std::env::var(k).ok()
+        })?
+    };
+    let pool = super::thread_pool(args.jobs)?;
+    if args.merge {
+        anyhow::ensure!(
+            out_dir.join("manifest.json").exists(),
+            "--merge: `{}` holds no batch (no manifest.json): give the --out of the array's tasks",
+            out_dir.display()
+        );
+        check_manifest(out_dir, manifest)?;
+        let records = read_records(out_dir, None)?;
+        let want: Vec<(String, u64)> = items.iter().map(&key).collect();
+        ensure_complete(&records, &want)?;
+        return Ok(Some(sorted(records)));
+    }
+    let folder = BatchFolder::open(out_dir, manifest, task.as_ref().map(|(t, _)| *t))?;
+    let records = folder.records()?;
+    let done: std::collections::BTreeSet<(String, u64)> = records
+        .iter()
+        .map(|r| (r.condition.clone(), r.summary.seed))
+        .collect();
+    let todo: Vec<&T> = items
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| task.as_ref().is_none_or(|(t, _)| t.takes(*k)))
+        .map(|(_, item)| item)
+        .filter(|item| !done.contains(&key(item)))
+        .collect();
+    let new = folder.run(&pool, &todo, args.quiet, |item| run_one(item))?;
+    if let Some((t, source)) = &task {
+        println!(
+            "{}",
+            task_done_note(*t, source, new.len(), &folder.runs_path)
+        );
+        return Ok(None);
+    }
+    Ok(Some(sorted(records.into_iter().chain(new).collect())))
+}

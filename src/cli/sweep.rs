@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::batch::{self, BatchFolder, Manifest, RunRecord};
+use super::batch::{self, BatchArgs, Manifest, RunRecord};
 use super::stats::{median_ci, wilson};
 use crate::analysis::classify::Behaviour;
 use crate::World;
@@ -46,27 +46,12 @@ pub struct SweepArgs {
     /// Output folder (runs.jsonl, runs.csv, report.md, heat maps); default out/sweep-<scenario>.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Parallel runs (default: all cores).
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Run only task i of n (1-based): the items (points × seeds, in order) k with
-    /// k mod n = i − 1. Inside a Slurm job array the task comes from `SLURM_ARRAY_TASK_ID`.
-    #[arg(long, value_name = "I/N")]
-    pub shard: Option<String>,
-    /// Tasks of a Kubernetes Indexed Job (its `completions`); the index comes from
-    /// `JOB_COMPLETION_INDEX`.
-    #[arg(long, value_name = "N")]
-    pub task_count: Option<u64>,
-    /// Run nothing: read every runs file of --out and write the report (fails while runs are
-    /// missing).
-    #[arg(long)]
-    pub merge: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
     /// Skip the heat maps.
     #[arg(long)]
     pub no_figures: bool,
+    /// Parallelism, job-array task, merge.
+    #[command(flatten)]
+    pub batch: BatchArgs,
 }
 
 /// One axis of the grid: a scenario key and its values, as `--set` text.
@@ -423,14 +408,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         super::load_scenario(&args.scenario, Some(args.first_seed), Some(cycles), &p.sets)
             .with_context(|| format!("grid point `{}`", p.label))?;
     }
-    let task = if args.merge {
-        None
-    } else {
-        batch::select_task(args.shard.as_deref(), args.task_count, |k| {
-            std::env::var(k).ok()
-        })?
-    };
-    let pool = super::thread_pool(args.jobs)?;
+    super::thread_pool(args.batch.jobs)?;
     let out_dir = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("out").join(format!("sweep-{}", super::folder_name(&base.name)))
     });
@@ -446,45 +424,20 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         .flat_map(|p| (args.first_seed..=last).map(move |seed| (p, seed)))
         .collect();
     let want: Vec<(String, u64)> = items.iter().map(|(p, s)| (p.label.clone(), *s)).collect();
-    let records = if args.merge {
-        anyhow::ensure!(
-            out_dir.join("manifest.json").exists(),
-            "--merge: `{}` holds no batch (no manifest.json): give the --out of the array's tasks",
-            out_dir.display()
-        );
-        batch::check_manifest(&out_dir, &manifest)?;
-        let records = batch::read_records(&out_dir, None)?;
-        batch::ensure_complete(&records, &want)?;
-        records
-    } else {
-        let folder = BatchFolder::open(&out_dir, &manifest, task.as_ref().map(|(t, _)| *t))?;
-        let records = folder.records()?;
-        let done: BTreeSet<(&str, u64)> = records
-            .iter()
-            .map(|r| (r.condition.as_str(), r.summary.seed))
-            .collect();
-        let todo: Vec<(&Point, u64)> = items
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| task.as_ref().is_none_or(|(t, _)| t.takes(*k)))
-            .map(|(_, &item)| item)
-            .filter(|(p, seed)| !done.contains(&(p.label.as_str(), *seed)))
-            .collect();
-        let new = folder.run(&pool, &todo, args.quiet, |&(p, seed)| {
-            run_point(&args.scenario, p, seed, cycles)
-        })?;
-        if let Some((t, source)) = &task {
-            println!(
-                "{}",
-                batch::task_done_note(*t, source, new.len(), &folder.runs_path)
-            );
-            return Ok(());
-        }
-        records.into_iter().chain(new).collect()
+    let Some(records) = batch::run_batch(
+        &args.batch,
+        &out_dir,
+        &manifest,
+        &items,
+        |(p, seed)| (p.label.clone(), *seed),
+        |&(p, seed)| run_point(&args.scenario, p, seed, cycles),
+    )?
+    else {
+        return Ok(());
     };
     // The report covers exactly this sweep's points and seeds.
     let wanted: BTreeSet<(&str, u64)> = want.iter().map(|(c, s)| (c.as_str(), *s)).collect();
-    let records: Vec<RunRecord> = batch::sorted(records)
+    let records: Vec<RunRecord> = records
         .into_iter()
         .filter(|r| wanted.contains(&(r.condition.as_str(), r.summary.seed)))
         .collect();

@@ -16,14 +16,13 @@
 //! after a settle on a fast gait: whether the search restarts and how soon it re-settles), `fig15` (quadruped, SAM × learning: how long a gait holds). Runs that
 //! only need their settled behaviour stop once μ has stayed 0 for [`STOP_AFTER_MU0_CYCLES`].
 
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
 use rayon::prelude::*;
 
-use super::batch::{self, BatchFolder};
+use super::batch::{self, BatchArgs};
 pub use super::batch::{csv, Manifest, RunRecord};
 use super::figures::{self, RunTrace, TimesOfRuns};
 pub use super::stats::{median_ci, wilson};
@@ -66,36 +65,19 @@ pub struct ExperimentArgs {
     /// `--set controller.mu_zero_rule=reset`. Record them with the results.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Parallel runs (default: all cores).
-    #[arg(long)]
-    pub jobs: Option<usize>,
     /// Cycles per run (default: the experiment's own, see EXPERIMENTS.md).
     #[arg(long)]
     pub cycles: Option<f64>,
     /// Output folder (runs.jsonl, runs.csv, report.md); default out/<experiment>.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run only task i of n (1-based) of the batch: its items (conditions × seeds, in order) k
-    /// with k mod n = i − 1, appended to `runs.shard-I-of-N.jsonl`. Inside a Slurm job array the
-    /// task comes from `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` without this flag.
-    #[arg(long, value_name = "I/N")]
-    pub shard: Option<String>,
-    /// Tasks of a Kubernetes Indexed Job (its `completions`): the task index comes from
-    /// `JOB_COMPLETION_INDEX`.
-    #[arg(long, value_name = "N")]
-    pub task_count: Option<u64>,
-    /// Run nothing: read every runs file of --out (the array's tasks') and write the report,
-    /// CSV and figures, as a one-process run of the same batch would. Fails, counting them,
-    /// while runs are missing.
-    #[arg(long)]
-    pub merge: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
     /// Skip the PNG figures (which re-simulate one seed per condition for the traces of fig11,
     /// fig13 and fig15).
     #[arg(long)]
     pub no_figures: bool,
+    /// Parallelism, job-array task, merge.
+    #[command(flatten)]
+    pub batch: BatchArgs,
 }
 
 /// Simulates one run of a condition to its end or its stop rule, calling `each_step` after
@@ -372,14 +354,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         cycles.is_finite() && cycles > 0.0,
         "--cycles {cycles} is out of range: allowed > 0"
     );
-    let task = if args.merge {
-        None
-    } else {
-        batch::select_task(args.shard.as_deref(), args.task_count, |k| {
-            std::env::var(k).ok()
-        })?
-    };
-    let pool = super::thread_pool(args.jobs)?;
+    super::thread_pool(args.batch.jobs)?;
     // Every condition's scenario must load before anything is written.
     for c in which.conditions_with(&args.sets) {
         super::load_scenario(
@@ -416,47 +391,17 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .iter()
         .flat_map(|c| (args.first_seed..=last).map(move |seed| (c, seed)))
         .collect();
-    let records = if args.merge {
-        anyhow::ensure!(
-            out_dir.join("manifest.json").exists(),
-            "--merge: `{}` holds no batch (no manifest.json): give the --out of the array's tasks",
-            out_dir.display()
-        );
-        batch::check_manifest(&out_dir, &manifest)?;
-        let records = batch::read_records(&out_dir, None)?;
-        let want: Vec<(String, u64)> = items
-            .iter()
-            .map(|(c, s)| (c.name.to_string(), *s))
-            .collect();
-        batch::ensure_complete(&records, &want)?;
-        records
-    } else {
-        let folder = BatchFolder::open(&out_dir, &manifest, task.as_ref().map(|(t, _)| *t))?;
-        let records = folder.records()?;
-        let done: BTreeSet<(&str, u64)> = records
-            .iter()
-            .map(|r| (r.condition.as_str(), r.summary.seed))
-            .collect();
-        let todo: Vec<(&Condition, u64)> = items
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| task.as_ref().is_none_or(|(t, _)| t.takes(*k)))
-            .map(|(_, &item)| item)
-            .filter(|(c, seed)| !done.contains(&(c.name, *seed)))
-            .collect();
-        let new = folder.run(&pool, &todo, args.quiet, |&(c, seed)| {
-            run_one(c, seed, cycles)
-        })?;
-        if let Some((t, source)) = &task {
-            println!(
-                "{}",
-                batch::task_done_note(*t, source, new.len(), &folder.runs_path)
-            );
-            return Ok(());
-        }
-        records.into_iter().chain(new).collect()
+    let Some(records) = batch::run_batch(
+        &args.batch,
+        &out_dir,
+        &manifest,
+        &items,
+        |(c, seed)| (c.name.to_string(), *seed),
+        |&(c, seed)| run_one(c, seed, cycles),
+    )?
+    else {
+        return Ok(());
     };
-    let records = batch::sorted(records);
     let csv_path = out_dir.join("runs.csv");
     std::fs::write(&csv_path, csv(&records))
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;

@@ -353,23 +353,7 @@ impl Articulated {
 
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
-        let (mut m, mut pos, mut vel) = (0.0f64, [0.0f64; 2], [0.0f64; 2]);
-        for &h in &self.bodies {
-            let b = &self.physics.bodies[h];
-            let mass = b.mass() as f64;
-            let c = b.center_of_mass();
-            let v = b.linvel();
-            m += mass;
-            pos[0] += mass * c.x as f64;
-            pos[1] += mass * c.y as f64;
-            vel[0] += mass * v.x as f64;
-            vel[1] += mass * v.y as f64;
-        }
-        if m <= 0.0 {
-            let t = self.physics.bodies[self.bodies[0]].translation();
-            return ([t.x as f64, t.y as f64], [0.0, 0.0]);
-        }
-        ([pos[0] / m, pos[1] / m], [vel[0] / m, vel[1] / m])
+        super::horizontal_com(&self.physics.bodies, self.bodies.iter().copied())
     }
 
     /// Heading: yaw of the root's x axis (rad).

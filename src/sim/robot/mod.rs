@@ -19,6 +19,76 @@ use crate::sim::DT_S;
 use quadruped::{N_JOINTS, N_LEGS};
 use swimmer::N_ARMS;
 
+/// Centre of mass (x, y) of `parts` and its velocity in the horizontal plane, mass-weighted; the
+/// first part's position (at rest) if they have no mass.
+pub fn horizontal_com(
+    bodies: &rapier3d::dynamics::RigidBodySet,
+    parts: impl Iterator<Item = rapier3d::dynamics::RigidBodyHandle> + Clone,
+) -> ([f64; 2], [f64; 2]) {
+    let (mut m, mut pos, mut vel) = (0.0f64, [0.0f64; 2], [0.0f64; 2]);
+    for h in parts.clone() {
+        let b = &bodies[h];
+        let mass = b.mass() as f64;
+        let c = b.center_of_mass();
+        let v = b.linvel();
+        m += mass;
+        pos[0] += mass * c.x as f64;
+        pos[1] += mass * c.y as f64;
+        vel[0] += mass * v.x as f64;
+        vel[1] += mass * v.y as f64;
+    }
+    if m <= 0.0 {
+        let t = parts
+            .clone()
+            .next()
+            .map_or(glam::Vec3::ZERO, |h| bodies[h].translation());
+        return ([t.x as f64, t.y as f64], [0.0, 0.0]);
+    }
+    ([pos[0] / m, pos[1] / m], [vel[0] / m, vel[1] / m])
+}
+
+/// One control step of muscle-stretch motor units (the quadruped's rules, and every robot
+/// file's): each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2 (eq. A.13), from the
+/// activations of the current outputs and the joint angle; the controller steps with those
+/// sensors and the COM velocity; then the new outputs give the torques (0 where `on` is false).
+fn stretch_control(
+    joints: &[(f64, f64)],
+    muscle: &crate::sim::muscle::MuscleParams,
+    on: &[bool],
+    velocity_mps: [f64; 2],
+    controller: &mut Controller,
+    sensors: &mut [f64],
+    torques_nm: &mut [f64],
+) {
+    let phi = muscle.phi_rad();
+    for (j, &(th, thd)) in joints.iter().enumerate() {
+        let out = muscle.torque(
+            controller.x_out(2 * j),
+            controller.x_out(2 * j + 1),
+            th,
+            thd,
+        );
+        sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
+        sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
+    }
+    controller.step(
+        DT_S,
+        &ControllerInputs {
+            sensors: &*sensors,
+            velocity_mps,
+        },
+    );
+    for (j, &(th, thd)) in joints.iter().enumerate() {
+        let out = muscle.torque(
+            controller.x_out(2 * j),
+            controller.x_out(2 * j + 1),
+            th,
+            thd,
+        );
+        torques_nm[j] = if on[j] { out.torque_nm } else { 0.0 };
+    }
+}
+
 /// One switch of a body's damage panel (and of a click in the view): which limb it belongs to,
 /// its label, whether the damage is in place now, and the commands that make and undo it.
 #[derive(Debug, Clone, PartialEq)]
@@ -158,81 +228,32 @@ impl Body {
                 swimmer.apply_loads(&torques, &states);
             }
             Body::Quadruped(quad) => {
-                // Eq. A.13: each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2, from the
-                // activations of the current outputs and the current joint angle.
-                let muscle = quad.params().muscle;
-                let phi = muscle.phi_rad();
-                let mut joints = [(0.0, 0.0); N_JOINTS];
-                for (j, js) in joints.iter_mut().enumerate() {
-                    *js = quad.joint(j);
-                    let (th, thd) = *js;
-                    let out = muscle.torque(
-                        controller.x_out(2 * j),
-                        controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
-                    sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
-                }
+                let joints: [(f64, f64); N_JOINTS] = std::array::from_fn(|j| quad.joint(j));
                 let (_, v) = quad.com();
-                controller.step(
-                    DT_S,
-                    &ControllerInputs {
-                        sensors: &*sensors,
-                        velocity_mps: v,
-                    },
-                );
+                let on: [bool; N_JOINTS] = std::array::from_fn(|j| quad.muscles_on(j));
+                let muscle = quad.params().muscle;
+                stretch_control(&joints, &muscle, &on, v, controller, sensors, torques_nm);
                 let mut torques = [0.0; N_JOINTS];
-                for (j, &(th, thd)) in joints.iter().enumerate() {
-                    let out = muscle.torque(
-                        controller.x_out(2 * j),
-                        controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    torques[j] = if quad.muscles_on(j) {
-                        out.torque_nm
-                    } else {
-                        0.0
-                    };
-                }
-                torques_nm.copy_from_slice(&torques);
+                torques.copy_from_slice(torques_nm);
                 quad.apply_loads(&torques);
             }
             Body::Articulated(a) => {
-                // The quadruped's rules for every motor unit: the muscle-stretch sensor of
-                // eq. A.13 and the file's muscle constants.
-                let muscle = a.spec().muscle;
-                let phi = muscle.phi_rad();
-                let joints: Vec<(f64, f64)> = (0..a.n_units()).map(|j| a.joint(j)).collect();
-                for (j, &(th, thd)) in joints.iter().enumerate() {
-                    let out = muscle.torque(
-                        controller.x_out(2 * j),
-                        controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
-                    sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
-                }
+                // Stack buffers (a file has at most MAX_LINKS joints): the step allocates nothing.
+                let n = a.n_units();
+                let joints: [(f64, f64); spec::MAX_LINKS] =
+                    std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
+                let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
                 let (_, v) = a.com();
-                controller.step(
-                    DT_S,
-                    &ControllerInputs {
-                        sensors: &*sensors,
-                        velocity_mps: v,
-                    },
+                let muscle = a.spec().muscle;
+                stretch_control(
+                    &joints[..n],
+                    &muscle,
+                    &on[..n],
+                    v,
+                    controller,
+                    sensors,
+                    torques_nm,
                 );
-                for (j, &(th, thd)) in joints.iter().enumerate() {
-                    let out = muscle.torque(
-                        controller.x_out(2 * j),
-                        controller.x_out(2 * j + 1),
-                        th,
-                        thd,
-                    );
-                    torques_nm[j] = if a.muscles_on(j) { out.torque_nm } else { 0.0 };
-                }
                 a.apply_loads(torques_nm);
             }
         }
