@@ -25,7 +25,6 @@ use rayon::prelude::*;
 use super::batch::{self, BatchArgs};
 pub use super::batch::{csv, Manifest, RunRecord};
 use super::figures::{self, RunTrace, TimesOfRuns};
-pub use super::stats::{median_ci, wilson};
 use crate::analysis::summary::{RunSummary, RunTracker, SETTLE_CYCLES};
 use crate::sim::error::BlowUp;
 use crate::World;
