@@ -28,7 +28,7 @@ pub struct SweepArgs {
     pub scenario: String,
     /// One axis of the grid (repeatable): `KEY=V1,V2,…` (values as `--set` takes them) or
     /// `KEY=LO:HI:N` (N evenly spaced numbers from LO to HI), e.g.
-    /// `--grid controller.mu_c=0.1:0.4:4 --grid controller.tau_e_s=1,2`.
+    /// `--grid controller.mu_c=0.1:0.4:4 --grid controller.tau_e_cycles=2,5`.
     #[arg(long = "grid", value_name = "KEY=VALUES", required = true)]
     pub grid: Vec<String>,
     /// Seeds per grid point (first_seed, first_seed + 1, …).
