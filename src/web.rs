@@ -45,6 +45,39 @@ struct WebLab {
     frames: u64,
 }
 
+impl WebLab {
+    /// A file chosen in the page's file input (its text left in `#pending-file` by the page's
+    /// script): opens it in the lab from its start, or shows why not. A `robot_file` path in a
+    /// scenario cannot be read in the browser; a built-in robot name can.
+    fn open_pending_file(&mut self) {
+        let Some(el) = document().and_then(|d| d.get_element_by_id("pending-file")) else {
+            return;
+        };
+        let Some(text) = el.text_content().filter(|t| !t.is_empty()) else {
+            return;
+        };
+        el.set_text_content(None);
+        let name = el
+            .get_attribute("data-name")
+            .unwrap_or_else(|| "file".to_string());
+        let no_files = |p: &std::path::Path| {
+            Err(format!(
+                "`{}`: the page cannot read other files; name a built-in robot (robot_file = \"quadruped\") or open the robot file itself",
+                p.display()
+            ))
+        };
+        let cmd =
+            match crate::lab::scenario_from_text(&text, std::path::Path::new(&name), &no_files) {
+                Ok(s) => crate::app::UiCommand::Open(Box::new(s)),
+                Err(e) => {
+                    show_error(&format!("could not open `{name}`: {e}"));
+                    crate::app::UiCommand::Message(e)
+                }
+            };
+        self.app.apply(vec![cmd]);
+    }
+}
+
 impl eframe::App for WebLab {
     fn ui(&mut self, ui: &mut eframe::egui::Ui, frame: &mut eframe::Frame) {
         if self.backend.is_empty() {
@@ -56,6 +89,7 @@ impl eframe::App for WebLab {
                 }
             });
         }
+        self.open_pending_file();
         self.app.ui(ui, frame);
         self.frames += 1;
         let w = &self.app.lab.world;

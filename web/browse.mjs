@@ -3,7 +3,7 @@
 // status line twice, the error box and the digest, collects every console error, exception and
 // error-level log entry, and takes a screenshot. Prints one JSON object.
 //
-// Usage: node --experimental-websocket web/browse.mjs URL SECONDS SHOT.png|- -- CHROMIUM_FLAGS...
+// Usage: [FILE_INPUT=path] node --experimental-websocket web/browse.mjs URL SECONDS SHOT.png|- -- CHROMIUM_FLAGS...
 import { spawn } from "node:child_process";
 import { mkdtempSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -76,6 +76,14 @@ const read = async () => (await send("Runtime.evaluate", {
 
 await sleep(seconds * 500);
 const first = await read();
+// FILE_INPUT=path: choose that file in the page's file input (#robot-file) after the first reading.
+if (process.env.FILE_INPUT) {
+  await send("DOM.enable", {}, sessionId);
+  const { root } = await send("DOM.getDocument", {}, sessionId);
+  const { nodeId } = await send("DOM.querySelector",
+    { nodeId: root.nodeId, selector: "#robot-file" }, sessionId);
+  await send("DOM.setFileInputFiles", { files: [process.env.FILE_INPUT], nodeId }, sessionId);
+}
 await sleep(seconds * 500);
 const second = await read();
 if (shot !== "-") {

@@ -63,6 +63,14 @@ if ! grep -q 'unknown scenario `dolphin`' "$out/bad-link.json"; then
   fail=1
 fi
 
+# A robot file chosen in the page's file input opens in the lab (the status line names it).
+FILE_INPUT="$PWD/assets/robots/quadruped.toml" browse "http://127.0.0.1:$port/?scenario=swimmer&speed=10" 10 - \
+  "${webgl[@]}" >"$out/file-input.json" || true
+if ! grep -q 'quadruped-file seed' "$out/file-input.json" || grep -q '"error": "' "$out/file-input.json"; then
+  echo "FAIL: the page's file input did not open the robot file (see $out/file-input.json)" >&2
+  fail=1
+fi
+
 # The same numbers as native: the digest of a headless run, in the page and on this machine.
 for spec in "swimmer 7 20" "quadruped 2 10"; do
   read -r scenario seed cycles <<<"$spec"
