@@ -113,12 +113,24 @@ pub fn check_manifest(out_dir: &Path, want: &Manifest) -> Result<()> {
         ));
         std::fs::write(&tmp, serde_json::to_string_pretty(want)? + "\n")
             .with_context(|| format!("cannot write `{}`", tmp.display()))?;
-        let linked = std::fs::hard_link(&tmp, &path);
-        let _ = std::fs::remove_file(&tmp);
-        match linked {
-            Ok(()) => return Ok(()),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(e) => return Err(e).with_context(|| format!("cannot write `{}`", path.display())),
+        match std::fs::hard_link(&tmp, &path) {
+            Ok(()) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Ok(());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let _ = std::fs::remove_file(&tmp);
+            }
+            // A file system without hard links: a rename instead, which a task starting at the
+            // same moment may repeat (with other settings, every later task still refuses).
+            Err(_) if !path.exists() => {
+                std::fs::rename(&tmp, &path)
+                    .with_context(|| format!("cannot write `{}`", path.display()))?;
+                return Ok(());
+            }
+            Err(_) => {
+                let _ = std::fs::remove_file(&tmp);
+            }
         }
     }
     let text = std::fs::read_to_string(&path)
