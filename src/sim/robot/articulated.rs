@@ -13,12 +13,7 @@ use rapier3d::prelude::*;
 use super::spec::{DamageSpec, Environment, RobotSpec, ShapeSpec};
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
 
-const ROBOT: Group = Group::GROUP_1;
-const GROUND: Group = Group::GROUP_2;
-
-fn robot_groups() -> InteractionGroups {
-    InteractionGroups::new(ROBOT, GROUND, InteractionTestMode::And)
-}
+use super::robot_groups;
 
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
@@ -48,29 +43,52 @@ pub struct Articulated {
     active: Vec<bool>,
 }
 
-/// The collider of a link at `fraction` of its length along x (and of its mass).
-fn collider(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> ColliderBuilder {
-    let l = &spec.links[link];
+/// A link's shape and its centre in the link's frame at `fraction` of its length along x: the
+/// one description the collider and the scene are both made from.
+fn scaled_shape(spec: &RobotSpec, link: usize, fraction: f64) -> (Shape, Vec3) {
     let f = fraction as f32;
-    let b = match l.shape {
+    match spec.links[link].shape {
         ShapeSpec::Capsule {
             half_height_m,
             radius_m,
             offset_m,
         } => {
             let o = v3(offset_m);
-            ColliderBuilder::capsule_x(half_height_m as f32 * f, radius_m as f32)
-                .translation(Vec3::new(o.x * f, o.y, o.z))
+            (
+                Shape::Capsule {
+                    half_height: half_height_m as f32 * f,
+                    radius: radius_m as f32,
+                },
+                Vec3::new(o.x * f, o.y, o.z),
+            )
         }
         ShapeSpec::Box {
             half_extents_m,
             offset_m,
         } => {
             let (h, o) = (v3(half_extents_m), v3(offset_m));
-            ColliderBuilder::cuboid(h.x * f, h.y, h.z).translation(Vec3::new(o.x * f, o.y, o.z))
+            (
+                Shape::Cuboid {
+                    half_extents: [h.x * f, h.y, h.z],
+                },
+                Vec3::new(o.x * f, o.y, o.z),
+            )
         }
+    }
+}
+
+/// The collider of a link at `fraction` of its length along x (and of its mass).
+fn collider(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> ColliderBuilder {
+    let (shape, centre) = scaled_shape(spec, link, fraction);
+    let b = match shape {
+        Shape::Capsule {
+            half_height,
+            radius,
+        } => ColliderBuilder::capsule_x(half_height, radius),
+        Shape::Cuboid { half_extents: h } => ColliderBuilder::cuboid(h[0], h[1], h[2]),
     };
-    b.mass((l.mass_kg * fraction) as f32)
+    b.translation(centre)
+        .mass((spec.links[link].mass_kg * fraction) as f32)
         .friction(friction)
         .collision_groups(robot_groups())
 }
@@ -115,13 +133,7 @@ impl Articulated {
             solver_iterations,
         } = spec.environment;
         let friction = friction as f32;
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = Vec3::new(0.0, 0.0, -gravity_m_s2 as f32);
-        physics.integration_parameters.dt = crate::sim::DT_S as f32;
-        physics.integration_parameters.num_solver_iterations = solver_iterations.max(1);
-        physics.integration_parameters.num_internal_pgs_iterations = 1;
-        physics.integration_parameters.warmstart_joints = false;
-        physics.integration_parameters.max_ccd_substeps = 0;
+        let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations, 1, false);
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
         let parent_of: Vec<Option<usize>> = spec
             .links
@@ -152,18 +164,6 @@ impl Articulated {
             .map(|(l, &(t, r))| lowest_z(&l.shape, t, r))
             .fold(f32::INFINITY, f32::min);
         let lift = Vec3::Z * -low;
-        let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        physics.colliders.insert_with_parent(
-            ColliderBuilder::new(SharedShape::halfspace(Vec3::Z))
-                .friction(friction)
-                .collision_groups(InteractionGroups::new(
-                    GROUND,
-                    ROBOT,
-                    InteractionTestMode::And,
-                )),
-            ground,
-            &mut physics.bodies,
-        );
         let mut bodies = Vec::with_capacity(spec.links.len());
         let mut colliders = Vec::with_capacity(spec.links.len());
         let mut units = Vec::new();
@@ -369,36 +369,8 @@ impl Articulated {
 
     /// Body poses and shapes for a renderer.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
-        for (i, l) in self.spec.links.iter().enumerate() {
-            let f = self.scale[i] as f32;
-            let (shape, centre) = match l.shape {
-                ShapeSpec::Capsule {
-                    half_height_m,
-                    radius_m,
-                    offset_m,
-                } => {
-                    let o = v3(offset_m);
-                    (
-                        Shape::Capsule {
-                            half_height: half_height_m as f32 * f,
-                            radius: radius_m as f32,
-                        },
-                        Vec3::new(o.x * f, o.y, o.z),
-                    )
-                }
-                ShapeSpec::Box {
-                    half_extents_m,
-                    offset_m,
-                } => {
-                    let (h, o) = (v3(half_extents_m), v3(offset_m));
-                    (
-                        Shape::Cuboid {
-                            half_extents: [h.x * f, h.y, h.z],
-                        },
-                        Vec3::new(o.x * f, o.y, o.z),
-                    )
-                }
-            };
+        for i in 0..self.spec.links.len() {
+            let (shape, centre) = scaled_shape(&self.spec, i, self.scale[i]);
             out.push(SceneBody::from_body(
                 &self.physics.bodies[self.bodies[i]],
                 self.part_of(i),

@@ -19,6 +19,52 @@ use crate::sim::DT_S;
 use quadruped::{N_JOINTS, N_LEGS};
 use swimmer::N_ARMS;
 
+/// Collision group of a ground robot's links: they touch only the floor.
+pub(crate) const ROBOT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_1;
+/// Collision group of the floor.
+pub(crate) const GROUND_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_2;
+
+/// The collision groups of a ground robot's links.
+pub(crate) fn robot_groups() -> rapier3d::geometry::InteractionGroups {
+    use rapier3d::geometry::{InteractionGroups, InteractionTestMode};
+    InteractionGroups::new(ROBOT_GROUP, GROUND_GROUP, InteractionTestMode::And)
+}
+
+/// A rapier world for a robot on the ground, shared by the built-in quadruped and robot files:
+/// gravity along −z, the step's dt, the solver settings, no continuous collision detection (the
+/// bodies move slowly), and the floor as the half-space z ≤ 0 with `friction` (a capsule–plane
+/// contact is a support-point query, several times cheaper than capsule–box, and has no edge),
+/// inserted first.
+pub(crate) fn ground_world(
+    gravity_m_s2: f64,
+    friction: f32,
+    solver_iterations: usize,
+    pgs_iterations: usize,
+    warmstart_joints: bool,
+) -> rapier3d::pipeline::PhysicsWorld {
+    use rapier3d::prelude::*;
+    let mut physics = PhysicsWorld::new();
+    physics.gravity = glam::Vec3::new(0.0, 0.0, -gravity_m_s2 as f32);
+    physics.integration_parameters.dt = DT_S as f32;
+    physics.integration_parameters.num_solver_iterations = solver_iterations.max(1);
+    physics.integration_parameters.num_internal_pgs_iterations = pgs_iterations.max(1);
+    physics.integration_parameters.warmstart_joints = warmstart_joints;
+    physics.integration_parameters.max_ccd_substeps = 0;
+    let ground = physics.insert_body(RigidBodyBuilder::fixed());
+    physics.colliders.insert_with_parent(
+        ColliderBuilder::new(SharedShape::halfspace(glam::Vec3::Z))
+            .friction(friction)
+            .collision_groups(InteractionGroups::new(
+                GROUND_GROUP,
+                ROBOT_GROUP,
+                InteractionTestMode::And,
+            )),
+        ground,
+        &mut physics.bodies,
+    );
+    physics
+}
+
 /// Centre of mass (x, y) of `parts` and its velocity in the horizontal plane, mass-weighted; the
 /// first part's position (at rest) if they have no mass.
 pub fn horizontal_com(

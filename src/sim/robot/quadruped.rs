@@ -122,44 +122,24 @@ pub struct Quadruped {
     muscles_on: [bool; N_JOINTS],
 }
 
-const ROBOT: Group = Group::GROUP_1;
-const GROUND: Group = Group::GROUP_2;
-
-fn robot_groups() -> InteractionGroups {
-    InteractionGroups::new(ROBOT, GROUND, InteractionTestMode::And)
-}
+use super::robot_groups;
 
 impl Quadruped {
     /// Builds the quadruped standing at the origin, all joints at zero.
     pub fn new(params: &QuadrupedParams) -> Self {
         let p = params;
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = Vec3::new(0.0, 0.0, -p.gravity_m_s2 as f32);
-        physics.integration_parameters.dt = crate::sim::DT_S as f32;
-        physics.integration_parameters.num_solver_iterations = p.solver_iterations.max(1);
-        physics.integration_parameters.num_internal_pgs_iterations = p.pgs_iterations.max(1);
-        physics.integration_parameters.warmstart_joints = p.warmstart_joints;
-        // Bodies move slowly over a half-space ground: continuous collision detection is not needed.
-        physics.integration_parameters.max_ccd_substeps = 0;
+        let mut physics = super::ground_world(
+            p.gravity_m_s2,
+            p.friction as f32,
+            p.solver_iterations,
+            p.pgs_iterations,
+            p.warmstart_joints,
+        );
         let r = p.segment_radius_m as f32;
         let seg = p.segment_length_m as f32;
         let splay = p.lower_leg_splay_rad as f32;
         // Height of the hips above ground: the foot's capsule end touches z = 0.
         let hip_z = seg * libm::cosf(splay) + r;
-        // The ground is the half-space z ≤ 0: capsule–plane contacts are a support-point query,
-        // several times cheaper than capsule–box (which goes through GJK), and it has no edge.
-        let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        physics.colliders.insert_with_parent(
-            ColliderBuilder::new(SharedShape::halfspace(Vec3::Z))
-                .friction(p.friction as f32)
-                .collision_groups(InteractionGroups::new(
-                    GROUND,
-                    ROBOT,
-                    InteractionTestMode::And,
-                )),
-            ground,
-            &mut physics.bodies,
-        );
         let torso_half = (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0) as f32;
         let torso = physics.insert_body(
             RigidBodyBuilder::dynamic()
