@@ -60,21 +60,18 @@ impl WebLab {
         let name = el
             .get_attribute("data-name")
             .unwrap_or_else(|| "file".to_string());
-        let no_files = |p: &std::path::Path| {
+        let no_files = |p: &std::path::Path| -> Result<Vec<u8>, String> {
             Err(format!(
-                "`{}`: the page cannot read other files; name a built-in robot (robot_file = \"quadruped\") or open the robot file itself",
+                "`{}`: the page cannot read other files; name a built-in robot (robot_file = \"quadruped\"), open the robot file itself, or open a URDF with meshes from the command line",
                 p.display()
             ))
         };
-        let cmd =
-            match crate::lab::scenario_from_text(&text, std::path::Path::new(&name), &no_files) {
-                Ok(s) => crate::app::UiCommand::Open(Box::new(s)),
-                Err(e) => {
-                    show_error(&format!("could not open `{name}`: {e}"));
-                    crate::app::UiCommand::Message(e)
-                }
-            };
-        self.app.apply(vec![cmd]);
+        let opened =
+            crate::lab::scenario_from_text(&text, std::path::Path::new(&name), &[], &no_files);
+        if let Err(e) = &opened {
+            show_error(&format!("could not open `{name}`: {e}"));
+        }
+        self.app.apply(crate::app::opened_commands(opened, &name));
     }
 }
 

@@ -561,20 +561,35 @@ pub fn dropped_commands(ctx: &egui::Context) -> Vec<UiCommand> {
     let files = ctx.input(|i| i.raw.dropped_files.clone());
     files
         .iter()
-        .map(|f| {
+        .flat_map(|f| {
             let path = f.path().to_path_buf();
-            let read = |p: &std::path::Path| std::fs::read_to_string(p).map_err(|e| e.to_string());
+            let read = |p: &std::path::Path| std::fs::read(p).map_err(|e| e.to_string());
             let opened = f
                 .bytes()
                 .and_then(|b| String::from_utf8(b).map_err(|_| "not a UTF-8 text file".to_string()))
                 .map_err(|e| format!("`{}`: {e}", path.display()))
-                .and_then(|text| crate::lab::scenario_from_text(&text, &path, &read));
-            match opened {
-                Ok(s) => UiCommand::Open(Box::new(s)),
-                Err(e) => UiCommand::Message(format!("could not open the dropped file: {e}")),
-            }
+                .and_then(|text| crate::lab::scenario_from_text(&text, &path, &[], &read));
+            opened_commands(opened, &path.display().to_string())
         })
         .collect()
+}
+
+/// The commands that open a loaded file: the scenario, then what its import noted (or why it
+/// could not be opened).
+pub fn opened_commands(opened: Result<crate::lab::Opened, String>, name: &str) -> Vec<UiCommand> {
+    match opened {
+        Ok(o) => {
+            let mut cmds = vec![UiCommand::Open(Box::new(o.scenario))];
+            if !o.notes.is_empty() {
+                cmds.push(UiCommand::Message(format!(
+                    "opened `{name}`: {}",
+                    o.notes.join("; ")
+                )));
+            }
+            cmds
+        }
+        Err(e) => vec![UiCommand::Message(format!("could not open `{name}`: {e}"))],
+    }
 }
 
 /// How the lab window starts.

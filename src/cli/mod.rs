@@ -18,7 +18,6 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::scenario::{builtin, Scenario, BUILTIN};
-use crate::sim::robot::spec::RobotSpec;
 
 /// chaoslab: watch a robot discover how to move.
 #[derive(Debug, Parser)]
@@ -52,6 +51,9 @@ pub enum Command {
     /// Open the lab window on a scenario (what running with no command does, with options).
     #[cfg(feature = "gui")]
     Lab(LabArgs),
+    /// Write a robot (a robot file, a URDF, or a built-in robot's name) as a robot file (TOML:
+    /// what a URDF compiles to, muscles and damage handles included) or as a URDF.
+    Export(ExportArgs),
     /// List the built-in scenarios.
     Scenarios {
         /// Print the parameter reference instead: every numeric key with its range, unit, reason
@@ -61,11 +63,81 @@ pub enum Command {
     },
 }
 
+/// Arguments of `export`.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// A robot file (.toml), a URDF (.urdf), or a built-in robot (`quadruped`).
+    pub robot: String,
+    /// The format to write.
+    #[arg(long, value_enum, default_value = "toml")]
+    pub to: ExportFormat,
+    /// Write here instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// What `export` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// A chaoslab robot file.
+    Toml,
+    /// A URDF.
+    Urdf,
+}
+
+/// Reads a robot by built-in name or path (robot file or URDF), printing the import's notes.
+pub fn load_robot(spec: &str) -> Result<crate::sim::robot::spec::RobotSpec> {
+    if let Some(text) = crate::scenario::builtin_robot(spec) {
+        return Ok(crate::sim::robot::spec::RobotSpec::parse(text, spec)?);
+    }
+    let path = Path::new(spec);
+    let text = std::fs::read_to_string(path).with_context(|| {
+        let names: Vec<&str> = crate::scenario::BUILTIN_ROBOTS
+            .iter()
+            .map(|(n, _)| *n)
+            .collect();
+        format!(
+            "`{spec}`: cannot read it (built-in robots: {})",
+            names.join(", ")
+        )
+    })?;
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let (robot, notes) =
+        crate::lab::robot_from_text(&text, path, &read).map_err(anyhow::Error::msg)?;
+    for note in notes {
+        eprintln!("{}: {note}", path.display());
+    }
+    Ok(robot)
+}
+
+fn export(args: &ExportArgs) -> Result<()> {
+    let robot = load_robot(&args.robot)?;
+    let text = match args.to {
+        ExportFormat::Toml => {
+            let body = toml::to_string(&robot).context("writing the robot as TOML")?;
+            format!(
+                "# {} as a chaoslab robot file, written by `chaoslab export` from `{}`.\n{body}",
+                robot.name, args.robot
+            )
+        }
+        ExportFormat::Urdf => {
+            crate::sim::robot::urdf::export(&robot).map_err(anyhow::Error::msg)?
+        }
+    };
+    match &args.out {
+        Some(p) => std::fs::write(p, text).with_context(|| format!("writing `{}`", p.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
 /// Arguments of `lab`.
 #[cfg(feature = "gui")]
 #[derive(Debug, clap::Args)]
 pub struct LabArgs {
-    /// Built-in scenario name or path to a .toml file.
+    /// Built-in scenario name, or a path to a scenario or robot file (.toml) or a URDF.
     #[arg(default_value = "swimmer")]
     pub scenario: String,
     /// RNG seed.
@@ -97,62 +169,33 @@ pub fn load_scenario(
         overrides.push(format!("cycles={c:?}"));
     }
     overrides.extend(sets.iter().cloned());
-    let looks_like_path = spec.ends_with(".toml") || spec.contains('/') || spec.contains('\\');
+    let looks_like_path = spec.ends_with(".toml")
+        || spec.ends_with(".urdf")
+        || spec.contains('/')
+        || spec.contains('\\');
     let mut scenario = if !looks_like_path {
         let text = builtin(spec).with_context(|| {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-            format!("unknown scenario `{spec}`: built-in scenarios are {}, or give a path to a .toml file", names.join(", "))
+            format!("unknown scenario `{spec}`: built-in scenarios are {}, or give a path to a .toml scenario or robot file or a .urdf", names.join(", "))
         })?;
         Scenario::parse(text, spec, &overrides)?
     } else {
         let path = Path::new(spec);
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("scenario file `{}`: cannot read it", path.display()))?;
-        if RobotSpec::looks_like_robot_file(&text) {
-            // A robot file alone runs in the built-in quadruped scenario (its controller form).
-            let robot = RobotSpec::parse(&text, &path.display().to_string())?;
-            let base = builtin("quadruped").context("the built-in quadruped scenario")?;
-            let mut s = Scenario::parse(base, &robot.name, &overrides)?;
-            s.description = robot.description.clone();
-            s.with_robot(robot)
-                .with_context(|| format!("robot file `{}`", path.display()))?
-        } else {
-            let s = Scenario::parse(&text, &path.display().to_string(), &overrides)?;
-            attach_robot_file(s, path)?
+            .with_context(|| format!("`{}`: cannot read it", path.display()))?;
+        let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+        let opened = crate::lab::scenario_from_text(&text, path, &overrides, &read)
+            .map_err(anyhow::Error::msg)?;
+        for note in &opened.notes {
+            eprintln!("{}: {note}", path.display());
         }
+        opened.scenario
     };
     // Set after parsing: a seed is any u64, and TOML's integers stop at 2⁶³ − 1.
     if let Some(s) = seed {
         scenario.seed = s;
     }
     Ok(scenario)
-}
-
-/// Reads and attaches the robot file a scenario file names (`robot_file`, relative to the
-/// scenario file's folder), unless it named a built-in robot (attached by the parser).
-fn attach_robot_file(s: Scenario, scenario_path: &Path) -> Result<Scenario> {
-    let Some(file) = s.robot_file.clone().filter(|_| s.robot_spec.is_none()) else {
-        return Ok(s);
-    };
-    let path = scenario_path
-        .parent()
-        .unwrap_or_else(|| Path::new("."))
-        .join(&file);
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "robot_file `{file}` (from `{}`): cannot read `{}`",
-            scenario_path.display(),
-            path.display()
-        )
-    })?;
-    let robot = RobotSpec::parse(&text, &path.display().to_string())?;
-    s.with_robot(robot).with_context(|| {
-        format!(
-            "scenario `{}` with robot file `{}`",
-            scenario_path.display(),
-            path.display()
-        )
-    })
 }
 
 /// The most worker threads `--jobs` may ask for.
@@ -199,6 +242,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 plots: !args.no_plots,
             })
         }
+        Some(Command::Export(args)) => export(&args),
         Some(Command::Scenarios { reference }) => {
             if reference {
                 print!("{}", crate::scenario::parameter_reference());

@@ -15,7 +15,8 @@ use crate::World;
 /// Arguments of `run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Built-in scenario name (see `chaoslab scenarios`) or path to a .toml file.
+    /// Built-in scenario name (see `chaoslab scenarios`), or a path to a scenario or robot file
+    /// (.toml) or a URDF.
     pub scenario: String,
     /// RNG seed (overrides the scenario's).
     #[arg(long)]

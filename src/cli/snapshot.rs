@@ -13,7 +13,7 @@ use crate::World;
 /// Arguments of `snapshot`.
 #[derive(Debug, Args)]
 pub struct SnapshotArgs {
-    /// Built-in scenario name or path to a .toml file.
+    /// Built-in scenario name, or a path to a scenario or robot file (.toml) or a URDF.
     pub scenario: String,
     /// RNG seed.
     #[arg(long)]

@@ -24,7 +24,7 @@ pub const MAX_AXIS_VALUES: usize = 1000;
 /// Arguments of `sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// Built-in scenario name or path to a .toml file.
+    /// Built-in scenario name, or a path to a scenario or robot file (.toml) or a URDF.
     pub scenario: String,
     /// One axis of the grid (repeatable): `KEY=V1,V2,…` (values as `--set` takes them) or
     /// `KEY=LO:HI:N` (N evenly spaced numbers from LO to HI), e.g.

@@ -11,6 +11,7 @@ use std::collections::VecDeque;
 use crate::analysis::classify::{classify, Behaviour, Thresholds};
 use crate::analysis::summary::RunTracker;
 use crate::scenario::Scenario;
+use crate::sim::robot::spec::RobotSpec;
 use crate::sim::world::Command;
 use crate::World;
 
@@ -351,34 +352,106 @@ impl Lab {
     }
 }
 
-/// A scenario from a file's text, as the window loads a dropped file: a robot file runs in the
-/// built-in quadruped scenario (its controller form); a scenario file is parsed, and a
-/// `robot_file` path in it is read through `read` (the caller's file access; the lab does none),
-/// relative to `source`'s folder.
+/// Reads a file's bytes for the loaders: the caller's file access (the lab does none).
+pub type ReadFile<'a> = &'a dyn Fn(&std::path::Path) -> Result<Vec<u8>, String>;
+
+/// A scenario opened from a file, and what the import said on the way (URDF elements ignored).
+#[derive(Debug, Clone)]
+pub struct Opened {
+    /// The scenario, ready to run.
+    pub scenario: Scenario,
+    /// One line per note.
+    pub notes: Vec<String>,
+}
+
+/// A robot from a file's text: a robot file (TOML) or a URDF, whose meshes are read through
+/// `read`. A mesh named `package://PKG/REL` or `REL` is looked for at REL (and PKG/REL) beside
+/// the URDF and one folder up (the ROS layout `urdf/` beside `meshes/`).
+pub fn robot_from_text(
+    text: &str,
+    source: &std::path::Path,
+    read: ReadFile,
+) -> Result<(RobotSpec, Vec<String>), String> {
+    use crate::sim::robot::urdf;
+    let name = source.display().to_string();
+    if urdf::looks_like_urdf(text) {
+        let dir = source.parent().unwrap_or(std::path::Path::new("."));
+        let mesh = |file: &str| -> Result<Vec<u8>, String> {
+            let (package, rel) = match file.strip_prefix("package://") {
+                Some(rest) => match rest.split_once('/') {
+                    Some((pkg, rel)) => (Some(pkg), rel),
+                    None => (None, rest),
+                },
+                None => (None, file.strip_prefix("file://").unwrap_or(file)),
+            };
+            let mut tried = Vec::new();
+            let ups = [Some(dir), dir.parent()];
+            for base in ups.into_iter().flatten() {
+                let mut candidates = vec![base.join(rel)];
+                if let Some(pkg) = package {
+                    candidates.push(base.join(pkg).join(rel));
+                }
+                for c in candidates {
+                    match read(&c) {
+                        Ok(bytes) => return Ok(bytes),
+                        Err(_) => tried.push(c.display().to_string()),
+                    }
+                }
+            }
+            Err(format!("not found (looked at {})", tried.join(", ")))
+        };
+        let import = urdf::import(text, &name, &mesh).map_err(|e| e.to_string())?;
+        return Ok((import.spec, import.notes));
+    }
+    RobotSpec::parse(text, &name)
+        .map(|r| (r, Vec::new()))
+        .map_err(|e| e.to_string())
+}
+
+/// Whether a text is a robot (a robot file or a URDF) rather than a scenario.
+pub fn is_robot(text: &str) -> bool {
+    RobotSpec::looks_like_robot_file(text) || crate::sim::robot::urdf::looks_like_urdf(text)
+}
+
+/// A scenario from a file's text, the one loader of the command line, the window (a dropped
+/// file) and the page: a robot (robot file or URDF) runs in the built-in quadruped scenario
+/// (its controller form); a scenario file is parsed, and a `robot_file` path in it is read
+/// through `read`, relative to `source`'s folder. `overrides` are `--set` style `key=value`.
 pub fn scenario_from_text(
     text: &str,
     source: &std::path::Path,
-    read: &dyn Fn(&std::path::Path) -> Result<String, String>,
-) -> Result<Scenario, String> {
-    use crate::sim::robot::spec::RobotSpec;
+    overrides: &[String],
+    read: ReadFile,
+) -> Result<Opened, String> {
     let name = source.display().to_string();
-    if RobotSpec::looks_like_robot_file(text) {
-        let robot = RobotSpec::parse(text, &name).map_err(|e| e.to_string())?;
+    if is_robot(text) {
+        let (robot, notes) = robot_from_text(text, source, read)?;
         let base = crate::scenario::builtin("quadruped").ok_or("no built-in quadruped scenario")?;
-        let mut s = Scenario::parse(base, &robot.name, &[]).map_err(|e| e.to_string())?;
+        let mut s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
         s.description = robot.description.clone();
-        return s.with_robot(robot).map_err(|e| format!("{name}: {e}"));
+        let scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
+        return Ok(Opened { scenario, notes });
     }
-    let s = Scenario::parse(text, &name, &[]).map_err(|e| e.to_string())?;
+    let s = Scenario::parse(text, &name, overrides).map_err(|e| e.to_string())?;
     let Some(file) = s.robot_file.clone().filter(|_| s.robot_spec.is_none()) else {
-        return Ok(s);
+        return Ok(Opened {
+            scenario: s,
+            notes: Vec::new(),
+        });
     };
     let path = source
         .parent()
         .unwrap_or(std::path::Path::new("."))
         .join(&file);
-    let robot_text = read(&path).map_err(|e| format!("{name}: robot_file `{file}`: {e}"))?;
-    let robot =
-        RobotSpec::parse(&robot_text, &path.display().to_string()).map_err(|e| e.to_string())?;
-    s.with_robot(robot).map_err(|e| format!("{name}: {e}"))
+    let bytes = read(&path).map_err(|e| {
+        format!(
+            "{name}: robot_file `{file}`: cannot read `{}`: {e}",
+            path.display()
+        )
+    })?;
+    let robot_text = String::from_utf8(bytes)
+        .map_err(|_| format!("{name}: robot_file `{file}` is not a UTF-8 text file"))?;
+    let (robot, notes) = robot_from_text(&robot_text, &path, read)?;
+    let scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
+    Ok(Opened { scenario, notes })
 }

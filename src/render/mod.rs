@@ -513,6 +513,32 @@ impl Renderer {
                         ));
                     }
                 }
+                Shape::Sphere { radius } => {
+                    out[SPHERE].push(Instance::new(t, r, Vec3::splat(radius), colour))
+                }
+                Shape::Cylinder {
+                    half_height,
+                    radius,
+                } => {
+                    out[CYLINDER].push(Instance::new(
+                        t,
+                        r,
+                        Vec3::new(half_height, radius, radius),
+                        colour,
+                    ));
+                    // The end caps: a cone flattened to its base disc, facing out.
+                    for (end, turn) in [
+                        (1.0f32, Quat::from_rotation_z(std::f32::consts::PI)),
+                        (-1.0, Quat::IDENTITY),
+                    ] {
+                        out[CONE].push(Instance::new(
+                            t + r * Vec3::X * (end * half_height),
+                            r * turn,
+                            Vec3::new(1e-4, radius, radius),
+                            colour,
+                        ));
+                    }
+                }
             }
         }
         self.overlay_instances(scene, &mut out, &mut arrows);

@@ -45,6 +45,11 @@ pub fn pick_at(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<(Part, f32)> {
                 half_height,
                 radius,
             } => Vec3::new(half_height + radius, radius, radius),
+            Shape::Sphere { radius } => Vec3::splat(radius),
+            Shape::Cylinder {
+                half_height,
+                radius,
+            } => Vec3::new(half_height, radius, radius),
         };
         if let Some(t) = ray_obb(
             origin,

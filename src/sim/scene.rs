@@ -31,6 +31,30 @@ pub enum Shape {
         /// Radius (m).
         radius: f32,
     },
+    /// A ball.
+    Sphere {
+        /// Radius (m).
+        radius: f32,
+    },
+    /// A cylinder along local x.
+    Cylinder {
+        /// Half length (m).
+        half_height: f32,
+        /// Radius (m).
+        radius: f32,
+    },
+}
+
+impl Shape {
+    /// Half its length along local x (m): a capsule's or cylinder's half height, a box's half
+    /// extent, a ball's radius.
+    pub fn half_length_x(&self) -> f32 {
+        match *self {
+            Shape::Cuboid { half_extents } => half_extents[0],
+            Shape::Capsule { half_height, .. } | Shape::Cylinder { half_height, .. } => half_height,
+            Shape::Sphere { radius } => radius,
+        }
+    }
 }
 
 /// One body of the scene.
@@ -87,6 +111,20 @@ impl SceneBody {
             rotation: r.to_array(),
             colour: part.colour(),
         }
+    }
+
+    /// A scene body from a rapier body whose shape sits at `centre_local`, turned by
+    /// `rotation_local`, in its frame.
+    pub fn from_body_posed(
+        b: &rapier3d::dynamics::RigidBody,
+        part: Part,
+        shape: Shape,
+        centre_local: Vec3,
+        rotation_local: glam::Quat,
+    ) -> Self {
+        let mut s = Self::from_body(b, part, shape, centre_local);
+        s.rotation = (*b.rotation() * rotation_local).to_array();
+        s
     }
 }
 

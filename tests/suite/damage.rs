@@ -1,7 +1,7 @@
 //! Damage at the start and mid-run: the scenario events change the body at the named cycle, the
 //! run goes on without a blow-up, and the shortened fin is drawn shorter.
 
-use chaoslab::sim::scene::{Part, Shape};
+use chaoslab::sim::scene::Part;
 use chaoslab::{Scenario, World};
 
 fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
@@ -9,10 +9,7 @@ fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
         .bodies
         .iter()
         .find(|b| b.part == Part::Fin(arm))
-        .map(|b| match b.shape {
-            Shape::Cuboid { half_extents } => half_extents[0],
-            Shape::Capsule { half_height, .. } => half_height,
-        })
+        .map(|b| b.shape.half_length_x())
 }
 
 #[test]

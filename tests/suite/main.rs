@@ -22,4 +22,5 @@ mod shaders;
 mod signs;
 mod soak;
 mod ui;
+mod urdf;
 mod validation;

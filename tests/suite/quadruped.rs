@@ -163,7 +163,7 @@ fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
 
 #[test]
 fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
-    use chaoslab::sim::scene::{Part, Shape};
+    use chaoslab::sim::scene::Part;
     let text = "robot = \"quadruped\"\n\
         [[events]]\nat_cycle = 0\ndamage = { kind = \"disable_joint\", joint = 3 }\n\
         [[events]]\nat_cycle = 0\ndamage = { kind = \"shorten_lower_leg\", leg = 2, fraction = 0.5 }\n";
@@ -179,10 +179,7 @@ fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
             .bodies
             .iter()
             .find(|b| b.part == Part::Fin(leg))
-            .map(|b| match b.shape {
-                Shape::Capsule { half_height, .. } => half_height,
-                Shape::Cuboid { half_extents } => half_extents[0],
-            })
+            .map(|b| b.shape.half_length_x())
     };
     let (full, short) = (len(0).expect("leg 1"), len(1).expect("leg 2"));
     assert!((short / full - 0.5).abs() < 1e-6);

@@ -7,16 +7,24 @@
 //! torque turns the link positively about it, and the reported angle grows (tested for every
 //! unit). Motor units are the motor joints in file order; unit k's oscillators are 2k and 2k+1.
 
+use std::f32::consts::FRAC_PI_2;
+
 use glam::{EulerRot, Quat, Vec3};
 use rapier3d::prelude::*;
 
 use super::spec::{DamageSpec, Environment, RobotSpec, ShapeSpec};
+use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
 
 use super::robot_groups;
 
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll) from (roll, pitch, yaw).
+fn rpy_quat(rpy: [f64; 3]) -> Quat {
+    Quat::from_euler(EulerRot::ZYX, rpy[2] as f32, rpy[1] as f32, rpy[0] as f32)
 }
 
 /// One motor joint.
@@ -26,6 +34,8 @@ struct MotorJoint {
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
     handle: ImpulseJointHandle,
+    /// The middle of its range (rad).
+    centre_rad: f32,
 }
 
 /// A robot compiled from a file.
@@ -34,8 +44,11 @@ pub struct Articulated {
     /// The rapier world.
     pub physics: PhysicsWorld,
     bodies: Vec<RigidBodyHandle>,
-    colliders: Vec<ColliderHandle>,
+    /// Each link's colliders, one per shape.
+    colliders: Vec<Vec<ColliderHandle>>,
     units: Vec<MotorJoint>,
+    /// Each unit's muscle constants.
+    muscles: Vec<MuscleParams>,
     /// Each link's length fraction (damage).
     scale: Vec<f64>,
     muscles_on: Vec<bool>,
@@ -43,85 +56,421 @@ pub struct Articulated {
     active: Vec<bool>,
 }
 
-/// A link's shape and its centre in the link's frame at `fraction` of its length along x: the
-/// one description the collider and the scene are both made from.
-fn scaled_shape(spec: &RobotSpec, link: usize, fraction: f64) -> (Shape, Vec3) {
+/// A shape's geometry, in f32.
+enum Geom {
+    Capsule { half_height: f32, radius: f32 },
+    Cuboid { half: Vec3 },
+    Ball { radius: f32 },
+    Cylinder { half_height: f32, radius: f32 },
+    Hull { points: Vec<Vec3> },
+}
+
+/// One shape of a link at a fraction of the link's length along its x: the one description
+/// the collider, the scene and the standing height are all made from.
+struct Placed {
+    geom: Geom,
+    /// Centre (a hull's origin) in the link's frame.
+    centre: Vec3,
+    /// Rotation in the link's frame.
+    rotation: Quat,
+    /// Whether the file gave a rotation (the collider gets one only then).
+    rotated: bool,
+}
+
+/// Shape `shape` of a link whose length along x is scaled by `fraction`: the centre's x scales;
+/// so does an extent lying along the link's x (a capsule's or cylinder's length, a box's side);
+/// a hull's points scale along the link's x; a ball keeps its size.
+fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
     let f = fraction as f32;
-    match spec.links[link].shape {
+    let o = v3(shape.offset_m());
+    let rotation = rpy_quat(shape.rpy_rad());
+    let rotated = shape.rpy_rad() != [0.0; 3];
+    let centre = Vec3::new(o.x * f, o.y, o.z);
+    let along_x = |local: Vec3| (rotation * local).x.abs() > 0.7;
+    let geom = match shape {
         ShapeSpec::Capsule {
             half_height_m,
             radius_m,
-            offset_m,
-        } => {
-            let o = v3(offset_m);
-            (
-                Shape::Capsule {
-                    half_height: half_height_m as f32 * f,
-                    radius: radius_m as f32,
-                },
-                Vec3::new(o.x * f, o.y, o.z),
-            )
+            ..
+        } => Geom::Capsule {
+            half_height: *half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 },
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Cylinder {
+            half_height_m,
+            radius_m,
+            ..
+        } => Geom::Cylinder {
+            half_height: *half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 },
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Box { half_extents_m, .. } => {
+            let h = v3(*half_extents_m);
+            let s = |axis: Vec3, v: f32| if along_x(axis) { v * f } else { v };
+            Geom::Cuboid {
+                half: Vec3::new(s(Vec3::X, h.x), s(Vec3::Y, h.y), s(Vec3::Z, h.z)),
+            }
         }
-        ShapeSpec::Box {
-            half_extents_m,
-            offset_m,
-        } => {
-            let (h, o) = (v3(half_extents_m), v3(offset_m));
-            (
-                Shape::Cuboid {
-                    half_extents: [h.x * f, h.y, h.z],
-                },
-                Vec3::new(o.x * f, o.y, o.z),
-            )
-        }
+        ShapeSpec::Sphere { radius_m, .. } => Geom::Ball {
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Hull { points_m, .. } => Geom::Hull {
+            points: points_m
+                .iter()
+                .map(|&p| {
+                    if f == 1.0 {
+                        return v3(p);
+                    }
+                    // In the link's frame, scaled along x, and back.
+                    let mut q = o + rotation * v3(p);
+                    q.x *= f;
+                    rotation.inverse() * (q - centre)
+                })
+                .collect(),
+        },
+    };
+    Placed {
+        geom,
+        centre,
+        rotation,
+        rotated,
     }
 }
 
-/// The collider of a link at `fraction` of its length along x (and of its mass).
-fn collider(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> ColliderBuilder {
-    let (shape, centre) = scaled_shape(spec, link, fraction);
-    let b = match shape {
-        Shape::Capsule {
-            half_height,
-            radius,
-        } => ColliderBuilder::capsule_x(half_height, radius),
-        Shape::Cuboid { half_extents: h } => ColliderBuilder::cuboid(h[0], h[1], h[2]),
-    };
-    b.translation(centre)
-        .mass((spec.links[link].mass_kg * fraction) as f32)
-        .friction(friction)
-        .collision_groups(robot_groups())
-}
-
-/// The lowest z of a link's shape at the pose (t, r).
-fn lowest_z(shape: &ShapeSpec, t: Vec3, r: Quat) -> f32 {
-    match *shape {
-        ShapeSpec::Capsule {
-            half_height_m,
-            radius_m,
-            offset_m,
-        } => {
-            let c = t + r * v3(offset_m);
-            let a = r * Vec3::X * half_height_m as f32;
-            (c + a).z.min((c - a).z) - radius_m as f32
+impl Placed {
+    /// The rapier shape.
+    fn builder(&self) -> ColliderBuilder {
+        let b = match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => ColliderBuilder::capsule_x(*half_height, *radius),
+            Geom::Cuboid { half } => ColliderBuilder::cuboid(half.x, half.y, half.z),
+            Geom::Ball { radius } => ColliderBuilder::ball(*radius),
+            // rapier's cylinders lie along y: turned onto x.
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => ColliderBuilder::cylinder(*half_height, *radius),
+            Geom::Hull { points } => {
+                ColliderBuilder::convex_hull(points).unwrap_or_else(|| ColliderBuilder::ball(0.01))
+            }
+        };
+        let turn = match self.geom {
+            Geom::Cylinder { .. } => self.rotation * Quat::from_rotation_z(-FRAC_PI_2),
+            _ => self.rotation,
+        };
+        let b = b.translation(self.centre);
+        if self.rotated || matches!(self.geom, Geom::Cylinder { .. }) {
+            b.rotation(turn.to_scaled_axis())
+        } else {
+            b
         }
-        ShapeSpec::Box {
-            half_extents_m,
-            offset_m,
-        } => {
-            let h = v3(half_extents_m);
-            let c = t + r * v3(offset_m);
-            let mut low = f32::INFINITY;
-            for sx in [-1.0, 1.0] {
-                for sy in [-1.0, 1.0] {
-                    for sz in [-1.0, 1.0] {
-                        low = low.min((c + r * Vec3::new(sx * h.x, sy * h.y, sz * h.z)).z);
+    }
+
+    /// The volume (m³), to share a link's mass among its shapes.
+    fn volume(&self) -> f32 {
+        self.builder().build().shape().mass_properties(1.0).mass()
+    }
+
+    /// The scene's shape, its centre and rotation in the link's frame (a hull is drawn as its
+    /// bounding box in its own frame).
+    fn scene(&self) -> (Shape, Vec3, Quat) {
+        let (shape, centre) = match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => (
+                Shape::Capsule {
+                    half_height: *half_height,
+                    radius: *radius,
+                },
+                self.centre,
+            ),
+            Geom::Cuboid { half } => (
+                Shape::Cuboid {
+                    half_extents: half.to_array(),
+                },
+                self.centre,
+            ),
+            Geom::Ball { radius } => (Shape::Sphere { radius: *radius }, self.centre),
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => (
+                Shape::Cylinder {
+                    half_height: *half_height,
+                    radius: *radius,
+                },
+                self.centre,
+            ),
+            Geom::Hull { points } => {
+                let lo = points.iter().fold(Vec3::INFINITY, |a, &p| a.min(p));
+                let hi = points.iter().fold(Vec3::NEG_INFINITY, |a, &p| a.max(p));
+                (
+                    Shape::Cuboid {
+                        half_extents: ((hi - lo) * 0.5).to_array(),
+                    },
+                    self.centre + self.rotation * ((hi + lo) * 0.5),
+                )
+            }
+        };
+        (shape, centre, self.rotation)
+    }
+
+    /// The lowest z of the shape when its link is at the pose (t, r).
+    fn lowest_z(&self, t: Vec3, r: Quat) -> f32 {
+        let c = t + r * self.centre;
+        let rot = r * self.rotation;
+        match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => {
+                let a = rot * Vec3::X * *half_height;
+                (c + a).z.min((c - a).z) - radius
+            }
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => {
+                let axis = rot * Vec3::X;
+                let a = axis * *half_height;
+                let disc = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                (c + a).z.min((c - a).z) - radius * disc
+            }
+            Geom::Ball { radius } => c.z - radius,
+            Geom::Cuboid { half } => {
+                let mut low = f32::INFINITY;
+                for sx in [-1.0, 1.0] {
+                    for sy in [-1.0, 1.0] {
+                        for sz in [-1.0, 1.0] {
+                            low = low.min(
+                                (c + rot * Vec3::new(sx * half.x, sy * half.y, sz * half.z)).z,
+                            );
+                        }
                     }
                 }
+                low
             }
-            low
+            Geom::Hull { points } => points
+                .iter()
+                .map(|&p| (c + rot * p).z)
+                .fold(f32::INFINITY, f32::min),
         }
     }
+}
+
+/// The colliders of link `link` at `fraction` of its length along x (and of its mass): the mass
+/// spreads over the shapes by volume, or, where the file gives the link's inertia, sits in the
+/// body (see [`link_mass_properties`]) and the shapes weigh nothing.
+fn colliders(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> Vec<ColliderBuilder> {
+    let l = &spec.links[link];
+    let shapes: Vec<Placed> = l.shapes().map(|s| placed(s, fraction)).collect();
+    let mass = (l.mass_kg * fraction) as f32;
+    let volumes: Vec<f32> = if shapes.len() > 1 {
+        shapes.iter().map(Placed::volume).collect()
+    } else {
+        vec![1.0]
+    };
+    let total: f32 = volumes.iter().sum();
+    shapes
+        .iter()
+        .zip(&volumes)
+        .map(|(p, &v)| {
+            let b = p.builder();
+            let b = if l.inertia.is_some() {
+                b.density(0.0)
+            } else if shapes.len() == 1 {
+                b.mass(mass)
+            } else {
+                b.mass(mass * v / total)
+            };
+            b.friction(friction).collision_groups(robot_groups())
+        })
+        .collect()
+}
+
+/// A link's mass properties from its file inertia, scaled with its length `fraction` (mass and
+/// inertia by the fraction, the centre of mass along x).
+fn link_mass_properties(spec: &RobotSpec, link: usize, fraction: f64) -> Option<MassProperties> {
+    let l = &spec.links[link];
+    let i = l.inertia?;
+    let f = fraction as f32;
+    let c = v3(i.com_m);
+    let [ixx, iyy, izz, ixy, ixz, iyz] = i.inertia_kg_m2.map(|v| v as f32 * f);
+    let m = glam::Mat3::from_cols(
+        Vec3::new(ixx, ixy, ixz),
+        Vec3::new(ixy, iyy, iyz),
+        Vec3::new(ixz, iyz, izz),
+    );
+    Some(MassProperties::with_inertia_matrix(
+        Vec3::new(c.x * f, c.y, c.z),
+        (l.mass_kg * fraction) as f32,
+        m,
+    ))
+}
+
+/// Each link's parent index (None for the root).
+fn parents(spec: &RobotSpec) -> Vec<Option<usize>> {
+    spec.links
+        .iter()
+        .map(|l| l.parent.as_ref().and_then(|p| spec.link_index(p)))
+        .collect()
+}
+
+/// Each link's pose (translation, rotation) at rest: the root at the origin, joints at zero.
+pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
+    let parent_of = parents(spec);
+    let mut poses: Vec<(Vec3, Quat)> = Vec::with_capacity(spec.links.len());
+    for (i, l) in spec.links.iter().enumerate() {
+        let pose = match (parent_of[i], l.joint) {
+            (Some(p), Some(j)) => {
+                let (pt, pr) = poses[p];
+                (pt + pr * v3(j.anchor_m), pr * rpy_quat(j.rpy_rad))
+            }
+            _ => (Vec3::ZERO, Quat::IDENTITY),
+        };
+        poses.push(pose);
+    }
+    poses
+}
+
+/// A link's mass properties in its own frame: the file's inertia, or its shapes filled
+/// uniformly (the mass spread by volume, as the colliders do).
+fn link_mass(spec: &RobotSpec, link: usize) -> MassProperties {
+    if let Some(m) = link_mass_properties(spec, link, 1.0) {
+        return m;
+    }
+    let l = &spec.links[link];
+    let filled: MassProperties = l
+        .shapes()
+        .map(|s| {
+            let c = placed(s, 1.0).builder().build();
+            c.shape().mass_properties(1.0).transform_by(c.position())
+        })
+        .sum();
+    let mut m = filled;
+    m.set_mass(l.mass_kg as f32, true);
+    m
+}
+
+/// The links the joint of `link` carries: `link` and all links below it.
+fn carried(spec: &RobotSpec, link: usize) -> Vec<usize> {
+    let parent_of = parents(spec);
+    let below = |mut i: usize| loop {
+        if i == link {
+            return true;
+        }
+        match parent_of[i] {
+            Some(up) => i = up,
+            None => return false,
+        }
+    };
+    (0..spec.links.len()).filter(|&i| below(i)).collect()
+}
+
+/// The moment of inertia (kg m²) the muscles of the joint of `link` turn, at rest: the inertia
+/// of what the joint carries (the link and all below it) and of the rest of the robot, each
+/// about the joint's axis, combined as the reduced inertia I_c·I_p/(I_c + I_p) of two bodies
+/// turned against each other (a leg on a heavy torso: ≈ the leg's; a snake's first joint: ≈
+/// the head's).
+pub fn joint_inertia_kg_m2(spec: &RobotSpec, link: usize) -> f64 {
+    let poses = rest_poses(spec);
+    let Some(j) = spec.links[link].joint else {
+        return 0.0;
+    };
+    let (p, r) = poses[link];
+    let axis = r * v3(j.axis);
+    let about_axis = |i: usize| {
+        let (t, q) = poses[i];
+        let w = link_mass(spec, i).transform_by(&Pose::from_parts(t, q));
+        let arm = (w.local_com - p).cross(axis);
+        let spin = axis.dot(w.reconstruct_inertia_matrix() * axis);
+        (spin + w.mass() * arm.length_squared()) as f64
+    };
+    let carried = carried(spec, link);
+    let (mut child, mut rest) = (0.0, 0.0);
+    for i in 0..spec.links.len() {
+        if carried.contains(&i) {
+            child += about_axis(i);
+        } else {
+            rest += about_axis(i);
+        }
+    }
+    if child + rest <= 0.0 {
+        return 0.0;
+    }
+    child * rest / (child + rest)
+}
+
+/// The torque (Nm) about the joint of `link`, at rest, of the floor pushing up with
+/// `weight_n` at the lowest point of what the joint carries (the centroid of its shapes' lowest
+/// points within 1 cm of the lowest): what the joint's muscles must hold for the robot to stand.
+pub fn support_moment_nm(spec: &RobotSpec, link: usize, weight_n: f64) -> f64 {
+    let poses = rest_poses(spec);
+    let Some(j) = spec.links[link].joint else {
+        return 0.0;
+    };
+    let (p, r) = poses[link];
+    let axis = r * v3(j.axis);
+    let mut lows: Vec<Vec3> = Vec::new();
+    for i in carried(spec, link) {
+        let (t, q) = poses[i];
+        for s in spec.links[i].shapes() {
+            let c = placed(s, 1.0).builder().build();
+            let aabb = c
+                .shape()
+                .compute_aabb(&(Pose::from_parts(t, q) * *c.position()));
+            lows.push(Vec3::new(
+                0.5 * (aabb.mins.x + aabb.maxs.x),
+                0.5 * (aabb.mins.y + aabb.maxs.y),
+                aabb.mins.z,
+            ));
+        }
+    }
+    let low = lows.iter().map(|v| v.z).fold(f32::INFINITY, f32::min);
+    let feet: Vec<Vec3> = lows.into_iter().filter(|v| v.z < low + 0.01).collect();
+    if feet.is_empty() {
+        return 0.0;
+    }
+    let foot = feet.iter().copied().sum::<Vec3>() / feet.len() as f32;
+    let force = Vec3::Z * weight_n as f32;
+    ((foot - p).cross(force).dot(axis)).abs() as f64
+}
+
+/// A link's centre of mass and inertia tensor about it in its frame (the file's, or its shapes
+/// filled uniformly).
+pub fn link_inertia(spec: &RobotSpec, link: usize) -> super::spec::InertiaSpec {
+    if let Some(i) = spec.links[link].inertia {
+        return i;
+    }
+    let m = link_mass(spec, link);
+    let t = m.reconstruct_inertia_matrix();
+    let c = m.local_com;
+    super::spec::InertiaSpec {
+        com_m: [c.x as f64, c.y as f64, c.z as f64],
+        inertia_kg_m2: [
+            t.x_axis.x, t.y_axis.y, t.z_axis.z, t.y_axis.x, t.z_axis.x, t.z_axis.y,
+        ]
+        .map(|v| v as f64),
+    }
+}
+
+/// The robot's length along x at rest (m): the extent of its shapes' bounding boxes.
+pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
+    let poses = rest_poses(spec);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for (l, &(t, r)) in spec.links.iter().zip(&poses) {
+        for s in l.shapes() {
+            let c = placed(s, 1.0).builder().build();
+            let pose = Pose::from_parts(t, r) * *c.position();
+            let aabb = c.shape().compute_aabb(&pose);
+            lo = lo.min(aabb.mins.x);
+            hi = hi.max(aabb.maxs.x);
+        }
+    }
+    (hi - lo).max(0.0) as f64
 }
 
 impl Articulated {
@@ -135,67 +484,50 @@ impl Articulated {
         let friction = friction as f32;
         let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations, 1, false);
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
-        let parent_of: Vec<Option<usize>> = spec
-            .links
-            .iter()
-            .map(|l| l.parent.as_ref().and_then(|p| spec.link_index(p)))
-            .collect();
-        let mut poses: Vec<(Vec3, Quat)> = Vec::with_capacity(spec.links.len());
-        for (i, l) in spec.links.iter().enumerate() {
-            let pose = match (parent_of[i], l.joint) {
-                (Some(p), Some(j)) => {
-                    let (pt, pr) = poses[p];
-                    let rel = Quat::from_euler(
-                        EulerRot::ZYX,
-                        j.rpy_rad[2] as f32,
-                        j.rpy_rad[1] as f32,
-                        j.rpy_rad[0] as f32,
-                    );
-                    (pt + pr * v3(j.anchor_m), pr * rel)
-                }
-                _ => (Vec3::ZERO, Quat::IDENTITY),
-            };
-            poses.push(pose);
-        }
+        let parent_of = parents(spec);
+        let poses = rest_poses(spec);
         let low = spec
             .links
             .iter()
             .zip(&poses)
-            .map(|(l, &(t, r))| lowest_z(&l.shape, t, r))
+            .flat_map(|(l, &(t, r))| l.shapes().map(move |s| placed(s, 1.0).lowest_z(t, r)))
             .fold(f32::INFINITY, f32::min);
         let lift = Vec3::Z * -low;
         let mut bodies = Vec::with_capacity(spec.links.len());
         let mut colliders = Vec::with_capacity(spec.links.len());
         let mut units = Vec::new();
+        let mut muscles = Vec::new();
         for (i, l) in spec.links.iter().enumerate() {
             let (t, r) = poses[i];
-            let b = physics.insert_body(
-                RigidBodyBuilder::dynamic()
-                    .translation(t + lift)
-                    .rotation(r.to_scaled_axis())
-                    .can_sleep(false),
+            let mut builder = RigidBodyBuilder::dynamic()
+                .translation(t + lift)
+                .rotation(r.to_scaled_axis())
+                .can_sleep(false);
+            if let Some(m) = link_mass_properties(spec, i, 1.0) {
+                builder = builder.additional_mass_properties(m);
+            }
+            let b = physics.insert_body(builder);
+            colliders.push(
+                self::colliders(spec, i, 1.0, friction)
+                    .into_iter()
+                    .map(|c| {
+                        physics
+                            .colliders
+                            .insert_with_parent(c, b, &mut physics.bodies)
+                    })
+                    .collect(),
             );
-            colliders.push(physics.colliders.insert_with_parent(
-                collider(spec, i, 1.0, friction),
-                b,
-                &mut physics.bodies,
-            ));
             bodies.push(b);
             let (Some(p), Some(j)) = (parent_of[i], l.joint) else {
                 continue;
             };
-            let rel = Quat::from_euler(
-                EulerRot::ZYX,
-                j.rpy_rad[2] as f32,
-                j.rpy_rad[1] as f32,
-                j.rpy_rad[0] as f32,
-            );
-            let range = j.range_rad as f32;
+            let rel = rpy_quat(j.rpy_rad);
+            let (range, centre) = (j.range_rad as f32, j.centre_rad as f32);
             let joint = RevoluteJointBuilder::new(v3(j.axis))
                 .local_anchor1(v3(j.anchor_m))
                 .local_anchor2(Vec3::ZERO)
                 .contacts_enabled(false)
-                .limits([-range, range]);
+                .limits([centre - range, centre + range]);
             let mut joint: GenericJoint = joint.build().into();
             // The parent's joint frame is the link's frame at zero angle.
             joint.local_frame1.rotation = rel * joint.local_frame1.rotation;
@@ -206,7 +538,9 @@ impl Articulated {
                     parent: bodies[p],
                     child: b,
                     handle,
+                    centre_rad: centre,
                 });
+                muscles.push(j.muscle.unwrap_or(spec.muscle));
             }
         }
         let n_units = units.len();
@@ -216,6 +550,7 @@ impl Articulated {
             bodies,
             colliders,
             units,
+            muscles,
             scale: vec![1.0; spec.links.len()],
             muscles_on: vec![true; n_units],
             active: vec![false; spec.damages.len()],
@@ -232,7 +567,17 @@ impl Articulated {
         self.units.len()
     }
 
-    /// Range ±this of unit `k`'s joint (rad).
+    /// Unit `k`'s muscle constants.
+    pub fn muscle(&self, k: usize) -> &MuscleParams {
+        &self.muscles[k]
+    }
+
+    /// Every unit's muscle constants, in unit order.
+    pub fn muscles(&self) -> &[MuscleParams] {
+        &self.muscles
+    }
+
+    /// Range ±this of unit `k`'s joint about the middle of its range (rad).
     pub fn range_rad(&self, k: usize) -> f64 {
         self.spec.links[self.units[k].link]
             .joint
@@ -244,7 +589,8 @@ impl Articulated {
         self.units[k].link
     }
 
-    /// Angle (rad) and rate (rad/s) of unit `k`'s joint, positive about the file's axis.
+    /// Angle (rad) from the middle of its range and rate (rad/s) of unit `k`'s joint, positive
+    /// about the file's axis.
     pub fn joint(&self, k: usize) -> (f64, f64) {
         let u = &self.units[k];
         let (b1, b2) = (
@@ -266,7 +612,7 @@ impl Articulated {
             angle
         };
         let rate = (b2.angvel() - b1.angvel()).dot(r1 * Vec3::X);
-        (angle as f64, rate as f64)
+        ((angle - u.centre_rad) as f64, rate as f64)
     }
 
     /// The joint axis of unit `k` in world coordinates.
@@ -362,6 +708,11 @@ impl Articulated {
         libm::atan2f(x.y, x.x) as f64
     }
 
+    /// Height of the root link's origin above the floor (m).
+    pub fn root_height_m(&self) -> f64 {
+        self.physics.bodies[self.bodies[0]].translation().z as f64
+    }
+
     /// z component of the root's up axis (1 upright, < 0 overturned).
     pub fn uprightness(&self) -> f64 {
         (*self.physics.bodies[self.bodies[0]].rotation() * Vec3::Z).z as f64
@@ -369,14 +720,18 @@ impl Articulated {
 
     /// Body poses and shapes for a renderer.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
-        for i in 0..self.spec.links.len() {
-            let (shape, centre) = scaled_shape(&self.spec, i, self.scale[i]);
-            out.push(SceneBody::from_body(
-                &self.physics.bodies[self.bodies[i]],
-                self.part_of(i),
-                shape,
-                centre,
-            ));
+        for (i, l) in self.spec.links.iter().enumerate() {
+            let body = &self.physics.bodies[self.bodies[i]];
+            for s in l.shapes() {
+                let (shape, centre, rotation) = placed(s, self.scale[i]).scene();
+                out.push(SceneBody::from_body_posed(
+                    body,
+                    self.part_of(i),
+                    shape,
+                    centre,
+                    rotation,
+                ));
+            }
         }
     }
 
@@ -414,12 +769,21 @@ impl Articulated {
                 let f = if on { fraction } else { 1.0 };
                 self.scale[at] = f;
                 let Environment::Ground { friction, .. } = self.spec.environment;
-                self.physics.remove_collider(self.colliders[at]);
-                self.colliders[at] = self.physics.colliders.insert_with_parent(
-                    collider(&self.spec, at, f, friction as f32),
-                    self.bodies[at],
-                    &mut self.physics.bodies,
-                );
+                for c in std::mem::take(&mut self.colliders[at]) {
+                    self.physics.remove_collider(c);
+                }
+                let body = self.bodies[at];
+                if let Some(m) = link_mass_properties(&self.spec, at, f) {
+                    self.physics.bodies[body].set_additional_mass_properties(m, true);
+                }
+                self.colliders[at] = colliders(&self.spec, at, f, friction as f32)
+                    .into_iter()
+                    .map(|c| {
+                        self.physics
+                            .colliders
+                            .insert_with_parent(c, body, &mut self.physics.bodies)
+                    })
+                    .collect();
             }
             DamageSpec::DisableJoint { link, .. } => {
                 if let Some(k) = self

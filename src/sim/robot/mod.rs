@@ -8,6 +8,7 @@ pub mod planar;
 pub mod quadruped;
 pub mod spec;
 pub mod swimmer;
+pub mod urdf;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -99,15 +100,16 @@ pub fn horizontal_com(
 /// sensors and the COM velocity; then the new outputs give the torques (0 where `on` is false).
 fn stretch_control(
     joints: &[(f64, f64)],
-    muscle: &crate::sim::muscle::MuscleParams,
+    muscles: &[crate::sim::muscle::MuscleParams],
     on: &[bool],
     velocity_mps: [f64; 2],
     controller: &mut Controller,
     sensors: &mut [f64],
     torques_nm: &mut [f64],
 ) {
-    let phi = muscle.phi_rad();
     for (j, &(th, thd)) in joints.iter().enumerate() {
+        let muscle = &muscles[j];
+        let phi = muscle.phi_rad();
         let out = muscle.torque(
             controller.x_out(2 * j),
             controller.x_out(2 * j + 1),
@@ -125,7 +127,7 @@ fn stretch_control(
         },
     );
     for (j, &(th, thd)) in joints.iter().enumerate() {
-        let out = muscle.torque(
+        let out = muscles[j].torque(
             controller.x_out(2 * j),
             controller.x_out(2 * j + 1),
             th,
@@ -278,7 +280,15 @@ impl Body {
                 let (_, v) = quad.com();
                 let on: [bool; N_JOINTS] = std::array::from_fn(|j| quad.muscles_on(j));
                 let muscle = quad.params().muscle;
-                stretch_control(&joints, &muscle, &on, v, controller, sensors, torques_nm);
+                stretch_control(
+                    &joints,
+                    &[muscle; N_JOINTS],
+                    &on,
+                    v,
+                    controller,
+                    sensors,
+                    torques_nm,
+                );
                 let mut torques = [0.0; N_JOINTS];
                 torques.copy_from_slice(torques_nm);
                 quad.apply_loads(&torques);
@@ -290,10 +300,9 @@ impl Body {
                     std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
                 let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
                 let (_, v) = a.com();
-                let muscle = a.spec().muscle;
                 stretch_control(
                     &joints[..n],
-                    &muscle,
+                    a.muscles(),
                     &on[..n],
                     v,
                     controller,

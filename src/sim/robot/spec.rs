@@ -7,7 +7,8 @@
 //! Ekeberg muscle with the file's constants, and the muscle-stretch sensor of eq. A.13.
 //!
 //! Supported now: ground robots (gravity, friction, a half-space floor). The swimmer's fluid
-//! and its reduced planar engine are not yet expressible as a file.
+//! and its reduced planar engine are not yet expressible as a file. A URDF compiles into the
+//! same spec ([`super::urdf`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -65,12 +66,13 @@ fn default_iterations() -> usize {
     2
 }
 
-/// A link's collision and drawing shape, in the link's frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// A link's collision and drawing shape, in the link's frame: its centre at `offset_m`, turned
+/// by `rpy_rad` (roll, pitch, yaw about x, y, z, applied as R = Rz·Ry·Rx).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// A capsule along local x: a cylinder of half length `half_height_m` with hemispherical
-    /// caps of `radius_m`, centred at `offset_m`.
+    /// caps of `radius_m`.
     Capsule {
         /// Half length of the cylinder (m).
         half_height_m: f64,
@@ -79,15 +81,133 @@ pub enum ShapeSpec {
         /// Centre in the link's frame (m).
         #[serde(default)]
         offset_m: [f64; 3],
+        /// Rotation in the link's frame (rad).
+        #[serde(default, skip_serializing_if = "is_zero3")]
+        rpy_rad: [f64; 3],
     },
-    /// A box of half extents `half_extents_m`, centred at `offset_m`.
+    /// A box of half extents `half_extents_m`.
     Box {
         /// Half extents along local x, y, z (m).
         half_extents_m: [f64; 3],
         /// Centre in the link's frame (m).
         #[serde(default)]
         offset_m: [f64; 3],
+        /// Rotation in the link's frame (rad).
+        #[serde(default, skip_serializing_if = "is_zero3")]
+        rpy_rad: [f64; 3],
     },
+    /// A ball of `radius_m`.
+    Sphere {
+        /// Radius (m).
+        radius_m: f64,
+        /// Centre in the link's frame (m).
+        #[serde(default)]
+        offset_m: [f64; 3],
+    },
+    /// A cylinder along local x of half length `half_height_m`.
+    Cylinder {
+        /// Half length (m).
+        half_height_m: f64,
+        /// Radius (m).
+        radius_m: f64,
+        /// Centre in the link's frame (m).
+        #[serde(default)]
+        offset_m: [f64; 3],
+        /// Rotation in the link's frame (rad).
+        #[serde(default, skip_serializing_if = "is_zero3")]
+        rpy_rad: [f64; 3],
+    },
+    /// The convex hull of `points_m` (a URDF mesh becomes one), placed by `offset_m`, `rpy_rad`.
+    Hull {
+        /// The points (m), at least 4 not in one plane.
+        points_m: Vec<[f64; 3]>,
+        /// Offset of the points in the link's frame (m).
+        #[serde(default)]
+        offset_m: [f64; 3],
+        /// Rotation of the points in the link's frame (rad).
+        #[serde(default, skip_serializing_if = "is_zero3")]
+        rpy_rad: [f64; 3],
+    },
+}
+
+fn is_zero3(v: &[f64; 3]) -> bool {
+    v.iter().all(|&x| x == 0.0)
+}
+
+impl ShapeSpec {
+    /// The shape's centre (or the points' origin) in the link's frame (m).
+    pub fn offset_m(&self) -> [f64; 3] {
+        match self {
+            ShapeSpec::Capsule { offset_m, .. }
+            | ShapeSpec::Box { offset_m, .. }
+            | ShapeSpec::Sphere { offset_m, .. }
+            | ShapeSpec::Cylinder { offset_m, .. }
+            | ShapeSpec::Hull { offset_m, .. } => *offset_m,
+        }
+    }
+
+    /// The shape's rotation in the link's frame (rad).
+    pub fn rpy_rad(&self) -> [f64; 3] {
+        match self {
+            ShapeSpec::Capsule { rpy_rad, .. }
+            | ShapeSpec::Box { rpy_rad, .. }
+            | ShapeSpec::Cylinder { rpy_rad, .. }
+            | ShapeSpec::Hull { rpy_rad, .. } => *rpy_rad,
+            ShapeSpec::Sphere { .. } => [0.0; 3],
+        }
+    }
+
+    /// Whether every size is finite and > 0 (a capsule's half height ≥ 0), the placement is
+    /// finite, and a hull's points span a volume.
+    fn sizes_ok(&self) -> bool {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let placed = self
+            .offset_m()
+            .iter()
+            .chain(self.rpy_rad().iter())
+            .all(|v| v.is_finite());
+        placed
+            && match self {
+                ShapeSpec::Capsule {
+                    half_height_m,
+                    radius_m,
+                    ..
+                } => half_height_m.is_finite() && *half_height_m >= 0.0 && pos(*radius_m),
+                ShapeSpec::Box { half_extents_m, .. } => half_extents_m.iter().all(|&v| pos(v)),
+                ShapeSpec::Sphere { radius_m, .. } => pos(*radius_m),
+                ShapeSpec::Cylinder {
+                    half_height_m,
+                    radius_m,
+                    ..
+                } => pos(*half_height_m) && pos(*radius_m),
+                ShapeSpec::Hull { points_m, .. } => {
+                    points_m.len() >= 4
+                        && points_m.iter().flatten().all(|v| v.is_finite())
+                        && hull_shape(points_m).is_some()
+                }
+            }
+    }
+}
+
+/// The convex hull of `points` as rapier builds it, or None if they span no volume.
+pub(crate) fn hull_shape(points: &[[f64; 3]]) -> Option<rapier3d::geometry::SharedShape> {
+    let pts: Vec<glam::Vec3> = points
+        .iter()
+        .map(|p| glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+        .collect();
+    rapier3d::geometry::SharedShape::convex_hull(&pts)
+        .filter(|s| s.mass_properties(1.0).mass() > 0.0)
+}
+
+/// A link's mass distribution, where it is not the uniform fill of its shapes (a URDF's
+/// `<inertial>`): centre of mass and inertia tensor about it, in the link's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaSpec {
+    /// Centre of mass in the link's frame (m).
+    pub com_m: [f64; 3],
+    /// The inertia tensor about the centre of mass (kg m²): ixx, iyy, izz, ixy, ixz, iyz.
+    pub inertia_kg_m2: [f64; 6],
 }
 
 /// The revolute joint that carries a link on its parent.
@@ -105,9 +225,20 @@ pub struct JointSpec {
     pub axis: [f64; 3],
     /// The range ±this (rad), a hard stop.
     pub range_rad: f64,
+    /// The middle of the range (rad): the joint moves in centre ± range, and the controller and
+    /// the plots read its angle from there. 0 unless a URDF's limits are not symmetric.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub centre_rad: f64,
     /// Whether a motor unit (two oscillators, a muscle pair, their sensors) drives the joint.
     #[serde(default = "yes")]
     pub motor: bool,
+    /// This joint's muscle constants, where they differ from the robot's `[muscle]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscle: Option<MuscleParams>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn yes() -> bool {
@@ -127,12 +258,26 @@ pub struct LinkSpec {
     pub mass_kg: f64,
     /// Shape.
     pub shape: ShapeSpec,
+    /// More shapes of the same rigid link (a URDF link with several collision elements, or
+    /// links merged through fixed joints); the mass spreads over all shapes by volume.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub more_shapes: Vec<ShapeSpec>,
+    /// The mass distribution, where it is not the uniform fill of the shapes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<InertiaSpec>,
     /// Limb number (1, 2, …: the plots' limbs and the damage panel's rows); none for the torso.
     #[serde(default)]
     pub limb: Option<usize>,
     /// The joint to the parent (every link but the root has one).
     #[serde(default)]
     pub joint: Option<JointSpec>,
+}
+
+impl LinkSpec {
+    /// All its shapes, `shape` first.
+    pub fn shapes(&self) -> impl Iterator<Item = &ShapeSpec> {
+        std::iter::once(&self.shape).chain(self.more_shapes.iter())
+    }
 }
 
 /// A named damage handle (a switch in the damage panel, a scenario event) and what it does.
@@ -245,7 +390,7 @@ impl RobotSpec {
         self.links.iter().filter_map(|l| l.limb).max().unwrap_or(0)
     }
 
-    fn validate(&self, source_name: &str) -> Result<(), RobotError> {
+    pub(crate) fn validate(&self, source_name: &str) -> Result<(), RobotError> {
         let bad = |field: String, message: String| RobotError::Invalid {
             source_name: source_name.to_string(),
             field,
@@ -298,26 +443,23 @@ impl RobotSpec {
             if !pos(l.mass_kg) {
                 return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
             }
-            let sizes_ok = match l.shape {
-                ShapeSpec::Capsule {
-                    half_height_m,
-                    radius_m,
-                    offset_m,
-                } => {
-                    half_height_m.is_finite()
-                        && half_height_m >= 0.0
-                        && pos(radius_m)
-                        && offset_m.iter().all(|v| v.is_finite())
-                }
-                ShapeSpec::Box {
-                    half_extents_m,
-                    offset_m,
-                } => {
-                    half_extents_m.iter().all(|&v| pos(v)) && offset_m.iter().all(|v| v.is_finite())
-                }
-            };
+            let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
             if !sizes_ok {
                 return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
+            }
+            if let Some(i) = l.inertia {
+                let ok = i
+                    .com_m
+                    .iter()
+                    .chain(i.inertia_kg_m2.iter())
+                    .all(|v| v.is_finite())
+                    && i.inertia_kg_m2[..3].iter().all(|&v| v > 0.0);
+                if !ok {
+                    return Err(bad(
+                        f("inertia"),
+                        "needs a finite centre of mass and ixx, iyy, izz > 0 kg m²".into(),
+                    ));
+                }
             }
             if let Some(k) = l.limb {
                 if k == 0 {
@@ -360,6 +502,26 @@ impl RobotSpec {
                         && j.range_rad < std::f64::consts::PI)
                     {
                         return Err(bad(f("joint.range_rad"), "allowed 0 < value < π".into()));
+                    }
+                    if !(j.centre_rad.is_finite()
+                        && j.centre_rad.abs() + j.range_rad < std::f64::consts::PI)
+                    {
+                        return Err(bad(
+                            f("joint.centre_rad"),
+                            "|centre| + range must stay below π".into(),
+                        ));
+                    }
+                    if let Some(m) = j.muscle {
+                        let ok = [m.alpha_nm, m.beta_nm, m.gamma, m.delta_nms]
+                            .iter()
+                            .all(|v| v.is_finite() && *v > 0.0)
+                            && m.k_reflex.is_finite();
+                        if !ok {
+                            return Err(bad(
+                                f("joint.muscle"),
+                                "α, β, γ, δ must be finite and > 0".into(),
+                            ));
+                        }
                     }
                     if !j
                         .anchor_m

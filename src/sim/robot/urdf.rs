@@ -1,0 +1,798 @@
+//! URDF import and export. [`import`] compiles a URDF (its text, plus the bytes of the meshes
+//! it names, handed in by the caller: the core reads no files) into a [`RobotSpec`], so a URDF
+//! robot runs in the same generic articulated body as a robot file. The parser is urdf-rs as
+//! rapier3d-urdf re-exports it; meshes are read by mesh-loader (STL, OBJ, DAE).
+//!
+//! The rules (a URDF has no muscles, limbs or damage handles; README "URDF robots"):
+//! - Links joined by a `fixed` joint become one rigid body (shapes and inertias merged into the
+//!   parent's frame); `revolute` joints with `<limit lower < upper>` are the motor joints.
+//!   `continuous`, `prismatic`, `floating`, `planar`, `spherical` and `<mimic>` are refused with
+//!   the joint named; `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and
+//!   `<calibration>` are ignored, each said in a note.
+//! - Every motor joint gets a motor unit by the quadruped's rules: Φ = the half-width of its
+//!   range (the middle of the range is its zero), α and δ are the quadruped's (Table 2) scaled by
+//!   the inertia the joint turns relative to the quadruped's hip (α at least what standing
+//!   needs), γ and k_m are the quadruped's, and β = 2α/(γΦ) ([`muscle_rule`]).
+//! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame); a
+//!   moving body must have mass. Collision geometry collides and is drawn; a link without any
+//!   uses its visual geometry. A mesh becomes the convex hull of its vertices.
+//! - Limbs: each subtree hanging from the root body that holds a motor joint is a limb; a
+//!   robot that is a single chain (a snake) has one limb per motor joint instead. Each motor
+//!   joint gets a damage handle `<joint name> off` (its muscles disabled).
+//! - The robot starts at rest, joints at zero, its lowest point on the floor (the articulated
+//!   body's rule); gravity 9.81 m/s², friction 1, [`URDF_SOLVER_ITERATIONS`] solver iterations.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use glam::{DMat3, DQuat, DVec3, EulerRot};
+use rapier3d_urdf::urdf_rs;
+
+use super::spec::{
+    DamageSpec, Environment, InertiaSpec, JointSpec, LinkSpec, RobotError, RobotSpec, ShapeSpec,
+};
+use crate::sim::muscle::MuscleParams;
+
+/// rapier solver iterations of an imported robot: the hexapod's joints overshoot their stops by
+/// more than the plausibility guard allows within 100 cycles at 2 (README "URDF robots").
+pub const URDF_SOLVER_ITERATIONS: usize = 4;
+
+/// A URDF compiled into a robot spec, with what was ignored on the way.
+#[derive(Debug, Clone)]
+pub struct UrdfImport {
+    /// The robot.
+    pub spec: RobotSpec,
+    /// Elements ignored or approximated, one line each, for the user.
+    pub notes: Vec<String>,
+}
+
+/// Whether a text is a URDF (an XML document whose root element is `<robot`).
+pub fn looks_like_urdf(text: &str) -> bool {
+    let t = text.trim_start_matches('\u{feff}').trim_start();
+    (t.starts_with("<?xml") || t.starts_with("<robot") || t.starts_with("<!--"))
+        && text.contains("<robot")
+}
+
+/// A rigid pose in f64.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    t: DVec3,
+    r: DQuat,
+}
+
+impl Frame {
+    const IDENTITY: Frame = Frame {
+        t: DVec3::ZERO,
+        r: DQuat::IDENTITY,
+    };
+    fn of(p: &urdf_rs::Pose) -> Frame {
+        Frame {
+            t: DVec3::from_array(p.xyz.0),
+            r: DQuat::from_euler(EulerRot::ZYX, p.rpy[2], p.rpy[1], p.rpy[0]),
+        }
+    }
+    fn then(self, o: Frame) -> Frame {
+        Frame {
+            t: self.t + self.r * o.t,
+            r: (self.r * o.r).normalize(),
+        }
+    }
+}
+
+/// (roll, pitch, yaw) of a rotation, the inverse of R = Rz·Ry·Rx; exact zeros kept.
+fn rpy_of(r: DQuat) -> [f64; 3] {
+    let (yaw, pitch, roll) = r.to_euler(EulerRot::ZYX);
+    [roll, pitch, yaw].map(|v| if v.abs() < 1e-12 { 0.0 } else { v })
+}
+
+fn clean3(v: DVec3) -> [f64; 3] {
+    v.to_array().map(|x| if x.abs() < 1e-12 { 0.0 } else { x })
+}
+
+/// Mass, centre of mass and inertia about it, in some body frame.
+#[derive(Debug, Clone, Copy)]
+struct Mass {
+    m: f64,
+    c: DVec3,
+    i: DMat3,
+}
+
+impl Mass {
+    fn combine(a: Mass, b: Mass) -> Mass {
+        let m = a.m + b.m;
+        if m <= 0.0 {
+            return Mass {
+                m: 0.0,
+                c: DVec3::ZERO,
+                i: DMat3::ZERO,
+            };
+        }
+        let c = (a.c * a.m + b.c * b.m) / m;
+        let shift = |x: &Mass| {
+            let d = x.c - c;
+            x.i + (DMat3::IDENTITY * d.length_squared()
+                - DMat3::from_cols(d * d.x, d * d.y, d * d.z))
+                * x.m
+        };
+        Mass {
+            m,
+            c,
+            i: shift(&a) + shift(&b),
+        }
+    }
+}
+
+/// The quadruped's hip: the reference load of the muscle rule.
+fn reference_inertia_kg_m2() -> f64 {
+    let text = crate::sim::scenario::builtin_robot("quadruped").unwrap_or_default();
+    RobotSpec::parse(text, "quadruped")
+        .ok()
+        .and_then(|q| {
+            let hip = q.link_index("upper_1")?;
+            Some(super::articulated::joint_inertia_kg_m2(&q, hip))
+        })
+        .unwrap_or(1.0)
+}
+
+/// The muscle of a joint by the quadruped's rules. `inertia_kg_m2` is what the joint turns
+/// ([`super::articulated::joint_inertia_kg_m2`]), `reference_kg_m2` the same for the
+/// quadruped's hip, `support_nm` the torque the joint must hold for the robot to stand. α is
+/// the hip's scaled by the inertia ratio, or the support torque where that is more (at full
+/// activation the pair then holds twice the robot's standing share); Φ = `range_rad`, so
+/// β = 2α/(γΦ); δ keeps the hip's damping ratio (δ ∝ √(αI)); γ and k_m are the quadruped's.
+/// Two caps keep the explicit muscle stable at the step [`crate::sim::DT_S`]: the stiffness
+/// frequency √(2α/(ΦI)) ≤ 0.5/dt and δ ≤ 0.5·I/dt. The quadruped's own hip gets Table 2 back.
+pub fn muscle_rule(
+    range_rad: f64,
+    inertia_kg_m2: f64,
+    reference_kg_m2: f64,
+    support_nm: f64,
+) -> MuscleParams {
+    let q = MuscleParams::quadruped();
+    let dt = crate::sim::DT_S;
+    let load = inertia_kg_m2 / reference_kg_m2;
+    let alpha_cap = 0.125 * range_rad * inertia_kg_m2 / (dt * dt);
+    let alpha_nm = (q.alpha_nm * load).max(support_nm).min(alpha_cap);
+    let delta_cap = 0.5 * inertia_kg_m2 / dt;
+    MuscleParams {
+        alpha_nm,
+        beta_nm: 2.0 * alpha_nm / (q.gamma * range_rad),
+        gamma: q.gamma,
+        delta_nms: (q.delta_nms * (load * alpha_nm / q.alpha_nm).sqrt()).min(delta_cap),
+        k_reflex: q.k_reflex,
+    }
+}
+
+/// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
+/// (`filename`, e.g. `package://robot/meshes/leg.stl`), or why it cannot.
+pub fn import(
+    text: &str,
+    source_name: &str,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<UrdfImport, RobotError> {
+    let bad = |field: String, message: String| RobotError::Invalid {
+        source_name: source_name.to_string(),
+        field,
+        message,
+    };
+    let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
+        source_name: source_name.to_string(),
+        message: format!("not a URDF this reader understands: {e}"),
+    })?;
+    let mut notes = Vec::new();
+    for tag in ["transmission", "gazebo"] {
+        let n = text.matches(&format!("<{tag}")).count();
+        if n > 0 {
+            notes.push(format!(
+                "ignored {n} <{tag}> element(s): chaoslab drives the joints with its own muscles"
+            ));
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(bad("robot".into(), "has no <link>".into()));
+    }
+    let index: BTreeMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    if index.len() != robot.links.len() {
+        return Err(bad("link".into(), "two links share a name".into()));
+    }
+    // The tree: each link's joint from its parent.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let field = format!("joint {}", j.name);
+        use urdf_rs::JointType as T;
+        match j.joint_type {
+            T::Revolute | T::Fixed => {}
+            T::Continuous => {
+                return Err(bad(
+                    field,
+                    "is continuous: a motor unit needs a range (its muscle's Φ comes from it); \
+                     make it revolute with <limit lower upper>, or fixed"
+                        .into(),
+                ))
+            }
+            ref other => {
+                return Err(bad(
+                    field,
+                    format!(
+                        "is {}: only revolute and fixed joints are supported",
+                        format!("{other:?}").to_lowercase()
+                    ),
+                ))
+            }
+        }
+        if j.mimic.is_some() {
+            return Err(bad(
+                field,
+                "has <mimic>: coupled joints are not supported; without it the joint gets a motor \
+                 unit of its own"
+                    .into(),
+            ));
+        }
+        for (what, present) in [
+            ("dynamics", j.dynamics.is_some()),
+            ("safety_controller", j.safety_controller.is_some()),
+            ("calibration", j.calibration.is_some()),
+        ] {
+            if present {
+                notes.push(format!("joint `{}`: ignored <{what}>", j.name));
+            }
+        }
+        let (Some(&p), Some(&c)) = (
+            index.get(j.parent.link.as_str()),
+            index.get(j.child.link.as_str()),
+        ) else {
+            return Err(bad(
+                field,
+                format!(
+                    "joins `{}` to `{}`, and one of them is no <link>",
+                    j.parent.link, j.child.link
+                ),
+            ));
+        };
+        if parent_joint[c].is_some() {
+            return Err(bad(
+                field,
+                format!("link `{}` is the child of two joints", j.child.link),
+            ));
+        }
+        parent_joint[c] = Some(ji);
+        children[p].push(c);
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
+    let &[root] = roots.as_slice() else {
+        return Err(bad(
+            "joint".into(),
+            if roots.is_empty() {
+                "the joints form a loop: a robot is a tree".into()
+            } else {
+                let names: Vec<&str> = roots
+                    .iter()
+                    .map(|&i| robot.links[i].name.as_str())
+                    .collect();
+                format!(
+                    "the links are not one tree: {} have no parent joint",
+                    names.join(", ")
+                )
+            },
+        ));
+    };
+
+    // Depth first from the root: each link's body (itself after a revolute joint, its parent's
+    // body after a fixed one) and its frame in that body.
+    struct Body {
+        link: usize,
+        parent: Option<usize>,
+        joint: Option<usize>,
+        /// The joint frame in the parent body.
+        at: Frame,
+        members: Vec<(usize, Frame)>,
+    }
+    let mut bodies: Vec<Body> = vec![Body {
+        link: root,
+        parent: None,
+        joint: None,
+        at: Frame::IDENTITY,
+        members: vec![(root, Frame::IDENTITY)],
+    }];
+    let mut body_of = vec![0usize; robot.links.len()];
+    let mut frame_in_body = vec![Frame::IDENTITY; robot.links.len()];
+    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
+    let mut seen = 1;
+    while let Some(c) = stack.pop() {
+        seen += 1;
+        let Some(ji) = parent_joint[c] else { continue };
+        let j = &robot.joints[ji];
+        let p = index[j.parent.link.as_str()];
+        let at = frame_in_body[p].then(Frame::of(&j.origin));
+        if j.joint_type == urdf_rs::JointType::Fixed {
+            body_of[c] = body_of[p];
+            frame_in_body[c] = at;
+            bodies[body_of[p]].members.push((c, at));
+        } else {
+            body_of[c] = bodies.len();
+            frame_in_body[c] = Frame::IDENTITY;
+            bodies.push(Body {
+                link: c,
+                parent: Some(body_of[p]),
+                joint: Some(ji),
+                at,
+                members: vec![(c, Frame::IDENTITY)],
+            });
+        }
+        stack.extend(children[c].iter().rev());
+    }
+    if seen != robot.links.len() {
+        return Err(bad(
+            "joint".into(),
+            "the joints form a loop: a robot is a tree".into(),
+        ));
+    }
+    if bodies.len() > super::spec::MAX_LINKS {
+        return Err(bad(
+            "link".into(),
+            format!(
+                "{} moving bodies after merging fixed joints; at most {}",
+                bodies.len(),
+                super::spec::MAX_LINKS
+            ),
+        ));
+    }
+
+    // Shapes and masses per body.
+    let mut links: Vec<LinkSpec> = Vec::with_capacity(bodies.len());
+    // A body is named after its first link with mass or geometry (an empty root frame such as
+    // `base_footprint` gives way to the `base_link` fixed to it).
+    let named = |b: &Body| {
+        b.members
+            .iter()
+            .map(|&(li, _)| &robot.links[li])
+            .find(|l| {
+                l.inertial.mass.value > 0.0 || !l.collision.is_empty() || !l.visual.is_empty()
+            })
+            .unwrap_or(&robot.links[b.link])
+            .name
+            .clone()
+    };
+    let names: Vec<String> = bodies.iter().map(named).collect();
+    for (bi, b) in bodies.iter().enumerate() {
+        let name = names[bi].clone();
+        let mut shapes = Vec::new();
+        let mut mass = Mass {
+            m: 0.0,
+            c: DVec3::ZERO,
+            i: DMat3::ZERO,
+        };
+        for &(li, f) in &b.members {
+            let l = &robot.links[li];
+            let geometry: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if l.collision.is_empty() {
+                l.visual.iter().map(|v| (&v.origin, &v.geometry)).collect()
+            } else {
+                l.collision
+                    .iter()
+                    .map(|c| (&c.origin, &c.geometry))
+                    .collect()
+            };
+            for (origin, g) in geometry {
+                if let Some(s) = shape(g, f.then(Frame::of(origin)), meshes)
+                    .map_err(|e| bad(format!("link {}", l.name), e))?
+                {
+                    shapes.push(s);
+                }
+            }
+            let inertial = &l.inertial;
+            if inertial.mass.value < 0.0 || !inertial.mass.value.is_finite() {
+                return Err(bad(
+                    format!("link {}", l.name),
+                    "<mass> must be finite and ≥ 0".into(),
+                ));
+            }
+            if inertial.mass.value > 0.0 {
+                let fi = f.then(Frame::of(&inertial.origin));
+                let t = &inertial.inertia;
+                let local = DMat3::from_cols(
+                    DVec3::new(t.ixx, t.ixy, t.ixz),
+                    DVec3::new(t.ixy, t.iyy, t.iyz),
+                    DVec3::new(t.ixz, t.iyz, t.izz),
+                );
+                let r = DMat3::from_quat(fi.r);
+                mass = Mass::combine(
+                    mass,
+                    Mass {
+                        m: inertial.mass.value,
+                        c: fi.t,
+                        i: r * local * r.transpose(),
+                    },
+                );
+            }
+        }
+        let merged: Vec<&str> = b
+            .members
+            .iter()
+            .map(|&(li, _)| robot.links[li].name.as_str())
+            .collect();
+        let what = if merged.len() > 1 {
+            format!("link {name} (with {} fixed to it)", merged[1..].join(", "))
+        } else {
+            format!("link {name}")
+        };
+        if shapes.is_empty() {
+            return Err(bad(
+                what,
+                "has no <collision> or <visual> geometry: a body needs a shape to collide and be \
+                 drawn"
+                    .into(),
+            ));
+        }
+        if mass.m <= 0.0 {
+            return Err(bad(
+                what,
+                "has no mass: give it an <inertial> with <mass value> > 0".into(),
+            ));
+        }
+        let diag = [mass.i.x_axis.x, mass.i.y_axis.y, mass.i.z_axis.z];
+        if diag.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
+            return Err(bad(what, "<inertia> needs ixx, iyy, izz > 0 kg m²".into()));
+        }
+        let joint = b.joint.map(|ji| {
+            let j = &robot.joints[ji];
+            let axis = DVec3::from_array(j.axis.xyz.0).normalize_or_zero();
+            (j, axis)
+        });
+        let joint = match joint {
+            None => None,
+            Some((j, axis)) => {
+                let field = format!("joint {}", j.name);
+                if axis == DVec3::ZERO {
+                    return Err(bad(field, "<axis xyz> is zero".into()));
+                }
+                let (lo, hi) = (j.limit.lower, j.limit.upper);
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return Err(bad(
+                        field,
+                        format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
+                    ));
+                }
+                let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
+                if centre.abs() + range >= std::f64::consts::PI {
+                    return Err(bad(
+                        field,
+                        format!(
+                            "its limits {lo}, {hi} reach ±π: the angle must stay within (−π, π)"
+                        ),
+                    ));
+                }
+                Some(JointSpec {
+                    anchor_m: clean3(b.at.t),
+                    rpy_rad: rpy_of(b.at.r),
+                    axis: clean3(axis),
+                    range_rad: range,
+                    centre_rad: centre,
+                    motor: true,
+                    muscle: None,
+                })
+            }
+        };
+        let i = mass.i;
+        let mut shapes = shapes.into_iter();
+        let first = shapes
+            .next()
+            .ok_or_else(|| bad(what.clone(), "no shape".into()))?;
+        links.push(LinkSpec {
+            name,
+            parent: b.parent.map(|p| names[p].clone()),
+            mass_kg: mass.m,
+            shape: first,
+            more_shapes: shapes.collect(),
+            inertia: Some(InertiaSpec {
+                com_m: clean3(mass.c),
+                inertia_kg_m2: [
+                    i.x_axis.x, i.y_axis.y, i.z_axis.z, i.y_axis.x, i.z_axis.x, i.z_axis.y,
+                ],
+            }),
+            limb: None,
+            joint,
+        });
+    }
+    if links.len() < 2 {
+        return Err(bad(
+            "joint".into(),
+            "no revolute joint: nothing for a motor unit to drive".into(),
+        ));
+    }
+
+    // Limbs: the subtrees below the root, or each joint of a single chain.
+    let top: Vec<usize> = (1..links.len())
+        .filter(|&k| bodies[k].parent == Some(0))
+        .collect();
+    let limb_root = |mut k: usize| {
+        while bodies[k].parent != Some(0) {
+            k = bodies[k].parent.unwrap_or(0);
+        }
+        k
+    };
+    let chain = bodies
+        .iter()
+        .enumerate()
+        .all(|(k, _)| bodies.iter().filter(|b| b.parent == Some(k)).count() <= 1);
+    for (k, link) in links.iter_mut().enumerate().skip(1) {
+        link.limb = Some(if chain || top.len() < 2 {
+            k
+        } else {
+            1 + top.iter().position(|&t| t == limb_root(k)).unwrap_or(0)
+        });
+    }
+
+    let name = if robot.name.trim().is_empty() {
+        source_name.to_string()
+    } else {
+        robot.name.clone()
+    };
+    let mut spec = RobotSpec {
+        name,
+        description: format!("imported from the URDF `{source_name}`"),
+        body_length_m: 1.0,
+        environment: Environment::Ground {
+            gravity_m_s2: 9.81,
+            friction: 1.0,
+            solver_iterations: URDF_SOLVER_ITERATIONS,
+        },
+        muscle: MuscleParams::quadruped(),
+        links,
+        damages: Vec::new(),
+    };
+    // Muscles by the rule, damage handles, the body length.
+    let reference = reference_inertia_kg_m2();
+    // The weight each subtree below the root stands on: the robot's over their number.
+    let weight_n =
+        spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / top.len().max(1) as f64;
+    for (k, body) in bodies.iter().enumerate().skip(1) {
+        let inertia = super::articulated::joint_inertia_kg_m2(&spec, k);
+        let support = super::articulated::support_moment_nm(&spec, k, weight_n);
+        if let Some(j) = spec.links[k].joint.as_mut() {
+            j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
+        }
+        let joint_name = body
+            .joint
+            .map_or(String::new(), |ji| robot.joints[ji].name.clone());
+        spec.damages.push(DamageSpec::DisableJoint {
+            label: format!("{joint_name} off"),
+            link: spec.links[k].name.clone(),
+        });
+    }
+    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
+    spec.validate(source_name)?;
+    Ok(UrdfImport { spec, notes })
+}
+
+/// A URDF geometry at `f` in its body (None: a zero-sized placeholder box).
+fn shape(
+    g: &urdf_rs::Geometry,
+    f: Frame,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<Option<ShapeSpec>, String> {
+    // URDF cylinders and capsules lie along z; ours along x.
+    let onto_z = f.r * DQuat::from_rotation_y(-std::f64::consts::FRAC_PI_2);
+    let offset_m = clean3(f.t);
+    Ok(Some(match g {
+        urdf_rs::Geometry::Box { size } => {
+            if size.0.iter().all(|&v| v == 0.0) {
+                return Ok(None);
+            }
+            ShapeSpec::Box {
+                half_extents_m: size.0.map(|v| v / 2.0),
+                offset_m,
+                rpy_rad: rpy_of(f.r),
+            }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => ShapeSpec::Cylinder {
+            half_height_m: length / 2.0,
+            radius_m: *radius,
+            offset_m,
+            rpy_rad: rpy_of(onto_z),
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => ShapeSpec::Capsule {
+            half_height_m: length / 2.0,
+            radius_m: *radius,
+            offset_m,
+            rpy_rad: rpy_of(onto_z),
+        },
+        urdf_rs::Geometry::Sphere { radius } => ShapeSpec::Sphere {
+            radius_m: *radius,
+            offset_m,
+        },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let bytes = meshes(filename).map_err(|e| format!("mesh `{filename}`: {e}"))?;
+            let scale = scale.map_or([1.0; 3], |s| s.0);
+            let scene = mesh_loader::Loader::<Vec<u8>>::default()
+                .load_from_slice_with_reader(&bytes, filename, |p| {
+                    Err(std::io::Error::new(
+                        std::io::ErrorKind::NotFound,
+                        format!("{}: material files are not read", p.display()),
+                    ))
+                })
+                .map_err(|e| format!("mesh `{filename}`: {e}"))?;
+            let points: Vec<[f64; 3]> = scene
+                .meshes
+                .iter()
+                .flat_map(|m| m.vertices.iter())
+                .map(|v| [0, 1, 2].map(|k| v[k] as f64 * scale[k]))
+                .collect();
+            let hull = super::spec::hull_shape(&points).ok_or_else(|| {
+                format!(
+                    "mesh `{filename}`: its {} vertices span no volume",
+                    points.len()
+                )
+            })?;
+            let points_m = hull
+                .as_convex_polyhedron()
+                .map(|h| {
+                    h.points()
+                        .iter()
+                        .map(|p| [p.x as f64, p.y as f64, p.z as f64])
+                        .collect()
+                })
+                .unwrap_or(points);
+            ShapeSpec::Hull {
+                points_m,
+                offset_m,
+                rpy_rad: rpy_of(f.r),
+            }
+        }
+    }))
+}
+
+/// Writes a robot file as a URDF: links with `<inertial>` (the file's, or its shapes filled
+/// uniformly), collision and visual geometry (a capsule as a cylinder and two spheres, which
+/// every URDF reader knows; a hull as the list of its points is not expressible and is
+/// refused), revolute joints with the file's ranges. Damage handles and muscles have no URDF
+/// form; an import applies the muscle rule.
+pub fn export(spec: &RobotSpec) -> Result<String, String> {
+    let mut out = String::new();
+    let f = |v: f64| format!("{}", if v.abs() < 1e-15 { 0.0 } else { v });
+    let v3 = |a: [f64; 3]| format!("{} {} {}", f(a[0]), f(a[1]), f(a[2]));
+    let _ = writeln!(out, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        out,
+        "<!-- {}: written as URDF by chaoslab's export command from its robot file. -->",
+        spec.name.replace("--", "- -")
+    );
+    let _ = writeln!(out, "<robot name=\"{}\">", xml(&spec.name));
+    for (k, l) in spec.links.iter().enumerate() {
+        let m = super::articulated::link_inertia(spec, k);
+        let _ = writeln!(out, "  <link name=\"{}\">", xml(&l.name));
+        let _ = writeln!(out, "    <inertial>");
+        let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>", v3(m.com_m));
+        let _ = writeln!(out, "      <mass value=\"{}\"/>", f(l.mass_kg));
+        let [ixx, iyy, izz, ixy, ixz, iyz] = m.inertia_kg_m2;
+        let _ = writeln!(
+            out,
+            "      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
+            f(ixx),
+            f(ixy),
+            f(ixz),
+            f(iyy),
+            f(iyz),
+            f(izz)
+        );
+        let _ = writeln!(out, "    </inertial>");
+        let mut geoms: Vec<(String, String)> = Vec::new();
+        for s in l.shapes() {
+            let at = Frame {
+                t: DVec3::from_array(s.offset_m()),
+                r: {
+                    let r = s.rpy_rad();
+                    DQuat::from_euler(EulerRot::ZYX, r[2], r[1], r[0])
+                },
+            };
+            // Our x-axis shapes onto URDF's z.
+            let along = at.r * DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
+            let origin =
+                |fr: Frame| format!("xyz=\"{}\" rpy=\"{}\"", v3(clean3(fr.t)), v3(rpy_of(fr.r)));
+            match s {
+                ShapeSpec::Box { half_extents_m, .. } => geoms.push((
+                    origin(at),
+                    format!("<box size=\"{}\"/>", v3(half_extents_m.map(|v| 2.0 * v))),
+                )),
+                ShapeSpec::Sphere { radius_m, .. } => {
+                    geoms.push((origin(at), format!("<sphere radius=\"{}\"/>", f(*radius_m))))
+                }
+                ShapeSpec::Cylinder {
+                    half_height_m,
+                    radius_m,
+                    ..
+                } => geoms.push((
+                    origin(Frame { t: at.t, r: along }),
+                    format!(
+                        "<cylinder radius=\"{}\" length=\"{}\"/>",
+                        f(*radius_m),
+                        f(2.0 * half_height_m)
+                    ),
+                )),
+                ShapeSpec::Capsule {
+                    half_height_m,
+                    radius_m,
+                    ..
+                } => {
+                    if *half_height_m > 0.0 {
+                        geoms.push((
+                            origin(Frame { t: at.t, r: along }),
+                            format!(
+                                "<cylinder radius=\"{}\" length=\"{}\"/>",
+                                f(*radius_m),
+                                f(2.0 * half_height_m)
+                            ),
+                        ));
+                    }
+                    for end in [-1.0, 1.0] {
+                        let t = at.t + at.r * DVec3::X * (end * half_height_m);
+                        geoms.push((
+                            origin(Frame {
+                                t,
+                                r: DQuat::IDENTITY,
+                            }),
+                            format!("<sphere radius=\"{}\"/>", f(*radius_m)),
+                        ));
+                    }
+                }
+                ShapeSpec::Hull { .. } => {
+                    return Err(format!(
+                        "link `{}`: a hull has no URDF form without a mesh file",
+                        l.name
+                    ))
+                }
+            }
+        }
+        for kind in ["collision", "visual"] {
+            for (origin, g) in &geoms {
+                let _ = writeln!(out, "    <{kind}>");
+                let _ = writeln!(out, "      <origin {origin}/>");
+                let _ = writeln!(out, "      <geometry>{g}</geometry>");
+                let _ = writeln!(out, "    </{kind}>");
+            }
+        }
+        let _ = writeln!(out, "  </link>");
+    }
+    for l in &spec.links {
+        let (Some(p), Some(j)) = (&l.parent, l.joint) else {
+            continue;
+        };
+        let _ = writeln!(
+            out,
+            "  <joint name=\"{}_joint\" type=\"revolute\">",
+            xml(&l.name)
+        );
+        let _ = writeln!(out, "    <parent link=\"{}\"/>", xml(p));
+        let _ = writeln!(out, "    <child link=\"{}\"/>", xml(&l.name));
+        let _ = writeln!(
+            out,
+            "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+            v3(j.anchor_m),
+            v3(j.rpy_rad)
+        );
+        let _ = writeln!(out, "    <axis xyz=\"{}\"/>", v3(j.axis));
+        let _ = writeln!(
+            out,
+            "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
+            f(j.centre_rad - j.range_rad),
+            f(j.centre_rad + j.range_rad)
+        );
+        let _ = writeln!(out, "  </joint>");
+    }
+    let _ = writeln!(out, "</robot>");
+    Ok(out)
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

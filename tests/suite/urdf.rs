@@ -1,0 +1,262 @@
+//! URDF robots: the two written for the tests (`assets/robots/hexapod.urdf`: STL, OBJ and DAE
+//! meshes, fixed joints, an empty root frame, rotated inertial frames; `snake.urdf`: a chain)
+//! and the quadruped's robot file exported as URDF load through the same generic body: fixed
+//! links merge, inertias are honoured, +1 Nm raises every joint, each stands and moves under
+//! the chaotic search; unsupported elements are refused with the element named.
+
+use std::path::Path;
+
+use chaoslab::sim::robot::articulated::Articulated;
+use chaoslab::sim::robot::spec::{Environment, RobotSpec};
+
+fn load(path: &str) -> (RobotSpec, Vec<String>) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join(path);
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    chaoslab::lab::robot_from_text(&text, &path, &read).expect("loads")
+}
+
+fn weightless(mut spec: RobotSpec) -> RobotSpec {
+    let Environment::Ground { gravity_m_s2, .. } = &mut spec.environment;
+    *gravity_m_s2 = 0.0;
+    spec
+}
+
+#[test]
+fn a_positive_torque_raises_every_joint_of_every_urdf_robot() {
+    for file in ["assets/robots/hexapod.urdf", "assets/robots/snake.urdf"] {
+        let spec = weightless(load(file).0);
+        let n = Articulated::new(&spec).n_units();
+        for k in 0..n {
+            let mut body = Articulated::new(&spec);
+            let mut torques = vec![0.0; n];
+            torques[k] = 0.01;
+            for _ in 0..40 {
+                body.apply_loads(&torques);
+                body.step_physics();
+            }
+            let (angle, rate) = body.joint(k);
+            println!("{file} unit {k}: θ = {angle:.4}, θ̇ = {rate:.4}");
+            assert!(
+                angle > 1e-4 && rate > 0.0,
+                "{file} unit {k}: +0.01 Nm gave θ = {angle}, θ̇ = {rate}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_hexapod_merges_its_fixed_links_and_honours_its_inertial_frames() {
+    let (spec, notes) = load("assets/robots/hexapod.urdf");
+    // base_footprint (empty) + base_link + head merge into one body; each foot into its tibia.
+    assert_eq!(
+        spec.links.len(),
+        1 + 6 * 3,
+        "{:?}",
+        spec.links.iter().map(|l| &l.name).collect::<Vec<_>>()
+    );
+    let base = &spec.links[0];
+    assert_eq!(base.name, "base_link");
+    assert_eq!(base.shapes().count(), 2, "torso (STL) and head (DAE) hulls");
+    assert!((base.mass_kg - 1.7).abs() < 1e-12);
+    let tibia = spec.link_index("tibia_fl").expect("tibia");
+    assert_eq!(
+        spec.links[tibia].shapes().count(),
+        2,
+        "cylinder and the OBJ foot"
+    );
+    assert!((spec.links[tibia].mass_kg - 0.22).abs() < 1e-12);
+    // The torso's inertial frame is turned 0.3 rad about z: ixy = (ixx − iyy)·cos·sin.
+    let i = base.inertia.expect("inertia");
+    let want = (0.009 - 0.0105) * 0.3f64.cos() * 0.3f64.sin();
+    assert!(
+        (i.inertia_kg_m2[3] - want).abs() < 1e-9,
+        "ixy {} vs {want}",
+        i.inertia_kg_m2[3]
+    );
+    // The centre of mass in the root frame (base_footprint; base_link 0.12 m above it): torso at
+    // (0.01, 0, 0), head at (0.15 + 0.03, 0, 0.01) in base_link.
+    let cx = (1.5 * 0.01 + 0.2 * 0.18) / 1.7;
+    let cz = 0.12 + 0.2 * 0.01 / 1.7;
+    assert!(
+        (i.com_m[0] - cx).abs() < 1e-12 && (i.com_m[2] - cz).abs() < 1e-12,
+        "{:?}",
+        i.com_m
+    );
+    // Meshes became hulls: the hexagonal plate has 12 corners.
+    match &base.shape {
+        chaoslab::sim::robot::spec::ShapeSpec::Hull { points_m, .. } => {
+            assert_eq!(points_m.len(), 12)
+        }
+        other => panic!("torso is {other:?}"),
+    }
+    // 18 motor units, 6 limbs of 3 joints, one handle per joint; the transmission is noted.
+    assert_eq!(spec.motor_links().len(), 18);
+    assert_eq!(spec.limb_count(), 6);
+    assert_eq!(spec.damages.len(), 18);
+    assert_eq!(spec.damages[0].label(), "hip_fl off");
+    assert!(
+        notes.iter().any(|n| n.contains("<transmission>")),
+        "{notes:?}"
+    );
+    // The snake is a chain: one limb per joint.
+    let (snake, _) = load("assets/robots/snake.urdf");
+    assert_eq!((snake.links.len(), snake.limb_count()), (8, 7));
+}
+
+#[test]
+fn the_muscle_rule_gives_the_quadruped_hip_its_table_2_muscle() {
+    use chaoslab::sim::robot::urdf::muscle_rule;
+    let m = muscle_rule(0.15 * std::f64::consts::PI, 0.2, 0.2, 0.0);
+    assert!((m.alpha_nm - 7.935).abs() < 1e-12 && (m.delta_nms - 1.156).abs() < 1e-12);
+    assert!((m.beta_nm - 1.684).abs() < 1e-3, "β {}", m.beta_nm);
+    assert!((m.phi_rad() - 0.15 * std::f64::consts::PI).abs() < 1e-12);
+    // A joint that must hold more than its inertia asks for gets the support torque.
+    assert_eq!(muscle_rule(0.5, 0.02, 0.2, 3.0).alpha_nm, 3.0);
+}
+
+#[test]
+fn the_quadruped_exported_as_urdf_is_current_and_loads_as_the_same_robot() {
+    let text = chaoslab::scenario::builtin_robot("quadruped").expect("built-in");
+    let file = RobotSpec::parse(text, "quadruped").expect("valid");
+    let urdf = chaoslab::sim::robot::urdf::export(&file).expect("exports");
+    let committed = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/quadruped.urdf"),
+    )
+    .expect("committed");
+    assert!(
+        committed == urdf,
+        "assets/robots/quadruped.urdf is stale: run `chaoslab export quadruped --to urdf --out assets/robots/quadruped.urdf`"
+    );
+    let (back, _) = load("assets/robots/quadruped.urdf");
+    assert_eq!(back.links.len(), file.links.len());
+    assert_eq!(back.limb_count(), 4);
+    for (a, b) in file.links.iter().zip(&back.links) {
+        assert_eq!(a.name, b.name);
+        assert!((a.mass_kg - b.mass_kg).abs() < 1e-9);
+        let (ja, jb) = (a.joint, b.joint);
+        if let (Some(ja), Some(jb)) = (ja, jb) {
+            for k in 0..3 {
+                assert!((ja.anchor_m[k] - jb.anchor_m[k]).abs() < 1e-12);
+                assert!((ja.axis[k] - jb.axis[k]).abs() < 1e-12);
+            }
+            assert!((ja.range_rad - jb.range_rad).abs() < 1e-12);
+        }
+    }
+    // Export to a robot file and back: nothing lost.
+    let (hexapod, _) = load("assets/robots/hexapod.urdf");
+    let toml = toml::to_string(&hexapod).expect("serialises");
+    assert_eq!(
+        RobotSpec::parse(&toml, "hexapod.toml").expect("parses"),
+        hexapod
+    );
+}
+
+/// A URDF with one revolute joint, `joint` replacing its joint element.
+fn one_joint(joint: &str) -> String {
+    format!(
+        r#"<robot name="t">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box size="0.2 0.2 0.2"/></geometry></collision></link>
+  <link name="b"><inertial><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  {joint}
+</robot>"#
+    )
+}
+
+#[test]
+fn unsupported_urdf_elements_are_refused_with_the_element_named() {
+    let no_files = |p: &Path| -> Result<Vec<u8>, String> { Err(format!("{} absent", p.display())) };
+    let open = |text: &str| {
+        chaoslab::lab::robot_from_text(text, Path::new("t.urdf"), &no_files)
+            .map(|_| ())
+            .expect_err("refused")
+    };
+    let j = |kind: &str, extra: &str| {
+        one_joint(&format!(
+            r#"<joint name="j1" type="{kind}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{extra}</joint>"#
+        ))
+    };
+    let lim = r#"<limit lower="-0.5" upper="0.5" effort="1" velocity="1"/>"#;
+    // The good one loads.
+    chaoslab::lab::robot_from_text(&j("revolute", lim), Path::new("t.urdf"), &no_files)
+        .expect("loads");
+    for (text, want) in [
+        (j("continuous", ""), "`joint j1`: is continuous"),
+        (j("prismatic", lim), "`joint j1`: is prismatic"),
+        (j("revolute", ""), "needs <limit lower < upper>"),
+        (
+            j("revolute", &format!(r#"{lim}<mimic joint="j0"/>"#)),
+            "`joint j1`: has <mimic>",
+        ),
+        (j("fixed", ""), "no revolute joint"),
+        (
+            one_joint(&format!(
+                r#"<joint name="j1" type="revolute"><parent link="a"/><child link="c"/>{lim}</joint>"#
+            )),
+            "one of them is no <link>",
+        ),
+        (
+            j("revolute", lim).replace(
+                r#"<sphere radius="0.05"/>"#,
+                r#"<mesh filename="package://p/meshes/leg.stl"/>"#,
+            ),
+            "mesh `package://p/meshes/leg.stl`: not found",
+        ),
+        (
+            j("revolute", lim).replace(r#"<mass value="0.5"/>"#, r#"<mass value="0"/>"#),
+            "`link b`: has no mass",
+        ),
+        ("<robot name=\"x\"><link".to_string(), "not a URDF"),
+    ] {
+        let e = open(&text);
+        assert!(e.contains(want), "{want:?} not in {e:?}");
+    }
+}
+
+#[test]
+fn urdf_robots_stand_and_move_under_the_chaotic_search() {
+    use chaoslab::World;
+    const CYCLES: f64 = 20.0;
+    for file in [
+        "assets/robots/hexapod.urdf",
+        "assets/robots/snake.urdf",
+        "assets/robots/quadruped.urdf",
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let text = std::fs::read_to_string(&path).expect("readable");
+        let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+        let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
+        let mut w = World::new(&opened.scenario);
+        let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+        let a = w.body().as_articulated().expect("generic body");
+        let lying = a.spec().limb_count() == a.n_units() && a.spec().limb_count() > 4;
+        let start = w.body().com().0;
+        let (mut lowest_up, mut highest_m, mut start_m): (f64, f64, f64) = (1.0, 0.0, 0.0);
+        for i in 0..steps {
+            w.step().unwrap_or_else(|e| panic!("{file}: {e}"));
+            lowest_up = lowest_up.min(w.body().as_articulated().expect("generic").uprightness());
+            let root_m = w.body().as_articulated().expect("generic").root_height_m();
+            if i == 0 {
+                start_m = root_m;
+            }
+            highest_m = highest_m.max(root_m - start_m);
+        }
+        let end = w.body().com().0;
+        let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
+        println!(
+            "{file}: moved {moved:.3} m in {CYCLES} cycles, lowest uprightness {lowest_up:.3}, \
+             root rose at most {highest_m:.3} m"
+        );
+        // A legged robot stays upright; the snake (a chain lying on the floor, free to roll)
+        // stays on the floor.
+        if lying {
+            assert!(highest_m < 0.1, "{file}: the head rose {highest_m} m");
+        } else {
+            assert!(lowest_up > 0.8, "{file}: tipped to {lowest_up}");
+        }
+        assert!(moved > 0.05, "{file}: moved {moved} m in {CYCLES} cycles");
+    }
+}
