@@ -1,4 +1,5 @@
-//! A committed digest per built-in scenario (as rapier's snapshot-portability test): each is
+//! A committed digest per built-in scenario and per URDF robot of `assets/robots/` (as rapier's
+//! snapshot-portability test): each is
 //! stepped 1500 steps from its own seed and its final state's SHA-256 must equal the one in
 //! `tests/golden/digests.txt`. Any change to the physics, the controller, a robot's geometry or a
 //! default parameter shows up here as a named digest; when the change is meant, rewrite the file
@@ -11,18 +12,33 @@ use chaoslab::{Scenario, World};
 const STEPS: usize = 1500;
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/digests.txt");
 
+/// The URDF robots of `assets/robots/`, each in the quadruped's scenario.
+const URDFS: [&str; 3] = ["hexapod", "snake", "quadruped"];
+
 fn digests() -> Vec<(String, String)> {
-    BUILTIN
+    let run = |s: &Scenario| {
+        let mut w = World::new(s);
+        for _ in 0..STEPS {
+            w.step().expect("finite");
+        }
+        w.digest()
+    };
+    let mut out: Vec<(String, String)> = BUILTIN
         .iter()
         .map(|(name, text)| {
             let s = Scenario::parse(text, name, &[]).expect("a built-in scenario parses");
-            let mut w = World::new(&s);
-            for _ in 0..STEPS {
-                w.step().expect("finite");
-            }
-            (name.to_string(), w.digest())
+            (name.to_string(), run(&s))
         })
-        .collect()
+        .collect();
+    for name in URDFS {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("assets/robots/{name}.urdf"));
+        let text = std::fs::read_to_string(&path).expect("readable");
+        let read = |p: &std::path::Path| std::fs::read(p).map_err(|e| e.to_string());
+        let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
+        out.push((format!("{name}.urdf"), run(&opened.scenario)));
+    }
+    out
 }
 
 #[test]
