@@ -32,6 +32,9 @@ pub const FAST_SHARE: f64 = 0.8;
 pub const LABEL_WINDOW_CYCLES: usize = 20;
 /// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
 pub const MAX_SENSORS: usize = 16;
+
+/// The most limbs the history keeps (and the plots show): the first eight.
+pub const MAX_PLOT_LIMBS: usize = 8;
 /// History length (samples); one sample every [`SAMPLE_EVERY`] steps.
 pub const HISTORY_LEN: usize = 20_000;
 /// Steps between history samples (0.1 s of simulated time).
@@ -50,8 +53,8 @@ pub struct Sample {
     pub mu: f64,
     /// η.
     pub eta: f64,
-    /// Joint angles of the first four limbs (rad).
-    pub theta: [f64; 4],
+    /// Joint angles of the first [`MAX_PLOT_LIMBS`] limbs (rad; 0 past the robot's last).
+    pub theta: [f64; MAX_PLOT_LIMBS],
     /// SAM gain A of each sensor (first [`MAX_SENSORS`]).
     pub sam_a: [f64; MAX_SENSORS],
     /// SAM bias B of each sensor.
@@ -222,7 +225,7 @@ impl Lab {
             e_d: c.e_d(),
             mu: c.mu(),
             eta: c.eta(),
-            theta: self.world.limb_angles(),
+            theta: self.world.limb_angles_n(),
             sam_a: std::array::from_fn(|i| if i < n_sensors { c.sam_a(i) } else { 0.0 }),
             sam_b: std::array::from_fn(|i| if i < n_sensors { c.sam_b(i) } else { 0.0 }),
         };

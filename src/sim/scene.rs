@@ -72,12 +72,16 @@ pub struct SceneBody {
     pub colour: [f32; 4],
 }
 
-/// The colour of each arm (and its fin and its plots): arm 1–4.
-pub const ARM_COLOURS: [[f32; 4]; 4] = [
+/// The colour of each limb (and its distal part and its plots): limb 1–8, then again.
+pub const ARM_COLOURS: [[f32; 4]; 8] = [
     [0.90, 0.30, 0.25, 1.0],
     [0.25, 0.65, 0.30, 1.0],
     [0.25, 0.45, 0.90, 1.0],
     [0.95, 0.70, 0.15, 1.0],
+    [0.65, 0.35, 0.85, 1.0],
+    [0.20, 0.75, 0.80, 1.0],
+    [0.90, 0.45, 0.65, 1.0],
+    [0.55, 0.50, 0.30, 1.0],
 ];
 
 impl Part {
@@ -86,10 +90,10 @@ impl Part {
         match self {
             Part::Torso => [0.75, 0.75, 0.78, 1.0],
             Part::Arm(k) => {
-                let c = ARM_COLOURS[k as usize % 4];
+                let c = ARM_COLOURS[k as usize % ARM_COLOURS.len()];
                 [c[0] * 0.7, c[1] * 0.7, c[2] * 0.7, 1.0]
             }
-            Part::Fin(k) => ARM_COLOURS[k as usize % 4],
+            Part::Fin(k) => ARM_COLOURS[k as usize % ARM_COLOURS.len()],
         }
     }
 }

@@ -169,11 +169,21 @@ impl World {
         &self.sensors
     }
     /// Joint angles of the four limbs whose phases are reported (rad): the swimmer's arms, the
-    /// quadruped's hips.
+    /// quadruped's hips (0 past the robot's last limb).
     pub fn limb_angles(&self) -> [f64; 4] {
-        let n_units = self.controller.n_osc() / 2;
-        let stride = (n_units / 4).max(1);
-        std::array::from_fn(|k| self.body.joint(k * stride).0)
+        self.limb_angles_n()
+    }
+
+    /// Joint angles of the first `N` limbs (each limb's [`Body::limb_unit`]; 0 past the last).
+    pub fn limb_angles_n<const N: usize>(&self) -> [f64; N] {
+        let n = self.body.limb_count();
+        std::array::from_fn(|k| {
+            if k < n {
+                self.body.joint(self.body.limb_unit(k)).0
+            } else {
+                0.0
+            }
+        })
     }
     /// Muscle torques of the last step (Nm), one per unit.
     pub fn torques_nm(&self) -> &[f64] {

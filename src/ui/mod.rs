@@ -54,12 +54,12 @@ pub enum UiCommand {
     Message(String),
 }
 
-/// The plots' three phase-difference lines (limbs 1–2, 1–3, 1–4; points of cycle and π), shared
+/// The plots' phase-difference lines (limbs 1–2, 1–3, …, 1–n; points of cycle and π), shared
 /// between the cache and the frame that draws them.
-pub type PhaseLines = std::rc::Rc<[Vec<[f64; 2]>; 3]>;
+pub type PhaseLines = std::rc::Rc<Vec<Vec<[f64; 2]>>>;
 
 /// The phase lines with the (window start, end, stride) they were computed for.
-type PhaseCache = ((f64, f64, usize), PhaseLines);
+type PhaseCache = ((f64, f64, usize, usize), PhaseLines);
 
 /// The panels' own settings, which the window holds and the panels read (they change them only
 /// through [`UiCommand`]s), with the plots' phase-line cache.
@@ -94,51 +94,57 @@ impl Default for UiState {
 }
 
 impl UiState {
-    /// The phase differences of limbs 1–2, 1–3, 1–4 (in π) over the history from cycle `start`
-    /// to `end`, every `stride`-th sample: the analytic signal of each limb's joint angle (rustfft),
-    /// cached while the window has moved less than 1 % of its length (at least 0.5 cycle), so a
-    /// frame does not redo four FFTs of up to 20 000 samples.
-    pub fn phase_lines(
-        &self,
-        lab: &Lab,
-        start: f64,
-        end: f64,
-        stride: usize,
-    ) -> std::rc::Rc<[Vec<[f64; 2]>; 3]> {
+    /// The phase differences of limb 1 to each other limb (in π; as many as the robot has, up to
+    /// [`crate::lab::MAX_PLOT_LIMBS`]) over the history from cycle `start` to `end`, every
+    /// `stride`-th sample: the analytic signal of each limb's joint angle (rustfft), cached while
+    /// the window has moved less than 1 % of its length (at least 0.5 cycle), so a frame does
+    /// not redo an FFT per limb of up to 20 000 samples.
+    pub fn phase_lines(&self, lab: &Lab, start: f64, end: f64, stride: usize) -> PhaseLines {
+        let n = plot_limbs(lab);
         let span = if start.is_finite() { end - start } else { end };
         let tolerance = (0.01 * span).max(0.5);
-        if let Some(((s0, e0, st0), lines)) = self.phase_cache.borrow().as_ref() {
+        if let Some(((s0, e0, st0, n0), lines)) = self.phase_cache.borrow().as_ref() {
             let same_window =
                 (s0.is_infinite() && start.is_infinite()) || (end - start - (e0 - s0)).abs() < 1e-9;
-            if same_window && *st0 == stride && end >= *e0 && end - e0 < tolerance {
+            if same_window && *st0 == stride && *n0 == n && end >= *e0 && end - e0 < tolerance {
                 return lines.clone();
             }
         }
         let samples: Vec<&Sample> = lab.history.iter().filter(|s| s.cycle >= start).collect();
-        let phases: Vec<Vec<f64>> = (0..4)
+        let phases: Vec<Vec<f64>> = (0..n)
             .map(|k| {
                 crate::analysis::phase::instantaneous_phase(
                     &samples.iter().map(|s| s.theta[k]).collect::<Vec<_>>(),
                 )
             })
             .collect();
-        let lines: [Vec<[f64; 2]>; 3] = std::array::from_fn(|i| {
-            let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i + 1]);
-            samples
-                .iter()
-                .zip(d.iter())
-                .step_by(stride.max(1))
-                .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
-                .collect()
-        });
+        let lines: Vec<Vec<[f64; 2]>> = (1..n)
+            .map(|i| {
+                let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i]);
+                samples
+                    .iter()
+                    .zip(d.iter())
+                    .step_by(stride.max(1))
+                    .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
+                    .collect()
+            })
+            .collect();
         let lines = std::rc::Rc::new(lines);
-        *self.phase_cache.borrow_mut() = Some(((start, end, stride), lines.clone()));
+        *self.phase_cache.borrow_mut() = Some(((start, end, stride, n), lines.clone()));
         lines
     }
 }
 
+/// How many limbs the plots show: the robot's, up to [`crate::lab::MAX_PLOT_LIMBS`].
+fn plot_limbs(lab: &Lab) -> usize {
+    lab.world
+        .body()
+        .limb_count()
+        .clamp(1, crate::lab::MAX_PLOT_LIMBS)
+}
+
 fn arm_colour(k: usize) -> egui::Color32 {
-    let c = ARM_COLOURS[k % 4];
+    let c = ARM_COLOURS[k % ARM_COLOURS.len()];
     egui::Color32::from_rgb(
         (c[0] * 255.0) as u8,
         (c[1] * 255.0) as u8,
@@ -387,9 +393,9 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
         }
     };
     let n_sensors = lab.world.controller().n_osc().min(MAX_SENSORS);
-    // Sensor i belongs to unit i / 2; units are spread evenly over the four limbs.
-    let units_per_limb = (n_sensors / 2 / 4).max(1);
-    let sensor_limb = |i: usize| (i / 2 / units_per_limb).min(3);
+    // Sensor i belongs to unit i / 2, and that unit to a limb.
+    let body = lab.world.body();
+    let sensor_limb = |i: usize| body.unit_limb(i / 2);
     ui.columns(3, |cols| {
         Plot::new("performance")
             .height(height)
@@ -426,7 +432,7 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
             .height(height)
             .legend(Legend::default())
             .show(&mut cols[1], |p| {
-                for k in 0..4 {
+                for k in 0..plot_limbs(lab) {
                     p.line(
                         Line::new(
                             format!("θ limb {}", k + 1),

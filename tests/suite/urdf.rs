@@ -260,3 +260,27 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
         assert!(moved > 0.05, "{file}: moved {moved} m in {CYCLES} cycles");
     }
 }
+
+#[test]
+fn the_lab_plots_as_many_limbs_as_the_robot_has() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/hexapod.urdf");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
+    let mut lab = chaoslab::lab::Lab::new(&opened.scenario);
+    for _ in 0..400 {
+        lab.world.step().expect("finite");
+        lab.sample();
+    }
+    let state = chaoslab::ui::UiState::default();
+    let lines = state.phase_lines(&lab, f64::NEG_INFINITY, lab.world.cycle(), 1);
+    assert_eq!(lines.len(), 5, "limb 1 against limbs 2–6");
+    assert!(lines.iter().all(|l| l.len() == 400));
+    // Each limb's history angle is its own first joint (the hips: units 0, 3, …, 15).
+    let last = lab.history.back().expect("sampled");
+    for k in 0..6 {
+        assert_eq!(last.theta[k], lab.world.body().joint(3 * k).0);
+        assert_eq!(lab.world.body().unit_limb(3 * k + 2), k);
+    }
+    assert_eq!(last.theta[6], 0.0);
+}

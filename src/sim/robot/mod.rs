@@ -493,6 +493,30 @@ impl Body {
             .find(|t| t.limb == k as usize)
             .map(|t| if t.damaged { t.repair } else { t.damage })
     }
+    /// The motor unit whose angle stands for limb `k` (0-based) in the phase plots: the
+    /// swimmer's arm joint, the quadruped's hip, a file robot's first joint in the limb.
+    pub fn limb_unit(&self, k: usize) -> usize {
+        match self {
+            Body::Swimmer(_) => k,
+            Body::Quadruped(_) => 2 * k,
+            Body::Articulated(a) => (0..a.n_units())
+                .find(|&u| a.spec().links[a.unit_link(u)].limb == Some(k + 1))
+                .unwrap_or(0),
+        }
+    }
+
+    /// The limb (0-based) motor unit `u` belongs to.
+    pub fn unit_limb(&self, u: usize) -> usize {
+        match self {
+            Body::Swimmer(_) => u,
+            Body::Quadruped(_) => u / 2,
+            Body::Articulated(a) => a.spec().links
+                [a.unit_link(u.min(a.n_units().saturating_sub(1)))]
+            .limb
+            .map_or(0, |l| l - 1),
+        }
+    }
+
     /// Joint angle (rad) and rate (rad/s) of motor unit `k`.
     pub fn joint(&self, k: usize) -> (f64, f64) {
         match self {
