@@ -94,8 +94,9 @@ fn the_hexapod_merges_its_fixed_links_and_honours_its_inertial_frames() {
     // 18 motor units, 6 limbs of 3 joints, one handle per joint; the transmission is noted.
     assert_eq!(spec.motor_links().len(), 18);
     assert_eq!(spec.limb_count(), 6);
-    assert_eq!(spec.damages.len(), 18);
+    assert_eq!(spec.damages.len(), 18 + 6);
     assert_eq!(spec.damages[0].label(), "hip_fl off");
+    assert_eq!(spec.damages[18].label(), "limb 1 off");
     assert!(
         notes.iter().any(|n| n.contains("<transmission>")),
         "{notes:?}"
@@ -283,4 +284,70 @@ fn the_lab_plots_as_many_limbs_as_the_robot_has() {
         assert_eq!(lab.world.body().unit_limb(3 * k + 2), k);
     }
     assert_eq!(last.theta[6], 0.0);
+}
+
+#[test]
+fn a_removed_limb_leaves_the_robot_and_comes_back_at_rest_on_its_parent() {
+    use chaoslab::scenario::Damage;
+    use chaoslab::sim::world::Command;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/hexapod.urdf");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
+    let mut w = chaoslab::World::new(&opened.scenario);
+    for _ in 0..200 {
+        w.step().expect("finite");
+    }
+    let drawn = |w: &chaoslab::World| w.scene().bodies.len();
+    let whole = drawn(&w);
+    // `limb 1 off` is handle 19 (after the 18 joints' handles): leg fl's three links go.
+    let toggles = w.body().damage_toggles();
+    assert_eq!(
+        (toggles[18].label.as_str(), toggles[18].limb),
+        ("limb 1 off", 0)
+    );
+    let before = w.digest();
+    w.apply(&Command::Damage(Damage::Handle {
+        handle: 19,
+        active: true,
+    }));
+    assert_ne!(w.digest(), before, "the removal is in the digest");
+    assert_eq!(
+        drawn(&w),
+        whole - 4,
+        "coxa, femur and tibia with its foot are gone"
+    );
+    for _ in 0..400 {
+        w.step().expect("finite without the limb");
+    }
+    assert!(
+        (0..3).all(|u| w.torques_nm()[u] == 0.0),
+        "the removed limb's muscles are off"
+    );
+    assert!(w.torques_nm()[3..].iter().any(|&t| t != 0.0));
+    // Back: attached at rest (joints at zero), and it runs on.
+    w.apply(&Command::Damage(Damage::Handle {
+        handle: 19,
+        active: false,
+    }));
+    assert_eq!(drawn(&w), whole);
+    for u in 0..3 {
+        assert!(
+            w.body().joint(u).0.abs() < 1e-4,
+            "unit {u} at {}",
+            w.body().joint(u).0
+        );
+    }
+    for _ in 0..400 {
+        w.step().expect("finite with the limb back");
+    }
+    // A robot file may not remove its root.
+    let bad = chaoslab::scenario::builtin_robot("quadruped")
+        .expect("built-in")
+        .to_string()
+        + "\n[[damage]]\nlabel = \"all\"\nkind = \"remove_limb\"\nlink = \"torso\"\n";
+    let e = RobotSpec::parse(&bad, "bad.toml")
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("is the root"), "{e}");
 }

@@ -54,6 +54,12 @@ pub struct Articulated {
     muscles_on: Vec<bool>,
     /// Each damage handle's state.
     active: Vec<bool>,
+    /// Each link's joint to its parent (None for the root).
+    joints: Vec<Option<ImpulseJointHandle>>,
+    /// Whether each link is on the robot (a removed limb's are not).
+    present: Vec<bool>,
+    /// Whether the file has a `remove_limb` handle.
+    removable: bool,
 }
 
 /// A shape's geometry, in f32.
@@ -497,6 +503,7 @@ impl Articulated {
         let mut colliders = Vec::with_capacity(spec.links.len());
         let mut units = Vec::new();
         let mut muscles = Vec::new();
+        let mut joints = vec![None; spec.links.len()];
         for (i, l) in spec.links.iter().enumerate() {
             let (t, r) = poses[i];
             let mut builder = RigidBodyBuilder::dynamic()
@@ -532,6 +539,7 @@ impl Articulated {
             // The parent's joint frame is the link's frame at zero angle.
             joint.local_frame1.rotation = rel * joint.local_frame1.rotation;
             let handle = physics.impulse_joints.insert(bodies[p], b, joint, true);
+            joints[i] = Some(handle);
             if j.motor {
                 units.push(MotorJoint {
                     link: i,
@@ -554,6 +562,12 @@ impl Articulated {
             scale: vec![1.0; spec.links.len()],
             muscles_on: vec![true; n_units],
             active: vec![false; spec.damages.len()],
+            joints,
+            present: vec![true; spec.links.len()],
+            removable: spec
+                .damages
+                .iter()
+                .any(|d| matches!(d, DamageSpec::RemoveLimb { .. })),
         }
     }
 
@@ -623,9 +637,18 @@ impl Articulated {
         *self.physics.bodies[u.parent].rotation() * (frame * Vec3::X)
     }
 
-    /// Whether unit `k`'s muscles act.
+    /// Whether unit `k`'s muscles act: switched on, and its link on the robot.
     pub fn muscles_on(&self, k: usize) -> bool {
-        self.muscles_on[k]
+        self.unit_acts(k)
+    }
+
+    fn unit_acts(&self, k: usize) -> bool {
+        self.muscles_on[k] && self.present[self.units[k].link]
+    }
+
+    /// Whether link `i` is on the robot (not in a removed limb).
+    pub fn link_present(&self, i: usize) -> bool {
+        self.present.get(i).copied().unwrap_or(false)
     }
 
     /// Applies muscle torque `torques_nm[k]` about each unit's axis, equal and opposite on its two
@@ -636,7 +659,7 @@ impl Articulated {
             b.reset_torques(false);
         }
         for (k, &asked) in torques_nm.iter().enumerate().take(self.units.len()) {
-            let torque = if self.muscles_on[k] { asked } else { 0.0 };
+            let torque = if self.unit_acts(k) { asked } else { 0.0 };
             if torque == 0.0 {
                 continue;
             }
@@ -650,7 +673,7 @@ impl Articulated {
     /// The loads to draw: each unit's muscle torque about its axis, at its joint.
     pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
         for k in 0..self.units.len() {
-            let t = if self.muscles_on[k] {
+            let t = if self.unit_acts(k) {
                 torques_nm.get(k).copied().unwrap_or(0.0) as f32
             } else {
                 0.0
@@ -699,7 +722,14 @@ impl Articulated {
 
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
-        super::horizontal_com(&self.physics.bodies, self.bodies.iter().copied())
+        super::horizontal_com(
+            &self.physics.bodies,
+            self.bodies
+                .iter()
+                .zip(&self.present)
+                .filter(|(_, &on)| on)
+                .map(|(&b, _)| b),
+        )
     }
 
     /// Heading: yaw of the root's x axis (rad).
@@ -721,6 +751,9 @@ impl Articulated {
     /// Body poses and shapes for a renderer.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
         for (i, l) in self.spec.links.iter().enumerate() {
+            if !self.present[i] {
+                continue;
+            }
             let body = &self.physics.bodies[self.bodies[i]];
             for s in l.shapes() {
                 let (shape, centre, rotation) = placed(s, self.scale[i]).scene();
@@ -785,6 +818,11 @@ impl Articulated {
                     })
                     .collect();
             }
+            DamageSpec::RemoveLimb { link, .. } => {
+                if let Some(at) = self.spec.link_index(&link) {
+                    self.set_limb_present(at, !on);
+                }
+            }
             DamageSpec::DisableJoint { link, .. } => {
                 if let Some(k) = self
                     .spec
@@ -797,12 +835,51 @@ impl Articulated {
         }
     }
 
-    /// The damage state as numbers for the digest: handles in place, link fractions, muscles on.
+    /// Takes the subtree from link `at` off the robot, or puts it back at rest on its parent
+    /// (joints at zero, moving with the parent). Bodies of a removed limb are disabled in rapier
+    /// (no collisions, no integration) and its joint to the parent switched off.
+    fn set_limb_present(&mut self, at: usize, present: bool) {
+        let subtree = carried(&self.spec, at);
+        if present && !self.present[at] {
+            // Rest poses relative to the parent, as at the start.
+            let rest = rest_poses(&self.spec);
+            let parent = parents(&self.spec)[at].unwrap_or(0);
+            let pb = &self.physics.bodies[self.bodies[parent]];
+            let (pt, pr) = (pb.translation(), *pb.rotation());
+            let (pv, pw, pc) = (pb.linvel(), pb.angvel(), pb.center_of_mass());
+            let (rt, rr) = rest[parent];
+            for &i in &subtree {
+                let (t, r) = rest[i];
+                let rel_r = rr.inverse() * r;
+                let rel_t = rr.inverse() * (t - rt);
+                let b = &mut self.physics.bodies[self.bodies[i]];
+                let wt = pt + pr * rel_t;
+                b.set_position(Pose::from_parts(wt, pr * rel_r), true);
+                b.set_enabled(true);
+                b.set_linvel(pv + pw.cross(wt - pc), true);
+                b.set_angvel(pw, true);
+            }
+        }
+        for &i in &subtree {
+            self.present[i] = present;
+            self.physics.bodies[self.bodies[i]].set_enabled(present);
+        }
+        if let Some(j) = self.joints[at].and_then(|h| self.physics.impulse_joints.get_mut(h, true))
+        {
+            j.data.set_enabled(present);
+        }
+    }
+
+    /// The damage state as numbers for the digest: handles in place, link fractions, muscles on,
+    /// links present.
     pub fn damage_words(&self) -> (Vec<u8>, Vec<f64>) {
         let flags = self
             .active
             .iter()
             .chain(self.muscles_on.iter())
+            // Which links are on: only robots that can lose a limb carry it (the others' digests
+            // stay as they were before limbs could be removed).
+            .chain(self.present.iter().filter(|_| self.removable))
             .map(|&b| u8::from(b))
             .collect();
         (flags, self.scale.clone())

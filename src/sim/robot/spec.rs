@@ -300,20 +300,32 @@ pub enum DamageSpec {
         /// The link whose joint loses its muscles.
         link: String,
     },
+    /// Take `link` and everything below it off the robot (its joint and muscles gone); undone,
+    /// the limb comes back at rest on its parent, joints at zero.
+    RemoveLimb {
+        /// The switch's label, e.g. `leg off`.
+        label: String,
+        /// The first link of what is removed (not the root).
+        link: String,
+    },
 }
 
 impl DamageSpec {
     /// The switch's label.
     pub fn label(&self) -> &str {
         match self {
-            DamageSpec::ScaleLink { label, .. } | DamageSpec::DisableJoint { label, .. } => label,
+            DamageSpec::ScaleLink { label, .. }
+            | DamageSpec::DisableJoint { label, .. }
+            | DamageSpec::RemoveLimb { label, .. } => label,
         }
     }
 
     /// The link it acts on.
     pub fn link(&self) -> &str {
         match self {
-            DamageSpec::ScaleLink { link, .. } | DamageSpec::DisableJoint { link, .. } => link,
+            DamageSpec::ScaleLink { link, .. }
+            | DamageSpec::DisableJoint { link, .. }
+            | DamageSpec::RemoveLimb { link, .. } => link,
         }
     }
 }
@@ -566,6 +578,12 @@ impl RobotSpec {
                 return Err(bad(
                     f("link"),
                     format!("`{link}`'s joint has no motor unit to disable"),
+                ));
+            }
+            if matches!(d, DamageSpec::RemoveLimb { .. }) && at == 0 {
+                return Err(bad(
+                    f("link"),
+                    format!("`{link}` is the root: it cannot be removed"),
                 ));
             }
             if self.links[at].limb.is_none() {

@@ -18,7 +18,8 @@
 //!   uses its visual geometry. A mesh becomes the convex hull of its vertices.
 //! - Limbs: each subtree hanging from the root body that holds a motor joint is a limb; a
 //!   robot that is a single chain (a snake) has one limb per motor joint instead. Each motor
-//!   joint gets a damage handle `<joint name> off` (its muscles disabled).
+//!   joint gets a damage handle `<joint name> off` (its muscles disabled), and each limb a
+//!   handle `limb k off` that removes it.
 //! - The robot starts at rest, joints at zero, its lowest point on the floor (the articulated
 //!   body's rule); gravity 9.81 m/s², friction 1, [`URDF_SOLVER_ITERATIONS`] solver iterations.
 
@@ -566,6 +567,15 @@ pub fn import(
             label: format!("{joint_name} off"),
             link: spec.links[k].name.clone(),
         });
+    }
+    // One `limb k off` per limb, at its first link: the limb and all below it come off.
+    for k in 1..=spec.limb_count() {
+        if let Some(first) = spec.links.iter().find(|l| l.limb == Some(k)) {
+            spec.damages.push(DamageSpec::RemoveLimb {
+                label: format!("limb {k} off"),
+                link: first.name.clone(),
+            });
+        }
     }
     spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
     spec.validate(source_name)?;
