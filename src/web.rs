@@ -38,6 +38,30 @@ pub fn show_error(message: &str) {
     set_hidden("error", false);
 }
 
+/// Files dropped on the canvas (egui's web backend collects them): each is read asynchronously
+/// (browsers read files no other way) and its text left in `#pending-file`, the same way the
+/// page's file input hands a file to the lab, which opens it in a later frame.
+fn read_dropped_files(ctx: &eframe::egui::Context) {
+    let files = ctx.input(|i| i.raw.dropped_files.clone());
+    for f in files {
+        wasm_bindgen_futures::spawn_local(async move {
+            let name = f.path().display().to_string();
+            let text = f.bytes_async().await.and_then(|b| {
+                String::from_utf8(b).map_err(|_| "not a UTF-8 text file".to_string())
+            });
+            match text {
+                Ok(text) => {
+                    if let Some(el) = document().and_then(|d| d.get_element_by_id("pending-file")) {
+                        let _ = el.set_attribute("data-name", &name);
+                        el.set_text_content(Some(&text));
+                    }
+                }
+                Err(e) => show_error(&format!("could not read the dropped `{name}`: {e}")),
+            }
+        });
+    }
+}
+
 /// The native [`LabApp`] plus the page's status line.
 struct WebLab {
     app: LabApp,
@@ -86,6 +110,7 @@ impl eframe::App for WebLab {
                 }
             });
         }
+        read_dropped_files(ui.ctx());
         self.open_pending_file();
         self.app.ui(ui, frame);
         self.frames += 1;

@@ -3,7 +3,7 @@
 // status line twice, the error box and the digest, collects every console error, exception and
 // error-level log entry, and takes a screenshot. Prints one JSON object.
 //
-// Usage: [FILE_INPUT=path] node --experimental-websocket web/browse.mjs URL SECONDS SHOT.png|- -- CHROMIUM_FLAGS...
+// Usage: [FILE_INPUT=path] [DROP_FILE=path] node --experimental-websocket web/browse.mjs URL SECONDS SHOT.png|- -- CHROMIUM_FLAGS...
 import { spawn } from "node:child_process";
 import { mkdtempSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -83,6 +83,17 @@ if (process.env.FILE_INPUT) {
   const { nodeId } = await send("DOM.querySelector",
     { nodeId: root.nodeId, selector: "#robot-file" }, sessionId);
   await send("DOM.setFileInputFiles", { files: [process.env.FILE_INPUT], nodeId }, sessionId);
+}
+// DROP_FILE=path: drag that file from outside and drop it on the middle of the canvas.
+if (process.env.DROP_FILE) {
+  const { result } = await send("Runtime.evaluate", { returnByValue: true, expression:
+    "(() => { const r = document.getElementById('lab').getBoundingClientRect(); " +
+    "return [r.left + r.width / 2, r.top + r.height / 2]; })()" }, sessionId);
+  const [x, y] = result.value;
+  const data = { items: [], files: [process.env.DROP_FILE], dragOperationsMask: 1 };
+  for (const type of ["dragEnter", "dragOver", "drop"]) {
+    await send("Input.dispatchDragEvent", { type, x, y, data }, sessionId);
+  }
 }
 await sleep(seconds * 500);
 const second = await read();

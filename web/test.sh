@@ -71,6 +71,14 @@ if ! grep -q 'quadruped-file seed' "$out/file-input.json" || grep -q '"error": "
   fail=1
 fi
 
+# A URDF dropped on the canvas opens too (egui's drop, read asynchronously into the same path).
+DROP_FILE="$PWD/assets/robots/snake.urdf" browse "http://127.0.0.1:$port/?scenario=swimmer&speed=10" 10 - \
+  "${webgl[@]}" >"$out/drop.json" || true
+if ! grep -q 'snake seed' "$out/drop.json" || grep -q '"error": "' "$out/drop.json"; then
+  echo "FAIL: a URDF dropped on the canvas did not open (see $out/drop.json)" >&2
+  fail=1
+fi
+
 # The same numbers as native: the digest of a headless run, in the page and on this machine.
 for spec in "swimmer 7 20" "quadruped 2 10"; do
   read -r scenario seed cycles <<<"$spec"

@@ -165,6 +165,10 @@ pub const MAX_ARROW_M: f32 = 0.6;
 /// Most trail segments drawn; longer trails are thinned evenly.
 pub const MAX_TRAIL_SEGMENTS: usize = 400;
 
+/// Instances per built-in mesh (cube, cylinder, sphere, cone): the bodies and trail, then the
+/// load arrows.
+type MeshInstances = [[Vec<Instance>; 4]; 2];
+
 struct MeshBuf {
     vertices: wgpu::Buffer,
     count: u32,
@@ -474,10 +478,12 @@ impl Renderer {
         }
     }
 
-    /// Per-mesh instances of the bodies and trail, and of the load arrows.
-    fn instances(&self, scene: &Scene) -> [[Vec<Instance>; 4]; 2] {
+    /// Per-mesh instances of the bodies and trail, and of the load arrows; and each hull body's
+    /// mesh with its instance.
+    fn instances(&self, scene: &Scene) -> (MeshInstances, Vec<(u16, Instance)>) {
         let mut out: [Vec<Instance>; 4] = Default::default();
         let mut arrows: [Vec<Instance>; 4] = Default::default();
+        let mut hulls = Vec::new();
         for b in &scene.bodies {
             let t = Vec3::from(b.translation);
             let r = Quat::from_array(b.rotation);
@@ -516,6 +522,9 @@ impl Renderer {
                 Shape::Sphere { radius } => {
                     out[SPHERE].push(Instance::new(t, r, Vec3::splat(radius), colour))
                 }
+                Shape::Hull { mesh, .. } => {
+                    hulls.push((mesh, Instance::new(t, r, Vec3::ONE, colour)));
+                }
                 Shape::Cylinder {
                     half_height,
                     radius,
@@ -542,7 +551,7 @@ impl Renderer {
             }
         }
         self.overlay_instances(scene, &mut out, &mut arrows);
-        [out, arrows]
+        ([out, arrows], hulls)
     }
 
     /// Draws `scene` seen by `camera` into `view` (a `width`×`height` texture of the renderer's
@@ -574,7 +583,42 @@ impl Renderer {
         };
         self.queue
             .write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&uniform));
-        let instances = self.instances(scene);
+        let (instances, hulls) = self.instances(scene);
+        // The hulls' triangles with flat normals, one vertex range per hull body, in one buffer
+        // (the meshes are small and change only when a robot is loaded or damaged).
+        let mut hull_vertices: Vec<mesh::Vertex> = Vec::new();
+        let mut hull_ranges: Vec<std::ops::Range<u32>> = Vec::with_capacity(hulls.len());
+        for &(m, _) in &hulls {
+            let start = hull_vertices.len() as u32;
+            if let Some(tris) = scene.meshes.get(m as usize) {
+                for t in tris.chunks_exact(3) {
+                    let (a, b, c) = (Vec3::from(t[0]), Vec3::from(t[1]), Vec3::from(t[2]));
+                    let n = (b - a).cross(c - a).normalize_or_zero().to_array();
+                    for p in [a, b, c] {
+                        hull_vertices.push(mesh::Vertex {
+                            pos: p.to_array(),
+                            normal: n,
+                        });
+                    }
+                }
+            }
+            hull_ranges.push(start..hull_vertices.len() as u32);
+        }
+        let hull_buffers = (!hull_vertices.is_empty()).then(|| {
+            let init = |label, contents: &[u8]| {
+                self.device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(label),
+                        contents,
+                        usage: wgpu::BufferUsages::VERTEX,
+                    })
+            };
+            let inst: Vec<Instance> = hulls.iter().map(|&(_, i)| i).collect();
+            (
+                init("hull vertices", bytemuck::cast_slice(&hull_vertices)),
+                init("hull instances", bytemuck::cast_slice(&inst)),
+            )
+        });
         let buffers: Vec<Option<wgpu::Buffer>> = instances
             .iter()
             .flatten()
@@ -645,6 +689,14 @@ impl Renderer {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.set_pipeline(&self.ground_pipeline);
             pass.draw(0..6, 0..1);
+            if let Some((vertices, inst)) = &hull_buffers {
+                pass.set_pipeline(&self.scene_pipeline);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.set_vertex_buffer(1, inst.slice(..));
+                for (k, range) in hull_ranges.iter().enumerate() {
+                    pass.draw(range.clone(), k as u32..k as u32 + 1);
+                }
+            }
             for (group, pipeline) in [&self.scene_pipeline, &self.arrow_pipeline]
                 .into_iter()
                 .enumerate()

@@ -46,6 +46,7 @@ pub fn pick_at(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<(Part, f32)> {
                 radius,
             } => Vec3::new(half_height + radius, radius, radius),
             Shape::Sphere { radius } => Vec3::splat(radius),
+            Shape::Hull { half_extents, .. } => Vec3::from(half_extents).max(Vec3::splat(0.01)),
             Shape::Cylinder {
                 half_height,
                 radius,
@@ -83,12 +84,12 @@ mod tests {
             colour: [1.0; 4],
         };
         let scene = Scene {
-            bodies: vec![body(Part::Torso, 0.0), body(Part::Fin(2), 1.0)],
+            bodies: vec![body(Part::Torso, 0.0), body(Part::Tip(2), 1.0)],
             ..Default::default()
         };
         assert_eq!(
             pick(&scene, Vec3::new(5.0, 0.0, 0.0), -Vec3::X),
-            Some(Part::Fin(2))
+            Some(Part::Tip(2))
         );
         assert_eq!(
             pick(&scene, Vec3::new(-5.0, 0.0, 0.0), Vec3::X),

@@ -10,10 +10,12 @@ use serde::{Deserialize, Serialize};
 pub enum Part {
     /// The torso.
     Torso,
-    /// Arm k (0-based).
-    Arm(u8),
-    /// Fin of arm k (0-based).
-    Fin(u8),
+    /// A proximal link of limb k (0-based): the swimmer's arm, the quadruped's upper leg, any
+    /// link of a file robot's limb k but its last.
+    Limb(u8),
+    /// The distal part of limb k (0-based), what a click damages: the swimmer's fin, the
+    /// quadruped's lower leg, the last link of a file robot's limb.
+    Tip(u8),
 }
 
 /// A drawable shape in the body's drawing frame.
@@ -43,7 +45,19 @@ pub enum Shape {
         /// Radius (m).
         radius: f32,
     },
+    /// A convex hull: triangles `Scene::meshes[mesh]` around the body's translation, within the
+    /// box of `half_extents` (picking uses the box).
+    Hull {
+        /// Index into [`Scene::meshes`].
+        mesh: u16,
+        /// Half extents of its bounding box in its frame (m).
+        half_extents: [f32; 3],
+    },
 }
+
+/// A triangle soup (three corners per triangle, counter-clockwise seen from outside), in the
+/// frame of the scene body that draws it. Shared, not copied, from frame to frame.
+pub type SceneMesh = std::sync::Arc<[[f32; 3]]>;
 
 impl Shape {
     /// Half its length along local x (m): a capsule's or cylinder's half height, a box's half
@@ -53,6 +67,7 @@ impl Shape {
             Shape::Cuboid { half_extents } => half_extents[0],
             Shape::Capsule { half_height, .. } | Shape::Cylinder { half_height, .. } => half_height,
             Shape::Sphere { radius } => radius,
+            Shape::Hull { half_extents, .. } => half_extents[0],
         }
     }
 }
@@ -89,11 +104,11 @@ impl Part {
     pub fn colour(self) -> [f32; 4] {
         match self {
             Part::Torso => [0.75, 0.75, 0.78, 1.0],
-            Part::Arm(k) => {
+            Part::Limb(k) => {
                 let c = ARM_COLOURS[k as usize % ARM_COLOURS.len()];
                 [c[0] * 0.7, c[1] * 0.7, c[2] * 0.7, 1.0]
             }
-            Part::Fin(k) => ARM_COLOURS[k as usize % ARM_COLOURS.len()],
+            Part::Tip(k) => ARM_COLOURS[k as usize % ARM_COLOURS.len()],
         }
     }
 }
@@ -173,4 +188,6 @@ pub struct Scene {
     pub cycle: f64,
     /// Whether the robot lives in water (draw a seabed) or on ground (draw a ground grid).
     pub in_water: bool,
+    /// The meshes [`Shape::Hull`] bodies name.
+    pub meshes: Vec<SceneMesh>,
 }

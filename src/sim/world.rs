@@ -423,6 +423,7 @@ impl World {
             time_s: self.time_s(),
             cycle: self.cycle(),
             in_water: self.body.in_water(),
+            meshes: self.body.scene_meshes().to_vec(),
         }
     }
 

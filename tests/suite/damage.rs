@@ -8,7 +8,7 @@ fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
     w.scene()
         .bodies
         .iter()
-        .find(|b| b.part == Part::Fin(arm))
+        .find(|b| b.part == Part::Tip(arm))
         .map(|b| b.shape.half_length_x())
 }
 

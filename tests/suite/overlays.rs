@@ -109,7 +109,7 @@ fn drawn_muscle_torques_are_the_applied_ones() {
         "the muscles work"
     );
     for (k, l) in torques.iter().enumerate() {
-        assert_eq!(l.part, Part::Arm(k as u8));
+        assert_eq!(l.part, Part::Limb(k as u8));
         assert_eq!(l.vector[0], 0.0);
         assert_eq!(l.vector[1], 0.0);
         assert_eq!(l.vector[2], w.torques_nm()[k] as f32, "arm {k}");

@@ -178,7 +178,7 @@ fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
         w.scene()
             .bodies
             .iter()
-            .find(|b| b.part == Part::Fin(leg))
+            .find(|b| b.part == Part::Tip(leg))
             .map(|b| b.shape.half_length_x())
     };
     let (full, short) = (len(0).expect("leg 1"), len(1).expect("leg 2"));

@@ -236,3 +236,46 @@ fn snapshot_frames_make_an_animated_gif_of_the_moving_robot() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains(".gif"));
 }
+
+#[test]
+fn a_hull_draws_its_own_triangles_not_its_bounding_box() {
+    use chaoslab::sim::scene::{Part, Scene, SceneBody, Shape};
+    let Some(r) = renderer("a_hull_draws_its_own_triangles_not_its_bounding_box") else {
+        return;
+    };
+    // A tetrahedron around its bounding box's centre: it fills a sixth of its box.
+    let h = 0.15f32;
+    let corners = [[h, h, h], [h, -h, -h], [-h, h, -h], [-h, -h, h]];
+    let faces = [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]]; // counter-clockwise from outside
+    let tris: Vec<[f32; 3]> = faces.iter().flat_map(|f| f.map(|i| corners[i])).collect();
+    let colour = [0.9, 0.1, 0.8, 1.0];
+    let body = |shape| SceneBody {
+        part: Part::Torso,
+        shape,
+        translation: [0.0, 0.0, 0.3],
+        rotation: [0.0, 0.0, 0.0, 1.0],
+        colour,
+    };
+    let scene = |shape| Scene {
+        bodies: vec![body(shape)],
+        meshes: vec![tris.clone().into()],
+        com: [0.0, 0.0, 0.0],
+        ..Default::default()
+    };
+    let half_extents = [h; 3];
+    let hull = scene(Shape::Hull {
+        mesh: 0,
+        half_extents,
+    });
+    let cube = scene(Shape::Cuboid { half_extents });
+    let mut cam = OrbitCamera::framing(&cube);
+    cam.target = [0.0, 0.0, 0.3];
+    let count = |s: &Scene| pixels_like(&r.render_to_rgba(s, &cam, W, H).expect("render"), colour);
+    let (hull_px, cube_px) = (count(&hull), count(&cube));
+    println!("hull {hull_px} px, its bounding box {cube_px} px");
+    assert!(hull_px > 100, "the hull is drawn ({hull_px} px)");
+    assert!(
+        (hull_px as f64) < 0.8 * cube_px as f64,
+        "the hull ({hull_px} px) is its triangles, not its box ({cube_px} px)"
+    );
+}

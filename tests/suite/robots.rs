@@ -107,7 +107,7 @@ fn the_file_robot_stands_its_handles_damage_it_and_it_moves_under_the_search() {
     assert_eq!(w.body().limb_count(), 4);
     let click = w
         .body()
-        .click_damage(chaoslab::sim::scene::Part::Fin(2))
+        .click_damage(chaoslab::sim::scene::Part::Tip(2))
         .expect("a handle");
     w.apply(&Command::Damage(click));
     let after = w.body().damage_toggles();

@@ -75,14 +75,14 @@ fn clicking_the_fin_in_the_view_damages_it() {
     let fin = scene
         .bodies
         .iter()
-        .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
+        .find(|b| b.part == chaoslab::sim::scene::Part::Tip(3))
         .expect("fin 4");
     let pos = on_screen(rect, &h.state().camera, fin.translation);
     h.hover_at(pos);
     h.run_steps(2);
     assert_eq!(
         h.state().hover,
-        Some(chaoslab::sim::scene::Part::Fin(3)),
+        Some(chaoslab::sim::scene::Part::Tip(3)),
         "hover highlights the fin"
     );
     h.drag_at(pos);
@@ -265,7 +265,7 @@ fn hover_picks_against_the_frame_that_was_shown() {
     let fin = scene
         .bodies
         .iter_mut()
-        .find(|b| b.part == chaoslab::sim::scene::Part::Fin(3))
+        .find(|b| b.part == chaoslab::sim::scene::Part::Tip(3))
         .expect("fin 4");
     fin.translation[0] += 0.6;
     let pos = on_screen(rect, &camera, fin.translation);
@@ -274,7 +274,7 @@ fn hover_picks_against_the_frame_that_was_shown() {
     h.run_steps(1);
     assert_eq!(
         h.state().hover,
-        Some(chaoslab::sim::scene::Part::Fin(3)),
+        Some(chaoslab::sim::scene::Part::Tip(3)),
         "the fin under the cursor in the frame shown"
     );
 }

@@ -14,7 +14,7 @@ use rapier3d::prelude::*;
 
 use super::spec::{DamageSpec, Environment, RobotSpec, ShapeSpec};
 use crate::sim::muscle::MuscleParams;
-use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
+use crate::sim::scene::{Load, LoadKind, Part, SceneBody, SceneMesh, Shape};
 
 use super::robot_groups;
 
@@ -60,6 +60,9 @@ pub struct Articulated {
     present: Vec<bool>,
     /// Whether the file has a `remove_limb` handle.
     removable: bool,
+    /// The drawn triangles of every hull shape, and for each link's shapes their mesh index.
+    meshes: Vec<SceneMesh>,
+    mesh_of: Vec<Vec<Option<u16>>>,
 }
 
 /// A shape's geometry, in f32.
@@ -179,9 +182,26 @@ impl Placed {
         self.builder().build().shape().mass_properties(1.0).mass()
     }
 
-    /// The scene's shape, its centre and rotation in the link's frame (a hull is drawn as its
-    /// bounding box in its own frame).
-    fn scene(&self) -> (Shape, Vec3, Quat) {
+    /// A hull's triangles around the centre of its bounding box (None for other shapes, or points
+    /// that span no volume).
+    fn hull_mesh(&self) -> Option<SceneMesh> {
+        let Geom::Hull { points } = &self.geom else {
+            return None;
+        };
+        let (vertices, faces) = rapier3d::parry::transformation::try_convex_hull(points).ok()?;
+        let lo = points.iter().fold(Vec3::INFINITY, |a, &p| a.min(p));
+        let hi = points.iter().fold(Vec3::NEG_INFINITY, |a, &p| a.max(p));
+        let mid = (hi + lo) * 0.5;
+        let soup: Vec<[f32; 3]> = faces
+            .iter()
+            .flat_map(|f| f.iter().map(|&i| (vertices[i as usize] - mid).to_array()))
+            .collect();
+        Some(soup.into())
+    }
+
+    /// The scene's shape, its centre and rotation in the link's frame (a hull: `mesh`, centred on
+    /// its bounding box).
+    fn scene(&self, mesh: Option<u16>) -> (Shape, Vec3, Quat) {
         let (shape, centre) = match &self.geom {
             Geom::Capsule {
                 half_height,
@@ -213,9 +233,11 @@ impl Placed {
             Geom::Hull { points } => {
                 let lo = points.iter().fold(Vec3::INFINITY, |a, &p| a.min(p));
                 let hi = points.iter().fold(Vec3::NEG_INFINITY, |a, &p| a.max(p));
+                let half_extents = ((hi - lo) * 0.5).to_array();
                 (
-                    Shape::Cuboid {
-                        half_extents: ((hi - lo) * 0.5).to_array(),
+                    match mesh {
+                        Some(mesh) => Shape::Hull { mesh, half_extents },
+                        None => Shape::Cuboid { half_extents },
                     },
                     self.centre + self.rotation * ((hi + lo) * 0.5),
                 )
@@ -552,7 +574,7 @@ impl Articulated {
             }
         }
         let n_units = units.len();
-        Self {
+        let mut out = Self {
             spec: spec.clone(),
             physics,
             bodies,
@@ -568,7 +590,44 @@ impl Articulated {
                 .damages
                 .iter()
                 .any(|d| matches!(d, DamageSpec::RemoveLimb { .. })),
+            meshes: Vec::new(),
+            mesh_of: vec![Vec::new(); spec.links.len()],
+        };
+        for i in 0..spec.links.len() {
+            out.remesh(i);
         }
+        out
+    }
+
+    /// Recomputes link `i`'s hull meshes at its present length.
+    fn remesh(&mut self, i: usize) {
+        let shapes: Vec<Option<SceneMesh>> = self.spec.links[i]
+            .shapes()
+            .map(|s| placed(s, self.scale[i]).hull_mesh())
+            .collect();
+        let old = std::mem::take(&mut self.mesh_of[i]);
+        self.mesh_of[i] = shapes
+            .into_iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let m = m?;
+                match old.get(k).copied().flatten() {
+                    Some(at) => {
+                        self.meshes[at as usize] = m;
+                        Some(at)
+                    }
+                    None => {
+                        self.meshes.push(m);
+                        u16::try_from(self.meshes.len() - 1).ok()
+                    }
+                }
+            })
+            .collect();
+    }
+
+    /// The meshes the scene's hulls name.
+    pub fn scene_meshes(&self) -> &[SceneMesh] {
+        &self.meshes
     }
 
     /// The robot file it was compiled from.
@@ -694,7 +753,7 @@ impl Articulated {
     }
 
     /// The scene part of link `i`: the root is the torso; in limb k, the last link (no child in
-    /// the limb) is its distal part (`Fin(k − 1)`, what a click damages), the others `Arm(k − 1)`.
+    /// the limb) is its distal part (`Tip(k − 1)`, what a click damages), the others `Limb(k − 1)`.
     pub fn part_of(&self, i: usize) -> Part {
         let Some(limb) = self.spec.links[i].limb else {
             return Part::Torso;
@@ -707,9 +766,9 @@ impl Articulated {
             .any(|l| l.parent.as_ref() == Some(name) && l.limb == Some(limb));
         let k = (limb - 1).min(u8::MAX as usize) as u8;
         if has_child {
-            Part::Arm(k)
+            Part::Limb(k)
         } else {
-            Part::Fin(k)
+            Part::Tip(k)
         }
     }
 
@@ -755,8 +814,9 @@ impl Articulated {
                 continue;
             }
             let body = &self.physics.bodies[self.bodies[i]];
-            for s in l.shapes() {
-                let (shape, centre, rotation) = placed(s, self.scale[i]).scene();
+            let mesh = &self.mesh_of[i];
+            for (k, s) in l.shapes().enumerate() {
+                let (shape, centre, rotation) = placed(s, self.scale[i]).scene(mesh[k]);
                 out.push(SceneBody::from_body_posed(
                     body,
                     self.part_of(i),
@@ -817,6 +877,7 @@ impl Articulated {
                             .insert_with_parent(c, body, &mut self.physics.bodies)
                     })
                     .collect();
+                self.remesh(at);
             }
             DamageSpec::RemoveLimb { link, .. } => {
                 if let Some(at) = self.spec.link_index(&link) {

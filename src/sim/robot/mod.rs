@@ -485,7 +485,7 @@ impl Body {
     /// What a click on `part` in the view asks for: the first switch of the clicked limb's
     /// distal part (a fin, a lower leg) flipped; nothing for the torso or an upper limb.
     pub fn click_damage(&self, part: Part) -> Option<Damage> {
-        let Part::Fin(k) = part else {
+        let Part::Tip(k) = part else {
             return None;
         };
         self.damage_toggles()
@@ -594,7 +594,15 @@ impl Body {
             Body::Articulated(a) => a.spec().body_length_m,
         }
     }
-    /// Body poses and shapes for a renderer.
+    /// The triangle meshes of the robot's hull shapes, for the scene.
+    pub fn scene_meshes(&self) -> &[crate::sim::scene::SceneMesh] {
+        match self {
+            Body::Articulated(a) => a.scene_meshes(),
+            Body::Swimmer(_) | Body::Quadruped(_) => &[],
+        }
+    }
+
+    /// Body poses and shapes for a renderer (hulls name [`Body::scene_meshes`]).
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
         match self {
             Body::Swimmer(s) => s.scene_bodies(out),

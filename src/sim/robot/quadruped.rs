@@ -263,12 +263,12 @@ impl Quadruped {
             .collision_groups(robot_groups())
     }
 
-    /// The rapier body of `part`: the torso, upper leg k (`Arm(k)`) or lower leg k (`Fin(k)`).
+    /// The rapier body of `part`: the torso, upper leg k (`Limb(k)`) or lower leg k (`Tip(k)`).
     pub fn part_handle(&self, part: Part) -> Option<RigidBodyHandle> {
         match part {
             Part::Torso => Some(self.torso),
-            Part::Arm(k) => self.upper.get(k as usize).copied(),
-            Part::Fin(k) => self.lower.get(k as usize).copied(),
+            Part::Limb(k) => self.upper.get(k as usize).copied(),
+            Part::Tip(k) => self.lower.get(k as usize).copied(),
         }
     }
 
@@ -403,9 +403,9 @@ impl Quadruped {
             out.push(Load {
                 kind: LoadKind::JointTorque,
                 part: if j % 2 == 0 {
-                    Part::Arm(leg)
+                    Part::Limb(leg)
                 } else {
-                    Part::Fin(leg)
+                    Part::Tip(leg)
                 },
                 origin: self.physics.bodies[jt.child].translation().to_array(),
                 vector: (axis * t).to_array(),
@@ -463,7 +463,7 @@ impl Quadruped {
             let seg = p.segment_length_m as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[self.upper[leg]],
-                Part::Arm(leg as u8),
+                Part::Limb(leg as u8),
                 Shape::Capsule {
                     half_height: 0.5 * seg,
                     radius: r,
@@ -473,7 +473,7 @@ impl Quadruped {
             let ls = (p.segment_length_m * self.lower_fraction[leg]) as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[self.lower[leg]],
-                Part::Fin(leg as u8),
+                Part::Tip(leg as u8),
                 Shape::Capsule {
                     half_height: 0.5 * ls,
                     radius: r,

@@ -414,8 +414,8 @@ impl Swimmer {
     pub fn part_handle(&self, part: Part) -> Option<RigidBodyHandle> {
         match part {
             Part::Torso => Some(self.torso),
-            Part::Arm(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.arm),
-            Part::Fin(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.fin),
+            Part::Limb(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.arm),
+            Part::Tip(k) => self.arms.get(k as usize)?.as_ref().map(|a| a.fin),
         }
     }
 
@@ -787,15 +787,15 @@ impl Swimmer {
         fluid(self.torso, &self.torso_strips, Part::Torso);
         for (k, a) in self.arms.iter().enumerate() {
             let Some(a) = a else { continue };
-            fluid(a.arm, &a.arm_strips, Part::Arm(k as u8));
-            fluid(a.fin, &a.fin_strips, Part::Fin(k as u8));
+            fluid(a.arm, &a.arm_strips, Part::Limb(k as u8));
+            fluid(a.fin, &a.fin_strips, Part::Tip(k as u8));
         }
         for (k, a) in self.arms.iter().enumerate() {
             let Some(a) = a else { continue };
             let t = torques_nm.get(k).copied().unwrap_or(0.0) as f32;
             out.push(Load {
                 kind: LoadKind::JointTorque,
-                part: Part::Arm(k as u8),
+                part: Part::Limb(k as u8),
                 origin: bodies[a.arm].translation().to_array(),
                 vector: (Vec3::Z * t).to_array(),
             });
@@ -857,7 +857,7 @@ impl Swimmer {
             let l = 0.5 * p.arm_length_m as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[a.arm],
-                Part::Arm(k as u8),
+                Part::Limb(k as u8),
                 Shape::Cuboid {
                     half_extents: [l, w, w],
                 },
@@ -866,7 +866,7 @@ impl Swimmer {
             let fl = 0.5 * (p.fin_length_m * self.fin_fraction[k]) as f32;
             out.push(SceneBody::from_body(
                 &self.physics.bodies[a.fin],
-                Part::Fin(k as u8),
+                Part::Tip(k as u8),
                 Shape::Cuboid {
                     half_extents: [
                         fl,
