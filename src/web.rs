@@ -43,7 +43,8 @@ pub fn show_error(message: &str) {
 /// page's file input hands a file to the lab, which opens it in a later frame.
 fn read_dropped_files(ctx: &eframe::egui::Context) {
     let files = ctx.input(|i| i.raw.dropped_files.clone());
-    for f in files {
+    // One file at a time: the first of several dropped together.
+    for f in files.into_iter().take(1) {
         wasm_bindgen_futures::spawn_local(async move {
             let name = f.path().display().to_string();
             let text = f.bytes_async().await.and_then(|b| {

@@ -496,6 +496,10 @@ impl Renderer {
                     colour[3],
                 ];
             }
+            // The round side of a capsule or cylinder along x.
+            let side = |half_height: f32, radius: f32| {
+                Instance::new(t, r, Vec3::new(half_height, radius, radius), colour)
+            };
             match b.shape {
                 Shape::Cuboid { half_extents } => {
                     out[CUBE].push(Instance::new(t, r, Vec3::from(half_extents), colour))
@@ -504,12 +508,7 @@ impl Renderer {
                     half_height,
                     radius,
                 } => {
-                    out[CYLINDER].push(Instance::new(
-                        t,
-                        r,
-                        Vec3::new(half_height, radius, radius),
-                        colour,
-                    ));
+                    out[CYLINDER].push(side(half_height, radius));
                     for end in [-1.0f32, 1.0] {
                         out[SPHERE].push(Instance::new(
                             t + r * Vec3::X * (end * half_height),
@@ -529,12 +528,7 @@ impl Renderer {
                     half_height,
                     radius,
                 } => {
-                    out[CYLINDER].push(Instance::new(
-                        t,
-                        r,
-                        Vec3::new(half_height, radius, radius),
-                        colour,
-                    ));
+                    out[CYLINDER].push(side(half_height, radius));
                     // The end caps: a cone flattened to its base disc, facing out.
                     for (end, turn) in [
                         (1.0f32, Quat::from_rotation_z(std::f32::consts::PI)),

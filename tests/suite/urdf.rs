@@ -317,8 +317,8 @@ fn a_removed_limb_leaves_the_robot_and_comes_back_at_rest_on_its_parent() {
         whole - 4,
         "coxa, femur and tibia with its foot are gone"
     );
-    for _ in 0..400 {
-        w.step().expect("finite without the limb");
+    for _ in 0..4000 {
+        w.step().expect("finite without the limb (10 s)");
     }
     assert!(
         (0..3).all(|u| w.torques_nm()[u] == 0.0),
@@ -350,4 +350,89 @@ fn a_removed_limb_leaves_the_robot_and_comes_back_at_rest_on_its_parent() {
         .expect_err("refused")
         .to_string();
     assert!(e.contains("is the root"), "{e}");
+}
+
+#[test]
+fn nested_limb_removals_compose_in_any_order() {
+    use chaoslab::scenario::Damage;
+    use chaoslab::sim::world::Command;
+    let (spec, _) = load("assets/robots/snake.urdf");
+    let mut s = chaoslab::Scenario::parse(
+        chaoslab::scenario::builtin("quadruped").expect("built-in"),
+        "snake",
+        &[],
+    )
+    .expect("valid");
+    s = s.with_robot(spec).expect("fits");
+    let mut w = chaoslab::World::new(&s);
+    // Handles 8.. are `limb k off` (after the seven joints'): limb 2 from seg_3, limb 3 from seg_4.
+    let set = |w: &mut chaoslab::World, limb: usize, active: bool| {
+        w.apply(&Command::Damage(Damage::Handle {
+            handle: 7 + limb,
+            active,
+        }))
+    };
+    let drawn = |w: &chaoslab::World| w.scene().bodies.len();
+    let run = |w: &mut chaoslab::World| {
+        for _ in 0..400 {
+            w.step().expect("finite");
+        }
+    };
+    run(&mut w);
+    set(&mut w, 2, true);
+    assert_eq!(drawn(&w), 2, "seg_3 and below are gone");
+    run(&mut w);
+    set(&mut w, 3, true);
+    set(&mut w, 2, false);
+    assert_eq!(
+        drawn(&w),
+        3,
+        "seg_3 is back; seg_4 and below stay off under limb 3's handle"
+    );
+    // Only a few steps here: joint 2's muscles, sized for the six segments it carried, now turn
+    // seg_3 alone, and their explicit damping is unstable at dt = 2.5 ms within about 0.6 s
+    // (README "URDF robots"); the guard then stops the run by name.
+    for _ in 0..100 {
+        w.step().expect("finite");
+    }
+    set(&mut w, 3, false);
+    assert_eq!(drawn(&w), 8);
+    run(&mut w);
+}
+
+#[test]
+fn asymmetric_limits_start_in_the_middle_of_their_range() {
+    let lim = r#"<limit lower="0.2" upper="1.0" effort="1" velocity="1"/>"#;
+    let text = one_joint(&format!(
+        r#"<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.15 0 0"/><axis xyz="0 0 1"/>{lim}</joint>"#
+    ));
+    let no_files = |p: &Path| -> Result<Vec<u8>, String> { Err(format!("{} absent", p.display())) };
+    let (spec, _) =
+        chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
+    let j = spec.links[1].joint.expect("joint");
+    assert!((j.centre_rad - 0.6).abs() < 1e-12 && (j.range_rad - 0.4).abs() < 1e-12);
+    let mut body = Articulated::new(&weightless(spec));
+    assert!(
+        body.joint(0).0.abs() < 1e-6,
+        "at rest in the middle: {}",
+        body.joint(0).0
+    );
+    for _ in 0..400 {
+        body.apply_loads(&[0.0]);
+        body.step_physics();
+    }
+    assert!(
+        body.joint(0).0.abs() < 1e-3,
+        "it stays there unloaded: {}",
+        body.joint(0).0
+    );
+    // A tensor no body can have is refused.
+    let bad = text.replace(
+        r#"<mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01""#,
+        r#"<mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.05""#,
+    );
+    let e = chaoslab::lab::robot_from_text(&bad, Path::new("t.urdf"), &no_files)
+        .map(|_| ())
+        .expect_err("refused");
+    assert!(e.contains("no body has this tensor"), "{e}");
 }

@@ -355,7 +355,12 @@ pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
         let pose = match (parent_of[i], l.joint) {
             (Some(p), Some(j)) => {
                 let (pt, pr) = poses[p];
-                (pt + pr * v3(j.anchor_m), pr * rpy_quat(j.rpy_rad))
+                let mut r = pr * rpy_quat(j.rpy_rad);
+                // At rest a joint sits in the middle of its range.
+                if j.centre_rad != 0.0 {
+                    r *= Quat::from_axis_angle(v3(j.axis).normalize(), j.centre_rad as f32);
+                }
+                (pt + pr * v3(j.anchor_m), r)
             }
             _ => (Vec3::ZERO, Quat::IDENTITY),
         };
@@ -666,6 +671,10 @@ impl Articulated {
     /// about the file's axis.
     pub fn joint(&self, k: usize) -> (f64, f64) {
         let u = &self.units[k];
+        // A removed limb's joint reads zero (its frozen child is not on the robot).
+        if !self.present[u.link] {
+            return (0.0, 0.0);
+        }
         let (b1, b2) = (
             &self.physics.bodies[u.parent],
             &self.physics.bodies[u.child],
@@ -878,12 +887,11 @@ impl Articulated {
                     })
                     .collect();
                 self.remesh(at);
-            }
-            DamageSpec::RemoveLimb { link, .. } => {
-                if let Some(at) = self.spec.link_index(&link) {
-                    self.set_limb_present(at, !on);
+                if !self.present[at] {
+                    self.update_presence();
                 }
             }
+            DamageSpec::RemoveLimb { .. } => self.update_presence(),
             DamageSpec::DisableJoint { link, .. } => {
                 if let Some(k) = self
                     .spec
@@ -896,39 +904,57 @@ impl Articulated {
         }
     }
 
-    /// Takes the subtree from link `at` off the robot, or puts it back at rest on its parent
-    /// (joints at zero, moving with the parent). Bodies of a removed limb are disabled in rapier
-    /// (no collisions, no integration) and its joint to the parent switched off.
-    fn set_limb_present(&mut self, at: usize, present: bool) {
-        let subtree = carried(&self.spec, at);
-        if present && !self.present[at] {
-            // Rest poses relative to the parent, as at the start.
+    /// Which links are on the robot after the `remove_limb` handles in place: a link is absent
+    /// when any active handle's subtree holds it (so nested removals compose in any order).
+    /// Links coming back are put at rest on their parent (joints at the middle of their range,
+    /// moving with the parent), parents first; absent links' bodies and colliders are disabled
+    /// in rapier (no collisions, no integration) and their joints to their parents switched off.
+    fn update_presence(&mut self) {
+        let n = self.spec.links.len();
+        let mut want = vec![true; n];
+        for (h, d) in self.spec.damages.iter().enumerate() {
+            if let (true, DamageSpec::RemoveLimb { link, .. }) = (self.active[h], d) {
+                if let Some(at) = self.spec.link_index(link) {
+                    for i in carried(&self.spec, at) {
+                        want[i] = false;
+                    }
+                }
+            }
+        }
+        if want.iter().any(|&w| !w) || self.present.iter().any(|&p| !p) {
             let rest = rest_poses(&self.spec);
-            let parent = parents(&self.spec)[at].unwrap_or(0);
-            let pb = &self.physics.bodies[self.bodies[parent]];
-            let (pt, pr) = (pb.translation(), *pb.rotation());
-            let (pv, pw, pc) = (pb.linvel(), pb.angvel(), pb.center_of_mass());
-            let (rt, rr) = rest[parent];
-            for &i in &subtree {
-                let (t, r) = rest[i];
-                let rel_r = rr.inverse() * r;
-                let rel_t = rr.inverse() * (t - rt);
+            let parent_of = parents(&self.spec);
+            // File order lists parents first: a returning link's parent is already placed.
+            for i in 0..n {
+                let Some(parent) = parent_of[i] else { continue };
+                if !want[i] || self.present[i] {
+                    continue;
+                }
+                let pb = &self.physics.bodies[self.bodies[parent]];
+                let (pt, pr) = (pb.translation(), *pb.rotation());
+                let (pv, pw, pc) = (pb.linvel(), pb.angvel(), pb.center_of_mass());
+                let ((rt, rr), (t, r)) = (rest[parent], rest[i]);
+                let wt = pt + pr * (rr.inverse() * (t - rt));
                 let b = &mut self.physics.bodies[self.bodies[i]];
-                let wt = pt + pr * rel_t;
-                b.set_position(Pose::from_parts(wt, pr * rel_r), true);
-                b.set_enabled(true);
+                b.set_position(Pose::from_parts(wt, pr * (rr.inverse() * r)), true);
                 b.set_linvel(pv + pw.cross(wt - pc), true);
                 b.set_angvel(pw, true);
             }
         }
-        for &i in &subtree {
-            self.present[i] = present;
-            self.physics.bodies[self.bodies[i]].set_enabled(present);
+        for (i, &on) in want.iter().enumerate() {
+            self.physics.bodies[self.bodies[i]].set_enabled(on);
+            for &c in &self.colliders[i] {
+                if let Some(c) = self.physics.colliders.get_mut(c) {
+                    c.set_enabled(on);
+                }
+            }
+            if let Some(j) =
+                self.joints[i].and_then(|h| self.physics.impulse_joints.get_mut(h, true))
+            {
+                j.data.set_enabled(on);
+            }
         }
-        if let Some(j) = self.joints[at].and_then(|h| self.physics.impulse_joints.get_mut(h, true))
-        {
-            j.data.set_enabled(present);
-        }
+        self.present = want;
     }
 
     /// The damage state as numbers for the digest: handles in place, link fractions, muscles on,

@@ -199,6 +199,22 @@ pub(crate) fn hull_shape(points: &[[f64; 3]]) -> Option<rapier3d::geometry::Shar
         .filter(|s| s.mass_properties(1.0).mass() > 0.0)
 }
 
+/// Whether an inertia tensor (ixx, iyy, izz, ixy, ixz, iyz) is one a body can have: principal
+/// moments > 0, each at most the sum of the other two (to 0.1 % for rounding).
+fn physical_inertia(t: &[f64; 6]) -> bool {
+    let [ixx, iyy, izz, ixy, ixz, iyz] = t.map(|v| v as f32);
+    let m = glam::Mat3::from_cols(
+        glam::Vec3::new(ixx, ixy, ixz),
+        glam::Vec3::new(ixy, iyy, iyz),
+        glam::Vec3::new(ixz, iyz, izz),
+    );
+    let p = rapier3d::dynamics::MassProperties::with_inertia_matrix(glam::Vec3::ZERO, 1.0, m)
+        .principal_inertia();
+    let (a, b, c) = (p.x, p.y, p.z);
+    let slack = 1e-3 * (a + b + c);
+    a > 0.0 && b > 0.0 && c > 0.0 && a <= b + c + slack && b <= a + c + slack && c <= a + b + slack
+}
+
 /// A link's mass distribution, where it is not the uniform fill of its shapes (a URDF's
 /// `<inertial>`): centre of mass and inertia tensor about it, in the link's frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -470,6 +486,14 @@ impl RobotSpec {
                     return Err(bad(
                         f("inertia"),
                         "needs a finite centre of mass and ixx, iyy, izz > 0 kg m²".into(),
+                    ));
+                }
+                if !physical_inertia(&i.inertia_kg_m2) {
+                    return Err(bad(
+                        f("inertia"),
+                        "no body has this tensor: its principal moments must be > 0 and each at \
+                         most the sum of the other two"
+                            .into(),
                     ));
                 }
             }

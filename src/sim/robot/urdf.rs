@@ -16,8 +16,8 @@
 //! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame); a
 //!   moving body must have mass. Collision geometry collides and is drawn; a link without any
 //!   uses its visual geometry. A mesh becomes the convex hull of its vertices.
-//! - Limbs: each subtree hanging from the root body that holds a motor joint is a limb; a
-//!   robot that is a single chain (a snake) has one limb per motor joint instead. Each motor
+//! - Limbs: each subtree hanging from the root body is a limb; a robot with fewer than two (a
+//!   chain such as a snake, or a single arm) has one limb per motor joint instead. Each motor
 //!   joint gets a damage handle `<joint name> off` (its muscles disabled), and each limb a
 //!   handle `limb k off` that removes it.
 //! - The robot starts at rest, joints at zero, its lowest point on the floor (the articulated
@@ -34,8 +34,8 @@ use super::spec::{
 };
 use crate::sim::muscle::MuscleParams;
 
-/// rapier solver iterations of an imported robot: the hexapod's joints overshoot their stops by
-/// more than the plausibility guard allows within 100 cycles at 2 (README "URDF robots").
+/// rapier solver iterations of an imported robot: at 2 the hexapod's joints overshot their stops
+/// by more than the plausibility guard allows 10 s into a 100-cycle run (README "URDF robots").
 pub const URDF_SOLVER_ITERATIONS: usize = 4;
 
 /// A URDF compiled into a robot spec, with what was ignored on the way.
@@ -629,12 +629,24 @@ fn shape(
                     ))
                 })
                 .map_err(|e| format!("mesh `{filename}`: {e}"))?;
-            let points: Vec<[f64; 3]> = scene
+            let mut points: Vec<[f64; 3]> = scene
                 .meshes
                 .iter()
                 .flat_map(|m| m.vertices.iter())
                 .map(|v| [0, 1, 2].map(|k| v[k] as f64 * scale[k]))
                 .collect();
+            if points
+                .iter()
+                .flatten()
+                .any(|v| !(v.is_finite() && v.abs() < 1e6))
+            {
+                return Err(format!(
+                    "mesh `{filename}`: a vertex is not finite or lies beyond 10⁶ m"
+                ));
+            }
+            // Repeated vertices (every triangle lists its corners) say nothing to a hull.
+            points.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+            points.dedup();
             let hull = super::spec::hull_shape(&points).ok_or_else(|| {
                 format!(
                     "mesh `{filename}`: its {} vertices span no volume",
