@@ -626,3 +626,61 @@ fn a_killed_run_leaves_the_previous_files_untouched() {
         summary
     );
 }
+
+#[test]
+fn a_urdf_runs_and_exports_from_the_command_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hexapod = root.join("assets/robots/hexapod.urdf");
+    let hexapod = hexapod.to_str().expect("utf8");
+    // A run of a URDF robot: the ignored <transmission> is noted, the summary written.
+    let out = dir.path().join("hexapod");
+    let o = chaoslab(&[
+        "run",
+        hexapod,
+        "--cycles",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("ignored 1 <transmission>"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(out.join("summary.json").exists());
+    // Exported as a robot file, it loads back as the same robot (the same digest after a run).
+    let toml = dir.path().join("hexapod.toml");
+    let o = chaoslab(&["export", hexapod, "--out", toml.to_str().expect("utf8")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let again = dir.path().join("again");
+    let o = chaoslab(&[
+        "run",
+        toml.to_str().expect("utf8"),
+        "--cycles",
+        "1",
+        "--quiet",
+        "--out",
+        again.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let digest = |p: &Path| {
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(p.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        v["digest"].as_str().expect("digest").to_string()
+    };
+    assert_eq!(
+        digest(&out),
+        digest(&again),
+        "the exported robot file is the same robot"
+    );
+    // Bad input: a missing file and an unknown export format are named.
+    let o = chaoslab(&["export", "nowhere.urdf"]);
+    assert_clean_error(&o, &["nowhere.urdf", "cannot read"]);
+    let o = chaoslab(&["export", "quadruped", "--to", "sdf"]);
+    assert_clean_error(&o, &["sdf"]);
+}

@@ -685,14 +685,7 @@ impl Articulated {
         let r1 = *b1.rotation() * data.local_frame1.rotation;
         let r2 = *b2.rotation() * data.local_frame2.rotation;
         let rel = r1.inverse() * r2;
-        let angle = 2.0 * libm::atan2f(rel.x, rel.w);
-        let angle = if angle > std::f32::consts::PI {
-            angle - std::f32::consts::TAU
-        } else if angle < -std::f32::consts::PI {
-            angle + std::f32::consts::TAU
-        } else {
-            angle
-        };
+        let angle = super::hinge_angle_rad(rel);
         let rate = (b2.angvel() - b1.angvel()).dot(r1 * Vec3::X);
         ((angle - u.centre_rad) as f64, rate as f64)
     }

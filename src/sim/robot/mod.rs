@@ -25,6 +25,19 @@ pub(crate) const ROBOT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Gr
 /// Collision group of the floor.
 pub(crate) const GROUND_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_2;
 
+/// The angle (rad, in (−π, π]) of a hinge whose relative rotation `rel` (child joint frame in
+/// the parent's) turns about the frames' x axis.
+pub(crate) fn hinge_angle_rad(rel: glam::Quat) -> f32 {
+    let angle = 2.0 * libm::atan2f(rel.x, rel.w);
+    if angle > std::f32::consts::PI {
+        angle - std::f32::consts::TAU
+    } else if angle < -std::f32::consts::PI {
+        angle + std::f32::consts::TAU
+    } else {
+        angle
+    }
+}
+
 /// The collision groups of a ground robot's links.
 pub(crate) fn robot_groups() -> rapier3d::geometry::InteractionGroups {
     use rapier3d::geometry::{InteractionGroups, InteractionTestMode};

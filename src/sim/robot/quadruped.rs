@@ -295,14 +295,7 @@ impl Quadruped {
         } else {
             1.0
         };
-        let angle = 2.0 * libm::atan2f(rel.x, rel.w);
-        let angle = if angle > std::f32::consts::PI {
-            angle - std::f32::consts::TAU
-        } else if angle < -std::f32::consts::PI {
-            angle + std::f32::consts::TAU
-        } else {
-            angle
-        };
+        let angle = super::hinge_angle_rad(rel);
         let axis_world = *b1.rotation() * (data.local_frame1.rotation * Vec3::X);
         let rate = (b2.angvel() - b1.angvel()).dot(axis_world);
         ((angle * sign) as f64, (rate * sign) as f64)
