@@ -645,11 +645,6 @@ impl Articulated {
         self.units.len()
     }
 
-    /// Unit `k`'s muscle constants.
-    pub fn muscle(&self, k: usize) -> &MuscleParams {
-        &self.muscles[k]
-    }
-
     /// Every unit's muscle constants, in unit order.
     pub fn muscles(&self) -> &[MuscleParams] {
         &self.muscles
@@ -705,11 +700,6 @@ impl Articulated {
 
     fn unit_acts(&self, k: usize) -> bool {
         self.muscles_on[k] && self.present[self.units[k].link]
-    }
-
-    /// Whether link `i` is on the robot (not in a removed limb).
-    pub fn link_present(&self, i: usize) -> bool {
-        self.present.get(i).copied().unwrap_or(false)
     }
 
     /// Applies muscle torque `torques_nm[k]` about each unit's axis, equal and opposite on its two
