@@ -17,6 +17,16 @@ fn load(path: &str) -> (RobotSpec, Vec<String>) {
     chaoslab::lab::robot_from_text(&text, &path, &read).expect("loads")
 }
 
+/// A robot file or URDF of the repository in the quadruped's scenario, as the loaders open it.
+fn open(path: &str) -> chaoslab::Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    chaoslab::lab::scenario_from_text(&text, &path, &[], &read)
+        .expect("opens")
+        .scenario
+}
+
 fn weightless(mut spec: RobotSpec) -> RobotSpec {
     let Environment::Ground { gravity_m_s2, .. } = &mut spec.environment;
     *gravity_m_s2 = 0.0;
@@ -226,11 +236,7 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
         "assets/robots/snake.urdf",
         "assets/robots/quadruped.urdf",
     ] {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-        let text = std::fs::read_to_string(&path).expect("readable");
-        let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
-        let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
-        let mut w = World::new(&opened.scenario);
+        let mut w = World::new(&open(file));
         let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
         let a = w.body().as_articulated().expect("generic body");
         let lying = a.spec().limb_count() == a.n_units() && a.spec().limb_count() > 4;
@@ -264,11 +270,7 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
 
 #[test]
 fn the_lab_plots_as_many_limbs_as_the_robot_has() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/hexapod.urdf");
-    let text = std::fs::read_to_string(&path).expect("readable");
-    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
-    let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
-    let mut lab = chaoslab::lab::Lab::new(&opened.scenario);
+    let mut lab = chaoslab::lab::Lab::new(&open("assets/robots/hexapod.urdf"));
     for _ in 0..400 {
         lab.world.step().expect("finite");
         lab.sample();
@@ -290,11 +292,7 @@ fn the_lab_plots_as_many_limbs_as_the_robot_has() {
 fn a_removed_limb_leaves_the_robot_and_comes_back_at_rest_on_its_parent() {
     use chaoslab::scenario::Damage;
     use chaoslab::sim::world::Command;
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/hexapod.urdf");
-    let text = std::fs::read_to_string(&path).expect("readable");
-    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
-    let opened = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
-    let mut w = chaoslab::World::new(&opened.scenario);
+    let mut w = chaoslab::World::new(&open("assets/robots/hexapod.urdf"));
     for _ in 0..200 {
         w.step().expect("finite");
     }

@@ -60,6 +60,10 @@ pub struct Articulated {
     present: Vec<bool>,
     /// Whether the file has a `remove_limb` handle.
     removable: bool,
+    /// Each unit's limb (0-based), and each limb's first unit: fixed by the file, read every
+    /// step by the phase summary.
+    unit_limbs: Vec<usize>,
+    limb_units: Vec<usize>,
     /// The drawn triangles of every hull shape, and for each link's shapes their mesh index.
     meshes: Vec<SceneMesh>,
     mesh_of: Vec<Vec<Option<u16>>>,
@@ -96,13 +100,15 @@ fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
     let rotated = shape.rpy_rad() != [0.0; 3];
     let centre = Vec3::new(o.x * f, o.y, o.z);
     let along_x = |local: Vec3| (rotation * local).x.abs() > 0.7;
+    // A capsule's or cylinder's length scales where it lies along the link's x.
+    let length = |half_height_m: f64| half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 };
     let geom = match shape {
         ShapeSpec::Capsule {
             half_height_m,
             radius_m,
             ..
         } => Geom::Capsule {
-            half_height: *half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 },
+            half_height: length(*half_height_m),
             radius: *radius_m as f32,
         },
         ShapeSpec::Cylinder {
@@ -110,7 +116,7 @@ fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
             radius_m,
             ..
         } => Geom::Cylinder {
-            half_height: *half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 },
+            half_height: length(*half_height_m),
             radius: *radius_m as f32,
         },
         ShapeSpec::Box { half_extents_m, .. } => {
@@ -597,7 +603,17 @@ impl Articulated {
                 .any(|d| matches!(d, DamageSpec::RemoveLimb { .. })),
             meshes: Vec::new(),
             mesh_of: vec![Vec::new(); spec.links.len()],
+            unit_limbs: Vec::new(),
+            limb_units: Vec::new(),
         };
+        out.unit_limbs = out
+            .units
+            .iter()
+            .map(|u| spec.links[u.link].limb.map_or(0, |l| l - 1))
+            .collect();
+        out.limb_units = (0..spec.limb_count())
+            .map(|k| out.unit_limbs.iter().position(|&l| l == k).unwrap_or(0))
+            .collect();
         for i in 0..spec.links.len() {
             out.remesh(i);
         }
@@ -628,6 +644,16 @@ impl Articulated {
                 }
             })
             .collect();
+    }
+
+    /// The limb (0-based) of unit `u` (limb 0 past the last unit).
+    pub fn unit_limb(&self, u: usize) -> usize {
+        self.unit_limbs.get(u).copied().unwrap_or(0)
+    }
+
+    /// The first unit of limb `k` (0-based; unit 0 for a limb without one).
+    pub fn limb_first_unit(&self, k: usize) -> usize {
+        self.limb_units.get(k).copied().unwrap_or(0)
     }
 
     /// The meshes the scene's hulls name.

@@ -512,9 +512,7 @@ impl Body {
         match self {
             Body::Swimmer(_) => k,
             Body::Quadruped(_) => 2 * k,
-            Body::Articulated(a) => (0..a.n_units())
-                .find(|&u| a.spec().links[a.unit_link(u)].limb == Some(k + 1))
-                .unwrap_or(0),
+            Body::Articulated(a) => a.limb_first_unit(k),
         }
     }
 
@@ -523,10 +521,7 @@ impl Body {
         match self {
             Body::Swimmer(_) => u,
             Body::Quadruped(_) => u / 2,
-            Body::Articulated(a) => a.spec().links
-                [a.unit_link(u.min(a.n_units().saturating_sub(1)))]
-            .limb
-            .map_or(0, |l| l - 1),
+            Body::Articulated(a) => a.unit_limb(u),
         }
     }
 
