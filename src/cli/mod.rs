@@ -66,7 +66,7 @@ pub enum Command {
 /// Arguments of `export`.
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
-    /// A robot file (.toml), a URDF (.urdf), or a built-in robot (`quadruped`).
+    /// A robot file (.toml), a URDF (.urdf), or a built-in robot (`swimmer`, `quadruped`).
     pub robot: String,
     /// The format to write.
     #[arg(long, value_enum, default_value = "toml")]
@@ -111,7 +111,11 @@ pub fn load_robot(spec: &str) -> Result<crate::sim::robot::spec::RobotSpec> {
 }
 
 fn export(args: &ExportArgs) -> Result<()> {
-    let robot = load_robot(&args.robot)?;
+    // The paper's robots are written from their models (the shipped files are these).
+    let robot = match crate::sim::robot::paper_robot(&args.robot) {
+        Some(robot) => robot,
+        None => load_robot(&args.robot)?,
+    };
     let text = match args.to {
         ExportFormat::Toml => {
             let body = toml::to_string(&robot).context("writing the robot as TOML")?;

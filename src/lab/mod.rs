@@ -429,10 +429,18 @@ pub fn scenario_from_text(
     let name = source.display().to_string();
     if is_robot(text) {
         let (robot, notes) = robot_from_text(text, source, read)?;
-        let base = crate::scenario::builtin("quadruped").ok_or("no built-in quadruped scenario")?;
-        let mut s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
-        s.description = robot.description.clone();
-        let scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
+        // The built-in scenario of the robot's controller form: a swimmer for a fluid robot.
+        let form = if robot.environment.is_fluid() {
+            "swimmer"
+        } else {
+            "quadruped"
+        };
+        let base = crate::scenario::builtin(form).ok_or("no built-in scenario for the robot")?;
+        let s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
+        let description = robot.description.clone();
+        let mut scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
+        scenario.description = description;
+        scenario.robot_file = Some(name);
         return Ok(Opened { scenario, notes });
     }
     let s = Scenario::parse(text, &name, overrides).map_err(|e| e.to_string())?;

@@ -93,16 +93,65 @@ pub struct Scenario {
     pub swimmer: SwimmerParams,
     /// Quadruped body (used when `robot = "quadruped"`).
     pub quadruped: QuadrupedParams,
-    /// A robot file (`assets/robots/*.toml`) whose body replaces the built-in one; the controller
-    /// keeps `robot`'s form (`quadruped`). A path relative to the scenario file's folder, read
-    /// by the caller (parsing stays pure) and attached with [`Scenario::with_robot`].
+    /// The robot file: a built-in robot's name (`swimmer`, `quadruped`: `assets/robots/`) or a
+    /// path relative to the scenario file's folder, read by the caller (parsing stays pure) and
+    /// attached with [`Scenario::with_robot`]. Its environment sets `robot` (fluid: the swimmer's
+    /// controller form; ground: the quadruped's). A file with the swimmer's tree runs on the
+    /// exact planar engine and one with the quadruped's exact shape on the hand-built
+    /// quadruped, both with the file's sizes as the base under this scenario's `swimmer.*` /
+    /// `quadruped.*` keys; any other ground robot runs on the generic articulated body.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot_file: Option<String>,
+    /// `articulated` runs a ground robot file on the generic articulated body even where it has
+    /// the quadruped's shape (a check of the generic body); `auto` (the default) as above.
+    #[serde(default, skip_serializing_if = "RobotEngine::is_auto")]
+    pub robot_engine: RobotEngine,
     /// The robot file's contents, once attached.
     #[serde(skip)]
     pub robot_spec: Option<Box<crate::sim::robot::spec::RobotSpec>>,
+    /// Whether the attached robot file runs on the generic articulated body (decided when it
+    /// is attached).
+    #[serde(skip)]
+    pub articulated: bool,
+    /// The text and overrides this scenario was parsed from, so that a robot file attached
+    /// later goes under the scenario's keys, as a built-in one does.
+    #[serde(skip)]
+    origin: Option<Box<Origin>>,
     /// Timed damage, sorted by cycle on load.
     pub events: Vec<DamageEvent>,
+}
+
+/// Which body runs a ground robot file ([`Scenario::robot_engine`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotEngine {
+    /// The hand-built engine where the file has its robot's shape, else the articulated body.
+    #[default]
+    Auto,
+    /// Always the generic articulated body.
+    Articulated,
+}
+
+impl RobotEngine {
+    fn is_auto(&self) -> bool {
+        *self == RobotEngine::Auto
+    }
+}
+
+/// What a scenario was parsed from.
+#[derive(Debug, Clone)]
+struct Origin {
+    text: String,
+    source_name: String,
+    overrides: Vec<String>,
+}
+
+/// Where a scenario came from is not part of what it is: two scenarios with the same contents
+/// are equal whatever text they were read from.
+impl PartialEq for Origin {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Why a scenario could not be loaded.
@@ -145,10 +194,13 @@ pub enum ScenarioError {
 }
 
 /// The built-in robot files (`assets/robots/`), by name: a scenario's `robot_file` may name one.
-pub const BUILTIN_ROBOTS: &[(&str, &str)] = &[(
-    "quadruped",
-    include_str!("../../assets/robots/quadruped.toml"),
-)];
+pub const BUILTIN_ROBOTS: &[(&str, &str)] = &[
+    ("swimmer", include_str!("../../assets/robots/swimmer.toml")),
+    (
+        "quadruped",
+        include_str!("../../assets/robots/quadruped.toml"),
+    ),
+];
 
 /// A built-in robot file's text by name.
 pub fn builtin_robot(name: &str) -> Option<&'static str> {
@@ -216,21 +268,42 @@ impl Scenario {
             swimmer: SwimmerParams::default(),
             quadruped: QuadrupedParams::default(),
             robot_file: None,
+            robot_engine: RobotEngine::Auto,
             robot_spec: None,
+            articulated: false,
+            origin: None,
             events: Vec::new(),
         }
     }
 
-    /// Attaches a robot file's contents (its body replaces the built-in one) and checks the
-    /// scenario again with it: the robot must be `quadruped` (the controller form of every file
-    /// robot's motor units) and damage events must name the file's handles.
+    /// Attaches a robot file's contents: the scenario is read again with the file's body as the
+    /// base under its keys (see [`Scenario::robot_file`]) and checked with it; damage events
+    /// must name the file's handles. A scenario built in code keeps its controller, seed,
+    /// cycles and events, and takes its body from the file.
     pub fn with_robot(
-        mut self,
+        self,
         spec: crate::sim::robot::spec::RobotSpec,
-    ) -> Result<Self, ConfigError> {
-        self.robot_spec = Some(Box::new(spec));
-        self.validate()?;
-        Ok(self)
+    ) -> Result<Self, ScenarioError> {
+        let origin = match self.origin {
+            Some(o) => *o,
+            None => {
+                let mut value = toml::Value::try_from(&self).map_err(|e| ScenarioError::Syntax {
+                    source_name: self.name.clone(),
+                    message: e.to_string(),
+                })?;
+                if let Some(t) = value.as_table_mut() {
+                    for key in ["swimmer", "quadruped", "robot"] {
+                        t.remove(key);
+                    }
+                }
+                Origin {
+                    text: toml::to_string(&value).unwrap_or_default(),
+                    source_name: self.name.clone(),
+                    overrides: Vec::new(),
+                }
+            }
+        };
+        Self::parse_with(&origin.text, &origin.source_name, &origin.overrides, Some(spec))
     }
 
     /// Parses scenario TOML `text` from `source_name`, applies `overrides` (`key=value`, the value
@@ -239,6 +312,32 @@ impl Scenario {
         text: &str,
         source_name: &str,
         overrides: &[String],
+    ) -> Result<Self, ScenarioError> {
+        let scenario = Self::parse_with(text, source_name, overrides, None)?;
+        // A built-in robot file is attached here (its text is part of the program); a path is
+        // the caller's to read and attach with `with_robot`.
+        let Some(name) = scenario.robot_file.as_deref() else {
+            return Ok(scenario);
+        };
+        let Some(robot_text) = builtin_robot(name) else {
+            return Ok(scenario);
+        };
+        let spec = crate::sim::robot::spec::RobotSpec::parse(robot_text, name).map_err(|e| {
+            ScenarioError::Field {
+                source_name: source_name.to_string(),
+                field: "robot_file".into(),
+                message: e.to_string(),
+            }
+        })?;
+        Self::parse_with(text, source_name, overrides, Some(spec))
+    }
+
+    /// [`Scenario::parse`] with a robot file's body as the base under the scenario's keys.
+    fn parse_with(
+        text: &str,
+        source_name: &str,
+        overrides: &[String],
+        spec: Option<crate::sim::robot::spec::RobotSpec>,
     ) -> Result<Self, ScenarioError> {
         let syntax = |e: toml::de::Error| ScenarioError::Syntax {
             source_name: source_name.to_string(),
@@ -285,15 +384,69 @@ impl Scenario {
             let value = parse_value(value.trim());
             set_path(&mut overlay, key, value);
         }
-        let robot = match overlay.get("robot") {
-            None => RobotKind::Swimmer,
-            Some(v) => RobotKind::deserialize(v.clone()).map_err(|e| ScenarioError::Field {
-                source_name: source_name.to_string(),
-                field: "robot".to_string(),
-                message: e.to_string(),
-            })?,
+        let field_error = |field: &str, message: String| ScenarioError::Field {
+            source_name: source_name.to_string(),
+            field: field.to_string(),
+            message,
+        };
+        let named = match overlay.get("robot") {
+            None => None,
+            Some(v) => Some(
+                RobotKind::deserialize(v.clone()).map_err(|e| field_error("robot", e.to_string()))?,
+            ),
+        };
+        let engine = match overlay.get("robot_engine") {
+            None => RobotEngine::Auto,
+            Some(v) => RobotEngine::deserialize(v.clone())
+                .map_err(|e| field_error("robot_engine", e.to_string()))?,
+        };
+        // A robot file's environment sets the controller form.
+        let robot = match (&spec, named) {
+            (None, named) => named.unwrap_or(RobotKind::Swimmer),
+            (Some(spec), named) => {
+                let form = if spec.environment.is_fluid() {
+                    RobotKind::Swimmer
+                } else {
+                    RobotKind::Quadruped
+                };
+                if named.is_some_and(|n| n != form) {
+                    return Err(field_error(
+                        "robot",
+                        format!(
+                            "the robot file `{}` is a {} robot: its motor units take the {} form \
+                             (leave `robot` out, or set robot = \"{}\")",
+                            spec.name,
+                            if spec.environment.is_fluid() { "fluid" } else { "ground" },
+                            form.name(),
+                            form.name()
+                        ),
+                    ));
+                }
+                form
+            }
         };
         let mut base = Self::defaults(robot);
+        let mut articulated = false;
+        if let Some(spec) = &spec {
+            if spec.environment.is_fluid() {
+                if engine == RobotEngine::Articulated {
+                    return Err(field_error(
+                        "robot_engine",
+                        "the articulated body has no fluid: a fluid robot runs on the planar \
+                         engine (leave `robot_engine` out)"
+                            .into(),
+                    ));
+                }
+                base.swimmer = base.swimmer.with_body_from(spec).map_err(|(field, message)| {
+                    field_error("robot_file", format!("{}: `{field}`: {message}", spec.name))
+                })?;
+            } else {
+                match base.quadruped.with_body_from(spec) {
+                    Some(q) if engine == RobotEngine::Auto => base.quadruped = q,
+                    _ => articulated = true,
+                }
+            }
+        }
         if let Some(stem) = std::path::Path::new(source_name)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -323,28 +476,17 @@ impl Scenario {
         scenario
             .events
             .sort_by(|a, b| a.at_cycle.total_cmp(&b.at_cycle));
+        scenario.robot_spec = spec.map(Box::new);
+        scenario.articulated = articulated;
+        scenario.origin = Some(Box::new(Origin {
+            text: text.to_string(),
+            source_name: source_name.to_string(),
+            overrides: overrides.to_vec(),
+        }));
         scenario.validate().map_err(|error| ScenarioError::Range {
             source_name: source_name.to_string(),
             error,
         })?;
-        // A built-in robot file is attached here (its text is part of the program); a path is
-        // the caller's to read and attach with `with_robot`.
-        if let Some(text) = scenario.robot_file.as_deref().and_then(builtin_robot) {
-            let name = scenario.robot_file.clone().unwrap_or_default();
-            let spec = crate::sim::robot::spec::RobotSpec::parse(text, &name).map_err(|e| {
-                ScenarioError::Field {
-                    source_name: source_name.to_string(),
-                    field: "robot_file".into(),
-                    message: e.to_string(),
-                }
-            })?;
-            scenario = scenario
-                .with_robot(spec)
-                .map_err(|error| ScenarioError::Range {
-                    source_name: source_name.to_string(),
-                    error,
-                })?;
-        }
         Ok(scenario)
     }
 
@@ -393,12 +535,6 @@ impl Scenario {
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
         let robot = self.robot.name();
-        if self.robot_spec.is_some() && self.robot != RobotKind::Quadruped {
-            return Err(ConfigError::Invalid {
-                field: "robot".into(),
-                message: "a robot file's motor units use the quadruped's controller form: set robot = \"quadruped\"".into(),
-            });
-        }
         for (i, ev) in self.events.iter().enumerate() {
             let f = format!("events[{i}]");
             range(
@@ -455,7 +591,7 @@ impl Scenario {
                 }
                 continue;
             }
-            if self.robot_spec.is_some() || self.robot_file.is_some() {
+            if self.articulated {
                 return Err(ConfigError::Invalid {
                     field: format!("{f}.damage.kind"),
                     message: format!(

@@ -28,8 +28,9 @@ fn open(path: &str) -> chaoslab::Scenario {
 }
 
 fn weightless(mut spec: RobotSpec) -> RobotSpec {
-    let Environment::Ground { gravity_m_s2, .. } = &mut spec.environment;
-    *gravity_m_s2 = 0.0;
+    if let Environment::Ground { gravity_m_s2, .. } = &mut spec.environment {
+        *gravity_m_s2 = 0.0;
+    }
     spec
 }
 

@@ -515,11 +515,16 @@ pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
 impl Articulated {
     /// Compiles a (validated) robot file into rapier, standing at the origin, joints at zero.
     pub fn new(spec: &RobotSpec) -> Self {
-        let Environment::Ground {
-            gravity_m_s2,
-            friction,
-            solver_iterations,
-        } = spec.environment;
+        // A fluid robot compiles onto the planar engine ([`super::Body::new`]); here it would
+        // stand weightless on a frictionless floor.
+        let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
+            Environment::Ground {
+                gravity_m_s2,
+                friction,
+                solver_iterations,
+            } => (gravity_m_s2, friction, solver_iterations),
+            Environment::Fluid { .. } => (0.0, 0.0, 2),
+        };
         let friction = friction as f32;
         let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations, 1, false);
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
@@ -879,7 +884,10 @@ impl Articulated {
                 };
                 let f = if on { fraction } else { 1.0 };
                 self.scale[at] = f;
-                let Environment::Ground { friction, .. } = self.spec.environment;
+                let friction = match self.spec.environment {
+                    Environment::Ground { friction, .. } => friction,
+                    Environment::Fluid { .. } => 0.0,
+                };
                 for c in std::mem::take(&mut self.colliders[at]) {
                     self.physics.remove_collider(c);
                 }

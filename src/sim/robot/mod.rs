@@ -25,6 +25,19 @@ pub(crate) const ROBOT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Gr
 /// Collision group of the floor.
 pub(crate) const GROUND_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_2;
 
+/// The paper's two robots as robot files, generated from their default parameters:
+/// `swimmer` ([`swimmer::swimmer_spec`]) and `quadruped` ([`quadruped::quadruped_spec`]). The
+/// shipped `assets/robots/{swimmer,quadruped}.toml` are these (a test holds them equal).
+pub fn paper_robot(name: &str) -> Option<spec::RobotSpec> {
+    match name {
+        "swimmer" => Some(swimmer::swimmer_spec(&swimmer::SwimmerParams::default())),
+        "quadruped" => Some(quadruped::quadruped_spec(
+            &quadruped::QuadrupedParams::default(),
+        )),
+        _ => None,
+    }
+}
+
 /// The angle (rad, in (−π, π]) of a hinge whose relative rotation `rel` (child joint frame in
 /// the parent's) turns about the frames' x axis.
 pub(crate) fn hinge_angle_rad(rel: glam::Quat) -> f32 {
@@ -239,7 +252,7 @@ pub enum Body {
 impl Body {
     /// Builds the body a scenario names, at rest.
     pub fn new(scenario: &Scenario) -> Self {
-        if let Some(spec) = &scenario.robot_spec {
+        if let Some(spec) = scenario.robot_spec.as_ref().filter(|_| scenario.articulated) {
             return Body::Articulated(Box::new(articulated::Articulated::new(spec)));
         }
         match scenario.robot {
@@ -330,6 +343,15 @@ impl Body {
     /// Applies a damage (or its repair). Validation refuses damage that does not fit the robot;
     /// a UI command of the wrong kind does nothing.
     pub fn apply_damage(&mut self, d: Damage) {
+        let d = match (&*self, d) {
+            (Body::Swimmer(_) | Body::Quadruped(_), Damage::Handle { handle, active }) => {
+                match self.builtin_handle(handle, active) {
+                    Some(d) => d,
+                    None => return,
+                }
+            }
+            _ => d,
+        };
         match (self, d) {
             (Body::Swimmer(s), Damage::ShortenFin { arm, fraction }) => {
                 s.set_fin_fraction(arm - 1, fraction)
@@ -351,6 +373,39 @@ impl Body {
             // Validation refuses damage that does not fit the robot; a UI command of the
             // wrong kind does nothing.
             _ => {}
+        }
+    }
+
+    /// A hand-built body's damage for handle `handle` (1-based) of its robot file, in the order
+    /// [`swimmer::swimmer_spec`] and [`quadruped::quadruped_spec`] list them: per arm the fin at
+    /// 10 % and the arm removed; per leg the lower leg at 50 %, the hip off, the knee off.
+    fn builtin_handle(&self, handle: usize, active: bool) -> Option<Damage> {
+        let h = handle.checked_sub(1)?;
+        match self {
+            Body::Swimmer(_) if h < 2 * N_ARMS => {
+                let arm = h / 2 + 1;
+                Some(match (h % 2, active) {
+                    (0, on) => Damage::ShortenFin {
+                        arm,
+                        fraction: if on { 0.1 } else { 1.0 },
+                    },
+                    (_, true) => Damage::RemoveArm { arm },
+                    (_, false) => Damage::RestoreArm { arm },
+                })
+            }
+            Body::Quadruped(_) if h < 3 * N_LEGS => {
+                let leg = h / 3 + 1;
+                let joint = 2 * (leg - 1) + h % 3;
+                Some(match (h % 3, active) {
+                    (0, on) => Damage::ShortenLowerLeg {
+                        leg,
+                        fraction: if on { 0.5 } else { 1.0 },
+                    },
+                    (_, true) => Damage::DisableJoint { joint },
+                    (_, false) => Damage::EnableJoint { joint },
+                })
+            }
+            _ => None,
         }
     }
 

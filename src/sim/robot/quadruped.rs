@@ -500,3 +500,166 @@ impl Quadruped {
         })
     }
 }
+
+/// The quadruped as a robot file: torso `torso` (a capsule along x), per leg k an upper leg
+/// `upper_k` on the hip (a motor joint about the vertical at the torso's surface, ±`hip_x_m`
+/// fore and aft) and a lower leg `lower_k` on the knee, and the panel's three handles per leg
+/// (lower leg at 50 %, hip off, knee off). `assets/robots/quadruped.toml` is this at the
+/// defaults (`chaoslab export quadruped`).
+pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
+    use super::spec::{DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
+    let half_seg = 0.5 * p.segment_length_m;
+    let segment = ShapeSpec::Capsule {
+        half_height_m: half_seg,
+        radius_m: p.segment_radius_m,
+        offset_m: [half_seg, 0.0, 0.0],
+        rpy_rad: [0.0; 3],
+    };
+    let mut links = vec![LinkSpec {
+        name: "torso".into(),
+        parent: None,
+        mass_kg: p.torso_mass_kg,
+        shape: ShapeSpec::Capsule {
+            half_height_m: (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0),
+            radius_m: p.torso_radius_m,
+            offset_m: [0.0; 3],
+            rpy_rad: [0.0; 3],
+        },
+        more_shapes: Vec::new(),
+        inertia: None,
+        limb: None,
+        joint: None,
+    }];
+    let mut damages = Vec::new();
+    for leg in 0..N_LEGS {
+        let (front, left) = (leg < 2, leg % 2 == 0);
+        let k = leg + 1;
+        let side = if left { 1.0 } else { -1.0 };
+        let joint = |anchor_m, rpy_rad, axis, range_rad| JointSpec {
+            anchor_m,
+            rpy_rad,
+            axis,
+            range_rad,
+            centre_rad: 0.0,
+            motor: true,
+            muscle: None,
+            spring: None,
+        };
+        links.push(LinkSpec {
+            name: format!("upper_{k}"),
+            parent: Some("torso".into()),
+            mass_kg: p.segment_mass_kg,
+            shape: segment.clone(),
+            more_shapes: Vec::new(),
+            inertia: None,
+            limb: Some(k),
+            joint: Some(joint(
+                [
+                    if front { p.hip_x_m } else { -p.hip_x_m },
+                    side * p.torso_radius_m,
+                    0.0,
+                ],
+                [0.0, 0.0, side * std::f64::consts::FRAC_PI_2],
+                [0.0, 0.0, 1.0],
+                p.hip_limit_rad,
+            )),
+        });
+        links.push(LinkSpec {
+            name: format!("lower_{k}"),
+            parent: Some(format!("upper_{k}")),
+            mass_kg: p.segment_mass_kg,
+            shape: segment.clone(),
+            more_shapes: Vec::new(),
+            inertia: None,
+            limb: Some(k),
+            joint: Some(joint(
+                [p.segment_length_m, 0.0, 0.0],
+                [0.0, std::f64::consts::FRAC_PI_2 - p.lower_leg_splay_rad, 0.0],
+                [0.0, -1.0, 0.0],
+                p.knee_limit_rad,
+            )),
+        });
+        damages.push(DamageSpec::ScaleLink {
+            label: "short".into(),
+            link: format!("lower_{k}"),
+            fraction: 0.5,
+        });
+        for (label, link) in [("hip off", "upper"), ("knee off", "lower")] {
+            damages.push(DamageSpec::DisableJoint {
+                label: label.into(),
+                link: format!("{link}_{k}"),
+            });
+        }
+    }
+    RobotSpec {
+        name: "quadruped".into(),
+        description: "The Table 2 quadruped".into(),
+        body_length_m: p.torso_length_m,
+        environment: Environment::Ground {
+            gravity_m_s2: p.gravity_m_s2,
+            friction: p.friction,
+            solver_iterations: p.solver_iterations,
+        },
+        muscle: p.muscle,
+        links,
+        damages,
+    }
+}
+
+impl QuadrupedParams {
+    /// These parameters with the body of a ground robot file that has the quadruped's exact
+    /// shape (that of [`quadruped_spec`], to a relative 1e-9): sizes, masses, hip placement,
+    /// splay, ranges, gravity, friction, solver iterations and muscles read from `spec`, the
+    /// other settings kept. None where the file has another shape (it then runs on the generic
+    /// articulated body).
+    pub fn with_body_from(&self, spec: &super::spec::RobotSpec) -> Option<QuadrupedParams> {
+        use super::spec::{Environment, ShapeSpec};
+        let Environment::Ground {
+            gravity_m_s2,
+            friction,
+            solver_iterations,
+        } = spec.environment
+        else {
+            return None;
+        };
+        if spec.links.len() != 1 + N_JOINTS {
+            return None;
+        }
+        let capsule = |i: usize| match spec.links[i].shape {
+            ShapeSpec::Capsule {
+                half_height_m,
+                radius_m,
+                ..
+            } => Some((half_height_m, radius_m)),
+            _ => None,
+        };
+        let ((torso_half, torso_radius_m), (seg_half, segment_radius_m)) =
+            (capsule(0)?, capsule(1)?);
+        let (hip, knee) = (spec.links[1].joint?, spec.links[2].joint?);
+        let p = QuadrupedParams {
+            torso_radius_m,
+            torso_length_m: 2.0 * (torso_half + torso_radius_m),
+            torso_mass_kg: spec.links[0].mass_kg,
+            segment_radius_m,
+            segment_length_m: 2.0 * seg_half,
+            segment_mass_kg: spec.links[1].mass_kg,
+            hip_x_m: hip.anchor_m[0],
+            lower_leg_splay_rad: std::f64::consts::FRAC_PI_2 - knee.rpy_rad[1],
+            hip_limit_rad: hip.range_rad,
+            knee_limit_rad: knee.range_rad,
+            friction,
+            gravity_m_s2,
+            solver_iterations,
+            muscle: spec.muscle,
+            ..self.clone()
+        };
+        // Where the file is these very parameters' shape (its decimals rounding apart), they are
+        // kept bit for bit, so a scenario naming the shipped file runs as before.
+        if super::swimmer::first_difference(spec, &quadruped_spec(self)).is_none() {
+            return Some(self.clone());
+        }
+        super::swimmer::first_difference(spec, &quadruped_spec(&p))
+            .is_none()
+            .then_some(p)
+    }
+}

@@ -6,9 +6,10 @@
 //! motor joint gets a motor unit by the quadruped's rules: a BVP pair (the quadruped form), an
 //! Ekeberg muscle with the file's constants, and the muscle-stretch sensor of eq. A.13.
 //!
-//! Supported now: ground robots (gravity, friction, a half-space floor). The swimmer's fluid
-//! and its reduced planar engine are not yet expressible as a file. A URDF compiles into the
-//! same spec ([`super::urdf`]).
+//! Two environments: `ground` (gravity, friction, a half-space floor; the generic articulated
+//! body) and `fluid` (the swimmer's strip drag in the plane; the exact planar engine, which takes
+//! the swimmer's tree with the file's sizes, masses, springs and fluid). A URDF compiles into
+//! the same spec ([`super::urdf`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -54,6 +55,24 @@ pub enum Environment {
         #[serde(default = "default_iterations")]
         solver_iterations: usize,
     },
+    /// Water, motion in the horizontal plane, no gravity: each box face feels the strip drag of
+    /// [`crate::sim::hydro`]. A fluid robot compiles onto the swimmer's exact planar engine
+    /// ([`super::planar`]), which takes the swimmer's tree: a box torso with four arms in its
+    /// plane, each an arm box on a motor joint and a fin box on a sprung passive joint (see
+    /// [`super::swimmer::SwimmerParams::with_body_from`]); sizes, masses, ranges, springs, muscles
+    /// and the fluid are the file's.
+    Fluid {
+        /// The fluid's density, drag coefficient and strips per face.
+        #[serde(default)]
+        hydro: crate::sim::hydro::HydroParams,
+    },
+}
+
+impl Environment {
+    /// Whether the robot swims (`fluid`) rather than stands (`ground`).
+    pub fn is_fluid(&self) -> bool {
+        matches!(self, Environment::Fluid { .. })
+    }
 }
 
 fn default_gravity() -> f64 {
@@ -239,7 +258,9 @@ pub struct JointSpec {
     /// The joint axis in the link's frame; a positive angle and a positive muscle torque turn
     /// the link about it (right-hand rule).
     pub axis: [f64; 3],
-    /// The range ±this (rad), a hard stop.
+    /// The range ±this (rad), a hard stop. A passive joint with a `spring` may leave it out
+    /// (0): no stop.
+    #[serde(default)]
     pub range_rad: f64,
     /// The middle of the range (rad): the joint moves in centre ± range, and the controller and
     /// the plots read its angle from there. 0 unless a URDF's limits are not symmetric.
@@ -251,6 +272,23 @@ pub struct JointSpec {
     /// This joint's muscle constants, where they differ from the robot's `[muscle]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub muscle: Option<MuscleParams>,
+    /// A passive spring and damper about the joint's centre (a swimmer's fin hinge); fluid
+    /// robots only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spring: Option<SpringSpec>,
+}
+
+/// A passive joint's spring and damper: τ = −kφ − k₃φ³ − cφ̇ about the joint's centre.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringSpec {
+    /// Linear stiffness k (Nm/rad).
+    pub stiffness_nm_per_rad: f64,
+    /// Cubic stiffness k₃ (Nm/rad³).
+    #[serde(default)]
+    pub cubic_nm_per_rad3: f64,
+    /// Damping c (Nms/rad).
+    pub damping_nms: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -428,28 +466,52 @@ impl RobotSpec {
         if !pos(self.body_length_m) {
             return Err(bad("body_length_m".into(), "must be a length > 0 m".into()));
         }
-        let Environment::Ground {
-            gravity_m_s2,
-            friction,
-            solver_iterations,
-        } = self.environment;
-        if !(gravity_m_s2.is_finite() && (0.0..=100.0).contains(&gravity_m_s2)) {
-            return Err(bad(
-                "environment.gravity_m_s2".into(),
-                "allowed 0 ≤ value ≤ 100 m/s²".into(),
-            ));
-        }
-        if !(friction.is_finite() && (0.0..=10.0).contains(&friction)) {
-            return Err(bad(
-                "environment.friction".into(),
-                "allowed 0 ≤ value ≤ 10".into(),
-            ));
-        }
-        if !(1..=64).contains(&solver_iterations) {
-            return Err(bad(
-                "environment.solver_iterations".into(),
-                "allowed 1 ≤ value ≤ 64".into(),
-            ));
+        match self.environment {
+            Environment::Ground {
+                gravity_m_s2,
+                friction,
+                solver_iterations,
+            } => {
+                if !(gravity_m_s2.is_finite() && (0.0..=100.0).contains(&gravity_m_s2)) {
+                    return Err(bad(
+                        "environment.gravity_m_s2".into(),
+                        "allowed 0 ≤ value ≤ 100 m/s²".into(),
+                    ));
+                }
+                if !(friction.is_finite() && (0.0..=10.0).contains(&friction)) {
+                    return Err(bad(
+                        "environment.friction".into(),
+                        "allowed 0 ≤ value ≤ 10".into(),
+                    ));
+                }
+                if !(1..=64).contains(&solver_iterations) {
+                    return Err(bad(
+                        "environment.solver_iterations".into(),
+                        "allowed 1 ≤ value ≤ 64".into(),
+                    ));
+                }
+            }
+            Environment::Fluid { hydro } => {
+                let ok = |v: f64, hi: f64| v.is_finite() && v > 0.0 && v <= hi;
+                if !ok(hydro.density_kg_m3, 1e5) {
+                    return Err(bad(
+                        "environment.hydro.density_kg_m3".into(),
+                        "allowed 0 < value ≤ 100000 kg/m³".into(),
+                    ));
+                }
+                if !ok(hydro.drag_coefficient, 10.0) {
+                    return Err(bad(
+                        "environment.hydro.drag_coefficient".into(),
+                        "allowed 0 < value ≤ 10".into(),
+                    ));
+                }
+                if !(1..=64).contains(&hydro.samples_per_face) {
+                    return Err(bad(
+                        "environment.hydro.samples_per_face".into(),
+                        "allowed 1 ≤ value ≤ 64".into(),
+                    ));
+                }
+            }
         }
         if self.links.is_empty() || self.links.len() > MAX_LINKS {
             return Err(bad(
@@ -533,11 +595,37 @@ impl RobotSpec {
                     if !(norm.is_finite() && (norm - 1.0).abs() < 1e-6) {
                         return Err(bad(f("joint.axis"), "must be a unit vector".into()));
                     }
-                    if !(j.range_rad.is_finite()
-                        && j.range_rad > 0.0
-                        && j.range_rad < std::f64::consts::PI)
+                    let free = j.range_rad == 0.0 && !j.motor && j.spring.is_some();
+                    if !free
+                        && !(j.range_rad.is_finite()
+                            && j.range_rad > 0.0
+                            && j.range_rad < std::f64::consts::PI)
                     {
-                        return Err(bad(f("joint.range_rad"), "allowed 0 < value < π".into()));
+                        return Err(bad(
+                            f("joint.range_rad"),
+                            "allowed 0 < value < π (0, no stop, only on a passive joint with a \
+                             spring)"
+                                .into(),
+                        ));
+                    }
+                    if let Some(sp) = j.spring {
+                        if !self.environment.is_fluid() {
+                            return Err(bad(
+                                f("joint.spring"),
+                                "passive springs are supported on fluid robots (the swimmer's \
+                                 fin hinge) only"
+                                    .into(),
+                            ));
+                        }
+                        let ok = [sp.stiffness_nm_per_rad, sp.cubic_nm_per_rad3, sp.damping_nms]
+                            .iter()
+                            .all(|v| v.is_finite() && *v >= 0.0);
+                        if !ok {
+                            return Err(bad(
+                                f("joint.spring"),
+                                "stiffness, cubic and damping must be finite and ≥ 0".into(),
+                            ));
+                        }
                     }
                     if !(j.centre_rad.is_finite()
                         && j.centre_rad.abs() + j.range_rad < std::f64::consts::PI)
@@ -616,6 +704,11 @@ impl RobotSpec {
                     format!("`{link}` belongs to no limb (give it `limb`)"),
                 ));
             }
+        }
+        if self.environment.is_fluid() {
+            super::swimmer::SwimmerParams::default()
+                .with_body_from(self)
+                .map_err(|(field, message)| bad(field, message))?;
         }
         Ok(())
     }

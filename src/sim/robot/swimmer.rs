@@ -908,3 +908,224 @@ impl Swimmer {
         }
     }
 }
+
+/// The swimmer as a robot file: torso `torso`, arms `arm_1`…`arm_4` (arm k along yaw
+/// (k − 1)·π/2, a motor joint about z at the torso's side face), fins `fin_1`…`fin_4` (a passive
+/// joint about z at the arm's tip with the fin spring), each arm and fin limb k, and the
+/// panel's two handles per arm (fin at 10 %, arm removed). `assets/robots/swimmer.toml` is this
+/// at the defaults (`chaoslab export swimmer`).
+pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
+    use super::spec::{
+        DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec, SpringSpec,
+    };
+    let h = 0.5 * p.torso_size_m;
+    let clean = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+    let mut links = vec![LinkSpec {
+        name: "torso".into(),
+        parent: None,
+        mass_kg: p.torso_mass_kg,
+        shape: ShapeSpec::Box {
+            half_extents_m: [h; 3],
+            offset_m: [0.0; 3],
+            rpy_rad: [0.0; 3],
+        },
+        more_shapes: Vec::new(),
+        inertia: None,
+        limb: None,
+        joint: None,
+    }];
+    let mut damages = Vec::new();
+    for k in 0..N_ARMS {
+        let psi = std::f64::consts::FRAC_PI_2 * k as f64;
+        let limb = k + 1;
+        links.push(LinkSpec {
+            name: format!("arm_{limb}"),
+            parent: Some("torso".into()),
+            mass_kg: p.arm_mass_kg,
+            shape: ShapeSpec::Box {
+                half_extents_m: [0.5 * p.arm_length_m, 0.5 * p.arm_width_m, 0.5 * p.arm_width_m],
+                offset_m: [0.5 * p.arm_length_m, 0.0, 0.0],
+                rpy_rad: [0.0; 3],
+            },
+            more_shapes: Vec::new(),
+            inertia: None,
+            limb: Some(limb),
+            joint: Some(JointSpec {
+                anchor_m: [clean(h * libm::cos(psi)), clean(h * libm::sin(psi)), 0.0],
+                rpy_rad: [0.0, 0.0, psi],
+                axis: [0.0, 0.0, 1.0],
+                range_rad: p.joint_limit_rad,
+                centre_rad: 0.0,
+                motor: true,
+                muscle: None,
+                spring: None,
+            }),
+        });
+        links.push(LinkSpec {
+            name: format!("fin_{limb}"),
+            parent: Some(format!("arm_{limb}")),
+            mass_kg: p.fin_mass_kg,
+            shape: ShapeSpec::Box {
+                half_extents_m: [
+                    0.5 * p.fin_length_m,
+                    0.5 * p.fin_thickness_m,
+                    0.5 * p.fin_depth_m,
+                ],
+                offset_m: [0.5 * p.fin_length_m, 0.0, 0.0],
+                rpy_rad: [0.0; 3],
+            },
+            more_shapes: Vec::new(),
+            inertia: None,
+            limb: Some(limb),
+            joint: Some(JointSpec {
+                anchor_m: [p.arm_length_m, 0.0, 0.0],
+                rpy_rad: [0.0; 3],
+                axis: [0.0, 0.0, 1.0],
+                range_rad: 0.0,
+                centre_rad: 0.0,
+                motor: false,
+                muscle: None,
+                spring: Some(SpringSpec {
+                    stiffness_nm_per_rad: p.fin_stiffness_nm_per_rad,
+                    cubic_nm_per_rad3: p.fin_cubic_nm_per_rad3,
+                    damping_nms: p.fin_damping_nms,
+                }),
+            }),
+        });
+        damages.push(DamageSpec::ScaleLink {
+            label: "fin 10 %".into(),
+            link: format!("fin_{limb}"),
+            fraction: 0.1,
+        });
+        damages.push(DamageSpec::RemoveLimb {
+            label: "removed".into(),
+            link: format!("arm_{limb}"),
+        });
+    }
+    RobotSpec {
+        name: "swimmer".into(),
+        description: "The 4-fin swimmer of Table 2".into(),
+        body_length_m: p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m),
+        environment: Environment::Fluid { hydro: p.hydro },
+        muscle: p.muscle,
+        links,
+        damages,
+    }
+}
+
+/// Compares two robot files field by field (numbers to a relative 1e-9, so a file written with
+/// decimals matches), skipping `name`, `description` and `body_length_m`; the first difference
+/// as (field path, what differs).
+pub(crate) fn first_difference(
+    file: &super::spec::RobotSpec,
+    model: &super::spec::RobotSpec,
+) -> Option<(String, String)> {
+    fn walk(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Option<(String, String)> {
+        use serde_json::Value;
+        match (a, b) {
+            (Value::Number(x), Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+                let ok = (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-12;
+                (!ok).then(|| (path.to_string(), format!("is {x}, the engine's shape has {y}")))
+            }
+            (Value::Object(x), Value::Object(y)) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                keys.into_iter().find_map(|k| {
+                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    match (x.get(k), y.get(k)) {
+                        (Some(u), Some(v)) => walk(u, v, &p),
+                        (Some(_), None) => Some((p, "is not part of the engine's shape".into())),
+                        (None, Some(_)) => Some((p, "is missing".into())),
+                        (None, None) => None,
+                    }
+                })
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+                .iter()
+                .zip(y)
+                .enumerate()
+                .find_map(|(i, (u, v))| walk(u, v, &format!("{path}[{}]", i + 1))),
+            (Value::Array(x), Value::Array(y)) => Some((
+                path.to_string(),
+                format!("has {} entries, the engine's shape {}", x.len(), y.len()),
+            )),
+            _ => (a != b).then(|| (path.to_string(), format!("is {a}, the engine's shape has {b}"))),
+        }
+    }
+    let value = |s: &super::spec::RobotSpec| {
+        let mut v = serde_json::to_value(s).unwrap_or_default();
+        if let Some(o) = v.as_object_mut() {
+            for k in ["name", "description", "body_length_m"] {
+                o.remove(k);
+            }
+        }
+        v
+    };
+    walk(&value(file), &value(model), "")
+}
+
+impl SwimmerParams {
+    /// These parameters with the body of a fluid robot file: sizes, masses, the joint range,
+    /// the fin spring, the muscles and the fluid read from `spec`; the engine settings kept.
+    /// The file must be the swimmer's tree (the planar engine's shape): the error names the
+    /// first field where it is not, as (field, message).
+    pub fn with_body_from(
+        &self,
+        spec: &super::spec::RobotSpec,
+    ) -> Result<SwimmerParams, (String, String)> {
+        use super::spec::{Environment, ShapeSpec};
+        let shape_note = "the planar engine takes the swimmer's tree: link 1 a box torso, then \
+                          for each of 4 arms an arm box on a motor joint and a fin box on a \
+                          sprung passive joint (`chaoslab export swimmer` writes one)";
+        let Environment::Fluid { hydro } = spec.environment else {
+            return Err(("environment.kind".into(), "a swimmer lives in `fluid`".into()));
+        };
+        if spec.links.len() != 1 + 2 * N_ARMS {
+            return Err((
+                "link".into(),
+                format!("has {} links: {shape_note}", spec.links.len()),
+            ));
+        }
+        let half = |i: usize| match &spec.links[i].shape {
+            ShapeSpec::Box { half_extents_m, .. } => Ok(*half_extents_m),
+            _ => Err((format!("link[{}].shape", i + 1), format!("not a box: {shape_note}"))),
+        };
+        let joint = |i: usize| {
+            spec.links[i]
+                .joint
+                .ok_or_else(|| (format!("link[{}].joint", i + 1), shape_note.to_string()))
+        };
+        let (torso, arm, fin) = (half(0)?, half(1)?, half(2)?);
+        let (shoulder, wrist) = (joint(1)?, joint(2)?);
+        let spring = wrist
+            .spring
+            .ok_or_else(|| ("link[3].joint.spring".to_string(), shape_note.to_string()))?;
+        let p = SwimmerParams {
+            torso_size_m: 2.0 * torso[0],
+            torso_mass_kg: spec.links[0].mass_kg,
+            arm_length_m: 2.0 * arm[0],
+            arm_width_m: 2.0 * arm[1],
+            arm_mass_kg: spec.links[1].mass_kg,
+            fin_length_m: 2.0 * fin[0],
+            fin_depth_m: 2.0 * fin[2],
+            fin_thickness_m: 2.0 * fin[1],
+            fin_mass_kg: spec.links[2].mass_kg,
+            joint_limit_rad: shoulder.range_rad,
+            fin_stiffness_nm_per_rad: spring.stiffness_nm_per_rad,
+            fin_cubic_nm_per_rad3: spring.cubic_nm_per_rad3,
+            fin_damping_nms: spring.damping_nms,
+            muscle: spec.muscle,
+            hydro,
+            ..self.clone()
+        };
+        // Where the file is these very parameters' shape (its decimals rounding apart), they are
+        // kept bit for bit, so a scenario naming the shipped file runs as before.
+        if first_difference(spec, &swimmer_spec(self)).is_none() {
+            return Ok(self.clone());
+        }
+        match first_difference(spec, &swimmer_spec(&p)) {
+            None => Ok(p),
+            Some((field, what)) => Err((field, format!("{what}: {shape_note}"))),
+        }
+    }
+}

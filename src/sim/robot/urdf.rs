@@ -478,6 +478,7 @@ pub fn import(
                     centre_rad: centre,
                     motor: true,
                     muscle: None,
+                    spring: None,
                 })
             }
         };
