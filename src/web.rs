@@ -87,7 +87,7 @@ impl WebLab {
             .unwrap_or_else(|| "file".to_string());
         let no_files = |p: &std::path::Path| -> Result<Vec<u8>, String> {
             Err(format!(
-                "`{}`: the page cannot read other files; name a built-in robot (robot_file = \"quadruped\"), open the robot file itself, or open a URDF with meshes from the command line",
+                "`{}`: the page cannot read other files; name a built-in robot (robot_file = \"swimmer\" or \"quadruped\"), open the robot file itself, or open a URDF with meshes from the command line",
                 p.display()
             ))
         };

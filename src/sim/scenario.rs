@@ -287,10 +287,11 @@ impl Scenario {
         let origin = match self.origin {
             Some(o) => *o,
             None => {
-                let mut value = toml::Value::try_from(&self).map_err(|e| ScenarioError::Syntax {
-                    source_name: self.name.clone(),
-                    message: e.to_string(),
-                })?;
+                let mut value =
+                    toml::Value::try_from(&self).map_err(|e| ScenarioError::Syntax {
+                        source_name: self.name.clone(),
+                        message: e.to_string(),
+                    })?;
                 if let Some(t) = value.as_table_mut() {
                     for key in ["swimmer", "quadruped", "robot"] {
                         t.remove(key);
@@ -303,7 +304,12 @@ impl Scenario {
                 }
             }
         };
-        Self::parse_with(&origin.text, &origin.source_name, &origin.overrides, Some(spec))
+        Self::parse_with(
+            &origin.text,
+            &origin.source_name,
+            &origin.overrides,
+            Some(spec),
+        )
     }
 
     /// Parses scenario TOML `text` from `source_name`, applies `overrides` (`key=value`, the value
@@ -392,7 +398,8 @@ impl Scenario {
         let named = match overlay.get("robot") {
             None => None,
             Some(v) => Some(
-                RobotKind::deserialize(v.clone()).map_err(|e| field_error("robot", e.to_string()))?,
+                RobotKind::deserialize(v.clone())
+                    .map_err(|e| field_error("robot", e.to_string()))?,
             ),
         };
         let engine = match overlay.get("robot_engine") {
@@ -401,18 +408,19 @@ impl Scenario {
                 .map_err(|e| field_error("robot_engine", e.to_string()))?,
         };
         // A robot file's environment sets the controller form.
-        let robot = match (&spec, named) {
-            (None, named) => named.unwrap_or(RobotKind::Swimmer),
-            (Some(spec), named) => {
-                let form = if spec.environment.is_fluid() {
-                    RobotKind::Swimmer
-                } else {
-                    RobotKind::Quadruped
-                };
-                if named.is_some_and(|n| n != form) {
-                    return Err(field_error(
-                        "robot",
-                        format!(
+        let robot =
+            match (&spec, named) {
+                (None, named) => named.unwrap_or(RobotKind::Swimmer),
+                (Some(spec), named) => {
+                    let form = if spec.environment.is_fluid() {
+                        RobotKind::Swimmer
+                    } else {
+                        RobotKind::Quadruped
+                    };
+                    if named.is_some_and(|n| n != form) {
+                        return Err(field_error(
+                            "robot",
+                            format!(
                             "the robot file `{}` is a {} robot: its motor units take the {} form \
                              (leave `robot` out, or set robot = \"{}\")",
                             spec.name,
@@ -420,11 +428,11 @@ impl Scenario {
                             form.name(),
                             form.name()
                         ),
-                    ));
+                        ));
+                    }
+                    form
                 }
-                form
-            }
-        };
+            };
         let mut base = Self::defaults(robot);
         let mut articulated = false;
         if let Some(spec) = &spec {
@@ -437,9 +445,12 @@ impl Scenario {
                             .into(),
                     ));
                 }
-                base.swimmer = base.swimmer.with_body_from(spec).map_err(|(field, message)| {
-                    field_error("robot_file", format!("{}: `{field}`: {message}", spec.name))
-                })?;
+                base.swimmer = base
+                    .swimmer
+                    .with_body_from(spec)
+                    .map_err(|(field, message)| {
+                        field_error("robot_file", format!("{}: `{field}`: {message}", spec.name))
+                    })?;
             } else {
                 match base.quadruped.with_body_from(spec) {
                     Some(q) if engine == RobotEngine::Auto => base.quadruped = q,

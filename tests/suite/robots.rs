@@ -170,3 +170,166 @@ fn malformed_robot_files_are_refused_with_the_field_named() {
         chaoslab::scenario::builtin("quadruped").expect("s")
     ));
 }
+
+/// A scenario parsed from `text` with `sets`.
+fn parse(text: &str, sets: &[&str]) -> Result<Scenario, String> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::parse(text, "test.toml", &sets).map_err(|e| e.to_string())
+}
+
+/// A world's digest after `steps` steps.
+fn digest_after(s: &Scenario, steps: usize) -> String {
+    let mut w = World::new(s);
+    for _ in 0..steps {
+        w.step().expect("finite");
+    }
+    w.digest()
+}
+
+#[test]
+fn the_shipped_robot_files_are_the_paper_robots_models() {
+    for name in ["swimmer", "quadruped"] {
+        let text = chaoslab::scenario::builtin_robot(name).expect("shipped");
+        let mut file = RobotSpec::parse(text, name).expect("valid");
+        let model = chaoslab::sim::robot::paper_robot(name).expect("a paper robot");
+        (file.name, file.description) = (model.name.clone(), model.description.clone());
+        assert_eq!(
+            file, model,
+            "assets/robots/{name}.toml is `chaoslab export {name}`"
+        );
+    }
+    // Every built-in scenario names its robot file.
+    for (name, text) in chaoslab::scenario::BUILTIN {
+        let s = Scenario::parse(text, name, &[]).expect("parses");
+        assert!(
+            s.robot_file.is_some() && s.robot_spec.is_some(),
+            "{name} names no robot file"
+        );
+    }
+}
+
+#[test]
+fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
+    use chaoslab::sim::robot::swimmer::{swimmer_spec, SwimmerParams};
+    // A swimmer with 0.3 m fins, written as a robot file and dropped as one: the swimmer's
+    // scenario on the planar engine, bit for bit the built-in swimmer with the same fins.
+    let long = SwimmerParams {
+        fin_length_m: 0.3,
+        ..SwimmerParams::default()
+    };
+    let text = toml::to_string(&swimmer_spec(&long)).expect("writes");
+    let read = |_: &std::path::Path| Err::<Vec<u8>, String>("no files".into());
+    let opened =
+        chaoslab::lab::scenario_from_text(&text, std::path::Path::new("long.toml"), &[], &read)
+            .expect("opens");
+    let s = opened.scenario;
+    assert_eq!(s.robot, chaoslab::sim::robot::RobotKind::Swimmer);
+    assert_eq!(s.swimmer.fin_length_m, 0.3);
+    let w = World::new(&s);
+    assert!(w.body().as_swimmer().is_some(), "the planar engine runs it");
+    let built_in = parse(
+        chaoslab::scenario::builtin("swimmer").expect("built-in"),
+        &["swimmer.fin_length_m=0.3"],
+    )
+    .expect("valid");
+    assert_eq!(digest_after(&s, 300), digest_after(&built_in, 300));
+    // The scenario's `swimmer.*` keys go over the file's values.
+    let over = parse(
+        "robot_file = \"swimmer\"\n[swimmer]\nfin_length_m = 0.25\n",
+        &["swimmer.arm_mass_kg=0.4"],
+    )
+    .expect("valid");
+    assert_eq!(
+        (over.swimmer.fin_length_m, over.swimmer.arm_mass_kg),
+        (0.25, 0.4)
+    );
+    // The file's handles reach the planar engine: handle 8 removes arm 4, as the
+    // three-armed swimmer's event does.
+    let by_handle = parse(
+        "robot_file = \"swimmer\"\n[[events]]\nat_cycle = 0\ndamage = { kind = \"handle\", handle = 8, active = true }\n",
+        &[],
+    )
+    .expect("valid");
+    let three = parse(
+        "robot_file = \"swimmer\"\n[[events]]\nat_cycle = 0\ndamage = { kind = \"remove_arm\", arm = 4 }\n",
+        &[],
+    )
+    .expect("valid");
+    assert_eq!(digest_after(&by_handle, 200), digest_after(&three, 200));
+}
+
+#[test]
+fn a_fluid_robot_file_without_the_swimmers_tree_is_refused_with_the_field_named() {
+    let good = chaoslab::scenario::builtin_robot("swimmer").expect("shipped");
+    let cases: [(&str, &str, &str); 3] = [
+        // Arm 2's shoulder moved off the torso's face.
+        (
+            "anchor_m = [0.0, 0.1, 0.0]",
+            "anchor_m = [0.02, 0.1, 0.0]",
+            "link[4].joint.anchor_m[1]",
+        ),
+        // A fin without its spring.
+        (
+            "[link.joint.spring]\nstiffness_nm_per_rad = 0.1",
+            "[link.joint.springs]\nstiffness_nm_per_rad = 0.1",
+            "unknown field",
+        ),
+        // A round torso.
+        (
+            "kind = \"box\"\nhalf_extents_m = [0.1, 0.1, 0.1]",
+            "kind = \"sphere\"\nradius_m = 0.1",
+            "link[1].shape",
+        ),
+    ];
+    for (from, to, needle) in cases {
+        assert!(good.contains(from), "{from}");
+        let text = good.replacen(from, to, 1);
+        let msg = RobotSpec::parse(&text, "bad.toml")
+            .expect_err(needle)
+            .to_string();
+        assert!(
+            msg.starts_with("bad.toml") && msg.contains(needle),
+            "{needle}: {msg}"
+        );
+    }
+    // A spring on a ground robot.
+    let knee = "range_rad = 0.3141592653589793 }";
+    let quadruped = chaoslab::scenario::builtin_robot("quadruped").expect("shipped");
+    assert!(quadruped.contains(knee));
+    let sprung = quadruped.replacen(
+        knee,
+        "range_rad = 0.3141592653589793, spring = { stiffness_nm_per_rad = 1.0, damping_nms = 0.1 } }",
+        1,
+    );
+    let msg = RobotSpec::parse(&sprung, "bad.toml")
+        .expect_err("spring")
+        .to_string();
+    assert!(
+        msg.contains("joint.spring") && msg.contains("fluid robots"),
+        "{msg}"
+    );
+    // A file's environment sets the controller form: a swimmer is not a quadruped.
+    let e = parse("robot = \"quadruped\"\nrobot_file = \"swimmer\"\n", &[]).expect_err("form");
+    assert!(e.contains("`robot`") && e.contains("fluid"), "{e}");
+    let e = parse(
+        "robot_file = \"swimmer\"\nrobot_engine = \"articulated\"\n",
+        &[],
+    )
+    .expect_err("no fluid on the articulated body");
+    assert!(e.contains("robot_engine"), "{e}");
+}
+
+#[test]
+fn the_swimmer_exports_as_a_urdf_with_its_fins_continuous() {
+    let swimmer = chaoslab::sim::robot::paper_robot("swimmer").expect("paper robot");
+    let urdf = chaoslab::sim::robot::urdf::export(&swimmer).expect("exports");
+    assert_eq!(urdf.matches("type=\"continuous\"").count(), 4, "{urdf}");
+    assert_eq!(urdf.matches("type=\"revolute\"").count(), 4);
+    assert_eq!(urdf.matches("<dynamics damping=\"0.045\"").count(), 4);
+    // A URDF has no fluid and an import needs ranges: it says which joint, rather than
+    // standing a swimmer on the floor.
+    let none = |_: &std::path::Path| Err::<Vec<u8>, String>("no meshes".into());
+    let e = chaoslab::lab::robot_from_text(&urdf, std::path::Path::new("swimmer.urdf"), &none)
+        .expect_err("continuous joints");
+    assert!(e.contains("fin_1_joint") && e.contains("continuous"), "{e}");
+}

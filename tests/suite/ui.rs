@@ -396,11 +396,29 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
             }));
         h.run_steps(2);
     };
-    drop(&mut h, "bot.toml", robot);
-    assert!(
-        h.state().lab.world.body().as_articulated().is_some(),
+    // The quadruped's file with a heavier torso: it has the quadruped's shape, so it runs on
+    // the hand-built quadruped with the file's mass.
+    drop(
+        &mut h,
+        "bot.toml",
+        &robot.replacen("mass_kg = 7.6", "mass_kg = 8.5", 1),
+    );
+    let torso_kg = h
+        .state()
+        .lab
+        .world
+        .body()
+        .as_quadruped()
+        .map(|q| q.params().torso_mass_kg);
+    assert_eq!(
+        torso_kg,
+        Some(8.5),
         "the dropped robot file runs: {:?}",
         h.state().lab.message
+    );
+    assert_eq!(
+        h.state().lab.world.scenario().robot_file.as_deref(),
+        Some("bot.toml")
     );
     assert_eq!(
         h.state().lab.world.step_index(),
@@ -419,8 +437,9 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
         msg.contains("broken.toml") && msg.contains("mass_kg"),
         "a bad file is named with its field: {msg}"
     );
-    assert!(
-        h.state().lab.world.body().as_articulated().is_some(),
+    assert_eq!(
+        h.state().lab.world.scenario().robot_file.as_deref(),
+        Some("bot.toml"),
         "the robot running stays"
     );
 }

@@ -252,7 +252,11 @@ pub enum Body {
 impl Body {
     /// Builds the body a scenario names, at rest.
     pub fn new(scenario: &Scenario) -> Self {
-        if let Some(spec) = scenario.robot_spec.as_ref().filter(|_| scenario.articulated) {
+        if let Some(spec) = scenario
+            .robot_spec
+            .as_ref()
+            .filter(|_| scenario.articulated)
+        {
             return Body::Articulated(Box::new(articulated::Articulated::new(spec)));
         }
         match scenario.robot {

@@ -574,7 +574,11 @@ pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
             limb: Some(k),
             joint: Some(joint(
                 [p.segment_length_m, 0.0, 0.0],
-                [0.0, std::f64::consts::FRAC_PI_2 - p.lower_leg_splay_rad, 0.0],
+                [
+                    0.0,
+                    std::f64::consts::FRAC_PI_2 - p.lower_leg_splay_rad,
+                    0.0,
+                ],
                 [0.0, -1.0, 0.0],
                 p.knee_limit_rad,
             )),

@@ -1,15 +1,17 @@
 //! Robot files: a robot as data (`assets/robots/*.toml`). A file lists links (shape, size, mass,
 //! parent, the joint that carries it: anchor, rotation, axis, range, whether a motor unit drives
 //! it), the environment, the muscle constants and named damage handles; [`RobotSpec::parse`]
-//! checks it and names the field of any mistake. [`super::articulated::Articulated`] compiles a
-//! spec into rapier once (the constant model); the world holds the changing state. Every
-//! motor joint gets a motor unit by the quadruped's rules: a BVP pair (the quadruped form), an
-//! Ekeberg muscle with the file's constants, and the muscle-stretch sensor of eq. A.13.
+//! checks it and names the field of any mistake. Every motor joint gets a motor unit: a BVP
+//! pair, an Ekeberg muscle with the file's constants and the paper's sensors.
 //!
-//! Two environments: `ground` (gravity, friction, a half-space floor; the generic articulated
-//! body) and `fluid` (the swimmer's strip drag in the plane; the exact planar engine, which takes
-//! the swimmer's tree with the file's sizes, masses, springs and fluid). A URDF compiles into
-//! the same spec ([`super::urdf`]).
+//! Two environments: `ground` (gravity, friction, a half-space floor), compiled once into rapier
+//! by [`super::articulated::Articulated`] (the constant model; the world holds the changing
+//! state) — or, for a file of the quadruped's exact shape, onto the hand-built quadruped
+//! ([`super::quadruped::QuadrupedParams::with_body_from`]) — with the quadruped's controller form
+//! and muscle-stretch sensor (A.13); and `fluid` (the swimmer's strip drag in the plane), compiled
+//! onto the exact planar engine, which takes the swimmer's tree with the file's sizes, masses,
+//! springs and fluid ([`super::swimmer::SwimmerParams::with_body_from`]), with the swimmer's
+//! form and fin-angle sensor. A URDF compiles into the same spec ([`super::urdf`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -596,11 +598,10 @@ impl RobotSpec {
                         return Err(bad(f("joint.axis"), "must be a unit vector".into()));
                     }
                     let free = j.range_rad == 0.0 && !j.motor && j.spring.is_some();
-                    if !free
-                        && !(j.range_rad.is_finite()
-                            && j.range_rad > 0.0
-                            && j.range_rad < std::f64::consts::PI)
-                    {
+                    let in_range = j.range_rad.is_finite()
+                        && j.range_rad > 0.0
+                        && j.range_rad < std::f64::consts::PI;
+                    if !(free || in_range) {
                         return Err(bad(
                             f("joint.range_rad"),
                             "allowed 0 < value < π (0, no stop, only on a passive joint with a \
@@ -617,9 +618,13 @@ impl RobotSpec {
                                     .into(),
                             ));
                         }
-                        let ok = [sp.stiffness_nm_per_rad, sp.cubic_nm_per_rad3, sp.damping_nms]
-                            .iter()
-                            .all(|v| v.is_finite() && *v >= 0.0);
+                        let ok = [
+                            sp.stiffness_nm_per_rad,
+                            sp.cubic_nm_per_rad3,
+                            sp.damping_nms,
+                        ]
+                        .iter()
+                        .all(|v| v.is_finite() && *v >= 0.0);
                         if !ok {
                             return Err(bad(
                                 f("joint.spring"),

@@ -943,7 +943,11 @@ pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
             parent: Some("torso".into()),
             mass_kg: p.arm_mass_kg,
             shape: ShapeSpec::Box {
-                half_extents_m: [0.5 * p.arm_length_m, 0.5 * p.arm_width_m, 0.5 * p.arm_width_m],
+                half_extents_m: [
+                    0.5 * p.arm_length_m,
+                    0.5 * p.arm_width_m,
+                    0.5 * p.arm_width_m,
+                ],
                 offset_m: [0.5 * p.arm_length_m, 0.0, 0.0],
                 rpy_rad: [0.0; 3],
             },
@@ -1024,14 +1028,26 @@ pub(crate) fn first_difference(
         use serde_json::Value;
         match (a, b) {
             (Value::Number(x), Value::Number(y)) => {
-                let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+                let (x, y) = (
+                    x.as_f64().unwrap_or(f64::NAN),
+                    y.as_f64().unwrap_or(f64::NAN),
+                );
                 let ok = (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-12;
-                (!ok).then(|| (path.to_string(), format!("is {x}, the engine's shape has {y}")))
+                (!ok).then(|| {
+                    (
+                        path.to_string(),
+                        format!("is {x}, the engine's shape has {y}"),
+                    )
+                })
             }
             (Value::Object(x), Value::Object(y)) => {
                 let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
                 keys.into_iter().find_map(|k| {
-                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
                     match (x.get(k), y.get(k)) {
                         (Some(u), Some(v)) => walk(u, v, &p),
                         (Some(_), None) => Some((p, "is not part of the engine's shape".into())),
@@ -1049,7 +1065,12 @@ pub(crate) fn first_difference(
                 path.to_string(),
                 format!("has {} entries, the engine's shape {}", x.len(), y.len()),
             )),
-            _ => (a != b).then(|| (path.to_string(), format!("is {a}, the engine's shape has {b}"))),
+            _ => (a != b).then(|| {
+                (
+                    path.to_string(),
+                    format!("is {a}, the engine's shape has {b}"),
+                )
+            }),
         }
     }
     let value = |s: &super::spec::RobotSpec| {
@@ -1078,7 +1099,10 @@ impl SwimmerParams {
                           for each of 4 arms an arm box on a motor joint and a fin box on a \
                           sprung passive joint (`chaoslab export swimmer` writes one)";
         let Environment::Fluid { hydro } = spec.environment else {
-            return Err(("environment.kind".into(), "a swimmer lives in `fluid`".into()));
+            return Err((
+                "environment.kind".into(),
+                "a swimmer lives in `fluid`".into(),
+            ));
         };
         if spec.links.len() != 1 + 2 * N_ARMS {
             return Err((
@@ -1088,7 +1112,10 @@ impl SwimmerParams {
         }
         let half = |i: usize| match &spec.links[i].shape {
             ShapeSpec::Box { half_extents_m, .. } => Ok(*half_extents_m),
-            _ => Err((format!("link[{}].shape", i + 1), format!("not a box: {shape_note}"))),
+            _ => Err((
+                format!("link[{}].shape", i + 1),
+                format!("not a box: {shape_note}"),
+            )),
         };
         let joint = |i: usize| {
             spec.links[i]

@@ -675,8 +675,9 @@ fn shape(
 /// Writes a robot file as a URDF: links with `<inertial>` (the file's, or its shapes filled
 /// uniformly), collision and visual geometry (a capsule as a cylinder and two spheres, which
 /// every URDF reader knows; a hull as the list of its points is not expressible and is
-/// refused), revolute joints with the file's ranges. Damage handles and muscles have no URDF
-/// form; an import applies the muscle rule.
+/// refused), revolute joints with the file's ranges, a passive free joint (a swimmer's fin) as
+/// continuous with its damper (the spring in a comment). Damage handles, muscles and the fluid
+/// have no URDF form; an import applies the muscle rule, and refuses the continuous joints.
 pub fn export(spec: &RobotSpec) -> Result<String, String> {
     let mut out = String::new();
     let f = |v: f64| format!("{}", if v.abs() < 1e-15 { 0.0 } else { v });
@@ -787,10 +788,14 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
         let (Some(p), Some(j)) = (&l.parent, l.joint) else {
             continue;
         };
+        // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has a damper
+        // but no spring, so the spring goes in a comment.
+        let free = !j.motor && j.range_rad == 0.0;
         let _ = writeln!(
             out,
-            "  <joint name=\"{}_joint\" type=\"revolute\">",
-            xml(&l.name)
+            "  <joint name=\"{}_joint\" type=\"{}\">",
+            xml(&l.name),
+            if free { "continuous" } else { "revolute" }
         );
         let _ = writeln!(out, "    <parent link=\"{}\"/>", xml(p));
         let _ = writeln!(out, "    <child link=\"{}\"/>", xml(&l.name));
@@ -801,12 +806,27 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
             v3(j.rpy_rad)
         );
         let _ = writeln!(out, "    <axis xyz=\"{}\"/>", v3(j.axis));
-        let _ = writeln!(
-            out,
-            "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
-            f(j.centre_rad - j.range_rad),
-            f(j.centre_rad + j.range_rad)
-        );
+        if let Some(sp) = j.spring {
+            let _ = writeln!(
+                out,
+                "    <!-- passive spring: {} Nm/rad, cubic {} Nm/rad^3 -->",
+                f(sp.stiffness_nm_per_rad),
+                f(sp.cubic_nm_per_rad3)
+            );
+            let _ = writeln!(
+                out,
+                "    <dynamics damping=\"{}\" friction=\"0\"/>",
+                f(sp.damping_nms)
+            );
+        }
+        if !free {
+            let _ = writeln!(
+                out,
+                "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
+                f(j.centre_rad - j.range_rad),
+                f(j.centre_rad + j.range_rad)
+            );
+        }
         let _ = writeln!(out, "  </joint>");
     }
     let _ = writeln!(out, "</robot>");
