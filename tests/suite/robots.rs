@@ -320,16 +320,52 @@ fn a_fluid_robot_file_without_the_swimmers_tree_is_refused_with_the_field_named(
 }
 
 #[test]
-fn the_swimmer_exports_as_a_urdf_with_its_fins_continuous() {
+fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
     let swimmer = chaoslab::sim::robot::paper_robot("swimmer").expect("paper robot");
     let urdf = chaoslab::sim::robot::urdf::export(&swimmer).expect("exports");
     assert_eq!(urdf.matches("type=\"continuous\"").count(), 4, "{urdf}");
     assert_eq!(urdf.matches("type=\"revolute\"").count(), 4);
     assert_eq!(urdf.matches("<dynamics damping=\"0.045\"").count(), 4);
-    // A URDF has no fluid and an import needs ranges: it says which joint, rather than
-    // standing a swimmer on the floor.
+    assert_eq!(urdf.matches("<spring joint=").count(), 4);
+    // Read back, the `<chaoslab>` element makes it a fluid robot on the planar engine: the
+    // built-in swimmer, bit for bit, which swims.
     let none = |_: &std::path::Path| Err::<Vec<u8>, String>("no meshes".into());
-    let e = chaoslab::lab::robot_from_text(&urdf, std::path::Path::new("swimmer.urdf"), &none)
+    let opened =
+        chaoslab::lab::scenario_from_text(&urdf, std::path::Path::new("swimmer.urdf"), &[], &none)
+            .expect("imports");
+    let built_in = scenario("swimmer");
+    let (mut a, mut b) = (World::new(&opened.scenario), World::new(&built_in));
+    assert!(a.body().as_swimmer().is_some(), "on the planar engine");
+    let steps = (20.0 * a.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+    let start = a.body().com().0;
+    for _ in 0..steps {
+        a.step().expect("finite");
+        b.step().expect("finite");
+    }
+    assert_eq!(a.digest(), b.digest());
+    let end = a.body().com().0;
+    let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
+    assert!(moved > 0.5, "swam {moved} m in 20 cycles");
+    println!("the swimmer's URDF swam {moved:.2} m in 20 cycles");
+    // Without the extension a URDF has no fluid and its fins no range: refused, named.
+    let at = urdf.find("  <chaoslab>").expect("extension");
+    let bare = format!("{}</robot>\n", &urdf[..at]);
+    let e = chaoslab::lab::robot_from_text(&bare, std::path::Path::new("bare.urdf"), &none)
         .expect_err("continuous joints");
     assert!(e.contains("fin_1_joint") && e.contains("continuous"), "{e}");
+    // A spring without the fluid is refused.
+    let fluid_line: String = urdf
+        .lines()
+        .find(|l| l.contains("<fluid "))
+        .expect("a fluid line")
+        .to_string();
+    let dry = urdf.replacen(&fluid_line, "", 1);
+    let e = chaoslab::lab::robot_from_text(&dry, std::path::Path::new("dry.urdf"), &none)
+        .expect_err("no fluid");
+    assert!(e.contains("chaoslab.spring") && e.contains("fluid"), "{e}");
+    // An unknown element inside <chaoslab> is named.
+    let odd = urdf.replacen("<fluid ", "<fluids ", 1);
+    let e = chaoslab::lab::robot_from_text(&odd, std::path::Path::new("odd.urdf"), &none)
+        .expect_err("unknown element");
+    assert!(e.contains("chaoslab.fluids"), "{e}");
 }

@@ -936,7 +936,9 @@ pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
     }];
     let mut damages = Vec::new();
     for k in 0..N_ARMS {
-        let psi = std::f64::consts::FRAC_PI_2 * k as f64;
+        // Arm k's yaw (k − 1)·π/2, written in (−π, π] (arm 4 at −π/2).
+        let quarter = if k == 3 { -1.0 } else { k as f64 };
+        let psi = std::f64::consts::FRAC_PI_2 * quarter;
         let limb = k + 1;
         links.push(LinkSpec {
             name: format!("arm_{limb}"),

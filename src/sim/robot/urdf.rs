@@ -6,8 +6,8 @@
 //! The rules (a URDF has no muscles, limbs or damage handles; README "URDF robots"):
 //! - Links joined by a `fixed` joint become one rigid body (shapes and inertias merged into the
 //!   parent's frame); `revolute` joints with `<limit lower < upper>` are the motor joints.
-//!   `continuous`, `prismatic`, `floating`, `planar`, `spherical` and `<mimic>` are refused with
-//!   the joint named; `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and
+//!   `continuous` (unless a `<chaoslab>` spring makes it a fin), `prismatic`, `floating`,
+//!   `planar`, `spherical` and `<mimic>` are refused with the joint named; `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and
 //!   `<calibration>` are ignored, each said in a note.
 //! - Every motor joint gets a motor unit by the quadruped's rules: Φ = the half-width of its
 //!   range (the middle of the range is its zero), α and δ are the quadruped's (Table 2) scaled by
@@ -22,6 +22,9 @@
 //!   handle `limb k off` that removes it.
 //! - The robot starts at rest, joints at zero, its lowest point on the floor (the articulated
 //!   body's rule); gravity 9.81 m/s², friction 1, [`URDF_SOLVER_ITERATIONS`] solver iterations.
+//! - A `<chaoslab>` element carries what URDF cannot say: with `<fluid>` the
+//!   robot is a fluid robot for the planar engine (the swimmer's tree, its handles, its
+//!   muscles unless `<muscle>` gives them), and `<spring>` makes a continuous joint a sprung fin.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -88,6 +91,101 @@ fn rpy_of(r: DQuat) -> [f64; 3] {
 
 fn clean3(v: DVec3) -> [f64; 3] {
     v.to_array().map(|x| if x.abs() < 1e-12 { 0.0 } else { x })
+}
+
+/// What a URDF cannot say, from its `<chaoslab>` element (as `<gazebo>` or `<mujoco>` carry
+/// their simulators' settings): `<fluid>` makes the robot a fluid robot (the strip drag's
+/// `density_kg_m3`, `drag_coefficient`, `samples_per_face`), `<muscle>` sets every unit's
+/// muscle (`alpha_nm`, `beta_nm`, `gamma`, `delta_nms`, `k_reflex`; without it a fluid robot
+/// takes the swimmer's), and `<spring joint=…>` makes that `continuous` joint a passive sprung
+/// hinge (`stiffness_nm_per_rad`, `cubic_nm_per_rad3`, `damping_nms`).
+#[derive(Debug, Default)]
+struct Extension {
+    hydro: Option<crate::sim::hydro::HydroParams>,
+    muscle: Option<MuscleParams>,
+    springs: BTreeMap<String, super::spec::SpringSpec>,
+}
+
+fn extension(text: &str) -> Result<Extension, (String, String)> {
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| ("robot".to_string(), format!("not well-formed XML: {e}")))?;
+    let mut ext = Extension::default();
+    let Some(el) = doc
+        .root_element()
+        .children()
+        .find(|n| n.has_tag_name("chaoslab"))
+    else {
+        return Ok(ext);
+    };
+    let num = |n: roxmltree::Node, key: &str, default: Option<f64>| {
+        let tag = n.tag_name().name().to_string();
+        match (n.attribute(key), default) {
+            (Some(v), _) => v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    (
+                        format!("chaoslab.{tag}.{key}"),
+                        format!("`{v}` is not a number"),
+                    )
+                }),
+            (None, Some(d)) => Ok(d),
+            (None, None) => Err((format!("chaoslab.{tag}.{key}"), "is missing".to_string())),
+        }
+    };
+    for n in el.children().filter(|n| n.is_element()) {
+        match n.tag_name().name() {
+            "fluid" => {
+                let d = crate::sim::hydro::HydroParams::default();
+                let samples = num(n, "samples_per_face", Some(d.samples_per_face as f64))?;
+                if samples.fract() != 0.0 || !(1.0..=64.0).contains(&samples) {
+                    return Err((
+                        "chaoslab.fluid.samples_per_face".into(),
+                        "allowed a whole number 1 to 64".into(),
+                    ));
+                }
+                ext.hydro = Some(crate::sim::hydro::HydroParams {
+                    density_kg_m3: num(n, "density_kg_m3", Some(d.density_kg_m3))?,
+                    drag_coefficient: num(n, "drag_coefficient", Some(d.drag_coefficient))?,
+                    samples_per_face: samples as usize,
+                });
+            }
+            "muscle" => {
+                ext.muscle = Some(MuscleParams {
+                    alpha_nm: num(n, "alpha_nm", None)?,
+                    beta_nm: num(n, "beta_nm", None)?,
+                    gamma: num(n, "gamma", None)?,
+                    delta_nms: num(n, "delta_nms", None)?,
+                    k_reflex: num(n, "k_reflex", None)?,
+                })
+            }
+            "spring" => {
+                let joint = n.attribute("joint").ok_or_else(|| {
+                    (
+                        "chaoslab.spring.joint".to_string(),
+                        "is missing".to_string(),
+                    )
+                })?;
+                ext.springs.insert(
+                    joint.to_string(),
+                    super::spec::SpringSpec {
+                        stiffness_nm_per_rad: num(n, "stiffness_nm_per_rad", None)?,
+                        cubic_nm_per_rad3: num(n, "cubic_nm_per_rad3", Some(0.0))?,
+                        damping_nms: num(n, "damping_nms", None)?,
+                    },
+                );
+            }
+            other => {
+                return Err((
+                    format!("chaoslab.{other}"),
+                    "unknown: <chaoslab> takes <fluid>, <muscle> and <spring>".into(),
+                ))
+            }
+        }
+    }
+    Ok(ext)
 }
 
 /// Mass, centre of mass and inertia about it, in some body frame.
@@ -180,6 +278,13 @@ pub fn import(
         source_name: source_name.to_string(),
         message: format!("not a URDF this reader understands: {e}"),
     })?;
+    let ext = extension(text).map_err(|(field, message)| bad(field, message))?;
+    if ext.hydro.is_none() && !ext.springs.is_empty() {
+        return Err(bad(
+            "chaoslab.spring".into(),
+            "springs are for fluid robots: add <fluid/> to <chaoslab>".into(),
+        ));
+    }
     let mut notes = Vec::new();
     for tag in ["transmission", "gazebo"] {
         let n = text.matches(&format!("<{tag}")).count();
@@ -209,6 +314,7 @@ pub fn import(
         use urdf_rs::JointType as T;
         match j.joint_type {
             T::Revolute | T::Fixed => {}
+            T::Continuous if ext.springs.contains_key(&j.name) => {}
             T::Continuous => {
                 return Err(bad(
                     field,
@@ -236,7 +342,10 @@ pub fn import(
             ));
         }
         for (what, present) in [
-            ("dynamics", j.dynamics.is_some()),
+            (
+                "dynamics",
+                j.dynamics.is_some() && !ext.springs.contains_key(&j.name),
+            ),
             ("safety_controller", j.safety_controller.is_some()),
             ("calibration", j.calibration.is_some()),
         ] {
@@ -454,32 +563,61 @@ pub fn import(
                 if axis == DVec3::ZERO {
                     return Err(bad(field, "<axis xyz> is zero".into()));
                 }
-                let (lo, hi) = (j.limit.lower, j.limit.upper);
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                    return Err(bad(
-                        field,
-                        format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
-                    ));
-                }
-                let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
-                if centre.abs() + range >= std::f64::consts::PI {
-                    return Err(bad(
-                        field,
-                        format!(
+                if let Some(&spring) = ext.springs.get(&j.name) {
+                    if j.joint_type != urdf_rs::JointType::Continuous {
+                        return Err(bad(
+                            field,
+                            "has a <chaoslab> spring: a sprung passive hinge is `continuous` \
+                             (it has no stop)"
+                                .into(),
+                        ));
+                    }
+                    let mut rpy = rpy_of(b.at.r);
+                    rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
+                    Some(JointSpec {
+                        anchor_m: clean3(b.at.t),
+                        rpy_rad: rpy,
+                        axis: clean3(axis),
+                        range_rad: 0.0,
+                        centre_rad: 0.0,
+                        motor: false,
+                        muscle: None,
+                        spring: Some(spring),
+                    })
+                } else {
+                    let (lo, hi) = (j.limit.lower, j.limit.upper);
+                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                        return Err(bad(
+                            field,
+                            format!(
+                                "a revolute joint needs <limit lower < upper> (has {lo}, {hi})"
+                            ),
+                        ));
+                    }
+                    let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
+                    if centre.abs() + range >= std::f64::consts::PI {
+                        return Err(bad(
+                            field,
+                            format!(
                             "its limits {lo}, {hi} reach ±π: the angle must stay within (−π, π)"
                         ),
-                    ));
+                        ));
+                    }
+                    let mut rpy = rpy_of(b.at.r);
+                    if ext.hydro.is_some() {
+                        rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
+                    }
+                    Some(JointSpec {
+                        anchor_m: clean3(b.at.t),
+                        rpy_rad: rpy,
+                        axis: clean3(axis),
+                        range_rad: range,
+                        centre_rad: centre,
+                        motor: true,
+                        muscle: None,
+                        spring: None,
+                    })
                 }
-                Some(JointSpec {
-                    anchor_m: clean3(b.at.t),
-                    rpy_rad: rpy_of(b.at.r),
-                    axis: clean3(axis),
-                    range_rad: range,
-                    centre_rad: centre,
-                    motor: true,
-                    muscle: None,
-                    spring: None,
-                })
             }
         };
         let i = mass.i;
@@ -550,6 +688,12 @@ pub fn import(
         links,
         damages: Vec::new(),
     };
+    if let Some(hydro) = ext.hydro {
+        return fluid_robot(spec, hydro, ext.muscle, source_name, notes);
+    }
+    if let Some(m) = ext.muscle {
+        spec.muscle = m;
+    }
     // Muscles by the rule, damage handles, the body length.
     let reference = reference_inertia_kg_m2();
     // The weight each subtree below the root stands on: the robot's over their number.
@@ -558,7 +702,11 @@ pub fn import(
     for (k, body) in bodies.iter().enumerate().skip(1) {
         let inertia = super::articulated::joint_inertia_kg_m2(&spec, k);
         let support = super::articulated::support_moment_nm(&spec, k, weight_n);
-        if let Some(j) = spec.links[k].joint.as_mut() {
+        if let Some(j) = spec.links[k]
+            .joint
+            .as_mut()
+            .filter(|_| ext.muscle.is_none())
+        {
             j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
         }
         let joint_name = body
@@ -575,6 +723,64 @@ pub fn import(
             spec.damages.push(DamageSpec::RemoveLimb {
                 label: format!("limb {k} off"),
                 link: first.name.clone(),
+            });
+        }
+    }
+    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
+    spec.validate(source_name)?;
+    Ok(UrdfImport { spec, notes })
+}
+
+/// An angle wrapped into (−π, π] (a yaw of π may come back from a quaternion as −π).
+fn wrap_pi(a: f64) -> f64 {
+    if a <= -std::f64::consts::PI + 1e-12 {
+        a + std::f64::consts::TAU
+    } else {
+        a
+    }
+}
+
+/// A URDF with `<chaoslab><fluid>`: a fluid robot, for the planar engine. Its muscles are the
+/// extension's (or the swimmer's), an `<inertial>` that is just its shapes filled uniformly is
+/// dropped (the planar engine fills its boxes), and it gets a swimmer's handles: per limb the
+/// distal link at 10 % and the limb removed. The engine's shape check then names the first
+/// field that is not a swimmer's.
+fn fluid_robot(
+    mut spec: RobotSpec,
+    hydro: crate::sim::hydro::HydroParams,
+    muscle: Option<MuscleParams>,
+    source_name: &str,
+    notes: Vec<String>,
+) -> Result<UrdfImport, RobotError> {
+    spec.environment = Environment::Fluid { hydro };
+    spec.muscle = muscle.unwrap_or_else(MuscleParams::swimmer);
+    for k in 0..spec.links.len() {
+        let Some(given) = spec.links[k].inertia else {
+            continue;
+        };
+        let mut uniform = spec.clone();
+        uniform.links[k].inertia = None;
+        let fill = super::articulated::link_inertia(&uniform, k);
+        let close = |a: &[f64], b: &[f64]| {
+            let scale = b.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-6 * scale)
+        };
+        if close(&given.com_m, &fill.com_m) && close(&given.inertia_kg_m2, &fill.inertia_kg_m2) {
+            spec.links[k].inertia = None;
+        }
+    }
+    for k in 1..=spec.limb_count() {
+        let limb: Vec<&LinkSpec> = spec.links.iter().filter(|l| l.limb == Some(k)).collect();
+        if let (Some(first), Some(last)) = (limb.first(), limb.last()) {
+            let (first, last) = (first.name.clone(), last.name.clone());
+            spec.damages.push(DamageSpec::ScaleLink {
+                label: "fin 10 %".into(),
+                link: last,
+                fraction: 0.1,
+            });
+            spec.damages.push(DamageSpec::RemoveLimb {
+                label: "removed".into(),
+                link: first,
             });
         }
     }
@@ -676,8 +882,9 @@ fn shape(
 /// uniformly), collision and visual geometry (a capsule as a cylinder and two spheres, which
 /// every URDF reader knows; a hull as the list of its points is not expressible and is
 /// refused), revolute joints with the file's ranges, a passive free joint (a swimmer's fin) as
-/// continuous with its damper (the spring in a comment). Damage handles, muscles and the fluid
-/// have no URDF form; an import applies the muscle rule, and refuses the continuous joints.
+/// continuous with its damper. A fluid robot's fluid, muscles and fin springs, which URDF cannot
+/// say, go in a `<chaoslab>` element that other readers skip and [`import`] reads back. Damage
+/// handles have no URDF form; an import makes them by its rules.
 pub fn export(spec: &RobotSpec) -> Result<String, String> {
     let mut out = String::new();
     let f = |v: f64| format!("{}", if v.abs() < 1e-15 { 0.0 } else { v });
@@ -788,8 +995,8 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
         let (Some(p), Some(j)) = (&l.parent, l.joint) else {
             continue;
         };
-        // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has a damper
-        // but no spring, so the spring goes in a comment.
+        // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has its
+        // damper, the `<chaoslab>` element its spring.
         let free = !j.motor && j.range_rad == 0.0;
         let _ = writeln!(
             out,
@@ -809,12 +1016,6 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
         if let Some(sp) = j.spring {
             let _ = writeln!(
                 out,
-                "    <!-- passive spring: {} Nm/rad, cubic {} Nm/rad^3 -->",
-                f(sp.stiffness_nm_per_rad),
-                f(sp.cubic_nm_per_rad3)
-            );
-            let _ = writeln!(
-                out,
                 "    <dynamics damping=\"{}\" friction=\"0\"/>",
                 f(sp.damping_nms)
             );
@@ -828,6 +1029,39 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
             );
         }
         let _ = writeln!(out, "  </joint>");
+    }
+    if let Environment::Fluid { hydro } = spec.environment {
+        let m = spec.muscle;
+        let _ = writeln!(out, "  <chaoslab>");
+        let _ = writeln!(
+            out,
+            "    <fluid density_kg_m3=\"{}\" drag_coefficient=\"{}\" samples_per_face=\"{}\"/>",
+            f(hydro.density_kg_m3),
+            f(hydro.drag_coefficient),
+            hydro.samples_per_face
+        );
+        let _ = writeln!(
+            out,
+            "    <muscle alpha_nm=\"{}\" beta_nm=\"{}\" gamma=\"{}\" delta_nms=\"{}\" k_reflex=\"{}\"/>",
+            f(m.alpha_nm),
+            f(m.beta_nm),
+            f(m.gamma),
+            f(m.delta_nms),
+            f(m.k_reflex)
+        );
+        for l in &spec.links {
+            if let Some(sp) = l.joint.and_then(|j| j.spring) {
+                let _ = writeln!(
+                    out,
+                    "    <spring joint=\"{}_joint\" stiffness_nm_per_rad=\"{}\" cubic_nm_per_rad3=\"{}\" damping_nms=\"{}\"/>",
+                    xml(&l.name),
+                    f(sp.stiffness_nm_per_rad),
+                    f(sp.cubic_nm_per_rad3),
+                    f(sp.damping_nms)
+                );
+            }
+        }
+        let _ = writeln!(out, "  </chaoslab>");
     }
     let _ = writeln!(out, "</robot>");
     Ok(out)
