@@ -148,8 +148,8 @@ pub struct ClosedLoopOutcome {
     pub locking_index: [f64; 2],
     /// Circular mean of the per-cycle phase difference 1–3 and 2–4 (units of π, 0…2).
     pub opposite_phase_pi: [f64; 2],
-    /// Quadruped only: the largest excess of any joint's |θ| over its range, over the whole
-    /// run (rad, 0 if none; 0 for the swimmer).
+    /// Ground robots (the quadruped, file robots): the largest excess of any joint's |θ| over
+    /// its range, over the whole run (rad, 0 if none; 0 for the swimmer).
     pub max_limit_excess_rad: f64,
     /// Steps taken.
     pub steps: u64,
@@ -198,6 +198,10 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
                     p.knee_limit_rad
                 };
                 excess = excess.max(q.joint(j).0.abs() - limit);
+            }
+        } else if let Some(a) = world.body().as_articulated() {
+            for j in 0..a.n_units() {
+                excess = excess.max(a.joint(j).0.abs() - a.range_rad(j));
             }
         }
         if i >= from {

@@ -41,6 +41,12 @@ pub struct ConvergeArgs {
     /// setting are then `quadruped.` keys), default list solver iterations 1, 2, 4, 8 against 16.
     #[arg(long)]
     pub quadruped: bool,
+    /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
+    /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
+    /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
+    /// U1). A run that trips the plausibility guard is reported and counts as failing.
+    #[arg(long, value_name = "ROBOT")]
+    pub robot: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -292,8 +298,131 @@ fn phases(o: &ClosedLoopOutcome) -> String {
         .join(", ")
 }
 
+/// `converge --robot`: a file robot's solver iterations, as distributions over seeds.
+fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
+    use crate::sim::robot::spec::Environment;
+    anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
+    anyhow::ensure!(
+        args.cycles >= 110.0 && args.cycles <= 1e5,
+        "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
+        args.cycles
+    );
+    let mut list = vec![if args.reference == DEFAULT_REFERENCE {
+        "it16:solver_iterations=16".to_string()
+    } else {
+        args.reference.clone()
+    }];
+    if args.settings.is_empty() {
+        list.extend(["it2", "it4", "it8", "it32"].map(|l| {
+            format!("{l}:solver_iterations={}", l.trim_start_matches("it"))
+        }));
+    } else {
+        list.extend(args.settings.iter().cloned());
+    }
+    let iterations = |text: &str| -> Result<(String, usize)> {
+        let (label, rest) = text
+            .split_once(':')
+            .with_context(|| format!("setting `{text}`: expected label:solver_iterations=N"))?;
+        let n = rest
+            .strip_prefix("solver_iterations=")
+            .and_then(|n| n.trim().parse::<usize>().ok())
+            .filter(|n| (1..=64).contains(n))
+            .with_context(|| {
+                format!("setting `{text}`: a file robot's setting is solver_iterations=N, 1 ≤ N ≤ 64")
+            })?;
+        Ok((label.to_string(), n))
+    };
+    let list: Vec<(String, usize)> = list.iter().map(|t| iterations(t)).collect::<Result<_>>()?;
+    let mut sets = args.sets.clone();
+    sets.extend(MU0_PROBE.map(String::from));
+    let base = super::load_scenario(robot, None, Some(args.cycles), &sets)?;
+    anyhow::ensure!(
+        base.articulated,
+        "`{robot}` does not run on the generic articulated body: `converge --robot` is for ground robot files and URDFs (the quadruped has `--quadruped`)"
+    );
+    println!(
+        "Closed loop of `{robot}` (μ = 0, SAM on, search and learning off; {} cycles, last 100 measured), seeds {:?}:\n",
+        args.cycles, args.seeds
+    );
+    println!(
+        "| setting | steps/s per core | speed per seed, m/s | max joint-range excess (rad) | tripped the guard |"
+    );
+    println!("|---|---|---|---|---|");
+    let pool = super::thread_pool(args.jobs)?;
+    let mut distribution = Vec::new();
+    for (label, n) in &list {
+        let started = Instant::now();
+        let outs: Vec<std::result::Result<ClosedLoopOutcome, String>> = pool.install(|| {
+            args.seeds
+                .par_iter()
+                .map(|&seed| {
+                    let mut s = base.clone();
+                    s.seed = seed;
+                    if let Some(Environment::Ground {
+                        solver_iterations, ..
+                    }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
+                    {
+                        *solver_iterations = *n;
+                    }
+                    convergence::closed_loop(&s, 100).map_err(|e| format!("seed {seed}: {e}"))
+                })
+                .collect()
+        });
+        let steps: u64 = outs.iter().flatten().map(|o| o.steps).sum();
+        // A tripped run has no speed; it counts as failing (c) through an infinite excess.
+        let speeds: Vec<f64> = outs
+            .iter()
+            .map(|o| o.as_ref().map_or(f64::NAN, |o| o.mean_speed_mps))
+            .collect();
+        let excess = outs
+            .iter()
+            .map(|o| o.as_ref().map_or(f64::INFINITY, |o| o.max_limit_excess_rad))
+            .fold(0.0, f64::max);
+        let tripped: Vec<&String> = outs.iter().filter_map(|o| o.as_ref().err()).collect();
+        let finite: Vec<f64> = speeds.iter().copied().filter(|v| v.is_finite()).collect();
+        distribution.push((label.clone(), finite, excess));
+        println!(
+            "| {label} | {:.0} | {} | {excess:.3} | {} |",
+            steps as f64
+                / started.elapsed().as_secs_f64().max(1e-9)
+                / pool.current_num_threads().min(args.seeds.len()).max(1) as f64,
+            speeds
+                .iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            if tripped.is_empty() {
+                "none".to_string()
+            } else {
+                tripped
+                    .iter()
+                    .map(|t| t.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            }
+        );
+    }
+    let reference = distribution.first().map(|d| d.1.clone()).unwrap_or_default();
+    let rows: Vec<(String, f64, f64, f64)> = distribution
+        .iter()
+        .map(|(label, speeds, excess)| {
+            (
+                label.clone(),
+                convergence::median(speeds),
+                convergence::ks_statistic(speeds, &reference),
+                *excess,
+            )
+        })
+        .collect();
+    print_distribution(&rows, args.seeds.len());
+    Ok(())
+}
+
 /// Runs every setting and prints the table.
 pub fn converge(args: &ConvergeArgs) -> Result<()> {
+    if let Some(robot) = &args.robot {
+        return converge_robot(args, robot);
+    }
     if args.quadruped {
         return converge_quadruped(args);
     }
@@ -416,6 +545,12 @@ pub struct ProbeArgs {
     /// Also run each condition with the fin of arm 4 at 10 % from the start.
     #[arg(long)]
     pub damaged: bool,
+    /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
+    /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
+    /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
+    /// U1). A run that trips the plausibility guard is reported and counts as failing.
+    #[arg(long, value_name = "ROBOT")]
+    pub robot: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
