@@ -313,9 +313,10 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
         args.reference.clone()
     }];
     if args.settings.is_empty() {
-        list.extend(["it2", "it4", "it8", "it32"].map(|l| {
-            format!("{l}:solver_iterations={}", l.trim_start_matches("it"))
-        }));
+        list.extend(
+            ["it2", "it4", "it8", "it32"]
+                .map(|l| format!("{l}:solver_iterations={}", l.trim_start_matches("it"))),
+        );
     } else {
         list.extend(args.settings.iter().cloned());
     }
@@ -328,7 +329,9 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
             .and_then(|n| n.trim().parse::<usize>().ok())
             .filter(|n| (1..=64).contains(n))
             .with_context(|| {
-                format!("setting `{text}`: a file robot's setting is solver_iterations=N, 1 ≤ N ≤ 64")
+                format!(
+                    "setting `{text}`: a file robot's setting is solver_iterations=N, 1 ≤ N ≤ 64"
+                )
             })?;
         Ok((label.to_string(), n))
     };
@@ -402,7 +405,10 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
             }
         );
     }
-    let reference = distribution.first().map(|d| d.1.clone()).unwrap_or_default();
+    let reference = distribution
+        .first()
+        .map(|d| d.1.clone())
+        .unwrap_or_default();
     let rows: Vec<(String, f64, f64, f64)> = distribution
         .iter()
         .map(|(label, speeds, excess)| {

@@ -104,10 +104,36 @@ pub fn body_load(
     linvel: Vec3,
     angvel: Vec3,
 ) -> (Vec3, Vec3) {
-    let mut force = Vec3::ZERO;
-    let mut torque = Vec3::ZERO;
     let m = glam::Mat3::from_quat(rotation);
     let origin = translation - com_world;
+    let in_plane = rotation.x == 0.0
+        && rotation.y == 0.0
+        && origin.z == 0.0
+        && linvel.z == 0.0
+        && angvel.x == 0.0
+        && angvel.y == 0.0
+        && strips
+            .iter()
+            .all(|s| s.centre.z == 0.0 && s.normal.z == 0.0);
+    if in_plane {
+        planar_load(strips, &m, origin, linvel, angvel.z)
+    } else {
+        general_load(strips, &m, origin, linvel, angvel)
+    }
+}
+
+/// [`body_load`]'s loop in 3D.
+#[inline]
+fn general_load(
+    strips: &[Strip],
+    m: &glam::Mat3,
+    origin: Vec3,
+    linvel: Vec3,
+    angvel: Vec3,
+) -> (Vec3, Vec3) {
+    let m = *m;
+    let mut force = Vec3::ZERO;
+    let mut torque = Vec3::ZERO;
     for s in strips {
         let r = origin + m * s.centre;
         let v = linvel + angvel.cross(r);
@@ -120,6 +146,41 @@ pub fn body_load(
         }
     }
     (force, torque)
+}
+
+/// [`body_load`] for a body moving in the plane (no out-of-plane pose, velocity or strip): the
+/// same products and sums in the same order with the terms that are exactly zero left out, so
+/// every in-plane component is bit-identical to the general loop's (only the sign of a zero
+/// could differ); the out-of-plane components are +0.
+#[inline]
+fn planar_load(
+    strips: &[Strip],
+    m: &glam::Mat3,
+    origin: Vec3,
+    linvel: Vec3,
+    omega: f32,
+) -> (Vec3, Vec3) {
+    let (mxx, mxy, myx, myy) = (m.x_axis.x, m.x_axis.y, m.y_axis.x, m.y_axis.y);
+    let (mut fx, mut fy, mut tz) = (0.0f32, 0.0f32, 0.0f32);
+    for s in strips {
+        let (cx, cy) = (s.centre.x, s.centre.y);
+        let rx = origin.x + (mxx * cx + myx * cy);
+        let ry = origin.y + (mxy * cx + myy * cy);
+        let vx = linvel.x - ry * omega;
+        let vy = linvel.y + omega * rx;
+        let (nx0, ny0) = (s.normal.x, s.normal.y);
+        let nx = mxx * nx0 + myx * ny0;
+        let ny = mxy * nx0 + myy * ny0;
+        let vn = vx * nx + vy * ny;
+        if vn > 0.0 {
+            let k = -s.coeff * vn * vn;
+            let (ex, ey) = (k * nx, k * ny);
+            fx += ex;
+            fy += ey;
+            tz += rx * ey - ex * ry;
+        }
+    }
+    (Vec3::new(fx, fy, 0.0), Vec3::new(0.0, 0.0, tz))
 }
 
 #[cfg(test)]
@@ -142,6 +203,37 @@ mod tests {
         let expect = 0.5 * 1000.0 * 1.2 * 0.04 * 0.25;
         assert!((f.y + expect as f32).abs() < 1e-4, "{f:?}");
         assert!(f.x.abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_planar_loop_gives_the_general_loops_in_plane_load_bit_for_bit() {
+        // A small deterministic generator: poses, velocities and yaw rates of every sign.
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let p = HydroParams::default();
+        let strips = box_strips(0.0, 0.2, 0.005, 0.1, 0b1110, &p);
+        let zero_sign = |v: f32| (v + 0.0).to_bits();
+        for _ in 0..2000 {
+            let half = 3.0 * next();
+            let rot = Quat::from_xyzw(0.0, 0.0, libm::sinf(half), libm::cosf(half));
+            let m = glam::Mat3::from_quat(rot);
+            let origin = Vec3::new(next(), next(), 0.0);
+            let linvel = Vec3::new(next(), next(), 0.0);
+            let angvel = Vec3::new(0.0, 0.0, 5.0 * next());
+            let (f, t) = general_load(&strips, &m, origin, linvel, angvel);
+            let (fp, tp) = planar_load(&strips, &m, origin, linvel, angvel.z);
+            assert_eq!(
+                [zero_sign(f.x), zero_sign(f.y), zero_sign(t.z)],
+                [zero_sign(fp.x), zero_sign(fp.y), zero_sign(tp.z)],
+                "{f:?} {t:?} vs {fp:?} {tp:?}"
+            );
+            assert!(f.z == 0.0 && t.x == 0.0 && t.y == 0.0);
+        }
     }
 
     #[test]
