@@ -515,83 +515,61 @@ pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
         offset_m: [half_seg, 0.0, 0.0],
         rpy_rad: [0.0; 3],
     };
-    let mut links = vec![LinkSpec {
-        name: "torso".into(),
-        parent: None,
-        mass_kg: p.torso_mass_kg,
-        shape: ShapeSpec::Capsule {
-            half_height_m: (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0),
-            radius_m: p.torso_radius_m,
-            offset_m: [0.0; 3],
-            rpy_rad: [0.0; 3],
-        },
-        more_shapes: Vec::new(),
-        inertia: None,
-        limb: None,
-        joint: None,
-    }];
+    let torso = ShapeSpec::Capsule {
+        half_height_m: (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0),
+        radius_m: p.torso_radius_m,
+        offset_m: [0.0; 3],
+        rpy_rad: [0.0; 3],
+    };
+    let mut links = vec![LinkSpec::root("torso", p.torso_mass_kg, torso)];
     let mut damages = Vec::new();
     for leg in 0..N_LEGS {
         let (front, left) = (leg < 2, leg % 2 == 0);
         let k = leg + 1;
         let side = if left { 1.0 } else { -1.0 };
-        let joint = |anchor_m, rpy_rad, axis, range_rad| JointSpec {
-            anchor_m,
-            rpy_rad,
-            axis,
-            range_rad,
-            centre_rad: 0.0,
-            motor: true,
-            muscle: None,
-            spring: None,
-        };
-        links.push(LinkSpec {
-            name: format!("upper_{k}"),
-            parent: Some("torso".into()),
-            mass_kg: p.segment_mass_kg,
-            shape: segment.clone(),
-            more_shapes: Vec::new(),
-            inertia: None,
-            limb: Some(k),
-            joint: Some(joint(
-                [
-                    if front { p.hip_x_m } else { -p.hip_x_m },
-                    side * p.torso_radius_m,
-                    0.0,
-                ],
-                [0.0, 0.0, side * std::f64::consts::FRAC_PI_2],
-                [0.0, 0.0, 1.0],
-                p.hip_limit_rad,
-            )),
-        });
-        links.push(LinkSpec {
-            name: format!("lower_{k}"),
-            parent: Some(format!("upper_{k}")),
-            mass_kg: p.segment_mass_kg,
-            shape: segment.clone(),
-            more_shapes: Vec::new(),
-            inertia: None,
-            limb: Some(k),
-            joint: Some(joint(
-                [p.segment_length_m, 0.0, 0.0],
-                [
-                    0.0,
-                    std::f64::consts::FRAC_PI_2 - p.lower_leg_splay_rad,
-                    0.0,
-                ],
-                [0.0, -1.0, 0.0],
-                p.knee_limit_rad,
-            )),
-        });
+        let (upper, lower) = (format!("upper_{k}"), format!("lower_{k}"));
+        let hip = JointSpec::motor(
+            [
+                if front { p.hip_x_m } else { -p.hip_x_m },
+                side * p.torso_radius_m,
+                0.0,
+            ],
+            [0.0, 0.0, side * std::f64::consts::FRAC_PI_2],
+            [0.0, 0.0, 1.0],
+            p.hip_limit_rad,
+        );
+        let knee = JointSpec::motor(
+            [p.segment_length_m, 0.0, 0.0],
+            [
+                0.0,
+                std::f64::consts::FRAC_PI_2 - p.lower_leg_splay_rad,
+                0.0,
+            ],
+            [0.0, -1.0, 0.0],
+            p.knee_limit_rad,
+        );
+        for (name, parent, joint) in [
+            (upper.clone(), "torso".to_string(), hip),
+            (lower.clone(), upper.clone(), knee),
+        ] {
+            links.push(LinkSpec::new(
+                name,
+                Some(parent),
+                p.segment_mass_kg,
+                segment.clone(),
+                Some(k),
+                Some(joint),
+            ));
+        }
         damages.push(DamageSpec::ScaleLink {
             label: "short".into(),
-            link: format!("lower_{k}"),
+            link: lower.clone(),
             fraction: 0.5,
         });
-        for (label, link) in [("hip off", "upper"), ("knee off", "lower")] {
+        for (label, link) in [("hip off", upper), ("knee off", lower)] {
             damages.push(DamageSpec::DisableJoint {
                 label: label.into(),
-                link: format!("{link}_{k}"),
+                link,
             });
         }
     }

@@ -293,6 +293,23 @@ pub struct SpringSpec {
     pub damping_nms: f64,
 }
 
+impl JointSpec {
+    /// A joint at `anchor_m`, turned by `rpy_rad`, about `axis`, ±`range_rad` about 0, driven
+    /// by a motor unit with the robot's muscle.
+    pub fn motor(anchor_m: [f64; 3], rpy_rad: [f64; 3], axis: [f64; 3], range_rad: f64) -> Self {
+        Self {
+            anchor_m,
+            rpy_rad,
+            axis,
+            range_rad,
+            centre_rad: 0.0,
+            motor: true,
+            muscle: None,
+            spring: None,
+        }
+    }
+}
+
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
@@ -330,6 +347,32 @@ pub struct LinkSpec {
 }
 
 impl LinkSpec {
+    /// A link of one shape filled uniformly: the root when `parent` and `joint` are none.
+    pub fn new(
+        name: String,
+        parent: Option<String>,
+        mass_kg: f64,
+        shape: ShapeSpec,
+        limb: Option<usize>,
+        joint: Option<JointSpec>,
+    ) -> Self {
+        Self {
+            name,
+            parent,
+            mass_kg,
+            shape,
+            more_shapes: Vec::new(),
+            inertia: None,
+            limb,
+            joint,
+        }
+    }
+
+    /// The root link (the torso) of one shape filled uniformly.
+    pub fn root(name: &str, mass_kg: f64, shape: ShapeSpec) -> Self {
+        Self::new(name.into(), None, mass_kg, shape, None, None)
+    }
+
     /// All its shapes, `shape` first.
     pub fn shapes(&self) -> impl Iterator<Item = &ShapeSpec> {
         std::iter::once(&self.shape).chain(self.more_shapes.iter())

@@ -920,92 +920,64 @@ pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
     };
     let h = 0.5 * p.torso_size_m;
     let clean = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
-    let mut links = vec![LinkSpec {
-        name: "torso".into(),
-        parent: None,
-        mass_kg: p.torso_mass_kg,
-        shape: ShapeSpec::Box {
-            half_extents_m: [h; 3],
-            offset_m: [0.0; 3],
-            rpy_rad: [0.0; 3],
-        },
-        more_shapes: Vec::new(),
-        inertia: None,
-        limb: None,
-        joint: None,
-    }];
+    // A box from its root along local x: length, then the y and z edges.
+    let bar = |length: f64, y: f64, z: f64| ShapeSpec::Box {
+        half_extents_m: [0.5 * length, 0.5 * y, 0.5 * z],
+        offset_m: [0.5 * length, 0.0, 0.0],
+        rpy_rad: [0.0; 3],
+    };
+    let torso = ShapeSpec::Box {
+        half_extents_m: [h; 3],
+        offset_m: [0.0; 3],
+        rpy_rad: [0.0; 3],
+    };
+    let mut links = vec![LinkSpec::root("torso", p.torso_mass_kg, torso)];
     let mut damages = Vec::new();
     for k in 0..N_ARMS {
         // Arm k's yaw (k − 1)·π/2, written in (−π, π] (arm 4 at −π/2).
         let quarter = if k == 3 { -1.0 } else { k as f64 };
         let psi = std::f64::consts::FRAC_PI_2 * quarter;
         let limb = k + 1;
-        links.push(LinkSpec {
-            name: format!("arm_{limb}"),
-            parent: Some("torso".into()),
-            mass_kg: p.arm_mass_kg,
-            shape: ShapeSpec::Box {
-                half_extents_m: [
-                    0.5 * p.arm_length_m,
-                    0.5 * p.arm_width_m,
-                    0.5 * p.arm_width_m,
-                ],
-                offset_m: [0.5 * p.arm_length_m, 0.0, 0.0],
-                rpy_rad: [0.0; 3],
-            },
-            more_shapes: Vec::new(),
-            inertia: None,
-            limb: Some(limb),
-            joint: Some(JointSpec {
-                anchor_m: [clean(h * libm::cos(psi)), clean(h * libm::sin(psi)), 0.0],
-                rpy_rad: [0.0, 0.0, psi],
-                axis: [0.0, 0.0, 1.0],
-                range_rad: p.joint_limit_rad,
-                centre_rad: 0.0,
-                motor: true,
-                muscle: None,
-                spring: None,
+        let (arm, fin) = (format!("arm_{limb}"), format!("fin_{limb}"));
+        links.push(LinkSpec::new(
+            arm.clone(),
+            Some("torso".into()),
+            p.arm_mass_kg,
+            bar(p.arm_length_m, p.arm_width_m, p.arm_width_m),
+            Some(limb),
+            Some(JointSpec::motor(
+                [clean(h * libm::cos(psi)), clean(h * libm::sin(psi)), 0.0],
+                [0.0, 0.0, psi],
+                [0.0, 0.0, 1.0],
+                p.joint_limit_rad,
+            )),
+        ));
+        let wrist = JointSpec {
+            range_rad: 0.0,
+            motor: false,
+            spring: Some(SpringSpec {
+                stiffness_nm_per_rad: p.fin_stiffness_nm_per_rad,
+                cubic_nm_per_rad3: p.fin_cubic_nm_per_rad3,
+                damping_nms: p.fin_damping_nms,
             }),
-        });
-        links.push(LinkSpec {
-            name: format!("fin_{limb}"),
-            parent: Some(format!("arm_{limb}")),
-            mass_kg: p.fin_mass_kg,
-            shape: ShapeSpec::Box {
-                half_extents_m: [
-                    0.5 * p.fin_length_m,
-                    0.5 * p.fin_thickness_m,
-                    0.5 * p.fin_depth_m,
-                ],
-                offset_m: [0.5 * p.fin_length_m, 0.0, 0.0],
-                rpy_rad: [0.0; 3],
-            },
-            more_shapes: Vec::new(),
-            inertia: None,
-            limb: Some(limb),
-            joint: Some(JointSpec {
-                anchor_m: [p.arm_length_m, 0.0, 0.0],
-                rpy_rad: [0.0; 3],
-                axis: [0.0, 0.0, 1.0],
-                range_rad: 0.0,
-                centre_rad: 0.0,
-                motor: false,
-                muscle: None,
-                spring: Some(SpringSpec {
-                    stiffness_nm_per_rad: p.fin_stiffness_nm_per_rad,
-                    cubic_nm_per_rad3: p.fin_cubic_nm_per_rad3,
-                    damping_nms: p.fin_damping_nms,
-                }),
-            }),
-        });
+            ..JointSpec::motor([p.arm_length_m, 0.0, 0.0], [0.0; 3], [0.0, 0.0, 1.0], 0.0)
+        };
+        links.push(LinkSpec::new(
+            fin.clone(),
+            Some(arm.clone()),
+            p.fin_mass_kg,
+            bar(p.fin_length_m, p.fin_thickness_m, p.fin_depth_m),
+            Some(limb),
+            Some(wrist),
+        ));
         damages.push(DamageSpec::ScaleLink {
             label: "fin 10 %".into(),
-            link: format!("fin_{limb}"),
+            link: fin,
             fraction: 0.1,
         });
         damages.push(DamageSpec::RemoveLimb {
             label: "removed".into(),
-            link: format!("arm_{limb}"),
+            link: arm,
         });
     }
     RobotSpec {
