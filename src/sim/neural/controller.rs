@@ -83,6 +83,8 @@ pub struct Controller {
     tmp: Vec<f64>,
     f_buf: Vec<f64>,
     pz_buf: Vec<f64>,
+    /// p_stage·dev beside `pz_buf` when both are made in one pass.
+    pz2_buf: Vec<f64>,
     /// Per RK4 stage: r = γ·(dev − p·dev), so that that stage's dp/dt = r ⊗ dev (masked).
     r_stage: [Vec<f64>; 4],
     /// Per RK4 stage: dev = v − v̄.
@@ -121,6 +123,7 @@ impl Controller {
             tmp: vec![0.0; layout.len],
             f_buf: vec![0.0; nv],
             pz_buf: vec![0.0; nv],
+            pz2_buf: vec![0.0; nv],
             r_stage: std::array::from_fn(|_| vec![0.0; nv]),
             dev_stage: std::array::from_fn(|_| vec![0.0; nv]),
             p_moves: [false; 4],
@@ -369,10 +372,28 @@ impl Controller {
     /// p_stage·z into `self.pz_buf`, where p_stage = p + h·(r ⊗ dev) of stage `stage − 1` (masked).
     fn p_stage_times(&mut self, p_base: &[f64], stage: usize, h: f64, z: &[f64]) {
         learning::mat_vec(p_base, z, &mut self.pz_buf);
+        self.p_stage_correct(stage, h, z, false);
+    }
+
+    /// [`Self::p_stage_times`] of `z` into `self.pz_buf` and of `z2` into `self.pz2_buf`, with
+    /// one pass over p (the same sums, bit for bit).
+    fn p_stage_times2(&mut self, p_base: &[f64], stage: usize, h: f64, z: &[f64], z2: &[f64]) {
+        learning::mat_vec2(p_base, z, z2, &mut self.pz_buf, &mut self.pz2_buf);
+        self.p_stage_correct(stage, h, z, false);
+        self.p_stage_correct(stage, h, z2, true);
+    }
+
+    /// Adds stage `stage − 1`'s masked h·r·(dev·z) to p·z (in `pz2_buf` if `second`).
+    fn p_stage_correct(&mut self, stage: usize, h: f64, z: &[f64], second: bool) {
         if stage > 0 && self.p_moves[stage - 1] {
             let (r, w) = (&self.r_stage[stage - 1], &self.dev_stage[stage - 1]);
+            let out = if second {
+                &mut self.pz2_buf
+            } else {
+                &mut self.pz_buf
+            };
             let wz = learning::dot(w, z);
-            for (a, pz) in self.pz_buf.iter_mut().enumerate() {
+            for (a, pz) in out.iter_mut().enumerate() {
                 let own = 2 * (a / 2);
                 let masked = wz - w[own] * z[own] - w[own + 1] * z[own + 1];
                 *pz += h * r[a] * masked;
@@ -405,8 +426,22 @@ impl Controller {
             (0.0, 0.0)
         };
         let vars = &y[..nv];
-        if p.learning && g != 0.0 {
-            self.p_stage_times(p_base, stage, h, vars);
+        // The deviations from the running means, first: while η is between 0 and 1 both p·x
+        // (the couplings) and p·dev (p's slope) are needed, and one pass over p makes both.
+        let (need_f, need_r) = (p.learning && g != 0.0, p.learning && gamma != 0.0);
+        let mut dev = std::mem::take(&mut self.dev_stage[stage]);
+        if p.learning {
+            let means = &y[l.learn + 1..l.learn + 1 + nv];
+            for a in 0..nv {
+                dev[a] = vars[a] - means[a];
+            }
+        }
+        match (need_f, need_r) {
+            (true, true) => self.p_stage_times2(p_base, stage, h, vars, &dev),
+            (true, false) => self.p_stage_times(p_base, stage, h, vars),
+            _ => {}
+        }
+        if need_f {
             for (f, pz) in self.f_buf.iter_mut().zip(self.pz_buf.iter()) {
                 *f = g * pz;
             }
@@ -467,24 +502,27 @@ impl Controller {
         if p.learning {
             let target = if mu > p.mu_threshold { 1.0 } else { 0.0 };
             learn_out[0] = (target - eta) / d.tau_eta_s;
-            let means = &y[l.learn + 1..l.learn + 1 + nv];
-            let mut dev = std::mem::take(&mut self.dev_stage[stage]);
             for a in 0..nv {
-                dev[a] = vars[a] - means[a];
                 learn_out[1 + a] = dev[a] / d.tau_e_s;
             }
-            if gamma != 0.0 {
-                self.p_stage_times(p_base, stage, h, &dev);
+            if need_r {
+                // p·dev: made beside p·x above, or alone here.
+                let p_dev = if need_f {
+                    &self.pz2_buf
+                } else {
+                    self.p_stage_times(p_base, stage, h, &dev);
+                    &self.pz_buf
+                };
                 let r = &mut self.r_stage[stage];
                 for a in 0..nv {
-                    r[a] = gamma * (dev[a] - self.pz_buf[a]);
+                    r[a] = gamma * (dev[a] - p_dev[a]);
                 }
                 self.p_moves[stage] = true;
             }
-            self.dev_stage[stage] = dev;
         } else {
             learn_out.iter_mut().for_each(|v| *v = 0.0);
         }
+        self.dev_stage[stage] = dev;
     }
 }
 
