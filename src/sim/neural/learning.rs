@@ -72,27 +72,26 @@ pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
     }
 }
 
-/// p·v into `out_v` and p·w into `out_w` in one pass over `p` (four rows at a time, as
-/// [`mat_vec`]): every entry is formed in exactly [`dot`]'s order, so each is bit-identical to
+/// p·v into `out_v` and p·w into `out_w` in one pass over `p` (two rows at a time): every entry is formed in exactly [`dot`]'s order, so each is bit-identical to
 /// `mat_vec`'s; reading each row once for both vectors halves the passes over p.
 #[inline]
 pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut [f64]) {
     let n = v.len();
     let body = n - n % 4;
+    let m = n.min(out_v.len()).min(out_w.len());
     let mut a = 0;
-    while a + 4 <= n.min(out_v.len()).min(out_w.len()) {
-        let rows: [&[f64]; 4] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
-        let mut acc_v = [[0.0f64; 4]; 4];
-        let mut acc_w = [[0.0f64; 4]; 4];
+    // Two rows at a time: 2 rows × 2 vectors × 4 lanes of partial sums still fit the registers.
+    while a + 2 <= m {
+        let rows: [&[f64]; 2] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
+        let mut acc_v = [[0.0f64; 4]; 2];
+        let mut acc_w = [[0.0f64; 4]; 2];
         let chunks = v
             .chunks_exact(4)
             .zip(w.chunks_exact(4))
             .zip(rows[0].chunks_exact(4))
-            .zip(rows[1].chunks_exact(4))
-            .zip(rows[2].chunks_exact(4))
-            .zip(rows[3].chunks_exact(4));
-        for (((((vv, ww), x0), x1), x2), x3) in chunks {
-            for ((av, aw), x) in acc_v.iter_mut().zip(acc_w.iter_mut()).zip([x0, x1, x2, x3]) {
+            .zip(rows[1].chunks_exact(4));
+        for (((vv, ww), x0), x1) in chunks {
+            for ((av, aw), x) in acc_v.iter_mut().zip(acc_w.iter_mut()).zip([x0, x1]) {
                 for k in 0..4 {
                     av[k] += x[k] * vv[k];
                     aw[k] += x[k] * ww[k];
@@ -113,9 +112,9 @@ pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut 
             out_v[a + r] = (av[0] + av[1]) + (av[2] + av[3]) + tail_v;
             out_w[a + r] = (aw[0] + aw[1]) + (aw[2] + aw[3]) + tail_w;
         }
-        a += 4;
+        a += 2;
     }
-    for r in a..n.min(out_v.len()).min(out_w.len()) {
+    for r in a..m {
         out_v[r] = dot(&p[r * n..(r + 1) * n], v);
         out_w[r] = dot(&p[r * n..(r + 1) * n], w);
     }
