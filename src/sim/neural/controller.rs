@@ -227,15 +227,17 @@ impl Controller {
     /// The name and value of the first variable that is not finite, if any.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         let l = self.layout;
-        // A NaN or inf anywhere makes the sum non-finite: one vectorisable pass in the common case.
-        let ones = [1.0; 64];
-        if self
-            .state
-            .chunks(64)
-            .map(|c| learning::dot(c, &ones[..c.len()]))
-            .sum::<f64>()
-            .is_finite()
-        {
+        // v·0 is ±0 for every finite v and NaN for NaN or ±inf, so the sum of v·0 is zero exactly
+        // when all are finite (and cannot overflow): one vectorisable pass in the common case.
+        let mut acc = [0.0f64; 4];
+        let chunks = self.state.chunks_exact(4);
+        let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+        for c in chunks {
+            for k in 0..4 {
+                acc[k] += c[k] * 0.0;
+            }
+        }
+        if ((acc[0] + acc[1]) + (acc[2] + acc[3]) + tail) == 0.0 {
             return None;
         }
         let idx = self.state.iter().position(|v| !v.is_finite())?;
