@@ -279,13 +279,31 @@ impl Scenario {
     /// Attaches a robot file's contents: the scenario is read again with the file's body as the
     /// base under its keys (see [`Scenario::robot_file`]) and checked with it; damage events
     /// must name the file's handles. A scenario built in code keeps its controller, seed,
-    /// cycles and events, and takes its body from the file.
+    /// cycles and events, and takes its body from the file. A parsed scenario changed since it
+    /// was parsed is refused (its changes would be lost): attach the robot first.
     pub fn with_robot(
         self,
         spec: crate::sim::robot::spec::RobotSpec,
     ) -> Result<Self, ScenarioError> {
-        let origin = match self.origin {
-            Some(o) => *o,
+        let origin = match self.origin.clone() {
+            Some(o) => {
+                let again = Self::parse_with(&o.text, &o.source_name, &o.overrides, None)?;
+                let unchanged = Self {
+                    robot_spec: again.robot_spec.clone(),
+                    articulated: again.articulated,
+                    ..self.clone()
+                } == again;
+                if !unchanged {
+                    return Err(ScenarioError::Field {
+                        source_name: o.source_name.clone(),
+                        field: "robot_file".into(),
+                        message: "this scenario was changed after it was parsed; attach the \
+                                  robot file first (its body goes under the scenario's keys)"
+                            .into(),
+                    });
+                }
+                *o
+            }
             None => {
                 let mut value =
                     toml::Value::try_from(&self).map_err(|e| ScenarioError::Syntax {

@@ -243,6 +243,14 @@ fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
         (over.swimmer.fin_length_m, over.swimmer.arm_mass_kg),
         (0.25, 0.4)
     );
+    // A scenario changed after parsing is not silently reset by attaching a robot.
+    let mut changed = parse("robot_file = \"swimmer\"\n", &[]).expect("valid");
+    changed.seed = 99;
+    let e = changed
+        .with_robot(swimmer_spec(&long))
+        .expect_err("changed after parsing")
+        .to_string();
+    assert!(e.contains("attach the robot file first"), "{e}");
     // The file's handles reach the planar engine: handle 8 removes arm 4, as the
     // three-armed swimmer's event does.
     let by_handle = parse(
