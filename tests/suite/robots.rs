@@ -355,6 +355,20 @@ fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
     let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
     assert!(moved > 0.5, "swam {moved} m in 20 cycles");
     println!("the swimmer's URDF swam {moved:.2} m in 20 cycles");
+    // A DTD does not stop the extension being read.
+    let with_dtd = urdf.replacen("?>\n", "?>\n<!DOCTYPE robot>\n", 1);
+    assert!(with_dtd.contains("<!DOCTYPE robot>"));
+    let opened = chaoslab::lab::scenario_from_text(
+        &with_dtd,
+        std::path::Path::new("swimmer.urdf"),
+        &[],
+        &none,
+    )
+    .expect("imports with a DTD");
+    assert_eq!(
+        opened.scenario.robot,
+        chaoslab::sim::robot::RobotKind::Swimmer
+    );
     // Without the extension a URDF has no fluid and its fins no range: refused, named.
     let at = urdf.find("  <chaoslab>").expect("extension");
     let bare = format!("{}</robot>\n", &urdf[..at]);

@@ -107,9 +107,18 @@ struct Extension {
 }
 
 fn extension(text: &str) -> Result<Extension, (String, String)> {
-    let doc = roxmltree::Document::parse(text)
-        .map_err(|e| ("robot".to_string(), format!("not well-formed XML: {e}")))?;
     let mut ext = Extension::default();
+    // Only a URDF that has the element is read a second time, so the URDFs urdf-rs accepts
+    // (with a DTD, say) load as before.
+    if !text.contains("<chaoslab") {
+        return Ok(ext);
+    }
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(text, options)
+        .map_err(|e| ("robot".to_string(), format!("not well-formed XML: {e}")))?;
     let Some(el) = doc
         .root_element()
         .children()
