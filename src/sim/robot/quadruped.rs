@@ -635,13 +635,6 @@ impl QuadrupedParams {
             muscle: spec.muscle,
             ..self.clone()
         };
-        // Where the file is these very parameters' shape (its decimals rounding apart), they are
-        // kept bit for bit, so a scenario naming the shipped file runs as before.
-        if super::swimmer::first_difference(spec, &quadruped_spec(self)).is_none() {
-            return Some(self.clone());
-        }
-        super::swimmer::first_difference(spec, &quadruped_spec(&p))
-            .is_none()
-            .then_some(p)
+        super::spec::body_from(spec, self, p, quadruped_spec).ok()
     }
 }

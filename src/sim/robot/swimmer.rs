@@ -991,74 +991,6 @@ pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
     }
 }
 
-/// Compares two robot files field by field (numbers to a relative 1e-9, so a file written with
-/// decimals matches), skipping `name`, `description` and `body_length_m`; the first difference
-/// as (field path, what differs).
-pub(crate) fn first_difference(
-    file: &super::spec::RobotSpec,
-    model: &super::spec::RobotSpec,
-) -> Option<(String, String)> {
-    fn walk(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Option<(String, String)> {
-        use serde_json::Value;
-        match (a, b) {
-            (Value::Number(x), Value::Number(y)) => {
-                let (x, y) = (
-                    x.as_f64().unwrap_or(f64::NAN),
-                    y.as_f64().unwrap_or(f64::NAN),
-                );
-                let ok = (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-12;
-                (!ok).then(|| {
-                    (
-                        path.to_string(),
-                        format!("is {x}, the engine's shape has {y}"),
-                    )
-                })
-            }
-            (Value::Object(x), Value::Object(y)) => {
-                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
-                keys.into_iter().find_map(|k| {
-                    let p = if path.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{path}.{k}")
-                    };
-                    match (x.get(k), y.get(k)) {
-                        (Some(u), Some(v)) => walk(u, v, &p),
-                        (Some(_), None) => Some((p, "is not part of the engine's shape".into())),
-                        (None, Some(_)) => Some((p, "is missing".into())),
-                        (None, None) => None,
-                    }
-                })
-            }
-            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
-                .iter()
-                .zip(y)
-                .enumerate()
-                .find_map(|(i, (u, v))| walk(u, v, &format!("{path}[{}]", i + 1))),
-            (Value::Array(x), Value::Array(y)) => Some((
-                path.to_string(),
-                format!("has {} entries, the engine's shape {}", x.len(), y.len()),
-            )),
-            _ => (a != b).then(|| {
-                (
-                    path.to_string(),
-                    format!("is {a}, the engine's shape has {b}"),
-                )
-            }),
-        }
-    }
-    let value = |s: &super::spec::RobotSpec| {
-        let mut v = serde_json::to_value(s).unwrap_or_default();
-        if let Some(o) = v.as_object_mut() {
-            for k in ["name", "description", "body_length_m"] {
-                o.remove(k);
-            }
-        }
-        v
-    };
-    walk(&value(file), &value(model), "")
-}
-
 impl SwimmerParams {
     /// These parameters with the body of a fluid robot file: sizes, masses, the joint range,
     /// the fin spring, the muscles and the fluid read from `spec`; the engine settings kept.
@@ -1119,14 +1051,7 @@ impl SwimmerParams {
             hydro,
             ..self.clone()
         };
-        // Where the file is these very parameters' shape (its decimals rounding apart), they are
-        // kept bit for bit, so a scenario naming the shipped file runs as before.
-        if first_difference(spec, &swimmer_spec(self)).is_none() {
-            return Ok(self.clone());
-        }
-        match first_difference(spec, &swimmer_spec(&p)) {
-            None => Ok(p),
-            Some((field, what)) => Err((field, format!("{what}: {shape_note}"))),
-        }
+        super::spec::body_from(spec, self, p, swimmer_spec)
+            .map_err(|(field, what)| (field, format!("{what}: {shape_note}")))
     }
 }
