@@ -29,6 +29,7 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     for (x, y) in ra.iter().zip(rb.iter()) {
         tail += x * y;
     }
+    let acc = std::hint::black_box(acc);
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
@@ -58,6 +59,9 @@ pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
                 }
             }
         }
+        // Through memory once per four rows, as in `mat_vec2` (lanes k, k + 1 of one sum share a
+        // register in the loop).
+        let acc = std::hint::black_box(acc);
         for (r, (row, acc)) in rows.iter().zip(acc.iter()).enumerate() {
             let mut tail = 0.0;
             for (x, y) in row[body..].iter().zip(v[body..].iter()) {
@@ -98,6 +102,10 @@ pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut 
                 }
             }
         }
+        // Through memory once per row pair: otherwise the vectoriser pairs the same lane of two
+        // sums (to make the final reduction vertical) and pays shuffles on every load in the loop;
+        // stored as laid out, lanes k and k + 1 of one sum share a register.
+        let (acc_v, acc_w) = std::hint::black_box((acc_v, acc_w));
         for (r, row) in rows.iter().enumerate() {
             let (mut tail_v, mut tail_w) = (0.0, 0.0);
             for ((x, y), z) in row[body..]
