@@ -395,10 +395,17 @@ impl Controller {
                 &mut self.pz_buf
             };
             let wz = learning::dot(w, z);
-            for (a, pz) in out.iter_mut().enumerate() {
-                let own = 2 * (a / 2);
-                let masked = wz - w[own] * z[own] - w[own + 1] * z[own + 1];
-                *pz += h * r[a] * masked;
+            // Both rows of an oscillator's block share its own two variables, so their masked
+            // product is one number per oscillator.
+            for (((pz, r), w), z) in out
+                .chunks_exact_mut(2)
+                .zip(r.chunks_exact(2))
+                .zip(w.chunks_exact(2))
+                .zip(z.chunks_exact(2))
+            {
+                let masked = wz - w[0] * z[0] - w[1] * z[1];
+                pz[0] += h * r[0] * masked;
+                pz[1] += h * r[1] * masked;
             }
         }
     }
