@@ -162,6 +162,7 @@ fn rest_angle(k: usize) -> f64 {
 }
 
 /// Lever arms of arm k: torso centre → shoulder, shoulder → wrist, wrist → fin centre of mass.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Levers {
     shoulder: [f64; 2],
     arm: [f64; 2],
@@ -183,8 +184,35 @@ fn levers(bodies: &PlanarBodies, q: &[f64; N_DOF], k: usize) -> Levers {
     }
 }
 
+/// The lever arms of every arm at the coordinates they were last computed for. A step begins at
+/// the coordinates whose poses the swimmer has just read out, so the step reuses them instead of
+/// evaluating the same 24 sines and cosines again; they are a pure function of the coordinates
+/// and the bodies, both of which key the memo bit for bit, so the results are the same bits.
+#[derive(Debug, Clone, Default)]
+pub struct LeverMemo {
+    key: Option<([u64; N_DOF], PlanarBodies)>,
+    levers: [Levers; N_ARMS],
+}
+
+impl LeverMemo {
+    fn get(&mut self, bodies: &PlanarBodies, q: &[f64; N_DOF]) -> [Levers; N_ARMS] {
+        let bits = q.map(f64::to_bits);
+        if self.key != Some((bits, *bodies)) {
+            self.levers = std::array::from_fn(|k| {
+                if bodies.present[k] {
+                    levers(bodies, q, k)
+                } else {
+                    Levers::default()
+                }
+            });
+            self.key = Some((bits, *bodies));
+        }
+        self.levers
+    }
+}
+
 /// Poses of every body at state `s` (absent arms are left at zero).
-pub fn poses(bodies: &PlanarBodies, s: &PlanarState) -> PlanarPoses {
+pub fn poses(bodies: &PlanarBodies, s: &PlanarState, memo: &mut LeverMemo) -> PlanarPoses {
     let (q, v) = (&s.q, &s.v);
     let centre = [q[0], q[1]];
     let v_centre = [v[0], v[1]];
@@ -198,11 +226,12 @@ pub fn poses(bodies: &PlanarBodies, s: &PlanarState) -> PlanarPoses {
         },
         ..PlanarPoses::default()
     };
+    let all = memo.get(bodies, q);
     for k in 0..N_ARMS {
         if !bodies.present[k] {
             continue;
         }
-        let l = levers(bodies, q, k);
+        let l = &all[k];
         let w_a = w_t + v[theta_index(k)];
         let w_f = w_a + v[phi_index(k)];
         let shoulder = add(centre, l.shoulder);
@@ -279,6 +308,7 @@ pub fn step(
     loads: &PlanarLoads,
     s: &mut PlanarState,
     h_s: f64,
+    memo: &mut LeverMemo,
 ) -> Result<(), SingularMassMatrix> {
     let (q, v) = (&s.q, &s.v);
     let mut m = [[0.0f64; N_DOF]; N_DOF];
@@ -298,6 +328,7 @@ pub fn step(
         inertia_kg_m2: bodies.torso_inertia_kg_m2,
     };
     torso.accumulate(loads.torso, &mut m, &mut f);
+    let all = memo.get(bodies, q);
     for k in 0..N_ARMS {
         let (it, ip) = (theta_index(k), phi_index(k));
         if !bodies.present[k] {
@@ -305,7 +336,7 @@ pub fn step(
             m[ip][ip] = 1.0;
             continue;
         }
-        let l = levers(bodies, q, k);
+        let l = &all[k];
         let w_a = w_t + v[it];
         let w_f = w_a + v[ip];
         let half_arm = scale(l.arm, 0.5);
@@ -402,15 +433,20 @@ fn project_stops(
     if !(0..N_ARMS).any(|k| outside(k, v)) {
         return;
     }
-    // Columns of A⁻¹ for the shoulder coordinates.
+    // Columns of A⁻¹ for the shoulder coordinates, each solved when first needed: column b is
+    // read only once arm b is at its stop (its own diagonal, then its impulse's effect on the
+    // others), so a step with one arm at the stop solves once, not four times. An impulse that is
+    // still zero adds only a signed zero to a rate, which no comparison or later sum can see, so
+    // its term is skipped; the result is the same bits as solving every column first.
     let mut cols = [[0.0f64; N_DOF]; N_ARMS];
-    for (k, c) in cols.iter_mut().enumerate() {
-        if bodies.present[k] {
-            c[theta_index(k)] = 1.0;
-            cholesky_solve(l, c);
+    let mut solved = [false; N_ARMS];
+    let mut column = |b: usize, cols: &mut [[f64; N_DOF]; N_ARMS]| {
+        if !solved[b] {
+            cols[b][theta_index(b)] = 1.0;
+            cholesky_solve(l, &mut cols[b]);
+            solved[b] = true;
         }
-    }
-    let w = |a: usize, b: usize| cols[b][theta_index(a)];
+    };
     let free: [f64; N_ARMS] = std::array::from_fn(|k| v[theta_index(k)]);
     let lo: [f64; N_ARMS] = std::array::from_fn(|k| (-limit - q[theta_index(k)]) / h_s);
     let hi: [f64; N_ARMS] = std::array::from_fn(|k| (limit - q[theta_index(k)]) / h_s);
@@ -421,21 +457,28 @@ fn project_stops(
             if !bodies.present[k] {
                 continue;
             }
-            // The shoulder rate with every impulse but k's own.
+            // The shoulder rate with every impulse but k's own (zero ones skipped, see above).
             let mut u = free[k];
             for j in 0..N_ARMS {
-                if j != k {
-                    u += w(k, j) * lambda[j];
+                if j != k && lambda[j] != 0.0 {
+                    u += cols[j][theta_index(k)] * lambda[j];
                 }
             }
+            let outside = u > hi[k] || u < lo[k];
+            if !outside && lambda[k] == 0.0 {
+                // new = λ = 0: no change, and w(k, k) is not needed.
+                continue;
+            }
+            column(k, &mut cols);
+            let w_kk = cols[k][theta_index(k)];
             let new = if u > hi[k] {
-                (hi[k] - u) / w(k, k)
+                (hi[k] - u) / w_kk
             } else if u < lo[k] {
-                (lo[k] - u) / w(k, k)
+                (lo[k] - u) / w_kk
             } else {
                 0.0
             };
-            change = change.max((new - lambda[k]).abs() * w(k, k));
+            change = change.max((new - lambda[k]).abs() * w_kk);
             lambda[k] = new;
         }
         if change <= 1e-15 {
@@ -472,7 +515,7 @@ mod tests {
     }
 
     fn momentum(b: &PlanarBodies, s: &PlanarState) -> ([f64; 2], f64) {
-        let p = poses(b, s);
+        let p = poses(b, s, &mut LeverMemo::default());
         let mut lin = scale(p.torso.com_velocity_m_s, b.torso_mass_kg);
         let mut ang = b.torso_inertia_kg_m2 * p.torso.yaw_rate_rad_s;
         let com = |f: &PlanarFrame, half: f64| add(f.origin_m, scale(unit(f.yaw_rad), half));
@@ -521,7 +564,15 @@ mod tests {
         let (p0, l0) = momentum(&b, &start);
         let change = |h: f64| {
             let mut s = start;
-            step(&b, &joints, &PlanarLoads::default(), &mut s, h).expect("finite step");
+            step(
+                &b,
+                &joints,
+                &PlanarLoads::default(),
+                &mut s,
+                h,
+                &mut LeverMemo::default(),
+            )
+            .expect("finite step");
             let (p, l) = momentum(&b, &s);
             ((p[0] - p0[0]).hypot(p[1] - p0[1]), (l - l0).abs())
         };
@@ -545,7 +596,15 @@ mod tests {
         loads.arms[0][2] = 1.0;
         loads.torso[2] = -1.0;
         for _ in 0..2000 {
-            step(&b, &joints, &loads, &mut s, 0.0025).expect("finite step");
+            step(
+                &b,
+                &joints,
+                &loads,
+                &mut s,
+                0.0025,
+                &mut LeverMemo::default(),
+            )
+            .expect("finite step");
             assert!(s.q[theta_index(0)] <= 0.25 * std::f64::consts::PI + 1e-12);
         }
         assert!((s.q[theta_index(0)] - 0.25 * std::f64::consts::PI).abs() < 1e-12);
@@ -572,7 +631,15 @@ mod tests {
         let mut crossings = Vec::new();
         let mut prev = s.q[phi_index(0)];
         for n in 0..20_000 {
-            step(&b, &joints, &PlanarLoads::default(), &mut s, h).expect("finite step");
+            step(
+                &b,
+                &joints,
+                &PlanarLoads::default(),
+                &mut s,
+                h,
+                &mut LeverMemo::default(),
+            )
+            .expect("finite step");
             let now = s.q[phi_index(0)];
             if prev > 0.0 && now <= 0.0 {
                 crossings.push(n as f64 * h);

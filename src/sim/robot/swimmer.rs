@@ -16,7 +16,9 @@ use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::planar::{self, PlanarBodies, PlanarFrame, PlanarJoints, PlanarLoads, PlanarState};
+use super::planar::{
+    self, LeverMemo, PlanarBodies, PlanarFrame, PlanarJoints, PlanarLoads, PlanarState,
+};
 use crate::sim::hydro::{self, HydroParams, Strip};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
@@ -208,6 +210,8 @@ pub struct Swimmer {
     /// The reduced-coordinate state (the truth under [`SwimmerEngine::Reduced`]; unused under
     /// rapier).
     planar: PlanarState,
+    /// The reduced engine's lever arms at the last coordinates read (a cache, not state).
+    lever_memo: LeverMemo,
 }
 
 fn yaw(q: Quat) -> f32 {
@@ -288,6 +292,7 @@ impl Swimmer {
             arms: [None, None, None, None],
             fin_fraction: [1.0; N_ARMS],
             planar: PlanarState::default(),
+            lever_memo: LeverMemo::default(),
         };
         for k in 0..N_ARMS {
             s.attach_arm(k);
@@ -328,7 +333,7 @@ impl Swimmer {
         if !self.reduced() {
             return;
         }
-        let poses = planar::poses(&self.planar_bodies(), &self.planar);
+        let poses = planar::poses(&self.planar_bodies(), &self.planar, &mut self.lever_memo);
         let bodies = &mut self.physics.bodies;
         let colliders = &self.physics.colliders;
         let mut write = |h: RigidBodyHandle, f: &PlanarFrame| {
@@ -400,7 +405,16 @@ impl Swimmer {
                     loads.arms[k][2] -= t;
                 }
             }
-            if planar::step(&bodies, &joints, &loads, &mut self.planar, h_s).is_err() {
+            if planar::step(
+                &bodies,
+                &joints,
+                &loads,
+                &mut self.planar,
+                h_s,
+                &mut self.lever_memo,
+            )
+            .is_err()
+            {
                 // A singular mass matrix cannot happen for positive masses; if it does, the
                 // world's finiteness check reports the bodies.
                 self.planar.q = [f64::NAN; planar::N_DOF];
