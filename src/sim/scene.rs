@@ -121,8 +121,17 @@ impl SceneBody {
         shape: Shape,
         centre_local: Vec3,
     ) -> Self {
-        let r = *b.rotation();
-        let t = b.translation() + r * centre_local;
+        Self::from_pose((b.translation(), *b.rotation()), part, shape, centre_local)
+    }
+
+    /// [`Self::from_body`] for a body pose (origin, rotation) held outside rapier.
+    pub fn from_pose(
+        (origin, r): (Vec3, glam::Quat),
+        part: Part,
+        shape: Shape,
+        centre_local: Vec3,
+    ) -> Self {
+        let t = origin + r * centre_local;
         Self {
             part,
             shape,

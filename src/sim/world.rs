@@ -206,16 +206,14 @@ impl World {
                 match &mut self.push {
                     Some(a) if a.part == p.part => a.target_m = target_m,
                     _ => {
-                        let Some(h) = self.body.part_handle(p.part) else {
+                        let Some((translation, rotation)) = self.body.part_pose(p.part) else {
                             return;
                         };
-                        let bodies = &self.body.physics_mut().bodies;
-                        let robot_mass_kg = bodies.iter().map(|(_, b)| b.mass()).sum();
-                        let b = &bodies[h];
+                        let robot_mass_kg = self.body.total_mass_kg();
                         let grab = glam::Vec3::from(p.grab_m);
                         self.push = Some(ActivePush {
                             part: p.part,
-                            local_point_m: b.rotation().inverse() * (grab - b.translation()),
+                            local_point_m: rotation.inverse() * (grab - translation),
                             target_m,
                             point_m: grab,
                             force_n: glam::Vec3::ZERO,
@@ -237,21 +235,21 @@ impl World {
         let Some(mut a) = self.push else {
             return;
         };
-        let Some(h) = self.body.part_handle(a.part) else {
+        let Some((translation, rotation)) = self.body.part_pose(a.part) else {
             self.push = None;
             return;
         };
         let mass_kg = a.robot_mass_kg;
-        let b = &mut self.body.physics_mut().bodies[h];
-        let point = b.translation() + *b.rotation() * a.local_point_m;
+        let point = translation + rotation * a.local_point_m;
         let k = PUSH_STIFFNESS_N_PER_M_PER_KG * mass_kg;
         let c = 2.0 * (k * mass_kg).sqrt();
-        let mut f = k * (a.target_m - point) - c * b.velocity_at_point(point);
+        let velocity = self.body.velocity_at(a.part, point).unwrap_or_default();
+        let mut f = k * (a.target_m - point) - c * velocity;
         let max = PUSH_MAX_N_PER_KG * mass_kg;
         if f.length() > max {
             f = f.normalize() * max;
         }
-        b.add_force_at_point(f, point, true);
+        self.body.add_force_at(a.part, f, point);
         a.point_m = point;
         a.force_n = f;
         self.push = Some(a);

@@ -44,9 +44,7 @@ fn fluid_forces_oppose_a_uniform_drift() {
     use chaoslab::sim::robot::swimmer::{Swimmer, SwimmerParams};
     for vx in [0.3f32, -0.3] {
         let mut s = Swimmer::new(&SwimmerParams::default());
-        for (_, b) in s.physics.bodies.iter_mut() {
-            b.set_linvel(glam::Vec3::new(vx, 0.0, 0.0), true);
-        }
+        s.set_drift_velocity([vx as f64, 0.0]);
         let mut loads = Vec::new();
         s.loads(&[0.0; 4], &mut loads);
         let forces: Vec<_> = loads

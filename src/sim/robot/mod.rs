@@ -187,7 +187,11 @@ pub const BODY_WORD_NAMES: [&str; 13] = [
 /// A body's pose and velocity as 13 words: translation, rotation (x, y, z, w), linear and angular
 /// velocity. The one layout used for digests and blow-up checks.
 pub fn body_words(b: &rapier3d::dynamics::RigidBody) -> [f32; 13] {
-    let (t, r, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+    pose_words(b.translation(), *b.rotation(), b.linvel(), b.angvel())
+}
+
+/// [`body_words`] of a pose and velocities held outside rapier.
+pub fn pose_words(t: glam::Vec3, r: glam::Quat, v: glam::Vec3, w: glam::Vec3) -> [f32; 13] {
     [
         t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
     ]
@@ -195,7 +199,11 @@ pub fn body_words(b: &rapier3d::dynamics::RigidBody) -> [f32; 13] {
 
 /// The first non-finite word of a body: its name and value.
 pub fn first_non_finite_word(b: &rapier3d::dynamics::RigidBody) -> Option<(&'static str, f64)> {
-    let words = body_words(b);
+    first_non_finite_in(&body_words(b))
+}
+
+/// The first non-finite of a body's [`body_words`]: its name and value.
+pub fn first_non_finite_in(words: &[f32; 13]) -> Option<(&'static str, f64)> {
     words
         .iter()
         .position(|x| !x.is_finite())
@@ -709,11 +717,69 @@ impl Body {
             Body::Articulated(a) => a.step_physics(),
         }
     }
-    /// The rapier world holding the bodies (the reduced swimmer's mirror included: loads put on
-    /// its bodies reach the reduced step).
+    /// Pose of `part`'s body (origin, m; rotation), if the robot has it.
+    pub fn part_pose(&self, part: crate::sim::scene::Part) -> Option<(glam::Vec3, glam::Quat)> {
+        if let Body::Swimmer(s) = self {
+            return s.part_pose(part);
+        }
+        let b = self.rapier_body(part)?;
+        Some((b.translation(), *b.rotation()))
+    }
+    /// Velocity (m/s) of world point `point_m` moving with `part`'s body.
+    pub fn velocity_at(
+        &self,
+        part: crate::sim::scene::Part,
+        point_m: glam::Vec3,
+    ) -> Option<glam::Vec3> {
+        if let Body::Swimmer(s) = self {
+            return s.velocity_at(part, point_m);
+        }
+        Some(self.rapier_body(part)?.velocity_at_point(point_m))
+    }
+    /// Adds force `force_n` (N) at world point `point_m` on `part` to the loads of the next
+    /// physics step (after [`Body::control`] has set the step's own loads).
+    pub fn add_force_at(
+        &mut self,
+        part: crate::sim::scene::Part,
+        force_n: glam::Vec3,
+        point_m: glam::Vec3,
+    ) {
+        if let Body::Swimmer(s) = self {
+            s.add_force_at(part, force_n, point_m);
+            return;
+        }
+        let Some(h) = self.part_handle(part) else {
+            return;
+        };
+        if let Some(b) = self.physics_mut().bodies.get_mut(h) {
+            b.add_force_at_point(force_n, point_m, true);
+        }
+    }
+    /// Total mass of the robot's bodies (kg).
+    pub fn total_mass_kg(&mut self) -> f32 {
+        self.physics_mut()
+            .bodies
+            .iter()
+            .map(|(_, b)| b.mass())
+            .sum()
+    }
+    fn rapier_body(&self, part: crate::sim::scene::Part) -> Option<&rapier3d::dynamics::RigidBody> {
+        let h = self.part_handle(part)?;
+        let bodies = match self {
+            Body::Swimmer(s) => &s.physics.bodies,
+            Body::Quadruped(q) => &q.physics.bodies,
+            Body::Articulated(a) => &a.physics.bodies,
+        };
+        bodies.get(h)
+    }
+    /// The rapier world holding the bodies (under the swimmer's reduced engine, written from its
+    /// mirror first; loads for the step go through [`Body::add_force_at`]).
     pub fn physics_mut(&mut self) -> &mut rapier3d::pipeline::PhysicsWorld {
         match self {
-            Body::Swimmer(s) => &mut s.physics,
+            Body::Swimmer(s) => {
+                s.sync_rapier();
+                &mut s.physics
+            }
             Body::Quadruped(q) => &mut q.physics,
             Body::Articulated(a) => &mut a.physics,
         }

@@ -328,15 +328,13 @@ pub fn step(
         inertia_kg_m2: bodies.torso_inertia_kg_m2,
     };
     torso.accumulate(loads.torso, &mut m, &mut f);
-    let all = memo.get(bodies, q);
-    for k in 0..N_ARMS {
+    for (k, l) in memo.get(bodies, q).iter().enumerate() {
         let (it, ip) = (theta_index(k), phi_index(k));
         if !bodies.present[k] {
             m[it][it] = 1.0;
             m[ip][ip] = 1.0;
             continue;
         }
-        let l = &all[k];
         let w_a = w_t + v[it];
         let w_f = w_a + v[ip];
         let half_arm = scale(l.arm, 0.5);

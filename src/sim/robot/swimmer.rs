@@ -198,11 +198,87 @@ struct Arm {
     fin_strips: Vec<Strip>,
 }
 
+/// A body as the swimmer's step reads it: pose, velocities, centre of mass and the loads queued on
+/// it. Under the reduced engine these are the truth between steps (see [`Swimmer::mirror_planar`]);
+/// under rapier they are copied from its body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Kin {
+    pose: Pose,
+    linvel: Vec3,
+    angvel: Vec3,
+    local_com: Vec3,
+    com: Vec3,
+    force: Vec3,
+    torque: Vec3,
+}
+
+impl Kin {
+    const REST: Kin = Kin {
+        pose: Pose::IDENTITY,
+        linvel: Vec3::ZERO,
+        angvel: Vec3::ZERO,
+        local_com: Vec3::ZERO,
+        com: Vec3::ZERO,
+        force: Vec3::ZERO,
+        torque: Vec3::ZERO,
+    };
+
+    fn of(b: &RigidBody) -> Kin {
+        Kin {
+            pose: *b.position(),
+            linvel: b.linvel(),
+            angvel: b.angvel(),
+            local_com: b.local_center_of_mass(),
+            com: b.center_of_mass(),
+            force: b.user_force(),
+            torque: b.user_torque(),
+        }
+    }
+
+    fn translation(&self) -> Vec3 {
+        self.pose.translation
+    }
+
+    fn rotation(&self) -> Quat {
+        self.pose.rotation
+    }
+
+    fn words(&self) -> [f32; 13] {
+        super::pose_words(
+            self.translation(),
+            self.rotation(),
+            self.linvel,
+            self.angvel,
+        )
+    }
+
+    /// rapier's `add_force` and `add_torque` on a dynamic body, in its arithmetic.
+    fn add_load(&mut self, force: Vec3, torque: Vec3) {
+        if force != Vec3::ZERO {
+            self.force += force;
+        }
+        if torque != Vec3::ZERO {
+            self.torque += torque;
+        }
+    }
+}
+
+/// Slots of [`Swimmer::kin`]: the torso, then arm k's arm and fin.
+const TORSO_SLOT: usize = 0;
+const fn arm_slot(k: usize) -> usize {
+    1 + 2 * k
+}
+const fn fin_slot(k: usize) -> usize {
+    2 + 2 * k
+}
+const N_SLOTS: usize = 1 + 2 * N_ARMS;
+
 /// The swimmer: its rapier world, body handles and damage state.
 pub struct Swimmer {
     params: SwimmerParams,
-    /// The rapier world (gravity zero).
-    pub physics: PhysicsWorld,
+    /// The rapier world (gravity zero). Under the reduced engine its bodies hold the poses of the
+    /// last damage or [`crate::sim::robot::Body::physics_mut`] call, not of every step.
+    pub(crate) physics: PhysicsWorld,
     torso: RigidBodyHandle,
     torso_strips: Vec<Strip>,
     arms: [Option<Arm>; N_ARMS],
@@ -211,7 +287,11 @@ pub struct Swimmer {
     /// rapier).
     planar: PlanarState,
     /// The reduced engine's lever arms at the last coordinates read (a cache, not state).
-    lever_memo: LeverMemo,
+    lever_memo: Box<LeverMemo>,
+    /// Under the reduced engine, every body's pose, velocities and loads ([`Kin`]), by slot.
+    mirror: Box<[Kin; N_SLOTS]>,
+    /// Whether `mirror` has moved on since the rapier bodies were last written.
+    rapier_stale: bool,
 }
 
 fn yaw(q: Quat) -> f32 {
@@ -292,7 +372,9 @@ impl Swimmer {
             arms: [None, None, None, None],
             fin_fraction: [1.0; N_ARMS],
             planar: PlanarState::default(),
-            lever_memo: LeverMemo::default(),
+            lever_memo: Box::default(),
+            mirror: Box::new([Kin::REST; N_SLOTS]),
+            rapier_stale: false,
         };
         for k in 0..N_ARMS {
             s.attach_arm(k);
@@ -327,51 +409,138 @@ impl Swimmer {
         }
     }
 
-    /// Writes the reduced state's poses and velocities into the rapier bodies that the rest of
-    /// the lab reads (fluid, scene, digest); `mass_changed` also refreshes their mass properties.
+    /// The reduced state's poses and velocities as f32 body frames, written as rapier's setters
+    /// would write them: [`Kin`] per slot, in f32 as rapier holds them (fluid, scene and digest
+    /// read these). `mass_changed` (construction, damage) writes them into the rapier bodies as
+    /// well, refreshes those bodies' mass properties and reads everything back, so the mirror
+    /// starts from rapier's own values; every step after that updates only the mirror, with
+    /// rapier's arithmetic (`set_position` skips a pose equal to the old one and otherwise moves
+    /// the centre of mass, `pose * local_com`; the velocity setters skip equal values), so the
+    /// bits are those rapier would hold, without rapier's refresh of the world inertia, which
+    /// nothing under this engine reads.
     fn mirror_planar(&mut self, mass_changed: bool) {
         if !self.reduced() {
             return;
         }
         let poses = planar::poses(&self.planar_bodies(), &self.planar, &mut self.lever_memo);
-        let bodies = &mut self.physics.bodies;
-        let colliders = &self.physics.colliders;
-        let mut write = |h: RigidBodyHandle, f: &PlanarFrame| {
-            let b = &mut bodies[h];
+        let frame = |f: &PlanarFrame| {
             let half = 0.5 * f.yaw_rad;
             let rot = Quat::from_xyzw(0.0, 0.0, libm::sin(half) as f32, libm::cos(half) as f32);
             let origin = Vec3::new(f.origin_m[0] as f32, f.origin_m[1] as f32, 0.0);
-            b.set_position(Pose::from_parts(origin, rot), false);
-            if mass_changed {
-                b.recompute_mass_properties_from_colliders(colliders);
-            }
             let v = f.com_velocity_m_s;
-            b.set_linvel(Vec3::new(v[0] as f32, v[1] as f32, 0.0), false);
-            b.set_angvel(Vec3::new(0.0, 0.0, f.yaw_rate_rad_s as f32), false);
+            (
+                Pose::from_parts(origin, rot),
+                Vec3::new(v[0] as f32, v[1] as f32, 0.0),
+                Vec3::new(0.0, 0.0, f.yaw_rate_rad_s as f32),
+            )
         };
-        write(self.torso, &poses.torso);
+        let mut frames = [(TORSO_SLOT, frame(&poses.torso)); N_SLOTS];
+        let mut n = 1;
         for (k, a) in self.arms.iter().enumerate() {
-            let Some(a) = a else { continue };
-            write(a.arm, &poses.arms[k]);
-            write(a.fin, &poses.fins[k]);
+            if a.is_some() {
+                frames[n] = (arm_slot(k), frame(&poses.arms[k]));
+                frames[n + 1] = (fin_slot(k), frame(&poses.fins[k]));
+                n += 2;
+            }
         }
+        if mass_changed {
+            let colliders = &self.physics.colliders;
+            for &(slot, (pose, linvel, angvel)) in &frames[..n] {
+                let Some(h) = self.slot_handle(slot) else {
+                    continue;
+                };
+                let b = &mut self.physics.bodies[h];
+                b.set_position(pose, false);
+                b.recompute_mass_properties_from_colliders(colliders);
+                b.set_linvel(linvel, false);
+                b.set_angvel(angvel, false);
+                // The queued loads are the next `apply_loads`'s to set.
+                let (force, torque) = (self.mirror[slot].force, self.mirror[slot].torque);
+                self.mirror[slot] = Kin {
+                    force,
+                    torque,
+                    ..Kin::of(b)
+                };
+            }
+            self.rapier_stale = false;
+            return;
+        }
+        for &(slot, (pose, linvel, angvel)) in &frames[..n] {
+            let m = &mut self.mirror[slot];
+            if m.pose != pose {
+                m.pose = pose;
+                m.com = pose * m.local_com;
+            }
+            if m.linvel != linvel {
+                m.linvel = linvel;
+            }
+            if m.angvel != angvel {
+                m.angvel = angvel;
+            }
+        }
+        self.rapier_stale = true;
     }
 
-    /// The loads queued on the rapier bodies, per body, as (F_x, F_y, τ_z) at the centre of mass.
+    /// Writes the mirror's poses and velocities into the rapier bodies (under the reduced engine,
+    /// before anything reads or changes those bodies).
+    pub(crate) fn sync_rapier(&mut self) {
+        if !self.rapier_stale {
+            return;
+        }
+        // Through NaN first: each setter skips a value equal to the one it holds, and +0 equals
+        // −0, so a direct write could keep an older zero's sign; rapier then holds the mirror's
+        // bits exactly, as it did when it was written every step.
+        let nan = Vec3::splat(f32::NAN);
+        for slot in 0..N_SLOTS {
+            let Some(h) = self.slot_handle(slot) else {
+                continue;
+            };
+            let m = self.mirror[slot];
+            let b = &mut self.physics.bodies[h];
+            b.set_position(Pose::from_parts(nan, m.pose.rotation), false);
+            b.set_position(m.pose, false);
+            b.set_linvel(nan, false);
+            b.set_linvel(m.linvel, false);
+            b.set_angvel(nan, false);
+            b.set_angvel(m.angvel, false);
+        }
+        self.rapier_stale = false;
+    }
+
+    /// The rapier body in `slot`, if that arm is attached.
+    fn slot_handle(&self, slot: usize) -> Option<RigidBodyHandle> {
+        if slot == TORSO_SLOT {
+            return Some(self.torso);
+        }
+        let a = self.arms.get((slot - 1) / 2)?.as_ref()?;
+        Some(if slot % 2 == 1 { a.arm } else { a.fin })
+    }
+
+    /// The body in `slot` as the step reads it (the mirror under the reduced engine; copied from
+    /// rapier otherwise). A detached arm's slot reads as at rest.
+    fn kin(&self, slot: usize) -> Kin {
+        if self.reduced() {
+            return self.mirror[slot];
+        }
+        self.slot_handle(slot)
+            .map_or(Kin::REST, |h| Kin::of(&self.physics.bodies[h]))
+    }
+
+    /// The loads queued on the mirror's bodies, per body, as (F_x, F_y, τ_z) at the centre of mass.
     fn planar_loads(&self) -> PlanarLoads {
-        let bodies = &self.physics.bodies;
-        let read = |h: RigidBodyHandle| {
-            let (f, t) = (bodies[h].user_force(), bodies[h].user_torque());
-            [f.x as f64, f.y as f64, t.z as f64]
+        let read = |slot: usize| {
+            let m = &self.mirror[slot];
+            [m.force.x as f64, m.force.y as f64, m.torque.z as f64]
         };
         let mut loads = PlanarLoads {
-            torso: read(self.torso),
+            torso: read(TORSO_SLOT),
             ..PlanarLoads::default()
         };
         for (k, a) in self.arms.iter().enumerate() {
-            let Some(a) = a else { continue };
-            loads.arms[k] = read(a.arm);
-            loads.fins[k] = read(a.fin);
+            if a.is_some() {
+                loads.arms[k] = read(arm_slot(k));
+                loads.fins[k] = read(fin_slot(k));
+            }
         }
         loads
     }
@@ -584,6 +753,7 @@ impl Swimmer {
 
     /// Removes arm `k` and its fin (damage), or re-attaches them at joint angle 0 (repair).
     pub fn set_arm_present(&mut self, k: usize, present: bool) {
+        self.sync_rapier();
         match (present, self.arms[k].take()) {
             (false, Some(a)) => {
                 self.physics.remove_body(a.fin);
@@ -603,6 +773,7 @@ impl Swimmer {
 
     /// Sets the fin of arm `k` to `fraction` of its full length (0.1 = the paper's damaged fin).
     pub fn set_fin_fraction(&mut self, k: usize, fraction: f64) {
+        self.sync_rapier();
         self.fin_fraction[k] = fraction;
         let mp = self.fin_mprops(fraction);
         let strips = self.fin_strips(fraction);
@@ -686,27 +857,27 @@ impl Swimmer {
 
     /// Yaw of the torso (rad): the robot's heading.
     pub fn heading_rad(&self) -> f64 {
-        yaw(*self.physics.bodies[self.torso].rotation()) as f64
+        yaw(self.kin(TORSO_SLOT).rotation()) as f64
     }
 
     /// Centre of mass of the whole robot (m) and its velocity (m/s), in the plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
         let p = &self.params;
-        let mut parts = [(self.torso, p.torso_mass_kg, 0.0); 1 + 2 * N_ARMS];
+        let mut parts = [(TORSO_SLOT, p.torso_mass_kg, 0.0); 1 + 2 * N_ARMS];
         let mut n = 1;
         for (k, a) in self.arms.iter().enumerate() {
-            if let Some(a) = a {
+            if a.is_some() {
                 let fl = p.fin_length_m * self.fin_fraction[k];
-                parts[n] = (a.arm, p.arm_mass_kg, 0.5 * p.arm_length_m);
-                parts[n + 1] = (a.fin, p.fin_mass_kg * self.fin_fraction[k], 0.5 * fl);
+                parts[n] = (arm_slot(k), p.arm_mass_kg, 0.5 * p.arm_length_m);
+                parts[n + 1] = (fin_slot(k), p.fin_mass_kg * self.fin_fraction[k], 0.5 * fl);
                 n += 2;
             }
         }
         let (mut m, mut pos, mut vel) = (0.0f64, [0.0f64; 2], [0.0f64; 2]);
-        for &(h, mass, com_x) in &parts[..n] {
-            let b = &self.physics.bodies[h];
-            let c = b.translation() + *b.rotation() * (Vec3::X * com_x as f32);
-            let lv = b.linvel();
+        for &(slot, mass, com_x) in &parts[..n] {
+            let b = self.kin(slot);
+            let c = b.translation() + b.rotation() * (Vec3::X * com_x as f32);
+            let lv = b.linvel;
             m += mass;
             pos[0] += mass * c.x as f64;
             pos[1] += mass * c.y as f64;
@@ -742,75 +913,148 @@ impl Swimmer {
             // (zero by default) is applied here.
             fin_torque[k] = (-p.fin_cubic_nm_per_rad3 * phi * phi * phi) as f32;
         }
+        // Each body's load, by slot, in the order rapier's `add_force`/`add_torque` received
+        // them before the mirror existed.
+        let mut loads = [(Vec3::ZERO, Vec3::ZERO); N_SLOTS];
+        let fluid = |m: &Kin, strips: &[Strip]| {
+            hydro::body_load(
+                strips,
+                m.translation(),
+                m.rotation(),
+                m.com,
+                m.linvel,
+                m.angvel,
+            )
+        };
+        let (f, t) = fluid(&self.kin(TORSO_SLOT), &self.torso_strips);
+        let mut torso_torque = t;
+        for k in 0..N_ARMS {
+            let Some(a) = &self.arms[k] else { continue };
+            let (fa, ta) = fluid(&self.kin(arm_slot(k)), &a.arm_strips);
+            let (ff, tf) = fluid(&self.kin(fin_slot(k)), &a.fin_strips);
+            loads[arm_slot(k)] = (fa, ta + Vec3::Z * (joint_torque[k] - fin_torque[k]));
+            loads[fin_slot(k)] = (ff, tf + Vec3::Z * fin_torque[k]);
+            torso_torque -= Vec3::Z * joint_torque[k];
+        }
+        loads[TORSO_SLOT] = (f, torso_torque);
+        if self.reduced() {
+            for (slot, &(f, t)) in loads.iter().enumerate() {
+                if self.slot_handle(slot).is_some() {
+                    let m = &mut self.mirror[slot];
+                    (m.force, m.torque) = (Vec3::ZERO, Vec3::ZERO);
+                    m.add_load(f, t);
+                }
+            }
+            return;
+        }
         let bodies = &mut self.physics.bodies;
         for (_, b) in bodies.iter_mut() {
             b.reset_forces(false);
             b.reset_torques(false);
         }
-        let torso = self.torso;
-        let fluid = |b: &RigidBody, strips: &[Strip]| {
-            hydro::body_load(
-                strips,
-                b.translation(),
-                *b.rotation(),
-                b.center_of_mass(),
-                b.linvel(),
-                b.angvel(),
-            )
-        };
-        let (f, t) = fluid(&bodies[torso], &self.torso_strips);
-        let mut torso_torque = t;
-        for k in 0..N_ARMS {
-            let Some(a) = &self.arms[k] else { continue };
-            let (fa, ta) = fluid(&bodies[a.arm], &a.arm_strips);
-            let (ff, tf) = fluid(&bodies[a.fin], &a.fin_strips);
-            let arm = &mut bodies[a.arm];
-            arm.add_force(fa, false);
-            arm.add_torque(ta + Vec3::Z * (joint_torque[k] - fin_torque[k]), false);
-            let fin = &mut bodies[a.fin];
-            fin.add_force(ff, false);
-            fin.add_torque(tf + Vec3::Z * fin_torque[k], false);
-            torso_torque -= Vec3::Z * joint_torque[k];
+        for (slot, &(f, t)) in loads.iter().enumerate() {
+            let Some(h) = self.slot_handle(slot) else {
+                continue;
+            };
+            let b = &mut self.physics.bodies[h];
+            b.add_force(f, false);
+            b.add_torque(t, false);
         }
-        let tb = &mut bodies[torso];
-        tb.add_force(f, false);
-        tb.add_torque(torso_torque, false);
+    }
+
+    /// Sets every body moving at the uniform velocity `v_mps` in the plane, none turning (the start
+    /// of the fluid's drag checks).
+    pub fn set_drift_velocity(&mut self, v_mps: [f64; 2]) {
+        if self.reduced() {
+            self.planar.v = [0.0; planar::N_DOF];
+            self.planar.v[0] = v_mps[0];
+            self.planar.v[1] = v_mps[1];
+            self.mirror_planar(false);
+            return;
+        }
+        let v = Vec3::new(v_mps[0] as f32, v_mps[1] as f32, 0.0);
+        for (_, b) in self.physics.bodies.iter_mut() {
+            b.set_linvel(v, true);
+            b.set_angvel(Vec3::ZERO, true);
+        }
+    }
+
+    /// The velocity of world point `point_m` on `part` (m/s), as rapier's `velocity_at_point`.
+    pub fn velocity_at(&self, part: Part, point_m: Vec3) -> Option<Vec3> {
+        let m = self.kin(self.part_slot(part)?);
+        Some(m.linvel + m.angvel.cross(point_m - m.com))
+    }
+
+    /// Pose of `part`'s body: its origin (m) and rotation.
+    pub fn part_pose(&self, part: Part) -> Option<(Vec3, Quat)> {
+        let m = self.kin(self.part_slot(part)?);
+        Some((m.translation(), m.rotation()))
+    }
+
+    /// Adds force `force_n` at world point `point_m` on `part` to the loads the next physics step
+    /// applies (rapier's `add_force_at_point`; after [`Self::apply_loads`]).
+    pub fn add_force_at(&mut self, part: Part, force_n: Vec3, point_m: Vec3) {
+        let Some(slot) = self.part_slot(part) else {
+            return;
+        };
+        if self.reduced() {
+            let m = &mut self.mirror[slot];
+            if force_n != Vec3::ZERO {
+                m.force += force_n;
+                m.torque += (point_m - m.com).cross(force_n);
+            }
+            return;
+        }
+        if let Some(h) = self.slot_handle(slot) {
+            self.physics.bodies[h].add_force_at_point(force_n, point_m, true);
+        }
+    }
+
+    /// The slot of `part`'s body, if it is attached.
+    fn part_slot(&self, part: Part) -> Option<usize> {
+        let slot = match part {
+            Part::Torso => TORSO_SLOT,
+            Part::Limb(k) => arm_slot(k as usize),
+            Part::Tip(k) => fin_slot(k as usize),
+        };
+        (slot < N_SLOTS && self.slot_handle(slot).is_some()).then_some(slot)
     }
 
     /// The loads to draw: the fluid force on every body at its present velocity (from its centre
     /// of mass) and muscle torque `torques_nm[k]` about each shoulder (+z).
     pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
-        let bodies = &self.physics.bodies;
-        let mut fluid = |h: RigidBodyHandle, strips: &[Strip], part: Part| {
-            let b = &bodies[h];
+        let mut fluid = |slot: usize, strips: &[Strip], part: Part| {
+            let b = self.kin(slot);
             let (f, _) = hydro::body_load(
                 strips,
                 b.translation(),
-                *b.rotation(),
-                b.center_of_mass(),
-                b.linvel(),
-                b.angvel(),
+                b.rotation(),
+                b.com,
+                b.linvel,
+                b.angvel,
             );
             out.push(Load {
                 kind: LoadKind::FluidForce,
                 part,
-                origin: b.center_of_mass().to_array(),
+                origin: b.com.to_array(),
                 vector: f.to_array(),
             });
         };
-        fluid(self.torso, &self.torso_strips, Part::Torso);
+        fluid(TORSO_SLOT, &self.torso_strips, Part::Torso);
         for (k, a) in self.arms.iter().enumerate() {
             let Some(a) = a else { continue };
-            fluid(a.arm, &a.arm_strips, Part::Limb(k as u8));
-            fluid(a.fin, &a.fin_strips, Part::Tip(k as u8));
+            fluid(arm_slot(k), &a.arm_strips, Part::Limb(k as u8));
+            fluid(fin_slot(k), &a.fin_strips, Part::Tip(k as u8));
         }
         for (k, a) in self.arms.iter().enumerate() {
-            let Some(a) = a else { continue };
+            if a.is_none() {
+                continue;
+            }
             let t = torques_nm.get(k).copied().unwrap_or(0.0) as f32;
             out.push(Load {
                 kind: LoadKind::JointTorque,
                 part: Part::Limb(k as u8),
-                origin: bodies[a.arm].translation().to_array(),
+                origin: self.kin(arm_slot(k)).translation().to_array(),
                 vector: (Vec3::Z * t).to_array(),
             });
         }
@@ -855,10 +1099,13 @@ impl Swimmer {
     /// Body poses and shapes for a renderer.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
         let p = &self.params;
-        let b = &self.physics.bodies[self.torso];
+        let pose = |slot: usize| {
+            let m = self.kin(slot);
+            (m.translation(), m.rotation())
+        };
         let h = 0.5 * p.torso_size_m as f32;
-        out.push(SceneBody::from_body(
-            b,
+        out.push(SceneBody::from_pose(
+            pose(TORSO_SLOT),
             Part::Torso,
             Shape::Cuboid {
                 half_extents: [h, h, h],
@@ -866,11 +1113,13 @@ impl Swimmer {
             Vec3::ZERO,
         ));
         for k in 0..N_ARMS {
-            let Some(a) = &self.arms[k] else { continue };
+            if self.arms[k].is_none() {
+                continue;
+            }
             let w = 0.5 * p.arm_width_m as f32;
             let l = 0.5 * p.arm_length_m as f32;
-            out.push(SceneBody::from_body(
-                &self.physics.bodies[a.arm],
+            out.push(SceneBody::from_pose(
+                pose(arm_slot(k)),
                 Part::Limb(k as u8),
                 Shape::Cuboid {
                     half_extents: [l, w, w],
@@ -878,8 +1127,8 @@ impl Swimmer {
                 Vec3::X * l,
             ));
             let fl = 0.5 * (p.fin_length_m * self.fin_fraction[k]) as f32;
-            out.push(SceneBody::from_body(
-                &self.physics.bodies[a.fin],
+            out.push(SceneBody::from_pose(
+                pose(fin_slot(k)),
                 Part::Tip(k as u8),
                 Shape::Cuboid {
                     half_extents: [
@@ -895,18 +1144,20 @@ impl Swimmer {
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        let check = |h: RigidBodyHandle, name: &dyn Fn() -> String| {
-            super::first_non_finite_word(&self.physics.bodies[h]).map(|(var, v)| (name(), var, v))
+        let check = |slot: usize, name: &dyn Fn() -> String| {
+            super::first_non_finite_in(&self.kin(slot).words()).map(|(var, v)| (name(), var, v))
         };
-        if let Some(e) = check(self.torso, &|| "torso".to_string()) {
+        if let Some(e) = check(TORSO_SLOT, &|| "torso".to_string()) {
             return Some(e);
         }
         for (k, a) in self.arms.iter().enumerate() {
-            let Some(a) = a else { continue };
-            if let Some(e) = check(a.arm, &|| format!("arm {}", k + 1)) {
+            if a.is_none() {
+                continue;
+            }
+            if let Some(e) = check(arm_slot(k), &|| format!("arm {}", k + 1)) {
                 return Some(e);
             }
-            if let Some(e) = check(a.fin, &|| format!("fin {}", k + 1)) {
+            if let Some(e) = check(fin_slot(k), &|| format!("fin {}", k + 1)) {
                 return Some(e);
             }
         }
@@ -915,10 +1166,12 @@ impl Swimmer {
 
     /// Every body's pose and velocity, in a fixed order (torso, then per arm: arm, fin), as f32s.
     pub fn state_words(&self, out: &mut Vec<f32>) {
-        out.extend_from_slice(&super::body_words(&self.physics.bodies[self.torso]));
-        for a in self.arms.iter().flatten() {
-            out.extend_from_slice(&super::body_words(&self.physics.bodies[a.arm]));
-            out.extend_from_slice(&super::body_words(&self.physics.bodies[a.fin]));
+        out.extend_from_slice(&self.kin(TORSO_SLOT).words());
+        for (k, a) in self.arms.iter().enumerate() {
+            if a.is_some() {
+                out.extend_from_slice(&self.kin(arm_slot(k)).words());
+                out.extend_from_slice(&self.kin(fin_slot(k)).words());
+            }
         }
     }
 }
