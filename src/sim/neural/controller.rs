@@ -478,8 +478,9 @@ impl Controller {
                 self.f_buf[2 * i],
                 self.f_buf[2 * i + 1],
             );
-            out[2 * i] = dx / d.tau_s;
-            out[2 * i + 1] = dy / d.tau_s;
+            // τ·ẋ', τ·ẏ' here; the divisions by τ follow in one pass (below).
+            out[2 * i] = dx;
+            out[2 * i + 1] = dy;
             let sam_out = &mut out[l.sam + SAM_STATE_LEN * i..l.sam + SAM_STATE_LEN * (i + 1)];
             if p.sam {
                 let n_ref = match self.form {
@@ -489,9 +490,18 @@ impl Controller {
                     BvpForm::Quadruped => y[2 * partner],
                 };
                 sam::rhs(sam_y, s, n_ref, h, sam_out);
-                sam_out.iter_mut().for_each(|v| *v /= d.tau_h_s);
             } else {
                 sam_out.iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+        // The divisions by the time constants as contiguous passes, which compile to two-lane
+        // divides: the same quotients, half the divider's time (it dominates this function).
+        for v in &mut out[..nv] {
+            *v /= d.tau_s;
+        }
+        if p.sam {
+            for v in &mut out[l.sam..l.sam + SAM_STATE_LEN * l.n_osc] {
+                *v /= d.tau_h_s;
             }
         }
         // Evaluation and feedback bifurcation.
@@ -511,8 +521,8 @@ impl Controller {
         if p.learning {
             let target = if mu > p.mu_threshold { 1.0 } else { 0.0 };
             learn_out[0] = (target - eta) / d.tau_eta_s;
-            for a in 0..nv {
-                learn_out[1 + a] = dev[a] / d.tau_e_s;
+            for (o, dv) in learn_out[1..1 + nv].iter_mut().zip(dev.iter()) {
+                *o = dv / d.tau_e_s;
             }
             if need_r {
                 // p·dev: made beside p·x above, or alone here.

@@ -13,6 +13,17 @@ pub fn alpha_gain() -> f64 {
     (super::bvp::DELTA * super::bvp::DELTA + super::bvp::EPSILON * super::bvp::EPSILON).sqrt()
 }
 
+/// The four partial sums of one row through memory as two 16-byte halves (`black_box`), the way
+/// the products' loop holds them: otherwise the vectoriser pairs the same lane of two rows to make
+/// the final folds vertical and pays shuffles on every load of the loop, or folds from a load that
+/// straddles two stores, which cannot be forwarded and stalls. The values are unchanged.
+#[inline(always)]
+fn halves(acc: [f64; 4]) -> [f64; 4] {
+    let [a0, a1] = std::hint::black_box([acc[0], acc[1]]);
+    let [a2, a3] = std::hint::black_box([acc[2], acc[3]]);
+    [a0, a1, a2, a3]
+}
+
 /// Dot product with four running partial sums (a fixed order, so still deterministic), which lets
 /// the compiler use SIMD where a single running sum would force strictly sequential adds.
 #[inline]
@@ -29,7 +40,7 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     for (x, y) in ra.iter().zip(rb.iter()) {
         tail += x * y;
     }
-    let acc = std::hint::black_box(acc);
+    let acc = halves(acc);
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
@@ -61,7 +72,7 @@ pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
         }
         // Through memory once per four rows, as in `mat_vec2` (lanes k, k + 1 of one sum share a
         // register in the loop).
-        let acc = std::hint::black_box(acc);
+        let acc = acc.map(halves);
         for (r, (row, acc)) in rows.iter().zip(acc.iter()).enumerate() {
             let mut tail = 0.0;
             for (x, y) in row[body..].iter().zip(v[body..].iter()) {
@@ -105,7 +116,9 @@ pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut 
         // Through memory once per row pair: otherwise the vectoriser pairs the same lane of two
         // sums (to make the final reduction vertical) and pays shuffles on every load in the loop;
         // stored as laid out, lanes k and k + 1 of one sum share a register.
-        let (acc_v, acc_w) = std::hint::black_box((acc_v, acc_w));
+        // Through memory as the loop holds them (see `halves`).
+        let acc_v = acc_v.map(halves);
+        let acc_w = acc_w.map(halves);
         for (r, row) in rows.iter().enumerate() {
             let (mut tail_v, mut tail_w) = (0.0, 0.0);
             for ((x, y), z) in row[body..]

@@ -518,12 +518,14 @@ impl Swimmer {
 
     /// The body in `slot` as the step reads it (the mirror under the reduced engine; copied from
     /// rapier otherwise). A detached arm's slot reads as at rest.
-    fn kin(&self, slot: usize) -> Kin {
+    fn kin(&self, slot: usize) -> std::borrow::Cow<'_, Kin> {
         if self.reduced() {
-            return self.mirror[slot];
+            return std::borrow::Cow::Borrowed(&self.mirror[slot]);
         }
-        self.slot_handle(slot)
-            .map_or(Kin::REST, |h| Kin::of(&self.physics.bodies[h]))
+        std::borrow::Cow::Owned(
+            self.slot_handle(slot)
+                .map_or(Kin::REST, |h| Kin::of(&self.physics.bodies[h])),
+        )
     }
 
     /// The loads queued on the mirror's bodies, per body, as (F_x, F_y, τ_z) at the centre of mass.
