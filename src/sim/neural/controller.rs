@@ -228,16 +228,17 @@ impl Controller {
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         let l = self.layout;
         // v·0 is ±0 for every finite v and NaN for NaN or ±inf, so the sum of v·0 is zero exactly
-        // when all are finite (and cannot overflow): one vectorisable pass in the common case.
-        let mut acc = [0.0f64; 4];
-        let chunks = self.state.chunks_exact(4);
+        // when all are finite (and cannot overflow), in any order: one vectorisable pass in the
+        // common case, with sixteen independent sums so that the adds' latency overlaps.
+        let mut acc = [0.0f64; 16];
+        let chunks = self.state.chunks_exact(16);
         let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
         for c in chunks {
-            for k in 0..4 {
+            for k in 0..16 {
                 acc[k] += c[k] * 0.0;
             }
         }
-        if ((acc[0] + acc[1]) + (acc[2] + acc[3]) + tail) == 0.0 {
+        if acc.iter().sum::<f64>() + tail == 0.0 {
             return None;
         }
         let idx = self.state.iter().position(|v| !v.is_finite())?;

@@ -292,6 +292,9 @@ pub struct Swimmer {
     mirror: Box<[Kin; N_SLOTS]>,
     /// Whether `mirror` has moved on since the rapier bodies were last written.
     rapier_stale: bool,
+    /// Under the reduced engine, [`Swimmer::com`] of the mirror as last written (the step reads
+    /// it twice, before and after the physics).
+    com_cache: ([f64; 2], [f64; 2]),
 }
 
 fn yaw(q: Quat) -> f32 {
@@ -375,6 +378,7 @@ impl Swimmer {
             lever_memo: Box::default(),
             mirror: Box::new([Kin::REST; N_SLOTS]),
             rapier_stale: false,
+            com_cache: ([0.0; 2], [0.0; 2]),
         };
         for k in 0..N_ARMS {
             s.attach_arm(k);
@@ -463,6 +467,7 @@ impl Swimmer {
                 };
             }
             self.rapier_stale = false;
+            self.com_cache = self.mass_weighted_com();
             return;
         }
         for &(slot, (pose, linvel, angvel)) in &frames[..n] {
@@ -479,6 +484,7 @@ impl Swimmer {
             }
         }
         self.rapier_stale = true;
+        self.com_cache = self.mass_weighted_com();
     }
 
     /// Writes the mirror's poses and velocities into the rapier bodies (under the reduced engine,
@@ -864,6 +870,13 @@ impl Swimmer {
 
     /// Centre of mass of the whole robot (m) and its velocity (m/s), in the plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        if self.reduced() {
+            return self.com_cache;
+        }
+        self.mass_weighted_com()
+    }
+
+    fn mass_weighted_com(&self) -> ([f64; 2], [f64; 2]) {
         let p = &self.params;
         let mut parts = [(TORSO_SLOT, p.torso_mass_kg, 0.0); 1 + 2 * N_ARMS];
         let mut n = 1;
@@ -1146,6 +1159,19 @@ impl Swimmer {
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        if self.reduced() {
+            // As the controller's check: the sum of w·0 over every word is zero exactly when all
+            // are finite, in any order; only then is the search below skipped.
+            let all_finite = self
+                .mirror
+                .iter()
+                .map(|m| m.words().iter().map(|w| w * 0.0).sum::<f32>())
+                .sum::<f32>()
+                == 0.0;
+            if all_finite {
+                return None;
+            }
+        }
         let check = |slot: usize, name: &dyn Fn() -> String| {
             super::first_non_finite_in(&self.kin(slot).words()).map(|(var, v)| (name(), var, v))
         };
