@@ -324,10 +324,13 @@ impl Controller {
                         .zip(d2.iter())
                         .zip(d3.iter())
                     {
-                        *pb += ra[0] * x0;
-                        *pb += ra[1] * x1;
-                        *pb += ra[2] * x2;
-                        *pb += ra[3] * x3;
+                        // In a local, so the entry is stored once, not after every add.
+                        let mut e = *pb;
+                        e += ra[0] * x0;
+                        e += ra[1] * x1;
+                        e += ra[2] * x2;
+                        e += ra[3] * x3;
+                        *pb = e;
                     }
                 } else {
                     for (st, weight) in weights.iter().enumerate() {
