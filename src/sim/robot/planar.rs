@@ -496,6 +496,52 @@ fn project_stops(
 mod tests {
     use super::*;
 
+    /// One step with a fresh lever memo (nothing carried over from an earlier step).
+    fn fresh_step(
+        b: &PlanarBodies,
+        joints: &PlanarJoints,
+        loads: &PlanarLoads,
+        s: &mut PlanarState,
+        h: f64,
+    ) {
+        step(b, joints, loads, s, h, &mut LeverMemo::default()).expect("finite step");
+    }
+
+    #[test]
+    fn a_memo_kept_across_steps_and_readouts_gives_the_same_bits_as_a_fresh_one() {
+        let mut b = bodies();
+        let joints = PlanarJoints {
+            fin_stiffness_nm_per_rad: 0.1,
+            fin_damping_nms: 0.045,
+            joint_limit_rad: Some(0.25 * std::f64::consts::PI),
+        };
+        let (mut kept, mut fresh) = (PlanarState::default(), PlanarState::default());
+        let mut memo = LeverMemo::default();
+        let mut at_stop = 0;
+        for n in 0..600 {
+            if n == 300 {
+                // A shortened fin: the memo must not serve the old lever arms.
+                b.fin_length_m[2] *= 0.1;
+                b.fin_mass_kg[2] *= 0.1;
+            }
+            let mut loads = PlanarLoads::default();
+            // Arm 1 pressed onto its stop, the others driven back and forth.
+            loads.arms[0][2] = 1.0;
+            loads.arms[1 + n % 3][2] = if n % 50 < 25 { 2.0 } else { -2.0 };
+            loads.torso[2] = -loads.arms[0][2] - loads.arms[1 + n % 3][2];
+            step(&b, &joints, &loads, &mut kept, 0.0025, &mut memo).expect("finite step");
+            let read = poses(&b, &kept, &mut memo);
+            fresh_step(&b, &joints, &loads, &mut fresh, 0.0025);
+            assert_eq!(read, poses(&b, &fresh, &mut LeverMemo::default()));
+            let bits = |s: &PlanarState| (s.q.map(f64::to_bits), s.v.map(f64::to_bits));
+            assert_eq!(bits(&kept), bits(&fresh), "step {n}");
+            let limit = 0.25 * std::f64::consts::PI;
+            at_stop += usize::from((kept.q[theta_index(0)].abs() - limit).abs() < 1e-9);
+        }
+        // The memo was exercised with the projection active.
+        assert!(at_stop > 100, "arm 1 at its stop for {at_stop} steps");
+    }
+
     fn bodies() -> PlanarBodies {
         let (m_f, l_f, t_f) = (0.375, 0.2, 0.01);
         PlanarBodies {
@@ -562,15 +608,7 @@ mod tests {
         let (p0, l0) = momentum(&b, &start);
         let change = |h: f64| {
             let mut s = start;
-            step(
-                &b,
-                &joints,
-                &PlanarLoads::default(),
-                &mut s,
-                h,
-                &mut LeverMemo::default(),
-            )
-            .expect("finite step");
+            fresh_step(&b, &joints, &PlanarLoads::default(), &mut s, h);
             let (p, l) = momentum(&b, &s);
             ((p[0] - p0[0]).hypot(p[1] - p0[1]), (l - l0).abs())
         };
@@ -594,15 +632,7 @@ mod tests {
         loads.arms[0][2] = 1.0;
         loads.torso[2] = -1.0;
         for _ in 0..2000 {
-            step(
-                &b,
-                &joints,
-                &loads,
-                &mut s,
-                0.0025,
-                &mut LeverMemo::default(),
-            )
-            .expect("finite step");
+            fresh_step(&b, &joints, &loads, &mut s, 0.0025);
             assert!(s.q[theta_index(0)] <= 0.25 * std::f64::consts::PI + 1e-12);
         }
         assert!((s.q[theta_index(0)] - 0.25 * std::f64::consts::PI).abs() < 1e-12);
@@ -629,15 +659,7 @@ mod tests {
         let mut crossings = Vec::new();
         let mut prev = s.q[phi_index(0)];
         for n in 0..20_000 {
-            step(
-                &b,
-                &joints,
-                &PlanarLoads::default(),
-                &mut s,
-                h,
-                &mut LeverMemo::default(),
-            )
-            .expect("finite step");
+            fresh_step(&b, &joints, &PlanarLoads::default(), &mut s, h);
             let now = s.q[phi_index(0)];
             if prev > 0.0 && now <= 0.0 {
                 crossings.push(n as f64 * h);

@@ -1350,3 +1350,49 @@ impl SwimmerParams {
             .map_err(|(field, what)| (field, format!("{what}: {shape_note}")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The mirror holds what rapier would: once written into the rapier bodies, every pose,
+    /// velocity and centre of mass reads back bit for bit, after steps under muscle torques and
+    /// the fluid and after a damage in between.
+    #[test]
+    fn the_reduced_mirror_writes_into_rapier_bit_for_bit() {
+        let mut s = Swimmer::new(&SwimmerParams::default());
+        for n in 0..400 {
+            if n == 200 {
+                s.set_fin_fraction(1, 0.1);
+            }
+            let states = s.arm_states();
+            let t = 0.01 * n as f64;
+            let torques = std::array::from_fn(|k| 0.4 * libm::sin(6.0 * t + k as f64));
+            s.apply_loads(&torques, &states);
+            s.step_physics();
+        }
+        assert!(s.rapier_stale, "the steps wrote only the mirror");
+        let mut words = Vec::new();
+        s.state_words(&mut words);
+        let mirror_coms: Vec<Vec3> = (0..N_SLOTS).map(|slot| s.mirror[slot].com).collect();
+        s.sync_rapier();
+        let mut from_rapier = Vec::new();
+        let handles: Vec<RigidBodyHandle> = (0..N_SLOTS)
+            .filter_map(|slot| s.slot_handle(slot))
+            .collect();
+        for &h in &handles {
+            from_rapier.extend_from_slice(&super::super::body_words(&s.physics.bodies[h]));
+        }
+        let bits = |w: &[f32]| w.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&words), bits(&from_rapier));
+        for (slot, &h) in handles.iter().enumerate() {
+            let c = s.physics.bodies[h].center_of_mass();
+            assert_eq!(
+                c.to_array().map(f32::to_bits),
+                mirror_coms[slot].to_array().map(f32::to_bits)
+            );
+        }
+        // And the robot moved, so the comparison was not of rest poses.
+        assert!(s.com().0[0].hypot(s.com().0[1]) > 1e-4);
+    }
+}
