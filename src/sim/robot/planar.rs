@@ -109,7 +109,10 @@ pub struct PlanarState {
 }
 
 fn unit(angle_rad: f64) -> [f64; 2] {
-    [libm::cos(angle_rad), libm::sin(angle_rad)]
+    // One argument reduction for both: `sincos` runs `sin`'s and `cos`'s own kernels on the same
+    // reduced argument, so the pair is the same bits as the two calls (pinned by a test).
+    let (s, c) = libm::sincos(angle_rad);
+    [c, s]
 }
 
 fn scale(a: [f64; 2], s: f64) -> [f64; 2] {
@@ -495,6 +498,25 @@ fn project_stops(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sincos_is_the_bits_of_sin_and_cos() {
+        // Every range of the kernels: tiny, below π/4, each quadrant after reduction, large, ±.
+        let mut x = 1e-12f64;
+        while x < 1e7 {
+            for v in [
+                x,
+                -x,
+                x * 1.000_000_1,
+                std::f64::consts::FRAC_PI_4 * (x / (x + 1.0)),
+            ] {
+                let (s, c) = libm::sincos(v);
+                assert_eq!(s.to_bits(), libm::sin(v).to_bits(), "sin {v:e}");
+                assert_eq!(c.to_bits(), libm::cos(v).to_bits(), "cos {v:e}");
+            }
+            x *= 1.013;
+        }
+    }
 
     /// One step with a fresh lever memo (nothing carried over from an earlier step).
     fn fresh_step(

@@ -429,7 +429,9 @@ impl Swimmer {
         let poses = planar::poses(&self.planar_bodies(), &self.planar, &mut self.lever_memo);
         let frame = |f: &PlanarFrame| {
             let half = 0.5 * f.yaw_rad;
-            let rot = Quat::from_xyzw(0.0, 0.0, libm::sin(half) as f32, libm::cos(half) as f32);
+            // `sincos`: the bits of `sin` and `cos` with one argument reduction (planar.rs test).
+            let (sin, cos) = libm::sincos(half);
+            let rot = Quat::from_xyzw(0.0, 0.0, sin as f32, cos as f32);
             let origin = Vec3::new(f.origin_m[0] as f32, f.origin_m[1] as f32, 0.0);
             let v = f.com_velocity_m_s;
             (
