@@ -44,17 +44,35 @@ pub struct Strip {
     pub coeff: f32,
 }
 
+/// A body's strips, with whether all of them lie in the plane of motion (checked once here, not
+/// on every load).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Strips {
+    strips: Vec<Strip>,
+    in_plane: bool,
+}
+
+impl Strips {
+    /// Wraps `strips`.
+    pub fn new(strips: Vec<Strip>) -> Self {
+        let in_plane = strips
+            .iter()
+            .all(|s| s.centre.z == 0.0 && s.normal.z == 0.0);
+        Self { strips, in_plane }
+    }
+}
+
+impl std::ops::Deref for Strips {
+    type Target = [Strip];
+    fn deref(&self) -> &[Strip] {
+        &self.strips
+    }
+}
+
 /// The in-plane faces of a box `[x0, x1] × [−hy, hy] × [−hz, hz]` (body frame), cut into strips.
 ///
 /// `faces` selects which faces are wetted: bit 0 = −x, 1 = +x, 2 = −y, 3 = +y.
-pub fn box_strips(
-    x0: f32,
-    x1: f32,
-    hy: f32,
-    hz: f32,
-    faces: u8,
-    params: &HydroParams,
-) -> Vec<Strip> {
+pub fn box_strips(x0: f32, x1: f32, hy: f32, hz: f32, faces: u8, params: &HydroParams) -> Strips {
     let n = params.samples_per_face.max(1);
     let half_rho_cd = (0.5 * params.density_kg_m3 * params.drag_coefficient) as f32;
     let depth = 2.0 * hz;
@@ -89,7 +107,7 @@ pub fn box_strips(
             });
         }
     }
-    strips
+    Strips::new(strips)
 }
 
 /// Total fluid force and torque (about `com_world`) on a body with world pose
@@ -97,7 +115,7 @@ pub fn box_strips(
 /// velocity `angvel`.
 #[inline]
 pub fn body_load(
-    strips: &[Strip],
+    strips: &Strips,
     translation: Vec3,
     rotation: glam::Quat,
     com_world: Vec3,
@@ -112,9 +130,7 @@ pub fn body_load(
         && linvel.z == 0.0
         && angvel.x == 0.0
         && angvel.y == 0.0
-        && strips
-            .iter()
-            .all(|s| s.centre.z == 0.0 && s.normal.z == 0.0);
+        && strips.in_plane;
     if in_plane {
         planar_load(strips, &m, origin, linvel, angvel.z)
     } else {

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::planar::{
     self, LeverMemo, PlanarBodies, PlanarFrame, PlanarJoints, PlanarLoads, PlanarState,
 };
-use crate::sim::hydro::{self, HydroParams, Strip};
+use crate::sim::hydro::{self, HydroParams, Strips};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, Shape};
 
@@ -194,8 +194,8 @@ pub struct ArmState {
 struct Arm {
     arm: RigidBodyHandle,
     fin: RigidBodyHandle,
-    arm_strips: Vec<Strip>,
-    fin_strips: Vec<Strip>,
+    arm_strips: Strips,
+    fin_strips: Strips,
 }
 
 /// A body as the swimmer's step reads it: pose, velocities, centre of mass and the loads queued on
@@ -280,7 +280,7 @@ pub struct Swimmer {
     /// last damage or [`crate::sim::robot::Body::physics_mut`] call, not of every step.
     pub(crate) physics: PhysicsWorld,
     torso: RigidBodyHandle,
-    torso_strips: Vec<Strip>,
+    torso_strips: Strips,
     arms: [Option<Arm>; N_ARMS],
     fin_fraction: [f64; N_ARMS],
     /// The reduced-coordinate state (the truth under [`SwimmerEngine::Reduced`]; unused under
@@ -617,7 +617,7 @@ impl Swimmer {
         &self.params
     }
 
-    fn fin_strips(&self, fraction: f64) -> Vec<Strip> {
+    fn fin_strips(&self, fraction: f64) -> Strips {
         let p = &self.params;
         hydro::box_strips(
             0.0,
@@ -933,7 +933,7 @@ impl Swimmer {
         // Each body's load, by slot, in the order rapier's `add_force`/`add_torque` received
         // them before the mirror existed.
         let mut loads = [(Vec3::ZERO, Vec3::ZERO); N_SLOTS];
-        let fluid = |m: &Kin, strips: &[Strip]| {
+        let fluid = |m: &Kin, strips: &Strips| {
             hydro::body_load(
                 strips,
                 m.translation(),
@@ -1040,7 +1040,7 @@ impl Swimmer {
     /// The loads to draw: the fluid force on every body at its present velocity (from its centre
     /// of mass) and muscle torque `torques_nm[k]` about each shoulder (+z).
     pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
-        let mut fluid = |slot: usize, strips: &[Strip], part: Part| {
+        let mut fluid = |slot: usize, strips: &Strips, part: Part| {
             let b = self.kin(slot);
             let (f, _) = hydro::body_load(
                 strips,
