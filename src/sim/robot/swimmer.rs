@@ -281,7 +281,7 @@ pub struct Swimmer {
     pub(crate) physics: PhysicsWorld,
     torso: RigidBodyHandle,
     torso_strips: Strips,
-    arms: [Option<Arm>; N_ARMS],
+    arms: Box<[Option<Arm>; N_ARMS]>,
     fin_fraction: [f64; N_ARMS],
     /// The reduced-coordinate state (the truth under [`SwimmerEngine::Reduced`]; unused under
     /// rapier).
@@ -372,7 +372,7 @@ impl Swimmer {
             physics,
             torso,
             torso_strips,
-            arms: [None, None, None, None],
+            arms: Box::new([None, None, None, None]),
             fin_fraction: [1.0; N_ARMS],
             planar: PlanarState::default(),
             lever_memo: Box::default(),
