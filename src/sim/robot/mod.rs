@@ -744,44 +744,34 @@ impl Body {
         force_n: glam::Vec3,
         point_m: glam::Vec3,
     ) {
-        if let Body::Swimmer(s) = self {
-            s.add_force_at(part, force_n, point_m);
-            return;
-        }
         let Some(h) = self.part_handle(part) else {
             return;
         };
-        if let Some(b) = self.physics_mut().bodies.get_mut(h) {
+        let bodies = match self {
+            // The reduced engine's loads live in its mirror.
+            Body::Swimmer(s) => return s.add_force_at(part, force_n, point_m),
+            Body::Quadruped(q) => &mut q.physics.bodies,
+            Body::Articulated(a) => &mut a.physics.bodies,
+        };
+        if let Some(b) = bodies.get_mut(h) {
             b.add_force_at_point(force_n, point_m, true);
         }
     }
     /// Total mass of the robot's bodies (kg).
-    pub fn total_mass_kg(&mut self) -> f32 {
-        self.physics_mut()
-            .bodies
-            .iter()
-            .map(|(_, b)| b.mass())
-            .sum()
+    pub fn total_mass_kg(&self) -> f32 {
+        self.rapier_bodies().iter().map(|(_, b)| b.mass()).sum()
     }
     fn rapier_body(&self, part: crate::sim::scene::Part) -> Option<&rapier3d::dynamics::RigidBody> {
-        let h = self.part_handle(part)?;
-        let bodies = match self {
+        self.rapier_bodies().get(self.part_handle(part)?)
+    }
+    /// The rapier bodies as they stand: their masses are always current, but under the swimmer's
+    /// reduced engine their poses are those of the last damage (read
+    /// poses through [`Body::part_pose`]).
+    fn rapier_bodies(&self) -> &rapier3d::dynamics::RigidBodySet {
+        match self {
             Body::Swimmer(s) => &s.physics.bodies,
             Body::Quadruped(q) => &q.physics.bodies,
             Body::Articulated(a) => &a.physics.bodies,
-        };
-        bodies.get(h)
-    }
-    /// The rapier world holding the bodies (under the swimmer's reduced engine, written from its
-    /// mirror first; loads for the step go through [`Body::add_force_at`]).
-    pub fn physics_mut(&mut self) -> &mut rapier3d::pipeline::PhysicsWorld {
-        match self {
-            Body::Swimmer(s) => {
-                s.sync_rapier();
-                &mut s.physics
-            }
-            Body::Quadruped(q) => &mut q.physics,
-            Body::Articulated(a) => &mut a.physics,
         }
     }
     /// The rapier body of `part`, if the robot has it.

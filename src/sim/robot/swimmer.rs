@@ -277,7 +277,7 @@ const N_SLOTS: usize = 1 + 2 * N_ARMS;
 pub struct Swimmer {
     params: SwimmerParams,
     /// The rapier world (gravity zero). Under the reduced engine its bodies hold the poses of the
-    /// last damage or [`crate::sim::robot::Body::physics_mut`] call, not of every step.
+    /// last damage, not of every step.
     pub(crate) physics: PhysicsWorld,
     torso: RigidBodyHandle,
     torso_strips: Strips,
@@ -490,8 +490,8 @@ impl Swimmer {
     }
 
     /// Writes the mirror's poses and velocities into the rapier bodies (under the reduced engine,
-    /// before anything reads or changes those bodies).
-    pub(crate) fn sync_rapier(&mut self) {
+    /// before damage changes those bodies).
+    fn sync_rapier(&mut self) {
         if !self.rapier_stale {
             return;
         }
