@@ -4,6 +4,7 @@
 //! mass and scene shapes, takes one torque per motor unit, and steps its own rapier world.
 
 pub mod articulated;
+pub mod floating;
 pub mod planar;
 pub mod quadruped;
 pub mod spec;

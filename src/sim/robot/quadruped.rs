@@ -69,6 +69,18 @@ pub struct QuadrupedParams {
     pub pgs_iterations: usize,
     /// Warm-start joint impulses from the previous step. [choice]
     pub warmstart_joints: bool,
+    /// Which dynamics move the bodies: rapier's impulse solver (`solver_iterations`,
+    /// `pgs_iterations` and `warmstart_joints` apply), or the exact reduced-coordinate tree
+    /// ([`super::floating`]; `reduced_substeps` and `contact_iterations` apply).
+    pub engine: QuadrupedEngine,
+    /// Sub-steps per control step of the reduced engine. [choice]
+    pub reduced_substeps: usize,
+    /// Gauss–Seidel sweeps at most per sub-step for the reduced engine's contacts and stops (it
+    /// stops earlier once converged). [choice]
+    pub contact_iterations: usize,
+    /// The reduced engine's sweep stops once no contact or stop row's velocity changes by more
+    /// than this (m/s, rad/s). [choice]
+    pub contact_tolerance_m_s: f64,
     /// Muscle constants (Table 2).
     pub muscle: MuscleParams,
 }
@@ -94,9 +106,33 @@ impl Default for QuadrupedParams {
             solver_iterations: 2,
             pgs_iterations: 1,
             warmstart_joints: false,
+            engine: QuadrupedEngine::Rapier,
+            reduced_substeps: 1,
+            contact_iterations: 50,
+            contact_tolerance_m_s: 1e-4,
             muscle: MuscleParams::quadruped(),
         }
     }
+}
+
+/// Which dynamics move the quadruped's bodies ([`QuadrupedParams::engine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QuadrupedEngine {
+    /// rapier's impulse solver with its joints, limits and contacts.
+    Rapier,
+    /// Exact reduced-coordinate dynamics ([`super::floating`]): no hinge error; contacts and
+    /// stops solved on the generalised velocities; the rapier bodies only mirror its poses.
+    Reduced,
+}
+
+/// The reduced engine's model, state and last poses.
+struct Reduced {
+    links: [TreeLink; N_BODIES],
+    settings: TreeSettings,
+    state: TreeState,
+    warm: WarmStart,
+    poses: TreePoses,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -120,9 +156,23 @@ pub struct Quadruped {
     joints: [Joint; N_JOINTS],
     lower_fraction: [f64; N_LEGS],
     muscles_on: [bool; N_JOINTS],
+    /// The reduced engine (None under rapier's).
+    reduced: Option<Box<Reduced>>,
 }
 
+use super::floating::{
+    TreeLink, TreeLoads, TreePoses, TreeSettings, TreeState, WarmStart, N_BODIES,
+};
 use super::robot_groups;
+use glam::{DMat3, DQuat, DVec3};
+
+fn dvec(v: Vec3) -> DVec3 {
+    DVec3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+fn dquat(q: Quat) -> DQuat {
+    DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64).normalize()
+}
 
 impl Quadruped {
     /// Builds the quadruped standing at the origin, all joints at zero.
@@ -241,7 +291,7 @@ impl Quadruped {
             lower_collider[leg] = lc;
         }
         let joints: [Joint; N_JOINTS] = std::array::from_fn(|i| joints[i]);
-        Self {
+        let mut q = Self {
             params: params.clone(),
             physics,
             torso,
@@ -251,6 +301,153 @@ impl Quadruped {
             joints,
             lower_fraction: [1.0; N_LEGS],
             muscles_on: [true; N_JOINTS],
+            reduced: None,
+        };
+        if p.engine == QuadrupedEngine::Reduced {
+            q.reduced = Some(Box::new(q.build_reduced()));
+        }
+        q
+    }
+
+    /// The rapier bodies in the reduced tree's order: torso, then per leg upper and lower.
+    fn tree_handles(&self) -> [RigidBodyHandle; N_BODIES] {
+        std::array::from_fn(|i| match i {
+            0 => self.torso,
+            i if i % 2 == 1 => self.upper[(i - 1) / 2],
+            i => self.lower[(i - 2) / 2],
+        })
+    }
+
+    /// Mass, centre of mass and inertia of tree body `i` as rapier holds them, and its capsule.
+    fn tree_link_body(&self, i: usize, link: &mut TreeLink) {
+        let p = &self.params;
+        let b = &self.physics.bodies[self.tree_handles()[i]];
+        let mp = b.mass_properties().local_mprops;
+        link.mass_kg = mp.mass() as f64;
+        link.com_m = dvec(mp.local_com);
+        let im = mp.reconstruct_inertia_matrix();
+        link.inertia_kg_m2 = DMat3::from_cols(dvec(im.x_axis), dvec(im.y_axis), dvec(im.z_axis));
+        let (len, r) = match i {
+            0 => (
+                (0.5 * p.torso_length_m - p.torso_radius_m).max(0.0),
+                p.torso_radius_m,
+            ),
+            i if i % 2 == 1 => (p.segment_length_m, p.segment_radius_m),
+            i => (
+                p.segment_length_m * self.lower_fraction[(i - 2) / 2],
+                p.segment_radius_m,
+            ),
+        };
+        link.sphere_m = if i == 0 {
+            [DVec3::new(-len, 0.0, 0.0), DVec3::new(len, 0.0, 0.0)]
+        } else {
+            [DVec3::ZERO, DVec3::new(len, 0.0, 0.0)]
+        };
+        link.radius_m = r;
+    }
+
+    /// The reduced engine at the rapier bodies' rest poses: each body's frame on its hinge, the
+    /// hinge axes as the muscles push about them.
+    fn build_reduced(&self) -> Reduced {
+        let p = &self.params;
+        let handles = self.tree_handles();
+        let bodies = &self.physics.bodies;
+        let mut links = [TreeLink {
+            parent: 0,
+            anchor_m: DVec3::ZERO,
+            axis: DVec3::Z,
+            rest: DQuat::IDENTITY,
+            mass_kg: 0.0,
+            com_m: DVec3::ZERO,
+            inertia_kg_m2: DMat3::ZERO,
+            sphere_m: [DVec3::ZERO; 2],
+            radius_m: 0.0,
+        }; N_BODIES];
+        for (i, link) in links.iter_mut().enumerate() {
+            if i > 0 {
+                let parent = if i % 2 == 1 { 0 } else { i - 1 };
+                let (bp, bc) = (&bodies[handles[parent]], &bodies[handles[i]]);
+                let rp = dquat(*bp.rotation());
+                link.parent = parent;
+                link.anchor_m = rp.inverse() * (dvec(bc.translation()) - dvec(bp.translation()));
+                link.rest = (rp.inverse() * dquat(*bc.rotation())).normalize();
+                link.axis = dvec(self.joints[i - 1].axis_parent);
+            }
+            self.tree_link_body(i, link);
+        }
+        let hard = p.joint_limit_mode == crate::sim::robot::swimmer::JointLimitMode::Hard;
+        let settings = TreeSettings {
+            gravity_m_s2: p.gravity_m_s2,
+            friction: p.friction,
+            limit_rad: std::array::from_fn(|j| match (hard, j % 2) {
+                (false, _) => f64::INFINITY,
+                (true, 0) => p.hip_limit_rad,
+                (true, _) => p.knee_limit_rad,
+            }),
+            substeps: p.reduced_substeps.max(1),
+            contact_iterations: p.contact_iterations.max(1),
+            contact_tolerance_m_s: p.contact_tolerance_m_s,
+        };
+        let torso = &bodies[self.torso];
+        let state = TreeState {
+            base_m: dvec(torso.translation()),
+            base_rot: dquat(*torso.rotation()),
+            base_vel_m_s: DVec3::ZERO,
+            base_angvel_rad_s: DVec3::ZERO,
+            theta_rad: [0.0; N_JOINTS],
+            theta_dot_rad_s: [0.0; N_JOINTS],
+        };
+        let poses = super::floating::poses(&links, &state);
+        Reduced {
+            links,
+            settings,
+            state,
+            warm: WarmStart::default(),
+            poses,
+        }
+    }
+
+    /// One control step of the reduced engine: the rapier bodies' user loads held over
+    /// `reduced_substeps` sub-steps, then every pose and velocity mirrored into rapier.
+    fn step_reduced(&mut self) {
+        let handles = self.tree_handles();
+        let Some(r) = self.reduced.as_deref_mut() else {
+            return;
+        };
+        let mut loads = TreeLoads::default();
+        for (i, h) in handles.iter().enumerate() {
+            let b = &self.physics.bodies[*h];
+            loads.force_n[i] = dvec(b.user_force());
+            loads.torque_nm[i] = dvec(b.user_torque());
+        }
+        let n = r.settings.substeps.max(1);
+        let h_s = crate::sim::DT_S / n as f64;
+        for _ in 0..n {
+            if super::floating::substep(
+                &r.links,
+                &r.settings,
+                &loads,
+                &mut r.state,
+                &mut r.warm,
+                h_s,
+            )
+            .is_err()
+            {
+                // Positive masses cannot give a singular matrix; if it happens, the world's
+                // finiteness check reports the bodies.
+                r.state.base_m = DVec3::NAN;
+                break;
+            }
+        }
+        r.poses = super::floating::poses(&r.links, &r.state);
+        let f = |v: DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
+        for (i, h) in handles.iter().enumerate() {
+            let q = r.poses.rot[i];
+            let rot = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
+            let b = &mut self.physics.bodies[*h];
+            b.set_position(Pose::from_parts(f(r.poses.origin_m[i]), rot), false);
+            b.set_linvel(f(r.poses.com_vel_m_s[i]), false);
+            b.set_angvel(f(r.poses.angvel_rad_s[i]), false);
         }
     }
 
@@ -280,6 +477,9 @@ impl Quadruped {
     /// Angle (rad) and rate (rad/s) of joint `j` (0-based unit order), positive as the muscle
     /// torque is positive.
     pub fn joint(&self, j: usize) -> (f64, f64) {
+        if let Some(r) = &self.reduced {
+            return (r.state.theta_rad[j], r.state.theta_dot_rad_s[j]);
+        }
         let jt = &self.joints[j];
         let b1 = &self.physics.bodies[jt.parent];
         let b2 = &self.physics.bodies[jt.child];
@@ -343,6 +543,20 @@ impl Quadruped {
             self.physics
                 .colliders
                 .insert_with_parent(b, self.lower[leg], &mut self.physics.bodies);
+        if self.reduced.is_some() {
+            // rapier would recompute the body's mass at its next step, which this engine skips.
+            let body = &mut self.physics.bodies[self.lower[leg]];
+            body.recompute_mass_properties_from_colliders(&self.physics.colliders);
+            let i = 2 + 2 * leg;
+            let mut link = self.reduced.as_ref().map(|r| r.links[i]);
+            if let Some(link) = link.as_mut() {
+                self.tree_link_body(i, link);
+            }
+            if let (Some(r), Some(link)) = (self.reduced.as_deref_mut(), link) {
+                r.links[i] = link;
+                r.poses = super::floating::poses(&r.links, &r.state);
+            }
+        }
     }
 
     /// Applies muscle torque `torques_nm[j]` about each joint axis, equal and opposite on its two
@@ -406,9 +620,13 @@ impl Quadruped {
         }
     }
 
-    /// Advances the rapier world one step.
+    /// Advances the bodies one step (rapier's world, or the reduced engine).
     pub fn step_physics(&mut self) {
-        self.physics.step();
+        if self.reduced.is_some() {
+            self.step_reduced();
+        } else {
+            self.physics.step();
+        }
     }
 
     fn parts(&self) -> impl Iterator<Item = RigidBodyHandle> + Clone + '_ {
@@ -418,6 +636,15 @@ impl Quadruped {
 
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        if let Some(r) = &self.reduced {
+            let (mut m, mut c, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
+            for (i, l) in r.links.iter().enumerate() {
+                m += l.mass_kg;
+                c += r.poses.com_m[i] * l.mass_kg;
+                v += r.poses.com_vel_m_s[i] * l.mass_kg;
+            }
+            return ([c.x / m, c.y / m], [v.x / m, v.y / m]);
+        }
         super::horizontal_com(&self.physics.bodies, self.parts())
     }
 
