@@ -193,3 +193,116 @@ fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
         "{e}"
     );
 }
+
+/// A chaotic closed-loop world on the reduced engine (`quadruped.engine = "reduced"`).
+fn reduced_world(seed: u64, extra: &[&str]) -> chaoslab::World {
+    let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let mut sets = vec![
+        format!("seed={seed}"),
+        "controller.search=false".to_string(),
+        "controller.mu_fixed=0.32".to_string(),
+        "quadruped.engine=\"reduced\"".to_string(),
+    ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
+    chaoslab::World::new(&s)
+}
+
+/// The reduced engine's hinges are exact and its stops hard: under maximal chaos the joints stay
+/// within their ranges to 0.01 rad (rapier's two sub-steps: 0.03), the robot stays up, and the
+/// rapier bodies it mirrors into read back its own joint angles and centre of mass.
+#[test]
+fn reduced_engine_holds_the_ranges_and_mirrors_into_rapier() {
+    let mut w = reduced_world(3, &[]);
+    let p = QuadrupedParams::default();
+    let (mut hip, mut knee) = (0.0f64, 0.0f64);
+    while w.cycle() < 60.0 {
+        w.step().expect("finite");
+        for j in 0..N_JOINTS {
+            let th = w.body().joint(j).0.abs();
+            if j % 2 == 0 {
+                hip = hip.max(th);
+            } else {
+                knee = knee.max(th);
+            }
+        }
+    }
+    eprintln!("reduced: max |hip| {hip:.4} rad, max |knee| {knee:.4} rad");
+    assert!(hip < p.hip_limit_rad + 0.01, "hip {hip}");
+    assert!(knee < p.knee_limit_rad + 0.01, "knee {knee}");
+    assert!(hip > 0.5 * p.hip_limit_rad, "the hips should swing: {hip}");
+    let q = w.body().as_quadruped().expect("quadruped");
+    assert!(q.uprightness() > 0.8);
+    for j in 0..N_JOINTS {
+        // rapier's knee angle has the opposite sign convention; the mirror is f32.
+        let (ours, theirs) = (q.joint(j).0, q.rapier_angle(j));
+        assert!(
+            (ours.abs() - theirs.abs()).abs() < 1e-5,
+            "joint {j}: ours {ours}, rapier's {theirs}"
+        );
+    }
+    let (c, v) = q.com();
+    let (cr, vr) = chaoslab::sim::robot::horizontal_com(&q.physics.bodies, {
+        use chaoslab::sim::scene::Part;
+        let parts: Vec<_> = std::iter::once(Part::Torso)
+            .chain((0..4u8).flat_map(|l| [Part::Limb(l), Part::Tip(l)]))
+            .filter_map(|p| q.part_handle(p))
+            .collect();
+        parts.into_iter()
+    });
+    for k in 0..2 {
+        assert!((c[k] - cr[k]).abs() < 1e-5, "com {c:?} vs rapier's {cr:?}");
+        assert!((v[k] - vr[k]).abs() < 1e-5, "com velocity {v:?} vs rapier's {vr:?}");
+    }
+}
+
+/// Same seed, same trajectory on the reduced engine; a different seed, a different one.
+#[test]
+fn reduced_engine_is_deterministic() {
+    let digest = |seed| {
+        let mut w = reduced_world(seed, &[]);
+        for _ in 0..3000 {
+            w.step().expect("finite");
+        }
+        let mut words = Vec::new();
+        w.body().state_words(&mut words);
+        words.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(digest(5), digest(5));
+    assert_ne!(digest(5), digest(6));
+}
+
+/// Under the reduced engine lower legs shortened to half are shorter in the dynamics too: with the
+/// muscles relaxed and both left lower legs short the robot settles tilted to the left (one short
+/// leg alone leaves a level tripod), the intact one level.
+#[test]
+fn reduced_engine_short_leg_tilts_the_body() {
+    let settle = |damaged: bool| {
+        let mut p = QuadrupedParams::default();
+        p.engine = chaoslab::sim::robot::quadruped::QuadrupedEngine::Reduced;
+        let mut q = Quadruped::new(&p);
+        if damaged {
+            q.set_lower_fraction(0, 0.5);
+            q.set_lower_fraction(2, 0.5);
+        }
+        let muscle = MuscleParams::quadruped();
+        for _ in 0..4000 {
+            let torques = std::array::from_fn(|j| {
+                let (th, thd) = q.joint(j);
+                muscle.torque(0.0, 0.0, th, thd).torque_nm
+            });
+            q.apply_loads(&torques);
+            q.step_physics();
+        }
+        let (_, v) = q.com();
+        assert!(v[0].hypot(v[1]) < 1e-3, "at rest: {v:?}");
+        let mut w = Vec::new();
+        q.state_words(&mut w);
+        (q.uprightness(), w[2] as f64)
+    };
+    let (up_intact, z_intact) = settle(false);
+    let (up_short, z_short) = settle(true);
+    eprintln!("intact: up {up_intact:.4}, z {z_intact:.4}; short left legs: up {up_short:.4}, z {z_short:.4}");
+    assert!(up_intact > 0.999 && (z_intact - 0.35).abs() < 0.01, "{up_intact} {z_intact}");
+    assert!(up_short < 0.995 && z_short < z_intact - 0.02, "{up_short} {z_short}");
+}
