@@ -252,7 +252,10 @@ fn reduced_engine_holds_the_ranges_and_mirrors_into_rapier() {
     });
     for k in 0..2 {
         assert!((c[k] - cr[k]).abs() < 1e-5, "com {c:?} vs rapier's {cr:?}");
-        assert!((v[k] - vr[k]).abs() < 1e-5, "com velocity {v:?} vs rapier's {vr:?}");
+        assert!(
+            (v[k] - vr[k]).abs() < 1e-5,
+            "com velocity {v:?} vs rapier's {vr:?}"
+        );
     }
 }
 
@@ -303,6 +306,12 @@ fn reduced_engine_short_leg_tilts_the_body() {
     let (up_intact, z_intact) = settle(false);
     let (up_short, z_short) = settle(true);
     eprintln!("intact: up {up_intact:.4}, z {z_intact:.4}; short left legs: up {up_short:.4}, z {z_short:.4}");
-    assert!(up_intact > 0.999 && (z_intact - 0.35).abs() < 0.01, "{up_intact} {z_intact}");
-    assert!(up_short < 0.995 && z_short < z_intact - 0.02, "{up_short} {z_short}");
+    assert!(
+        up_intact > 0.999 && (z_intact - 0.35).abs() < 0.01,
+        "{up_intact} {z_intact}"
+    );
+    assert!(
+        up_short < 0.995 && z_short < z_intact - 0.02,
+        "{up_short} {z_short}"
+    );
 }

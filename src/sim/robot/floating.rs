@@ -136,11 +136,23 @@ pub struct TreePoses {
 }
 
 /// Impulses of the last sub-step, the next one's starting guess: per contact sphere (normal,
-/// tangent x, tangent y) and per hinge stop (upper, lower).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// tangent x, tangent y) and per hinge stop (upper, lower); and the rows' storage, kept between
+/// sub-steps so that a step does not clear it.
+#[derive(Debug, Clone, PartialEq)]
 pub struct WarmStart {
     contact: [[f64; 3]; N_SPHERES],
     limit: [[f64; 2]; N_HINGES],
+    rows: [Row; MAX_ROWS],
+}
+
+impl Default for WarmStart {
+    fn default() -> Self {
+        Self {
+            contact: [[0.0; 3]; N_SPHERES],
+            limit: [[0.0; 2]; N_HINGES],
+            rows: [Row::ZERO; MAX_ROWS],
+        }
+    }
 }
 
 /// Why a step could not be taken (a mass matrix that is not positive definite: a body without
@@ -244,6 +256,10 @@ fn dynamics(
     let mut alpha = [DVec3::ZERO; N_BODIES];
     let mut acc_o = [DVec3::ZERO; N_BODIES];
     let e = [DVec3::X, DVec3::Y, DVec3::Z];
+    // Each body's Jacobian columns at its centre of mass: (index, linear, angular), and the
+    // inertia times the angular parts; only the first 6 + (hinges above it) are used.
+    let mut cols = [(0usize, DVec3::ZERO, DVec3::ZERO); N_DOF];
+    let mut i_jw = [DVec3::ZERO; N_DOF];
     for i in 0..N_BODIES {
         let l = &links[i];
         if i > 0 {
@@ -262,8 +278,6 @@ fn dynamics(
         let force = (g - acc_c) * l.mass_kg + loads.force_n[i];
         let torque = loads.torque_nm[i] - inertia * alpha[i] - w.cross(iw);
         add_wrench(links, p, i, p.com_m[i], force, torque, &mut f);
-        // This body's Jacobian columns at its centre of mass: (index, linear, angular).
-        let mut cols = [(0usize, DVec3::ZERO, DVec3::ZERO); N_DOF];
         let r0 = p.com_m[i] - p.origin_m[0];
         for k in 0..3 {
             cols[k] = (k, e[k], DVec3::ZERO);
@@ -276,7 +290,6 @@ fn dynamics(
             cols[6 + slot] = (6 + b - 1, a.cross(p.com_m[i] - p.origin_m[b]), a);
         }
         let nc = 6 + n;
-        let mut i_jw = [DVec3::ZERO; N_DOF];
         for (k, col) in cols[..nc].iter().enumerate() {
             i_jw[k] = inertia * col.2;
         }
@@ -340,14 +353,6 @@ pub(crate) fn cholesky_solve<const N: usize>(l: &[[f64; N]; N], b: &mut [f64; N]
     }
 }
 
-fn dot(a: &[f64; N_DOF], b: &[f64; N_DOF]) -> f64 {
-    let mut s = 0.0;
-    for k in 0..N_DOF {
-        s += a[k] * b[k];
-    }
-    s
-}
-
 fn axpy(y: &mut [f64; N_DOF], a: f64, x: &[f64; N_DOF]) {
     for k in 0..N_DOF {
         y[k] += a * x[k];
@@ -355,7 +360,7 @@ fn axpy(y: &mut [f64; N_DOF], a: f64, x: &[f64; N_DOF]) {
 }
 
 /// One constraint row: its Jacobian, M⁻¹Jᵀ, 1 / (J M⁻¹ Jᵀ) and the bound on J u.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Row {
     j: [f64; N_DOF],
     w: [f64; N_DOF],
@@ -373,8 +378,16 @@ impl Row {
     fn finish(&mut self, l: &[[f64; N_DOF]; N_DOF]) {
         self.w = self.j;
         cholesky_solve(l, &mut self.w);
-        let a = dot(&self.j, &self.w);
+        let a = self.times(&self.w);
         self.inv_a = if a > 0.0 { 1.0 / a } else { 0.0 };
+    }
+    /// J·x.
+    fn times(&self, x: &[f64; N_DOF]) -> f64 {
+        let mut s = 0.0;
+        for k in 0..N_DOF {
+            s += self.j[k] * x[k];
+        }
+        s
     }
 }
 
@@ -400,17 +413,18 @@ pub struct SolveReport {
     pub normal_impulse_n_s: f64,
 }
 
-/// Advances `s` by one sub-step of `h_s` under `loads`.
+/// Advances `s` by one sub-step of `h_s` under `loads`; `p` must be [`poses`] of `s` on entry
+/// and is those of the new `s` on return.
 pub fn substep(
     links: &[TreeLink; N_BODIES],
     settings: &TreeSettings,
     loads: &TreeLoads,
     s: &mut TreeState,
+    p: &mut TreePoses,
     warm: &mut WarmStart,
     h_s: f64,
 ) -> Result<SolveReport, SingularMassMatrix> {
-    let p = poses(links, s);
-    let (mut m, f) = dynamics(links, settings, &p, s, loads);
+    let (mut m, f) = dynamics(links, settings, p, s, loads);
     if !cholesky_factor(&mut m) {
         return Err(SingularMassMatrix);
     }
@@ -426,7 +440,7 @@ pub fn substep(
     }
 
     // Contact rows: (sphere key, first row) and stop rows: (hinge, row, sign).
-    let mut rows = [Row::ZERO; MAX_ROWS];
+    let rows = &mut warm.rows;
     let mut contacts = [(0usize, 0usize); N_SPHERES];
     let mut limits = [(0usize, 0usize, 0usize); 2 * N_HINGES];
     let (mut nr, mut nc, mut nl) = (0usize, 0usize, 0usize);
@@ -442,7 +456,7 @@ pub fn substep(
             for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
                 let r = &mut rows[nr + d];
                 r.j = [0.0; N_DOF];
-                add_wrench(links, &p, i, x, dir, DVec3::ZERO, &mut r.j);
+                add_wrench(links, p, i, x, dir, DVec3::ZERO, &mut r.j);
                 r.finish(&m);
                 r.bound = 0.0;
             }
@@ -476,7 +490,7 @@ pub fn substep(
 
     let mu = settings.friction;
     let (lambda, sweeps) = gauss_seidel(
-        &rows[..nr],
+        &warm.rows[..nr],
         &contacts[..nc],
         &limits[..nl],
         warm,
@@ -484,16 +498,16 @@ pub fn substep(
         mu,
         settings,
     );
-    let mut next = WarmStart::default();
+    warm.contact = [[0.0; 3]; N_SPHERES];
+    warm.limit = [[0.0; 2]; N_HINGES];
     let mut normal = 0.0;
     for &(key, r0) in &contacts[..nc] {
-        next.contact[key] = [lambda[r0], lambda[r0 + 1], lambda[r0 + 2]];
+        warm.contact[key] = [lambda[r0], lambda[r0 + 1], lambda[r0 + 2]];
         normal += lambda[r0];
     }
     for &(j, r, side) in &limits[..nl] {
-        next.limit[j][side] = lambda[r];
+        warm.limit[j][side] = lambda[r];
     }
-    *warm = next;
 
     // Positions from the new velocities.
     s.base_vel_m_s = DVec3::new(u[0], u[1], u[2]);
@@ -510,6 +524,7 @@ pub fn substep(
         s.theta_dot_rad_s[j] = u[6 + j];
         s.theta_rad[j] += h_s * u[6 + j];
     }
+    *p = poses(links, s);
     Ok(SolveReport {
         contacts: nc,
         limits: nl,
@@ -551,7 +566,7 @@ fn gauss_seidel(
         let mut change = 0.0f64;
         for &(_, r0) in &contacts[..nc] {
             let rn = &rows[r0];
-            let vn = dot(&rn.j, u);
+            let vn = rn.times(u);
             let new = (lambda[r0] - (vn - rn.bound) * rn.inv_a).max(0.0);
             let dl = new - lambda[r0];
             if dl != 0.0 {
@@ -560,8 +575,8 @@ fn gauss_seidel(
                 lambda[r0] = new;
             }
             let (r1, r2) = (&rows[r0 + 1], &rows[r0 + 2]);
-            let mut t1 = lambda[r0 + 1] - dot(&r1.j, u) * r1.inv_a;
-            let mut t2 = lambda[r0 + 2] - dot(&r2.j, u) * r2.inv_a;
+            let mut t1 = lambda[r0 + 1] - r1.times(u) * r1.inv_a;
+            let mut t2 = lambda[r0 + 2] - r2.times(u) * r2.inv_a;
             let cap = mu * lambda[r0];
             let norm2 = t1 * t1 + t2 * t2;
             if norm2 > cap * cap {
@@ -583,7 +598,7 @@ fn gauss_seidel(
         }
         for &(_, r, _) in &limits[..nl] {
             let row = &rows[r];
-            let v = dot(&row.j, u);
+            let v = row.times(u);
             let new = (lambda[r] - (v - row.bound) * row.inv_a).max(0.0);
             let dl = new - lambda[r];
             if dl != 0.0 {
@@ -759,9 +774,19 @@ mod tests {
             let p0 = poses(&l, &s);
             let (e0, (p_lin0, l0)) = (kinetic_energy_j(&l, &p0), momenta(&l, &p0));
             let mut warm = WarmStart::default();
+            let mut pose = poses(&l, &s);
             let n = (0.2 / h) as usize;
             for _ in 0..n {
-                substep(&l, &set, &TreeLoads::default(), &mut s, &mut warm, h).unwrap();
+                substep(
+                    &l,
+                    &set,
+                    &TreeLoads::default(),
+                    &mut s,
+                    &mut pose,
+                    &mut warm,
+                    h,
+                )
+                .unwrap();
             }
             let p1 = poses(&l, &s);
             let (e1, (p_lin1, l1)) = (kinetic_energy_j(&l, &p1), momenta(&l, &p1));
@@ -797,6 +822,7 @@ mod tests {
         let mut s = standing();
         s.base_m.z = 10.0;
         let mut warm = WarmStart::default();
+        let mut pose = poses(&l, &s);
         let h = 1e-3;
         for _ in 0..500 {
             substep(
@@ -804,6 +830,7 @@ mod tests {
                 &settings(9.81),
                 &TreeLoads::default(),
                 &mut s,
+                &mut pose,
                 &mut warm,
                 h,
             )
@@ -825,6 +852,7 @@ mod tests {
         let l = links();
         let mut s = standing();
         let mut warm = WarmStart::default();
+        let mut pose = poses(&l, &s);
         let h = 2.5e-3;
         let mut last = SolveReport::default();
         for _ in 0..400 {
@@ -833,6 +861,7 @@ mod tests {
                 &settings(9.81),
                 &TreeLoads::default(),
                 &mut s,
+                &mut pose,
                 &mut warm,
                 h,
             )
@@ -855,6 +884,7 @@ mod tests {
         let l = links();
         let mut s = standing();
         let mut warm = WarmStart::default();
+        let mut pose = poses(&l, &s);
         let h = 2.5e-4;
         s.base_vel_m_s = DVec3::new(1.0, 0.0, 0.0);
         for k in 0..N_HINGES {
@@ -864,7 +894,16 @@ mod tests {
         let mut set = settings(9.81);
         set.limit_rad = [1e-3; N_HINGES];
         for _ in 0..4000 {
-            substep(&l, &set, &TreeLoads::default(), &mut s, &mut warm, h).unwrap();
+            substep(
+                &l,
+                &set,
+                &TreeLoads::default(),
+                &mut s,
+                &mut pose,
+                &mut warm,
+                h,
+            )
+            .unwrap();
         }
         let expect = 1.0 / (2.0 * 9.81);
         assert!(s.base_vel_m_s.length() < 1e-3, "{:?}", s.base_vel_m_s);
@@ -883,13 +922,14 @@ mod tests {
         set.limit_rad = [0.3; N_HINGES];
         let mut s = standing();
         let mut warm = WarmStart::default();
+        let mut pose = poses(&l, &s);
         let mut loads = TreeLoads::default();
         // 20 Nm on hip 1 (body 1 about the torso's z), reacted on the torso.
         loads.torque_nm[1] = DVec3::Z * 20.0;
         loads.torque_nm[0] = -DVec3::Z * 20.0;
         let mut worst = 0.0f64;
         for _ in 0..2000 {
-            substep(&l, &set, &loads, &mut s, &mut warm, 2.5e-3).unwrap();
+            substep(&l, &set, &loads, &mut s, &mut pose, &mut warm, 2.5e-3).unwrap();
             worst = worst.max(s.theta_rad[0].abs());
         }
         assert!(s.theta_rad[0] > 0.29, "{:?}", s.theta_rad);

@@ -106,7 +106,7 @@ impl Default for QuadrupedParams {
             solver_iterations: 2,
             pgs_iterations: 1,
             warmstart_joints: false,
-            engine: QuadrupedEngine::Rapier,
+            engine: QuadrupedEngine::Reduced,
             reduced_substeps: 1,
             contact_iterations: 50,
             contact_tolerance_m_s: 1e-4,
@@ -132,6 +132,7 @@ struct Reduced {
     settings: TreeSettings,
     state: TreeState,
     warm: WarmStart,
+    /// [`super::floating::poses`] of `state`, always current.
     poses: TreePoses,
 }
 
@@ -428,6 +429,7 @@ impl Quadruped {
                 &r.settings,
                 &loads,
                 &mut r.state,
+                &mut r.poses,
                 &mut r.warm,
                 h_s,
             )
@@ -436,10 +438,10 @@ impl Quadruped {
                 // Positive masses cannot give a singular matrix; if it happens, the world's
                 // finiteness check reports the bodies.
                 r.state.base_m = DVec3::NAN;
+                r.poses = super::floating::poses(&r.links, &r.state);
                 break;
             }
         }
-        r.poses = super::floating::poses(&r.links, &r.state);
         let f = |v: DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
         for (i, h) in handles.iter().enumerate() {
             let q = r.poses.rot[i];
