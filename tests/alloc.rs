@@ -3,11 +3,12 @@
 //! the inner loop of every experiment, sweep and the lab's fast-forward; an allocation there
 //! costs time and makes its speed depend on the allocator.
 //!
-//! The swimmer's step (reduced-coordinate engine) allocates nothing. The quadruped's allocates
+//! The swimmer's and the quadruped's steps (both on their reduced-coordinate engines, the
+//! defaults) allocate nothing. The quadruped on rapier (`quadruped.engine = "rapier"`) allocates
 //! 9 times per step, all inside rapier 0.36: 6 in its pipeline (narrow phase, solver) and 3 from
 //! its modified-body list, which `PhysicsPipeline::step` takes (`mem::take`) each step, so the
 //! first force written next step grows a new one (backtraces taken with this file's counter). The
-//! test pins that count, so any allocation of our own in the quadruped's step fails it too.
+//! test pins that count, so any allocation of our own in that step fails it too.
 #![allow(unsafe_code)] // a `GlobalAlloc` is an unsafe trait; it only forwards to `System`
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -86,7 +87,7 @@ fn the_step_does_not_allocate() {
     drop(v);
 
     // (scenario, overrides, allowed allocations per step).
-    let cases: [(&str, &[&str], f64); 4] = [
+    let cases: [(&str, &[&str], f64); 6] = [
         ("swimmer", &[], 0.0),
         // Search and learning on, fin 4 shortened during the warm-up (a damage rebuilds a collider: it may allocate, once).
         (
@@ -94,11 +95,25 @@ fn the_step_does_not_allocate() {
             &["events=[{at_cycle=1.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}]"],
             0.0,
         ),
-        // rapier's own, see above; the 0.01 covers its rare contact-graph growth.
-        ("quadruped", &[], RAPIER_PER_STEP),
+        ("quadruped", &[], 0.0),
+        // A lower leg shortened during the warm-up (a damage rebuilds a collider: it may allocate, once).
         (
             "quadruped",
-            &["events=[{at_cycle=1.0, damage={kind=\"disable_joint\", joint=3}}]"],
+            &["events=[{at_cycle=1.0, damage={kind=\"shorten_lower_leg\", leg=2, fraction=0.5}}]"],
+            0.0,
+        ),
+        // rapier's own, see above; the 0.01 covers its rare contact-graph growth.
+        (
+            "quadruped",
+            &["quadruped.engine=\"rapier\""],
+            RAPIER_PER_STEP,
+        ),
+        (
+            "quadruped",
+            &[
+                "quadruped.engine=\"rapier\"",
+                "events=[{at_cycle=1.0, damage={kind=\"disable_joint\", joint=3}}]",
+            ],
             RAPIER_PER_STEP,
         ),
     ];

@@ -139,10 +139,11 @@ fn bound_antiphase_stays_in_place_at_the_default_and_drifts_in_one_rapier_iterat
     );
 }
 
-/// The quadruped's default (2 solver iterations, chosen by the distributional criterion of
-/// EXPERIMENTS.md Stage 0Q2) keeps criterion (c) there: at μ = 0 no joint goes more than 0.05 rad
-/// past its range over 200 cycles, on the two seeds of that study where 1 iteration did not
-/// (3001: 0.066 rad, 3005: 0.117). The test fails if the default drifts back to 1 iteration.
+/// The quadruped's default (the reduced engine, chosen by the distributional criterion in
+/// EXPERIMENTS.md Stage 0Q4; before it rapier at 2 sub-steps, Stage 0Q2) keeps criterion (c): at
+/// μ = 0 no joint goes more than 0.05 rad past its range over 200 cycles, on the two seeds of
+/// Stage 0Q2 where rapier at 1 sub-step did not (3001: 0.066 rad, 3005: 0.117), which this test
+/// also checks so that it can fail.
 #[test]
 fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
     let probe = |seed: u64, extra: &[&str]| {
@@ -159,6 +160,12 @@ fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
             "seed {seed}: {excess} rad past a stop at the default"
         );
     }
-    let coarse = probe(3005, &["quadruped.solver_iterations=1"]);
+    let coarse = probe(
+        3005,
+        &[
+            "quadruped.engine=\"rapier\"",
+            "quadruped.solver_iterations=1",
+        ],
+    );
     assert!(coarse > 0.05, "seed 3005 at 1 iteration: {coarse} rad");
 }

@@ -80,8 +80,8 @@ fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
     );
 }
 
-/// Max |hip| and |knee| angle over 100 cycles at maximal chaos, with `iterations` solver
-/// iterations; checks on the way that our joint angle is rapier's own and the robot stays up.
+/// Max |hip| and |knee| angle over 100 cycles at maximal chaos on rapier, with `iterations`
+/// solver iterations; checks on the way that our joint angle is rapier's own and the robot stays up.
 fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
     let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
     let sets = [
@@ -89,6 +89,7 @@ fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
         "controller.search=false".to_string(),
         "controller.mu_fixed=0.32".to_string(),
         format!("quadruped.solver_iterations={iterations}"),
+        "quadruped.engine=\"rapier\"".to_string(),
     ];
     let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
     let mut w = chaoslab::World::new(&s);

@@ -21,10 +21,12 @@ fn words(w: &World) -> Vec<f32> {
 
 #[test]
 fn the_quadruped_file_builds_the_built_in_quadruped() {
-    let (mut file, mut built_in) = (
-        World::new(&scenario("quadruped-file")),
-        World::new(&scenario("quadruped")),
-    );
+    // Like with like: the built-in body on rapier, as the generic body runs (its default is the
+    // reduced-coordinate engine).
+    let rapier = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let rapier = Scenario::parse(rapier, "quadruped", &["quadruped.engine=\"rapier\"".into()])
+        .expect("valid");
+    let (mut file, mut built_in) = (World::new(&scenario("quadruped-file")), World::new(&rapier));
     assert!(
         file.body().as_articulated().is_some(),
         "the file robot is the generic body"
