@@ -1,7 +1,9 @@
 //! The robots: bodies in rapier3d, their sensors and where muscle torques act.
 //!
 //! A [`Body`] hides which robot it is from the world step: it reports joint states, centre of
-//! mass and scene shapes, takes one torque per motor unit, and steps its own rapier world.
+//! mass and scene shapes, takes one torque per motor unit, and steps its own bodies — through
+//! rapier, or (the paper's two robots, by default) through an exact reduced-coordinate engine
+//! ([`planar`], [`floating`]) that mirrors its poses into the rapier bodies.
 
 pub mod articulated;
 pub mod floating;

@@ -1,6 +1,8 @@
-//! The paper's quadruped (Table 2, eq. A.13) in rapier3d: a capsule torso along x and four legs
-//! of two capsule segments in a sprawled posture, on a flat ground with Coulomb friction 1.0 and
-//! gravity along −z.
+//! The paper's quadruped (Table 2, eq. A.13): a capsule torso along x and four legs of two capsule
+//! segments in a sprawled posture, on a flat ground with Coulomb friction 1.0 and gravity along −z.
+//! The bodies are built in rapier3d; by default ([`QuadrupedEngine::Reduced`]) they are moved by the
+//! reduced-coordinate engine of [`super::floating`], which reads their masses and user loads and
+//! mirrors its poses back, and under [`QuadrupedEngine::Rapier`] by rapier's own solver.
 //!
 //! Geometry ([choice], the paper gives only sizes, masses and ranges): the hips sit at the torso's
 //! surface, ±`hip_x_m` fore and aft of its centre. Each upper leg points straight out sideways,
