@@ -282,8 +282,10 @@ fn reduced_engine_is_deterministic() {
 #[test]
 fn reduced_engine_short_leg_tilts_the_body() {
     let settle = |damaged: bool| {
-        let mut p = QuadrupedParams::default();
-        p.engine = chaoslab::sim::robot::quadruped::QuadrupedEngine::Reduced;
+        let p = QuadrupedParams {
+            engine: chaoslab::sim::robot::quadruped::QuadrupedEngine::Reduced,
+            ..QuadrupedParams::default()
+        };
         let mut q = Quadruped::new(&p);
         if damaged {
             q.set_lower_fraction(0, 0.5);

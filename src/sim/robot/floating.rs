@@ -20,7 +20,12 @@
 //! Plain `f64` arithmetic on glam's double types; it knows nothing of rapier: [`super::quadruped`]
 //! feeds it the loads and mirrors its poses into the rapier bodies the rest of the lab reads.
 
+// Index loops over matrix, Jacobian and coordinate entries read as the linear algebra they are.
+#![allow(clippy::needless_range_loop)]
+
 use glam::{DMat3, DQuat, DVec3};
+
+use super::linalg::{cholesky_factor, cholesky_solve};
 
 /// Bodies in the tree: the torso (0), then per leg its upper (1 + 2k) and lower (2 + 2k) segment.
 pub const N_BODIES: usize = 9;
@@ -311,48 +316,6 @@ fn dynamics(
     (m, f)
 }
 
-/// Factors the symmetric positive definite `a` in place into its lower Cholesky factor; false if
-/// it is not positive definite.
-pub(crate) fn cholesky_factor<const N: usize>(a: &mut [[f64; N]; N]) -> bool {
-    for j in 0..N {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..N {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s / d;
-        }
-    }
-    true
-}
-
-/// Solves L Lᵀ x = b in place, `l` from [`cholesky_factor`].
-pub(crate) fn cholesky_solve<const N: usize>(l: &[[f64; N]; N], b: &mut [f64; N]) {
-    for i in 0..N {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i][k] * b[k];
-        }
-        b[i] = s / l[i][i];
-    }
-    for i in (0..N).rev() {
-        let mut s = b[i];
-        for k in i + 1..N {
-            s -= l[k][i] * b[k];
-        }
-        b[i] = s / l[i][i];
-    }
-}
-
 fn axpy(y: &mut [f64; N_DOF], a: f64, x: &[f64; N_DOF]) {
     for k in 0..N_DOF {
         y[k] += a * x[k];
@@ -520,8 +483,8 @@ pub fn substep(
         let a = turn * (sn / angle);
         s.base_rot = (DQuat::from_xyzw(a.x, a.y, a.z, cs) * s.base_rot).normalize();
     }
+    s.theta_dot_rad_s.copy_from_slice(&u[6..]);
     for j in 0..N_HINGES {
-        s.theta_dot_rad_s[j] = u[6 + j];
         s.theta_rad[j] += h_s * u[6 + j];
     }
     *p = poses(links, s);
@@ -745,9 +708,7 @@ mod tests {
             u[k] = s.base_vel_m_s[k];
             u[3 + k] = s.base_angvel_rad_s[k];
         }
-        for j in 0..N_HINGES {
-            u[6 + j] = s.theta_dot_rad_s[j];
-        }
+        u[6..].copy_from_slice(&s.theta_dot_rad_s);
         let mut quad = 0.0;
         for a in 0..N_DOF {
             for b in 0..N_DOF {
@@ -786,7 +747,7 @@ mod tests {
                     &mut warm,
                     h,
                 )
-                .unwrap();
+                .expect("step");
             }
             let p1 = poses(&l, &s);
             let (e1, (p_lin1, l1)) = (kinetic_energy_j(&l, &p1), momenta(&l, &p1));
@@ -834,7 +795,7 @@ mod tests {
                 &mut warm,
                 h,
             )
-            .unwrap();
+            .expect("step");
         }
         assert!(
             (s.base_vel_m_s.z + 9.81 * 0.5).abs() < 1e-9,
@@ -865,7 +826,7 @@ mod tests {
                 &mut warm,
                 h,
             )
-            .unwrap();
+            .expect("step");
         }
         let weight: f64 = l.iter().map(|b| b.mass_kg).sum::<f64>() * 9.81;
         assert_eq!(last.contacts, 4, "{last:?}");
@@ -903,7 +864,7 @@ mod tests {
                 &mut warm,
                 h,
             )
-            .unwrap();
+            .expect("step");
         }
         let expect = 1.0 / (2.0 * 9.81);
         assert!(s.base_vel_m_s.length() < 1e-3, "{:?}", s.base_vel_m_s);
@@ -929,7 +890,7 @@ mod tests {
         loads.torque_nm[0] = -DVec3::Z * 20.0;
         let mut worst = 0.0f64;
         for _ in 0..2000 {
-            substep(&l, &set, &loads, &mut s, &mut pose, &mut warm, 2.5e-3).unwrap();
+            substep(&l, &set, &loads, &mut s, &mut pose, &mut warm, 2.5e-3).expect("step");
             worst = worst.max(s.theta_rad[0].abs());
         }
         assert!(s.theta_rad[0] > 0.29, "{:?}", s.theta_rad);

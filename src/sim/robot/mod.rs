@@ -7,6 +7,7 @@
 
 pub mod articulated;
 pub mod floating;
+pub mod linalg;
 pub mod planar;
 pub mod quadruped;
 pub mod spec;

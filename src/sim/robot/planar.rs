@@ -12,6 +12,7 @@
 //! The module is plain arithmetic on `f64`: it knows nothing of rapier; [`super::swimmer`] feeds it
 //! the loads and mirrors its poses into the rapier bodies that the rest of the lab reads.
 
+use super::linalg::{cholesky_factor, cholesky_solve};
 use super::swimmer::N_ARMS;
 
 /// Number of generalised coordinates: x, y, ψ (torso), θ₁…θ₄ (shoulders), φ₁…φ₄ (fins).
@@ -254,49 +255,6 @@ pub fn poses(bodies: &PlanarBodies, s: &PlanarState, memo: &mut LeverMemo) -> Pl
         };
     }
     out
-}
-
-/// Solves A x = b in place for symmetric positive-definite A (Cholesky; A is overwritten by its
-/// factor). Returns false if A is not positive definite.
-// Index loops: the textbook form of the factorisation, in a fixed summation order.
-#[allow(clippy::needless_range_loop)]
-fn cholesky_factor(a: &mut [[f64; N_DOF]; N_DOF]) -> bool {
-    for j in 0..N_DOF {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..N_DOF {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s / d;
-        }
-    }
-    true
-}
-
-fn cholesky_solve(l: &[[f64; N_DOF]; N_DOF], b: &mut [f64; N_DOF]) {
-    for i in 0..N_DOF {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i][k] * b[k];
-        }
-        b[i] = s / l[i][i];
-    }
-    for i in (0..N_DOF).rev() {
-        let mut s = b[i];
-        for k in i + 1..N_DOF {
-            s -= l[k][i] * b[k];
-        }
-        b[i] = s / l[i][i];
-    }
 }
 
 /// Why a step could not be taken.
