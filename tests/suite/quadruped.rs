@@ -144,12 +144,11 @@ fn joint_ranges_hold_under_the_chaotic_controller() {
     );
 }
 
-#[test]
-fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
-    let mut q = Quadruped::new(&QuadrupedParams::default());
+/// `steps` steps with relaxed muscles (x_l = x_r = 0: no drive, only their tonic stiffness and
+/// damping).
+fn relax(q: &mut Quadruped, steps: usize) {
     let muscle = MuscleParams::quadruped();
-    for _ in 0..4000 {
-        // x_l = x_r = 0: no drive, only the muscles' tonic stiffness and damping.
+    for _ in 0..steps {
         let torques = std::array::from_fn(|j| {
             let (th, thd) = q.joint(j);
             muscle.torque(0.0, 0.0, th, thd).torque_nm
@@ -157,6 +156,12 @@ fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
         q.apply_loads(&torques);
         q.step_physics();
     }
+}
+
+#[test]
+fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
+    let mut q = Quadruped::new(&QuadrupedParams::default());
+    relax(&mut q, 4000);
     let (_, v) = q.com();
     assert!(v[0].hypot(v[1]) < 1e-3, "at rest: {v:?}");
     assert!(q.uprightness() > 0.99);
@@ -291,15 +296,7 @@ fn reduced_engine_short_leg_tilts_the_body() {
             q.set_lower_fraction(0, 0.5);
             q.set_lower_fraction(2, 0.5);
         }
-        let muscle = MuscleParams::quadruped();
-        for _ in 0..4000 {
-            let torques = std::array::from_fn(|j| {
-                let (th, thd) = q.joint(j);
-                muscle.torque(0.0, 0.0, th, thd).torque_nm
-            });
-            q.apply_loads(&torques);
-            q.step_physics();
-        }
+        relax(&mut q, 4000);
         let (_, v) = q.com();
         assert!(v[0].hypot(v[1]) < 1e-3, "at rest: {v:?}");
         let mut w = Vec::new();

@@ -660,6 +660,24 @@ mod tests {
         }
     }
 
+    /// `n` sub-steps of `h` from `s` without loads (warm start and poses kept within the call);
+    /// the last sub-step's report.
+    fn run(
+        l: &[TreeLink; N_BODIES],
+        set: &TreeSettings,
+        s: &mut TreeState,
+        n: usize,
+        h: f64,
+    ) -> SolveReport {
+        let (mut warm, mut pose) = (WarmStart::default(), poses(l, s));
+        let mut last = SolveReport::default();
+        for _ in 0..n {
+            last =
+                substep(l, set, &TreeLoads::default(), s, &mut pose, &mut warm, h).expect("step");
+        }
+        last
+    }
+
     fn standing() -> TreeState {
         TreeState {
             base_m: DVec3::new(0.0, 0.0, 0.35),
@@ -734,21 +752,7 @@ mod tests {
             let mut s = tumbling();
             let p0 = poses(&l, &s);
             let (e0, (p_lin0, l0)) = (kinetic_energy_j(&l, &p0), momenta(&l, &p0));
-            let mut warm = WarmStart::default();
-            let mut pose = poses(&l, &s);
-            let n = (0.2 / h) as usize;
-            for _ in 0..n {
-                substep(
-                    &l,
-                    &set,
-                    &TreeLoads::default(),
-                    &mut s,
-                    &mut pose,
-                    &mut warm,
-                    h,
-                )
-                .expect("step");
-            }
+            run(&l, &set, &mut s, (0.2 / h) as usize, h);
             let p1 = poses(&l, &s);
             let (e1, (p_lin1, l1)) = (kinetic_energy_j(&l, &p1), momenta(&l, &p1));
             drifts.push((
@@ -782,21 +786,7 @@ mod tests {
         let l = links();
         let mut s = standing();
         s.base_m.z = 10.0;
-        let mut warm = WarmStart::default();
-        let mut pose = poses(&l, &s);
-        let h = 1e-3;
-        for _ in 0..500 {
-            substep(
-                &l,
-                &settings(9.81),
-                &TreeLoads::default(),
-                &mut s,
-                &mut pose,
-                &mut warm,
-                h,
-            )
-            .expect("step");
-        }
+        run(&l, &settings(9.81), &mut s, 500, 1e-3);
         assert!(
             (s.base_vel_m_s.z + 9.81 * 0.5).abs() < 1e-9,
             "{:?}",
@@ -812,22 +802,8 @@ mod tests {
     fn stands_on_the_floor() {
         let l = links();
         let mut s = standing();
-        let mut warm = WarmStart::default();
-        let mut pose = poses(&l, &s);
         let h = 2.5e-3;
-        let mut last = SolveReport::default();
-        for _ in 0..400 {
-            last = substep(
-                &l,
-                &settings(9.81),
-                &TreeLoads::default(),
-                &mut s,
-                &mut pose,
-                &mut warm,
-                h,
-            )
-            .expect("step");
-        }
+        let last = run(&l, &settings(9.81), &mut s, 400, h);
         let weight: f64 = l.iter().map(|b| b.mass_kg).sum::<f64>() * 9.81;
         assert_eq!(last.contacts, 4, "{last:?}");
         assert!(
@@ -844,28 +820,11 @@ mod tests {
     fn sliding_stops_at_the_coulomb_distance() {
         let l = links();
         let mut s = standing();
-        let mut warm = WarmStart::default();
-        let mut pose = poses(&l, &s);
-        let h = 2.5e-4;
         s.base_vel_m_s = DVec3::new(1.0, 0.0, 0.0);
-        for k in 0..N_HINGES {
-            s.theta_dot_rad_s[k] = 0.0;
-        }
         // Stops at ±1 mrad hold the legs rigid: every body moves with the base.
         let mut set = settings(9.81);
         set.limit_rad = [1e-3; N_HINGES];
-        for _ in 0..4000 {
-            substep(
-                &l,
-                &set,
-                &TreeLoads::default(),
-                &mut s,
-                &mut pose,
-                &mut warm,
-                h,
-            )
-            .expect("step");
-        }
+        run(&l, &set, &mut s, 4000, 2.5e-4);
         let expect = 1.0 / (2.0 * 9.81);
         assert!(s.base_vel_m_s.length() < 1e-3, "{:?}", s.base_vel_m_s);
         assert!(
