@@ -11,6 +11,7 @@ use clap::Args;
 use rayon::prelude::*;
 
 use crate::analysis::convergence::{self, ClosedLoopOutcome, FROG};
+use crate::sim::robot::quadruped::QuadrupedParams;
 
 /// Arguments of `converge`.
 #[derive(Debug, Args)]
@@ -26,8 +27,8 @@ pub struct ConvergeArgs {
     /// rapier at 1, 4 and 16 solver iterations, 1 × 4 sub-steps and multibody hinges.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
-    /// The reference setting, in the same form (with `--quadruped`, the default becomes 16 solver
-    /// iterations).
+    /// The reference setting, in the same form (with `--quadruped`, the default becomes rapier
+    /// at 16 sub-steps).
     #[arg(long, default_value = DEFAULT_REFERENCE)]
     pub reference: String,
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
@@ -38,7 +39,10 @@ pub struct ConvergeArgs {
     #[arg(long)]
     pub prescribed_only: bool,
     /// The quadruped instead: a prescribed trot at each `quadruped.` setting (keys in the
-    /// setting are then `quadruped.` keys), default list solver iterations 1, 2, 4, 8 against 16.
+    /// setting are then `quadruped.` keys), default list the reduced engine at 1 and 2 sub-steps
+    /// and rapier at 1 and 2 sub-steps, against rapier at 16. rapier's keys (`solver_iterations`,
+    /// `pgs_iterations`, `warmstart_joints`) need `engine="rapier"` in the setting, the reduced
+    /// engine's (`reduced_substeps`, `contact_*`) the reduced engine.
     #[arg(long)]
     pub quadruped: bool,
     /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
@@ -52,16 +56,64 @@ pub struct ConvergeArgs {
     pub jobs: Option<usize>,
 }
 
+/// Keys of `quadruped.` that only one engine reads.
+const RAPIER_ONLY: [&str; 3] = ["solver_iterations", "pgs_iterations", "warmstart_joints"];
+const REDUCED_ONLY: [&str; 3] = [
+    "reduced_substeps",
+    "contact_iterations",
+    "contact_tolerance_m_s",
+];
+
+/// Refuses a quadruped setting whose keys the engine it selects would ignore (the default
+/// engine is the reduced one, so `it4:solver_iterations=4` alone would silently not be rapier).
+fn check_engine_keys(label: &str, sets: &[String], params: &QuadrupedParams) -> Result<()> {
+    use crate::sim::robot::quadruped::QuadrupedEngine;
+    let named = |keys: &[&str]| {
+        sets.iter().find_map(|s| {
+            let key = s.split('=').next().unwrap_or("");
+            keys.iter()
+                .find(|k| key == format!("quadruped.{k}"))
+                .map(|k| k.to_string())
+        })
+    };
+    let (ignored, engine, other) = match params.engine {
+        QuadrupedEngine::Reduced => (named(&RAPIER_ONLY), "reduced", "rapier"),
+        QuadrupedEngine::Rapier => (named(&REDUCED_ONLY), "rapier", "reduced"),
+    };
+    match ignored {
+        Some(key) => anyhow::bail!(
+            "setting `{label}`: `{key}` applies to the {other} engine, but the setting runs the \
+             {engine} one (add engine=\"{other}\" to it)"
+        ),
+        None => Ok(()),
+    }
+}
+
 fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     let mut list = vec![if args.reference == DEFAULT_REFERENCE {
-        "it16:solver_iterations=16".to_string()
+        "it16:engine=\"rapier\",solver_iterations=16".to_string()
     } else {
         args.reference.clone()
     }];
     if args.settings.is_empty() {
-        list.extend((0..4).map(|i| format!("it{0}:solver_iterations={0}", 1 << i)));
+        list.extend([
+            "red1:engine=\"reduced\",reduced_substeps=1".to_string(),
+            "red2:engine=\"reduced\",reduced_substeps=2".to_string(),
+            "it1:engine=\"rapier\",solver_iterations=1".to_string(),
+            "it2:engine=\"rapier\",solver_iterations=2".to_string(),
+        ]);
     } else {
         list.extend(args.settings.iter().cloned());
+    }
+    // Every setting is checked before anything runs.
+    for text in &list {
+        let setting = parse_setting_with(text, "quadruped.")?;
+        let mut sets = args.sets.clone();
+        sets.extend(setting.sets.iter().cloned());
+        let params = super::load_scenario("quadruped", Some(1), None, &sets)
+            .with_context(|| format!("setting `{}`", setting.label))?
+            .quadruped;
+        check_engine_keys(&setting.label, &sets, &params)?;
     }
     println!(
         "| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |",
