@@ -148,6 +148,7 @@ pub struct WarmStart {
     contact: [[f64; 3]; N_SPHERES],
     limit: [[f64; 2]; N_HINGES],
     rows: [Row; MAX_ROWS],
+    columns: [[f64; MAX_ROWS]; N_DOF],
 }
 
 impl Default for WarmStart {
@@ -156,6 +157,7 @@ impl Default for WarmStart {
             contact: [[0.0; 3]; N_SPHERES],
             limit: [[0.0; 2]; N_HINGES],
             rows: [Row::ZERO; MAX_ROWS],
+            columns: [[0.0; MAX_ROWS]; N_DOF],
         }
     }
 }
@@ -338,9 +340,8 @@ impl Row {
         inv_a: 0.0,
         bound: 0.0,
     };
-    fn finish(&mut self, l: &[[f64; N_DOF]; N_DOF]) {
-        self.w = self.j;
-        cholesky_solve(l, &mut self.w);
+    /// 1 / (J·w), once `w` = M⁻¹Jᵀ.
+    fn finish(&mut self) {
         let a = self.times(&self.w);
         self.inv_a = if a > 0.0 { 1.0 / a } else { 0.0 };
     }
@@ -351,6 +352,53 @@ impl Row {
             s += self.j[k] * x[k];
         }
         s
+    }
+}
+
+/// Every row's w = M⁻¹Jᵀ (from the Cholesky factor `l`) and 1 / (J w): the solves of
+/// [`cholesky_solve`] for all rows at once, the rows side by side in `x` (entry k of row r at
+/// `x[k][r]`), so that the same operations in the same order run across rows in vector lanes —
+/// each row's result is bit for bit the one-row solve's.
+fn solve_rows(l: &[[f64; N_DOF]; N_DOF], rows: &mut [Row], x: &mut [[f64; MAX_ROWS]; N_DOF]) {
+    let n = rows.len();
+    for (r, row) in rows.iter().enumerate() {
+        for k in 0..N_DOF {
+            x[k][r] = row.j[k];
+        }
+    }
+    for i in 0..N_DOF {
+        let (done, rest) = x.split_at_mut(i);
+        let xi = &mut rest[0][..n];
+        for k in 0..i {
+            let (lik, xk) = (l[i][k], &done[k][..n]);
+            for (s, b) in xi.iter_mut().zip(xk) {
+                *s -= lik * b;
+            }
+        }
+        let d = l[i][i];
+        for s in xi.iter_mut() {
+            *s /= d;
+        }
+    }
+    for i in (0..N_DOF).rev() {
+        let (head, tail) = x.split_at_mut(i + 1);
+        let xi = &mut head[i][..n];
+        for k in i + 1..N_DOF {
+            let (lki, xk) = (l[k][i], &tail[k - i - 1][..n]);
+            for (s, b) in xi.iter_mut().zip(xk) {
+                *s -= lki * b;
+            }
+        }
+        let d = l[i][i];
+        for s in xi.iter_mut() {
+            *s /= d;
+        }
+    }
+    for (r, row) in rows.iter_mut().enumerate() {
+        for k in 0..N_DOF {
+            row.w[k] = x[k][r];
+        }
+        row.finish();
     }
 }
 
@@ -420,7 +468,6 @@ pub fn substep(
                 let r = &mut rows[nr + d];
                 r.j = [0.0; N_DOF];
                 add_wrench(links, p, i, x, dir, DVec3::ZERO, &mut r.j);
-                r.finish(&m);
                 r.bound = 0.0;
             }
             rows[nr].bound = speculative_bound(gap, h_s);
@@ -443,7 +490,6 @@ pub fn substep(
             let r = &mut rows[nr];
             r.j = [0.0; N_DOF];
             r.j[6 + j] = -sign;
-            r.finish(&m);
             r.bound = speculative_bound(limit - sign * th, h_s);
             limits[nl] = (j, nr, side);
             nl += 1;
@@ -451,6 +497,7 @@ pub fn substep(
         }
     }
 
+    solve_rows(&m, &mut rows[..nr], &mut warm.columns);
     let mu = settings.friction;
     let (lambda, sweeps) = gauss_seidel(
         &warm.rows[..nr],
