@@ -105,7 +105,8 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     } else {
         list.extend(args.settings.iter().cloned());
     }
-    // Every setting is checked before anything runs.
+    // Every setting is loaded and checked before anything runs.
+    let mut loaded = Vec::with_capacity(list.len());
     for text in &list {
         let setting = parse_setting_with(text, "quadruped.")?;
         let mut sets = args.sets.clone();
@@ -114,6 +115,7 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
             .with_context(|| format!("setting `{}`", setting.label))?
             .quadruped;
         check_engine_keys(&setting.label, &sets, &params)?;
+        loaded.push((setting.label, params));
     }
     println!(
         "| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |",
@@ -121,20 +123,14 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     );
     println!("|---|---|---|---|");
     let mut reference = None;
-    for text in &list {
-        let setting = parse_setting_with(text, "quadruped.")?;
-        let mut sets = args.sets.clone();
-        sets.extend(setting.sets.iter().cloned());
-        let params = super::load_scenario("quadruped", Some(1), None, &sets)
-            .with_context(|| format!("setting `{}`", setting.label))?
-            .quadruped;
+    for (label, params) in &loaded {
         let started = Instant::now();
-        let o = convergence::prescribed_trot(&params, 2.0, 12);
+        let o = convergence::prescribed_trot(params, 2.0, 12);
         let steps = 12.0 * 8.13 * 0.4 / crate::sim::DT_S;
         let r = *reference.get_or_insert(o.per_cycle_m);
         println!(
             "| {} | {:.0} | {:.4} ({:+.1} %) | {:.3} |",
-            setting.label,
+            label,
             steps / started.elapsed().as_secs_f64().max(1e-9),
             o.per_cycle_m,
             100.0 * (o.per_cycle_m / r - 1.0),

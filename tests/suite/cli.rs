@@ -372,26 +372,25 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
     );
     // A quadruped setting whose keys its engine ignores is refused before anything runs: the
     // default engine is the reduced one, which has no rapier solver iterations, and back.
-    assert_clean_error(
-        &chaoslab(&[
-            "converge",
-            "--quadruped",
-            "--prescribed-only",
-            "--setting",
+    for (setting, needles) in [
+        (
             "it4:solver_iterations=4",
-        ]),
-        &["it4", "solver_iterations", "engine=\"rapier\""],
-    );
-    assert_clean_error(
-        &chaoslab(&[
+            ["it4", "solver_iterations", "engine=\"rapier\""],
+        ),
+        (
+            "r2:engine=\"rapier\",reduced_substeps=2",
+            ["r2", "reduced_substeps", "engine=\"reduced\""],
+        ),
+    ] {
+        let args = [
             "converge",
             "--quadruped",
             "--prescribed-only",
             "--setting",
-            "r2:engine=\"rapier\",reduced_substeps=2",
-        ]),
-        &["r2", "reduced_substeps", "engine=\"reduced\""],
-    );
+            setting,
+        ];
+        assert_clean_error(&chaoslab(&args), &needles);
+    }
 }
 
 #[test]

@@ -80,6 +80,23 @@ fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
     );
 }
 
+/// Steps `w` to `cycles`; the largest |hip| and |knee| angle on the way (rad).
+fn largest_joint_angles(w: &mut chaoslab::World, cycles: f64) -> (f64, f64) {
+    let (mut hip, mut knee) = (0.0f64, 0.0f64);
+    while w.cycle() < cycles {
+        w.step().expect("finite");
+        for j in 0..N_JOINTS {
+            let th = w.body().joint(j).0.abs();
+            if j % 2 == 0 {
+                hip = hip.max(th);
+            } else {
+                knee = knee.max(th);
+            }
+        }
+    }
+    (hip, knee)
+}
+
 /// Max |hip| and |knee| angle over 100 cycles at maximal chaos on rapier, with `iterations`
 /// solver iterations; checks on the way that our joint angle is rapier's own and the robot stays up.
 fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
@@ -93,18 +110,7 @@ fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
     ];
     let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
     let mut w = chaoslab::World::new(&s);
-    let (mut hip, mut knee) = (0.0f64, 0.0f64);
-    while w.cycle() < 100.0 {
-        w.step().expect("finite");
-        for j in 0..N_JOINTS {
-            let th = w.body().joint(j).0.abs();
-            if j % 2 == 0 {
-                hip = hip.max(th);
-            } else {
-                knee = knee.max(th);
-            }
-        }
-    }
+    let (hip, knee) = largest_joint_angles(&mut w, 100.0);
     let q = w.body().as_quadruped().expect("quadruped");
     for j in 0..N_JOINTS {
         // Our joint angle is rapier's own, up to the sign convention of the knee axis. The two
@@ -221,18 +227,7 @@ fn reduced_world(seed: u64, extra: &[&str]) -> chaoslab::World {
 fn reduced_engine_holds_the_ranges_and_mirrors_into_rapier() {
     let mut w = reduced_world(3, &[]);
     let p = QuadrupedParams::default();
-    let (mut hip, mut knee) = (0.0f64, 0.0f64);
-    while w.cycle() < 60.0 {
-        w.step().expect("finite");
-        for j in 0..N_JOINTS {
-            let th = w.body().joint(j).0.abs();
-            if j % 2 == 0 {
-                hip = hip.max(th);
-            } else {
-                knee = knee.max(th);
-            }
-        }
-    }
+    let (hip, knee) = largest_joint_angles(&mut w, 60.0);
     eprintln!("reduced: max |hip| {hip:.4} rad, max |knee| {knee:.4} rad");
     assert!(hip < p.hip_limit_rad + 0.01, "hip {hip}");
     assert!(knee < p.knee_limit_rad + 0.01, "knee {knee}");
