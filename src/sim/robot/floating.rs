@@ -345,6 +345,19 @@ impl Row {
         let a = self.times(&self.w);
         self.inv_a = if a > 0.0 { 1.0 / a } else { 0.0 };
     }
+    /// One Gauss–Seidel update of a one-sided row (a contact's normal, a stop): its impulse
+    /// `lambda` moved to where J u reaches the bound, kept ≥ 0, and `u` updated with it. Returns
+    /// the change of the row's velocity.
+    fn project_one_sided(&self, lambda: &mut f64, u: &mut [f64; N_DOF]) -> f64 {
+        let new = (*lambda - (self.times(u) - self.bound) * self.inv_a).max(0.0);
+        let dl = new - *lambda;
+        if dl == 0.0 {
+            return 0.0;
+        }
+        axpy(u, dl, &self.w);
+        *lambda = new;
+        (dl / self.inv_a).abs()
+    }
     /// J·x.
     fn times(&self, x: &[f64; N_DOF]) -> f64 {
         let mut s = 0.0;
@@ -575,15 +588,7 @@ fn gauss_seidel(
         sweeps += 1;
         let mut change = 0.0f64;
         for &(_, r0) in &contacts[..nc] {
-            let rn = &rows[r0];
-            let vn = rn.times(u);
-            let new = (lambda[r0] - (vn - rn.bound) * rn.inv_a).max(0.0);
-            let dl = new - lambda[r0];
-            if dl != 0.0 {
-                axpy(u, dl, &rn.w);
-                change = change.max((dl / rn.inv_a).abs());
-                lambda[r0] = new;
-            }
+            change = change.max(rows[r0].project_one_sided(&mut lambda[r0], u));
             let (r1, r2) = (&rows[r0 + 1], &rows[r0 + 2]);
             let mut t1 = lambda[r0 + 1] - r1.times(u) * r1.inv_a;
             let mut t2 = lambda[r0 + 2] - r2.times(u) * r2.inv_a;
@@ -607,15 +612,7 @@ fn gauss_seidel(
             lambda[r0 + 2] = t2;
         }
         for &(_, r, _) in &limits[..nl] {
-            let row = &rows[r];
-            let v = row.times(u);
-            let new = (lambda[r] - (v - row.bound) * row.inv_a).max(0.0);
-            let dl = new - lambda[r];
-            if dl != 0.0 {
-                axpy(u, dl, &row.w);
-                change = change.max((dl / row.inv_a).abs());
-                lambda[r] = new;
-            }
+            change = change.max(rows[r].project_one_sided(&mut lambda[r], u));
         }
         if change <= settings.contact_tolerance_m_s {
             break;

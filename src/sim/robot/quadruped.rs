@@ -551,14 +551,10 @@ impl Quadruped {
             // rapier would recompute the body's mass at its next step, which this engine skips.
             let body = &mut self.physics.bodies[self.lower[leg]];
             body.recompute_mass_properties_from_colliders(&self.physics.colliders);
-            let i = 2 + 2 * leg;
-            let mut link = self.reduced.as_ref().map(|r| r.links[i]);
-            if let Some(link) = link.as_mut() {
-                self.tree_link_body(i, link);
-            }
-            if let (Some(r), Some(link)) = (self.reduced.as_deref_mut(), link) {
-                r.links[i] = link;
+            if let Some(mut r) = self.reduced.take() {
+                self.tree_link_body(2 + 2 * leg, &mut r.links[2 + 2 * leg]);
                 r.poses = super::floating::poses(&r.links, &r.state);
+                self.reduced = Some(r);
             }
         }
     }
@@ -634,8 +630,7 @@ impl Quadruped {
     }
 
     fn parts(&self) -> impl Iterator<Item = RigidBodyHandle> + Clone + '_ {
-        std::iter::once(self.torso)
-            .chain((0..N_LEGS).flat_map(move |l| [self.upper[l], self.lower[l]]))
+        self.tree_handles().into_iter()
     }
 
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
