@@ -22,13 +22,15 @@ pub struct ConvergeArgs {
     /// Cycles of each closed-loop probe (the last 100 are measured).
     #[arg(long, default_value_t = 300.0)]
     pub cycles: f64,
-    /// A setting to compare, as `label:key=value,key=value` over `swimmer.` keys (repeatable).
+    /// A setting to compare, as `label:key=value,key=value` over `swimmer.` keys (repeatable);
+    /// keys that start with `controller.` are taken as named (`k2:controller.update_every_steps=2`).
     /// Without any, a built-in list: the reduced-coordinate engine at 1, 2 and 4 sub-steps, and
     /// rapier at 1, 4 and 16 solver iterations, 1 × 4 sub-steps and multibody hinges.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
     /// The reference setting, in the same form (with `--quadruped`, the default becomes rapier
-    /// at 16 sub-steps).
+    /// at 16 sub-steps with the controller stepped every physics step; the other settings run at
+    /// the scenario's `controller.update_every_steps`, 4, unless they name it).
     #[arg(long, default_value = DEFAULT_REFERENCE)]
     pub reference: String,
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
@@ -91,7 +93,8 @@ fn check_engine_keys(label: &str, sets: &[String], params: &QuadrupedParams) -> 
 
 fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     let mut list = vec![if args.reference == DEFAULT_REFERENCE {
-        "it16:engine=\"rapier\",solver_iterations=16".to_string()
+        // The controller at the paper's step, as in Stages 0Q2–0Q5 (the scenario's own is 4).
+        "it16:engine=\"rapier\",solver_iterations=16,controller.update_every_steps=1".to_string()
     } else {
         args.reference.clone()
     }];
@@ -286,7 +289,16 @@ fn parse_setting_with(text: &str, prefix: &str) -> Result<Setting> {
     let sets = keys
         .split(',')
         .filter(|k| !k.trim().is_empty())
-        .map(|k| format!("{prefix}{}", k.trim()))
+        .map(|k| {
+            let k = k.trim();
+            // The controller's numerical settings (`controller.update_every_steps`) are named in
+            // full; every other key is the robot section's.
+            if k.starts_with("controller.") {
+                k.to_string()
+            } else {
+                format!("{prefix}{k}")
+            }
+        })
         .collect();
     Ok(Setting {
         label: label.to_string(),

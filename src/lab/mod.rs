@@ -439,6 +439,15 @@ pub fn scenario_from_text(
         let s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
         let description = robot.description.clone();
         let mut scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
+        // The built-in quadruped's controller step (4 physics steps) was chosen for its own
+        // engine (EXPERIMENTS.md, Stage 0Q5); a robot on the generic articulated body keeps the
+        // paper's one step unless the overrides name one.
+        let named = overrides
+            .iter()
+            .any(|o| o.trim_start().starts_with("controller.update_every_steps"));
+        if scenario.articulated && !named {
+            scenario.controller.update_every_steps = 1;
+        }
         scenario.description = description;
         scenario.robot_file = Some(name);
         return Ok(Opened { scenario, notes });

@@ -172,6 +172,13 @@ pub const LIMITS: &[Limit] = &[
         "",
         "initial x', y' inside the BVP limit cycle's reach (paper: 1)",
     ),
+    row(
+        "controller.update_every_steps",
+        In(1.0),
+        In(16.0),
+        "steps",
+        "physics steps per controller RK4 step; at most 16 (40 ms), and at least 160 controller steps per oscillator cycle (checked with tau_s)",
+    ),
     // Swimmer.
     row("swimmer.torso_size_m", In(1e-3), In(10.0), "m", LENGTH_WHY),
     row("swimmer.torso_mass_kg", In(1e-3), In(1e3), "kg", MASS_WHY),

@@ -2,7 +2,9 @@
 //!
 //! Per step (SPEC §2): read the sensors → advance every controller ODE one RK4 step with the
 //! sensors and the body velocity held → muscle torques from the new outputs → apply them with the
-//! passive and fluid loads → one rapier step. Time is the step counter × [`DT_S`]; the RNG lives
+//! passive and fluid loads → one physics step. With `controller.update_every_steps` = k > 1 the
+//! first two happen every k steps (one RK4 step of k·dt) and the muscles read the outputs
+//! interpolated across it on the steps between. Time is the step counter × [`DT_S`]; the RNG lives
 //! here; nothing reads a clock, spawns a thread or touches a file, so the same scenario and seed
 //! give the same trajectory bit for bit.
 
@@ -14,7 +16,7 @@ use sha2::{Digest, Sha256};
 
 use crate::sim::error::BlowUp;
 use crate::sim::neural::{Controller, ControllerParams};
-use crate::sim::robot::Body;
+use crate::sim::robot::{Body, ControlTiming};
 use crate::sim::scenario::{Damage, Scenario};
 use crate::sim::scene::{Part, Scene};
 use crate::sim::DT_S;
@@ -108,6 +110,12 @@ pub struct World {
     trail_len: usize,
     /// The viewer's push, while it acts (an input like a command, not part of the digest).
     push: Option<ActivePush>,
+    /// The step of the controller's last update and the physics steps that update spans
+    /// (`controller.update_every_steps` when it was taken).
+    last_update: Option<(u64, u64)>,
+    /// Whether the controller's state may have changed since its last finiteness check (it
+    /// changes only when it steps or a command sets it).
+    controller_changed: bool,
 }
 
 impl World {
@@ -134,6 +142,8 @@ impl World {
             trail: VecDeque::with_capacity(TRAIL_LEN),
             trail_len: TRAIL_LEN,
             push: None,
+            last_update: None,
+            controller_changed: true,
         };
         w.record_trail();
         w.apply_due_events();
@@ -195,11 +205,15 @@ impl World {
         match cmd {
             Command::Damage(d) => self.body.apply_damage(*d),
             Command::SetController(p) => {
+                self.controller_changed = true;
                 self.controller.set_params(p);
                 // The scenario stays the one description of this world.
                 self.scenario.controller = p.clone();
             }
-            Command::ResetEd => self.controller.reset_e_d(),
+            Command::ResetEd => {
+                self.controller_changed = true;
+                self.controller.reset_e_d();
+            }
             Command::Push(None) => self.push = None,
             Command::Push(Some(p)) => {
                 let target_m = glam::Vec3::from(p.target_m);
@@ -267,10 +281,38 @@ impl World {
         }
     }
 
+    /// When the controller advances this step: every `update_every_steps` steps by that many
+    /// dt (a change of the setting takes effect at the next update), the outputs read j / k of
+    /// the way through the update on its j-th step.
+    fn control_timing(&mut self) -> ControlTiming {
+        let n = self.step_index;
+        match self.last_update {
+            Some((at, span)) if n < at + span => ControlTiming {
+                update_dt_s: None,
+                output_fraction: (n - at + 1) as f64 / span as f64,
+            },
+            _ => {
+                let span = u64::from(self.controller.params().update_every_steps.max(1));
+                self.last_update = Some((n, span));
+                if span == 1 {
+                    ControlTiming::EVERY_STEP
+                } else {
+                    ControlTiming {
+                        update_dt_s: Some(span as f64 * DT_S),
+                        output_fraction: 1.0 / span as f64,
+                    }
+                }
+            }
+        }
+    }
+
     /// Everything before the rapier step: sensors, controller, muscles, loads.
     pub fn pre_physics(&mut self) {
+        let timing = self.control_timing();
+        self.controller_changed |= timing.update_dt_s.is_some();
         self.body.control(
             &mut self.controller,
+            timing,
             &mut self.sensors,
             &mut self.torques_nm,
         );
@@ -301,7 +343,8 @@ impl World {
         self.post_physics()
     }
 
-    fn check_finite(&self) -> Result<(), BlowUp> {
+    fn check_finite(&mut self) -> Result<(), BlowUp> {
+        let controller_changed = self.controller_changed;
         let blow = |variable: String, value: f64| BlowUp {
             variable,
             value,
@@ -309,8 +352,10 @@ impl World {
             time_s: self.time_s(),
             step: self.step_index,
         };
-        if let Some((name, v)) = self.controller.first_non_finite() {
-            return Err(blow(name, v));
+        if controller_changed {
+            if let Some((name, v)) = self.controller.first_non_finite() {
+                return Err(blow(name, v));
+            }
         }
         for (k, t) in self.torques_nm.iter().enumerate() {
             if !t.is_finite() {
@@ -320,6 +365,8 @@ impl World {
         if let Some((body, var, v)) = self.body.first_non_finite() {
             return Err(blow(format!("body[{body}].{var}"), v));
         }
+        // Checked and finite: the next check may skip it until it changes.
+        self.controller_changed = false;
         Ok(())
     }
 

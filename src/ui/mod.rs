@@ -308,6 +308,18 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
             )
             .changed();
     }
+    // The controller's own step: k physics steps per RK4 step, at most what τ allows (a
+    // shorter τ lowers it at once, so the command is always a valid setting).
+    let k_max = p.max_update_every_steps();
+    p.update_every_steps = p.update_every_steps.clamp(1, k_max);
+    changed |= p.update_every_steps != c.params().update_every_steps;
+    changed |= ui
+        .add(egui::Slider::new(&mut p.update_every_steps, 1..=k_max).text("controller step (× dt)"))
+        .on_hover_text(
+            "physics steps per controller RK4 step (controller.update_every_steps); the \
+             muscles act every step",
+        )
+        .changed();
     changed |= ui.checkbox(&mut p.search, "chaotic search").changed();
     if !p.search {
         changed |= ui

@@ -310,3 +310,54 @@ fn reduced_engine_short_leg_tilts_the_body() {
         "{up_short} {z_short}"
     );
 }
+
+/// `controller.update_every_steps = 4`: the controller's state moves only on every fourth step
+/// (one RK4 step of 4·dt), the torques still change every step (the joints move and the outputs
+/// are interpolated), and its sensors are the ones read at the update; a value that would leave
+/// fewer than 160 controller steps per oscillator cycle is refused with the key named.
+#[test]
+fn the_controller_updates_every_k_steps_and_the_muscles_every_step() {
+    let mut w = reduced_world(5, &["controller.update_every_steps=4"]);
+    for _ in 0..400 {
+        w.step().expect("step");
+    }
+    assert_eq!(w.step_index() % 4, 0);
+    let mut states = vec![w.controller().state().to_vec()];
+    let mut torques = vec![w.torques_nm().to_vec()];
+    for _ in 0..8 {
+        w.step().expect("step");
+        states.push(w.controller().state().to_vec());
+        torques.push(w.torques_nm().to_vec());
+    }
+    for k in 1..=8 {
+        // Steps 1 and 5 of these eight update the controller; the others hold what they made.
+        let updates = k % 4 == 1;
+        assert_eq!(updates, states[k] != states[k - 1], "step {k}");
+        assert!(torques[k] != torques[k - 1], "step {k}: the torques held");
+    }
+    // k = 1 updates every step, and the same seed then takes another trajectory (the setting
+    // acts): after the same 400 steps its state differs from k = 4's.
+    let mut one = reduced_world(5, &["controller.update_every_steps=1"]);
+    let mut last = one.controller().state().to_vec();
+    for k in 0..8 {
+        one.step().expect("step");
+        assert!(one.controller().state() != &last[..], "k = 1, step {k}");
+        last = one.controller().state().to_vec();
+    }
+    for _ in 0..400 - 8 {
+        one.step().expect("step");
+    }
+    assert!(
+        one.controller().state() != &states[0][..],
+        "k = 4 ran the same trajectory"
+    );
+    let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let sets = ["controller.tau_s=0.1", "controller.update_every_steps=4"].map(String::from);
+    let e = chaoslab::Scenario::parse(text, "quadruped", &sets)
+        .expect_err("40 steps per cycle")
+        .to_string();
+    assert!(
+        e.contains("controller.update_every_steps") && e.contains("160"),
+        "{e}"
+    );
+}

@@ -91,6 +91,9 @@ pub struct Controller {
     dev_stage: [Vec<f64>; 4],
     /// Per RK4 stage: whether γ ≠ 0 (p moves).
     p_moves: [bool; 4],
+    /// Every oscillator's x' before the last step, for outputs between updates
+    /// ([`Self::x_out_between`]).
+    x_before: Vec<f64>,
 }
 
 impl Controller {
@@ -127,7 +130,9 @@ impl Controller {
             r_stage: std::array::from_fn(|_| vec![0.0; nv]),
             dev_stage: std::array::from_fn(|_| vec![0.0; nv]),
             p_moves: [false; 4],
+            x_before: vec![0.0; 2 * n_units],
         };
+        c.remember_outputs();
         c.derived = Self::derive(&c.params);
         c
     }
@@ -179,6 +184,23 @@ impl Controller {
     /// Centred output x' of oscillator `i`.
     pub fn x_out(&self, i: usize) -> f64 {
         self.state[2 * i]
+    }
+    /// Oscillator `i`'s x' a fraction `w` of the way through the last step, interpolated
+    /// linearly from its value before it; `w` ≥ 1 gives [`Self::x_out`] exactly.
+    pub fn x_out_between(&self, i: usize, w: f64) -> f64 {
+        let x = self.state[2 * i];
+        if w >= 1.0 {
+            x
+        } else {
+            let before = self.x_before[i];
+            before + w * (x - before)
+        }
+    }
+    /// Keeps every x' as the start of the next step's interpolation.
+    fn remember_outputs(&mut self) {
+        for (i, x) in self.x_before.iter_mut().enumerate() {
+            *x = self.state[2 * i];
+        }
     }
     /// Centred y' of oscillator `i`.
     pub fn y_out(&self, i: usize) -> f64 {
@@ -273,6 +295,7 @@ impl Controller {
     /// Advances every controller ODE by one RK4 step of `dt_s`, inputs held over the step.
     pub fn step(&mut self, dt_s: f64, inputs: &ControllerInputs<'_>) {
         debug_assert_eq!(inputs.sensors.len(), self.layout.n_osc);
+        self.remember_outputs();
         let mut k = std::mem::take(&mut self.k);
         let mut tmp = std::mem::take(&mut self.tmp);
         let mut state = std::mem::take(&mut self.state);
@@ -971,6 +994,64 @@ mod tests {
         assert!(
             c.eta() < 1.0 && c.p().iter().any(|&x| x != 0.0),
             "learning acted"
+        );
+    }
+
+    /// The controller's own RK4 at k·dt (`controller.update_every_steps`) converges on the
+    /// dt solution as h⁴: over three cycles of the quadruped's oscillators with SAM, learning
+    /// (η falling, so p moves and then couples) and the inputs held, the largest difference of
+    /// any oscillator variable from dt's grows ≈ 2⁴× with each doubling of the step, and stays
+    /// below 1e−5 at 4·dt.
+    #[test]
+    fn rk4_at_k_dt_converges_on_the_dt_solution() {
+        let p = ControllerParams {
+            search: false,
+            mu_fixed: 0.0,
+            tau_eta_cycles: 0.5,
+            ..ControllerParams::quadruped()
+        };
+        let run = |k: usize| {
+            let mut c =
+                Controller::new(&p, BvpForm::Quadruped, 8, &mut ChaCha8Rng::seed_from_u64(3));
+            let sensors: Vec<f64> = (0..16).map(|i| 0.05 * i as f64 - 0.4).collect();
+            // A multiple of 8, so that every k runs to the same time.
+            let steps = 8 * ((3.0 * p.cycle_s() / 0.0025) as usize / 8);
+            for _ in 0..steps / k {
+                c.step(
+                    k as f64 * 0.0025,
+                    &ControllerInputs {
+                        sensors: &sensors,
+                        velocity_mps: [0.01, 0.0],
+                    },
+                );
+            }
+            assert!(c.eta() < 0.01 && c.p().iter().any(|&x| x != 0.0));
+            c
+        };
+        let fine = run(1);
+        let err = |k| {
+            let c = run(k);
+            (0..fine.n_osc())
+                .map(|i| {
+                    (c.x_out(i) - fine.x_out(i))
+                        .abs()
+                        .max((c.y_out(i) - fine.y_out(i)).abs())
+                })
+                .fold(0.0f64, f64::max)
+        };
+        let (e2, e4, e8) = (err(2), err(4), err(8));
+        // Measured: 3.4e-8, 5.4e-7, 8.5e-6 at k = 2, 4, 8 (ratios 15.6, 15.9).
+        assert!(e4 < 1e-5, "k = 4: {e4:e}");
+        // Fourth order: doubling the step multiplies the error by ≈ 2⁴ (15/1 against 2⁴ − 1
+        // when measured from the dt solution rather than the exact one).
+        let (r42, r84) = (e4 / e2, e8 / e4);
+        assert!(
+            (8.0..32.0).contains(&r42),
+            "e2 {e2:e}, e4 {e4:e}, ratio {r42}"
+        );
+        assert!(
+            (8.0..32.0).contains(&r84),
+            "e4 {e4:e}, e8 {e8:e}, ratio {r84}"
         );
     }
 }

@@ -76,7 +76,18 @@ pub struct ControllerParams {
     pub learning: bool,
     /// Initial x', y' are uniform in ±this (paper: 1).
     pub initial_state_range: f64,
+    /// Physics steps per controller update, k. [choice] The paper advances the controller one
+    /// RK4 step per physics step (k = 1, the default). With k > 1 the controller takes one RK4
+    /// step of k·dt every k physics steps, the sensors and the body velocity sampled at its
+    /// start; in between, the muscles see the joints every physics step and the oscillator
+    /// outputs interpolated linearly across the update (k = 1 is exactly the paper's scheme).
+    /// Chosen per robot by a closed-loop convergence test (EXPERIMENTS.md, Stage 0Q5).
+    pub update_every_steps: u32,
 }
+
+/// The fewest controller RK4 steps per oscillator cycle that a setting may give (`tau_s`'s
+/// lower limit at dt = 2.5 ms and k = 1).
+pub const MIN_RK4_STEPS_PER_CYCLE: f64 = 160.0;
 
 impl Default for ControllerParams {
     fn default() -> Self {
@@ -105,6 +116,7 @@ impl ControllerParams {
             fixed_sensor_gain: 7.4,
             learning: true,
             initial_state_range: 1.0,
+            update_every_steps: 1,
         }
     }
 
@@ -121,6 +133,18 @@ impl ControllerParams {
     /// One oscillator cycle T = 8.13 τ (s).
     pub fn cycle_s(&self) -> f64 {
         super::bvp::PERIOD_PER_TAU * self.tau_s
+    }
+
+    /// The largest `update_every_steps` that `tau_s` allows: at least
+    /// [`MIN_RK4_STEPS_PER_CYCLE`] controller steps per cycle, and at most 16.
+    pub fn max_update_every_steps(&self) -> u32 {
+        let k = (self.cycle_s() / (MIN_RK4_STEPS_PER_CYCLE * crate::sim::DT_S)).floor();
+        k.clamp(1.0, 16.0) as u32
+    }
+
+    /// The controller's own step, k·dt (s).
+    pub fn update_dt_s(&self) -> f64 {
+        f64::from(self.update_every_steps.max(1)) * crate::sim::DT_S
     }
 
     /// Checks every field against its allowed range for a robot whose motor units use `form`;
@@ -152,6 +176,19 @@ impl ControllerParams {
                 });
             }
         }
+        // As `tau_s`'s own limit at k = 1: at least 160 RK4 steps per oscillator cycle.
+        if self.update_every_steps > self.max_update_every_steps() {
+            return Err(ConfigError::OutOfRange {
+                field: format!("{prefix}update_every_steps"),
+                value: f64::from(self.update_every_steps),
+                allowed: format!(
+                    "≤ {} with tau_s = {} s (at least {MIN_RK4_STEPS_PER_CYCLE} controller \
+                     steps of k·dt per oscillator cycle of 8.13 τ)",
+                    self.max_update_every_steps(),
+                    self.tau_s
+                ),
+            });
+        }
         if self.search && self.mu_zero_rule == MuZeroRule::Reset {
             // Under `reset`, μ leaves 0 only if one step's largest increment exceeds the threshold.
             let max_step = self.max_mu_step();
@@ -169,10 +206,10 @@ impl ControllerParams {
         Ok(())
     }
 
-    /// The largest change of μ in one step from μ = 0, dt·μ_c·G(0)/τ_μ: under `reset`, μ leaves 0
-    /// only when dt·μ_c·G(E/E_d)/τ_μ exceeds `mu_threshold`.
+    /// The largest change of μ in one controller step from μ = 0, k·dt·μ_c·G(0)/τ_μ: under
+    /// `reset`, μ leaves 0 only when k·dt·μ_c·G(E/E_d)/τ_μ exceeds `mu_threshold`.
     pub fn max_mu_step(&self) -> f64 {
-        crate::sim::DT_S * self.mu_c * super::evaluation::g_sigmoid(0.0)
+        self.update_dt_s() * self.mu_c * super::evaluation::g_sigmoid(0.0)
             / (self.tau_mu_cycles * self.cycle_s())
     }
 }

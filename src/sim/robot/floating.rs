@@ -169,6 +169,7 @@ pub struct SingularMassMatrix;
 
 /// The bodies from body `i` up to the base, excluding the base (at most `N_BODIES - 1`), as a
 /// fixed array and its length: the hinges whose motion moves body `i`.
+#[inline(always)]
 fn chain(links: &[TreeLink; N_BODIES], i: usize) -> ([usize; N_BODIES], usize) {
     let mut out = [0usize; N_BODIES];
     let mut n = 0;
@@ -198,6 +199,13 @@ pub fn poses(links: &[TreeLink; N_BODIES], s: &TreeState) -> TreePoses {
         origin_vel_m_s: [DVec3::ZERO; N_BODIES],
         com_vel_m_s: [DVec3::ZERO; N_BODIES],
     };
+    poses_into(links, s, &mut p);
+    p
+}
+
+/// [`poses`] written over `p` in place (every entry is set; the base's axis stays as it was,
+/// zero, and is never read).
+fn poses_into(links: &[TreeLink; N_BODIES], s: &TreeState, p: &mut TreePoses) {
     for i in 0..N_BODIES {
         let l = &links[i];
         if i == 0 {
@@ -220,7 +228,6 @@ pub fn poses(links: &[TreeLink; N_BODIES], s: &TreeState) -> TreePoses {
         p.com_m[i] = p.origin_m[i] + rc;
         p.com_vel_m_s[i] = p.origin_vel_m_s[i] + p.angvel_rad_s[i].cross(rc);
     }
-    p
 }
 
 /// Adds to `f` the generalised force of force `force` at world point `x` on body `i` plus a
@@ -318,6 +325,7 @@ fn dynamics(
     (m, f)
 }
 
+#[inline(always)]
 fn axpy(y: &mut [f64; N_DOF], a: f64, x: &[f64; N_DOF]) {
     for k in 0..N_DOF {
         y[k] += a * x[k];
@@ -329,6 +337,12 @@ fn axpy(y: &mut [f64; N_DOF], a: f64, x: &[f64; N_DOF]) {
 struct Row {
     j: [f64; N_DOF],
     w: [f64; N_DOF],
+    /// J's nonzero entries in ascending order of their index (the first `nnz`), with their
+    /// indices: a contact on a leg touches the six base velocities and that leg's two hinges, a
+    /// stop one hinge.
+    j_nz: [f64; N_DOF],
+    nz: [u8; N_DOF],
+    nnz: usize,
     inv_a: f64,
     bound: f64,
 }
@@ -337,9 +351,24 @@ impl Row {
     const ZERO: Row = Row {
         j: [0.0; N_DOF],
         w: [0.0; N_DOF],
+        j_nz: [0.0; N_DOF],
+        nz: [0; N_DOF],
+        nnz: 0,
         inv_a: 0.0,
         bound: 0.0,
     };
+    /// Records J's nonzero entries (once J is filled).
+    fn index(&mut self) {
+        let mut n = 0;
+        for k in 0..N_DOF {
+            if self.j[k] != 0.0 {
+                self.j_nz[n] = self.j[k];
+                self.nz[n] = k as u8;
+                n += 1;
+            }
+        }
+        self.nnz = n;
+    }
     /// 1 / (J·w), once `w` = M⁻¹Jᵀ.
     fn finish(&mut self) {
         let a = self.times(&self.w);
@@ -348,6 +377,7 @@ impl Row {
     /// One Gauss–Seidel update of a one-sided row (a contact's normal, a stop): its impulse
     /// `lambda` moved to where J u reaches the bound, kept ≥ 0, and `u` updated with it. Returns
     /// the change of the row's velocity.
+    #[inline(always)]
     fn project_one_sided(&self, lambda: &mut f64, u: &mut [f64; N_DOF]) -> f64 {
         let new = (*lambda - (self.times(u) - self.bound) * self.inv_a).max(0.0);
         let dl = new - *lambda;
@@ -358,11 +388,14 @@ impl Row {
         *lambda = new;
         (dl / self.inv_a).abs()
     }
-    /// J·x.
+    /// J·x, summed in index order over J's nonzero entries. Bit for bit the dense sum for finite
+    /// x: a skipped term is ±0, and a running sum that starts at +0 is never −0 (round to
+    /// nearest gives +0 for an exact cancellation), so adding ±0 never changes it.
+    #[inline(always)]
     fn times(&self, x: &[f64; N_DOF]) -> f64 {
         let mut s = 0.0;
-        for k in 0..N_DOF {
-            s += self.j[k] * x[k];
+        for (j, &k) in self.j_nz[..self.nnz].iter().zip(&self.nz[..self.nnz]) {
+            s += j * x[usize::from(k)];
         }
         s
     }
@@ -374,7 +407,8 @@ impl Row {
 /// each row's result is bit for bit the one-row solve's.
 fn solve_rows(l: &[[f64; N_DOF]; N_DOF], rows: &mut [Row], x: &mut [[f64; MAX_ROWS]; N_DOF]) {
     let n = rows.len();
-    for (r, row) in rows.iter().enumerate() {
+    for (r, row) in rows.iter_mut().enumerate() {
+        row.index();
         for k in 0..N_DOF {
             x[k][r] = row.j[k];
         }
@@ -547,7 +581,7 @@ pub fn substep(
     for j in 0..N_HINGES {
         s.theta_rad[j] += h_s * u[6 + j];
     }
-    *p = poses(links, s);
+    poses_into(links, s, p);
     Ok(SolveReport {
         contacts: nc,
         limits: nl,

@@ -124,42 +124,68 @@ pub fn horizontal_com(
     ([pos[0] / m, pos[1] / m], [vel[0] / m, vel[1] / m])
 }
 
+/// When, within a physics step, the controller advances and where its outputs are read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlTiming {
+    /// `Some(h)`: the controller takes one RK4 step of `h` (s) now, from sensors read now;
+    /// `None`: it holds (`controller.update_every_steps` > 1, between updates).
+    pub update_dt_s: Option<f64>,
+    /// How far through the controller's last step its outputs are read for the torques: 1 is
+    /// its end (every step at k = 1), j / k for the j-th physics step of an update.
+    pub output_fraction: f64,
+}
+
+impl ControlTiming {
+    /// The paper's scheme: one controller step of [`DT_S`] per physics step, torques from the
+    /// new outputs.
+    pub const EVERY_STEP: ControlTiming = ControlTiming {
+        update_dt_s: Some(DT_S),
+        output_fraction: 1.0,
+    };
+}
+
 /// One control step of muscle-stretch motor units (the quadruped's rules, and every robot
-/// file's): each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2 (eq. A.13), from the
-/// activations of the current outputs and the joint angle; the controller steps with those
-/// sensors and the COM velocity; then the new outputs give the torques (0 where `on` is false).
+/// file's): when the controller updates, each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2
+/// (eq. A.13), from the activations of the current outputs and the joint angle, and the
+/// controller steps with those sensors and the COM velocity; then the outputs at `timing`'s
+/// point give the torques (0 where `on` is false).
+#[allow(clippy::too_many_arguments)]
 fn stretch_control(
     joints: &[(f64, f64)],
     muscles: &[crate::sim::muscle::MuscleParams],
     on: &[bool],
     velocity_mps: [f64; 2],
     controller: &mut Controller,
+    timing: ControlTiming,
     sensors: &mut [f64],
     torques_nm: &mut [f64],
 ) {
-    for (j, &(th, thd)) in joints.iter().enumerate() {
-        let muscle = &muscles[j];
-        let phi = muscle.phi_rad();
-        let out = muscle.torque(
-            controller.x_out(2 * j),
-            controller.x_out(2 * j + 1),
-            th,
-            thd,
+    if let Some(h_s) = timing.update_dt_s {
+        for (j, &(th, thd)) in joints.iter().enumerate() {
+            let muscle = &muscles[j];
+            let phi = muscle.phi_rad();
+            let out = muscle.torque(
+                controller.x_out(2 * j),
+                controller.x_out(2 * j + 1),
+                th,
+                thd,
+            );
+            sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
+            sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
+        }
+        controller.step(
+            h_s,
+            &ControllerInputs {
+                sensors: &*sensors,
+                velocity_mps,
+            },
         );
-        sensors[2 * j] = (out.sigma_l + 1.0) * (1.0 - th / phi) - 2.0;
-        sensors[2 * j + 1] = (out.sigma_r + 1.0) * (1.0 + th / phi) - 2.0;
     }
-    controller.step(
-        DT_S,
-        &ControllerInputs {
-            sensors: &*sensors,
-            velocity_mps,
-        },
-    );
+    let w = timing.output_fraction;
     for (j, &(th, thd)) in joints.iter().enumerate() {
         let out = muscles[j].torque(
-            controller.x_out(2 * j),
-            controller.x_out(2 * j + 1),
+            controller.x_out_between(2 * j, w),
+            controller.x_out_between(2 * j + 1, w),
             th,
             thd,
         );
@@ -277,36 +303,43 @@ impl Body {
         }
     }
 
-    /// One control step before the physics: reads the body's sensors into `sensors` (one per
-    /// oscillator: the swimmer's fin angle φ and −φ; the quadruped's muscle stretch, eq. A.13),
-    /// advances `controller` by [`DT_S`] with them and the COM velocity, and applies the muscle
-    /// torques (written to `torques_nm`, one per motor unit; 0 for a removed arm or a disabled
-    /// joint).
+    /// One control step before the physics. When `timing` says the controller updates now, it
+    /// reads the body's sensors into `sensors` (one per oscillator: the swimmer's fin angle φ
+    /// and −φ; the quadruped's muscle stretch, eq. A.13) and advances `controller` with them and
+    /// the COM velocity; then it applies the muscle torques of the outputs at `timing`'s point
+    /// (written to `torques_nm`, one per motor unit; 0 for a removed arm or a disabled joint).
     pub fn control(
         &mut self,
         controller: &mut Controller,
+        timing: ControlTiming,
         sensors: &mut [f64],
         torques_nm: &mut [f64],
     ) {
+        let w = timing.output_fraction;
         match self {
             Body::Swimmer(swimmer) => {
                 let states = swimmer.arm_states();
-                for (k, st) in states.iter().enumerate() {
-                    sensors[2 * k] = st.phi_rad;
-                    sensors[2 * k + 1] = -st.phi_rad;
+                if let Some(h_s) = timing.update_dt_s {
+                    for (k, st) in states.iter().enumerate() {
+                        sensors[2 * k] = st.phi_rad;
+                        sensors[2 * k + 1] = -st.phi_rad;
+                    }
+                    let (_, v) = swimmer.com();
+                    controller.step(
+                        h_s,
+                        &ControllerInputs {
+                            sensors: &*sensors,
+                            velocity_mps: v,
+                        },
+                    );
                 }
-                let (_, v) = swimmer.com();
-                controller.step(
-                    DT_S,
-                    &ControllerInputs {
-                        sensors: &*sensors,
-                        velocity_mps: v,
-                    },
-                );
                 let muscle = swimmer.params().muscle;
                 let mut torques = [0.0; N_ARMS];
                 for (k, st) in states.iter().enumerate() {
-                    let (x_l, x_r) = (controller.x_out(2 * k), controller.x_out(2 * k + 1));
+                    let (x_l, x_r) = (
+                        controller.x_out_between(2 * k, w),
+                        controller.x_out_between(2 * k + 1, w),
+                    );
                     let out = muscle.torque(x_l, x_r, st.theta_rad, st.theta_dot_rad_s);
                     torques[k] = if swimmer.has_arm(k) {
                         out.torque_nm
@@ -328,6 +361,7 @@ impl Body {
                     &on,
                     v,
                     controller,
+                    timing,
                     sensors,
                     torques_nm,
                 );
@@ -348,6 +382,7 @@ impl Body {
                     &on[..n],
                     v,
                     controller,
+                    timing,
                     sensors,
                     torques_nm,
                 );

@@ -81,7 +81,8 @@ pub struct QuadrupedParams {
     /// stops earlier once converged). [choice]
     pub contact_iterations: usize,
     /// The reduced engine's sweep stops once no contact or stop row's velocity changes by more
-    /// than this (m/s, rad/s). [choice]
+    /// than this (m/s, rad/s). [choice] 1e-3: within the converged physics' spread on 24 seeds
+    /// (EXPERIMENTS.md, Stage 0Q6; 1e-4 and 1e-6 passed too, Stage 0Q4).
     pub contact_tolerance_m_s: f64,
     /// Muscle constants (Table 2).
     pub muscle: MuscleParams,
@@ -111,7 +112,7 @@ impl Default for QuadrupedParams {
             engine: QuadrupedEngine::Reduced,
             reduced_substeps: 1,
             contact_iterations: 50,
-            contact_tolerance_m_s: 1e-4,
+            contact_tolerance_m_s: 1e-3,
             muscle: MuscleParams::quadruped(),
         }
     }
