@@ -243,7 +243,7 @@ fn reduced_engine_holds_the_ranges_and_mirrors_into_rapier() {
         );
     }
     let (c, v) = q.com();
-    let (cr, vr) = chaoslab::sim::robot::horizontal_com(&q.physics.bodies, {
+    let (cr, vr) = chaoslab::sim::robot::horizontal_com(&q.rapier_bodies_synced(), {
         use chaoslab::sim::scene::Part;
         let parts: Vec<_> = std::iter::once(Part::Torso)
             .chain((0..4u8).flat_map(|l| [Part::Limb(l), Part::Tip(l)]))

@@ -7,6 +7,7 @@
 
 pub mod articulated;
 pub mod floating;
+mod kin;
 pub mod linalg;
 pub mod planar;
 pub mod quadruped;
@@ -758,8 +759,10 @@ impl Body {
     }
     /// Pose of `part`'s body (origin, m; rotation), if the robot has it.
     pub fn part_pose(&self, part: crate::sim::scene::Part) -> Option<(glam::Vec3, glam::Quat)> {
-        if let Body::Swimmer(s) = self {
-            return s.part_pose(part);
+        match self {
+            Body::Swimmer(s) => return s.part_pose(part),
+            Body::Quadruped(q) => return q.part_pose(part),
+            Body::Articulated(_) => {}
         }
         let b = self.rapier_body(part)?;
         Some((b.translation(), *b.rotation()))
@@ -770,8 +773,10 @@ impl Body {
         part: crate::sim::scene::Part,
         point_m: glam::Vec3,
     ) -> Option<glam::Vec3> {
-        if let Body::Swimmer(s) = self {
-            return s.velocity_at(part, point_m);
+        match self {
+            Body::Swimmer(s) => return s.velocity_at(part, point_m),
+            Body::Quadruped(q) => return q.velocity_at(part, point_m),
+            Body::Articulated(_) => {}
         }
         Some(self.rapier_body(part)?.velocity_at_point(point_m))
     }
@@ -787,9 +792,9 @@ impl Body {
             return;
         };
         let bodies = match self {
-            // The reduced engine's loads live in its mirror.
+            // The reduced engines' loads live in their mirrors.
             Body::Swimmer(s) => return s.add_force_at(part, force_n, point_m),
-            Body::Quadruped(q) => &mut q.physics.bodies,
+            Body::Quadruped(q) => return q.add_force_at(part, force_n, point_m),
             Body::Articulated(a) => &mut a.physics.bodies,
         };
         if let Some(b) = bodies.get_mut(h) {
@@ -804,7 +809,7 @@ impl Body {
         self.rapier_bodies().get(self.part_handle(part)?)
     }
     /// The rapier bodies as they stand: their masses are always current, but under the swimmer's
-    /// reduced engine their poses are those of the last damage (read
+    /// and the quadruped's reduced engines their poses are those of the last damage (read
     /// poses through [`Body::part_pose`]).
     fn rapier_bodies(&self) -> &rapier3d::dynamics::RigidBodySet {
         match self {

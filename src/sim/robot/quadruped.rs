@@ -1,8 +1,9 @@
 //! The paper's quadruped (Table 2, eq. A.13): a capsule torso along x and four legs of two capsule
 //! segments in a sprawled posture, on a flat ground with Coulomb friction 1.0 and gravity along −z.
 //! The bodies are built in rapier3d; by default ([`QuadrupedEngine::Reduced`]) they are moved by the
-//! reduced-coordinate engine of [`super::floating`], which reads their masses and user loads and
-//! mirrors its poses back, and under [`QuadrupedEngine::Rapier`] by rapier's own solver.
+//! reduced-coordinate engine of [`super::floating`], which reads their masses and keeps their poses,
+//! velocities and loads in a mirror of what rapier would hold ([`super::kin`], written into the
+//! rapier bodies only for damage), and under [`QuadrupedEngine::Rapier`] by rapier's own solver.
 //!
 //! Geometry ([choice], the paper gives only sizes, masses and ranges): the hips sit at the torso's
 //! surface, ±`hip_x_m` fore and aft of its centre. Each upper leg points straight out sideways,
@@ -137,6 +138,22 @@ struct Reduced {
     warm: WarmStart,
     /// [`super::floating::poses`] of `state`, always current.
     poses: TreePoses,
+    /// Every tree body's pose, velocities and queued loads as rapier would hold them ([`Kin`],
+    /// tree order): the steps update these, and the rapier bodies only when damage needs them.
+    mirror: [Kin; N_BODIES],
+    /// Whether `mirror` has moved on since the rapier bodies were last written.
+    rapier_stale: bool,
+}
+
+/// The tree slots (torso 0, upper leg k 1 + 2k, lower leg k 2 + 2k) of joint `j`'s parent and
+/// child body.
+fn joint_slots(j: usize) -> (usize, usize) {
+    let leg = j / 2;
+    if j % 2 == 0 {
+        (0, 1 + 2 * leg)
+    } else {
+        (1 + 2 * leg, 2 + 2 * leg)
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -151,7 +168,8 @@ struct Joint {
 /// The quadruped: its rapier world, bodies, joints and damage state.
 pub struct Quadruped {
     params: QuadrupedParams,
-    /// The rapier world.
+    /// The rapier world. Under the reduced engine its bodies hold the poses of the last damage,
+    /// not of every step (read them through [`Quadruped::rapier_bodies_synced`]).
     pub physics: PhysicsWorld,
     torso: RigidBodyHandle,
     upper: [RigidBodyHandle; N_LEGS],
@@ -167,6 +185,7 @@ pub struct Quadruped {
 use super::floating::{
     TreeLink, TreeLoads, TreePoses, TreeSettings, TreeState, WarmStart, N_BODIES,
 };
+use super::kin::Kin;
 use super::robot_groups;
 use glam::{DMat3, DQuat, DVec3};
 
@@ -315,11 +334,57 @@ impl Quadruped {
 
     /// The rapier bodies in the reduced tree's order: torso, then per leg upper and lower.
     fn tree_handles(&self) -> [RigidBodyHandle; N_BODIES] {
-        std::array::from_fn(|i| match i {
+        std::array::from_fn(|i| self.handle(i))
+    }
+
+    /// The rapier body in tree slot `i` (see [`Self::tree_handles`]).
+    fn handle(&self, i: usize) -> RigidBodyHandle {
+        match i {
             0 => self.torso,
             i if i % 2 == 1 => self.upper[(i - 1) / 2],
             i => self.lower[(i - 2) / 2],
-        })
+        }
+    }
+
+    /// The body in tree slot `i` as the step reads it: the mirror under the reduced engine,
+    /// copied from rapier's body otherwise.
+    fn kin(&self, i: usize) -> std::borrow::Cow<'_, Kin> {
+        if let Some(r) = &self.reduced {
+            return std::borrow::Cow::Borrowed(&r.mirror[i]);
+        }
+        std::borrow::Cow::Owned(Kin::of(&self.physics.bodies[self.handle(i)]))
+    }
+
+    /// Writes the reduced engine's mirror into the rapier bodies if it has moved on (before
+    /// damage changes those bodies).
+    fn sync_rapier(&mut self) {
+        let handles = self.tree_handles();
+        let Some(r) = self.reduced.as_deref_mut() else {
+            return;
+        };
+        if !r.rapier_stale {
+            return;
+        }
+        for (m, h) in r.mirror.iter().zip(handles) {
+            m.write_into(&mut self.physics.bodies[h]);
+        }
+        r.rapier_stale = false;
+    }
+
+    /// The rapier bodies with every pose and velocity current (under the reduced engine
+    /// [`Self::physics`] holds those of the last damage; this is a copy with the mirror written
+    /// in). For checks against rapier's own view.
+    pub fn rapier_bodies_synced(&self) -> std::borrow::Cow<'_, RigidBodySet> {
+        match &self.reduced {
+            Some(r) if r.rapier_stale => {
+                let mut bodies = self.physics.bodies.clone();
+                for (i, m) in r.mirror.iter().enumerate() {
+                    m.write_into(&mut bodies[self.handle(i)]);
+                }
+                std::borrow::Cow::Owned(bodies)
+            }
+            _ => std::borrow::Cow::Borrowed(&self.physics.bodies),
+        }
     }
 
     /// Mass, centre of mass and inertia of tree body `i` as rapier holds them, and its capsule.
@@ -408,21 +473,22 @@ impl Quadruped {
             state,
             warm: WarmStart::default(),
             poses,
+            mirror: handles.map(|h| Kin::of(&bodies[h])),
+            rapier_stale: false,
         }
     }
 
-    /// One control step of the reduced engine: the rapier bodies' user loads held over
-    /// `reduced_substeps` sub-steps, then every pose and velocity mirrored into rapier.
+    /// One control step of the reduced engine: the mirror's queued loads held over
+    /// `reduced_substeps` sub-steps, then every pose and velocity written into the mirror as
+    /// rapier's setters would write them into its bodies.
     fn step_reduced(&mut self) {
-        let handles = self.tree_handles();
         let Some(r) = self.reduced.as_deref_mut() else {
             return;
         };
         let mut loads = TreeLoads::default();
-        for (i, h) in handles.iter().enumerate() {
-            let b = &self.physics.bodies[*h];
-            loads.force_n[i] = dvec(b.user_force());
-            loads.torque_nm[i] = dvec(b.user_torque());
+        for (i, m) in r.mirror.iter().enumerate() {
+            loads.force_n[i] = dvec(m.force);
+            loads.torque_nm[i] = dvec(m.torque);
         }
         let n = r.settings.substeps.max(1);
         let h_s = crate::sim::DT_S / n as f64;
@@ -446,14 +512,16 @@ impl Quadruped {
             }
         }
         let f = |v: DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
-        for (i, h) in handles.iter().enumerate() {
+        for (i, m) in r.mirror.iter_mut().enumerate() {
             let q = r.poses.rot[i];
             let rot = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
-            let b = &mut self.physics.bodies[*h];
-            b.set_position(Pose::from_parts(f(r.poses.origin_m[i]), rot), false);
-            b.set_linvel(f(r.poses.com_vel_m_s[i]), false);
-            b.set_angvel(f(r.poses.angvel_rad_s[i]), false);
+            m.set_frame(
+                Pose::from_parts(f(r.poses.origin_m[i]), rot),
+                f(r.poses.com_vel_m_s[i]),
+                f(r.poses.angvel_rad_s[i]),
+            );
         }
+        r.rapier_stale = true;
     }
 
     fn lower_collider(p: &QuadrupedParams, fraction: f64) -> ColliderBuilder {
@@ -472,6 +540,41 @@ impl Quadruped {
             Part::Limb(k) => self.upper.get(k as usize).copied(),
             Part::Tip(k) => self.lower.get(k as usize).copied(),
         }
+    }
+
+    /// The tree slot of `part`'s body.
+    fn part_slot(part: Part) -> Option<usize> {
+        match part {
+            Part::Torso => Some(0),
+            Part::Limb(k) if (k as usize) < N_LEGS => Some(1 + 2 * k as usize),
+            Part::Tip(k) if (k as usize) < N_LEGS => Some(2 + 2 * k as usize),
+            _ => None,
+        }
+    }
+
+    /// Pose of `part`'s body: its origin (m) and rotation.
+    pub fn part_pose(&self, part: Part) -> Option<(Vec3, Quat)> {
+        let k = self.kin(Self::part_slot(part)?);
+        Some((k.translation(), k.rotation()))
+    }
+
+    /// The velocity of world point `point_m` on `part` (m/s), as rapier's `velocity_at_point`.
+    pub fn velocity_at(&self, part: Part, point_m: Vec3) -> Option<Vec3> {
+        Some(self.kin(Self::part_slot(part)?).velocity_at_point(point_m))
+    }
+
+    /// Adds force `force_n` at world point `point_m` on `part` to the loads the next physics
+    /// step applies (rapier's `add_force_at_point`; after [`Self::apply_loads`]).
+    pub fn add_force_at(&mut self, part: Part, force_n: Vec3, point_m: Vec3) {
+        let Some(slot) = Self::part_slot(part) else {
+            return;
+        };
+        if let Some(r) = self.reduced.as_deref_mut() {
+            r.mirror[slot].add_force_at_point(force_n, point_m);
+            return;
+        }
+        let h = self.handle(slot);
+        self.physics.bodies[h].add_force_at_point(force_n, point_m, true);
     }
 
     /// The parameters it was built with.
@@ -509,10 +612,8 @@ impl Quadruped {
     /// rapier's own angle of joint `j` (for checking the sign and offset conventions).
     pub fn rapier_angle(&self, j: usize) -> f64 {
         let jt = &self.joints[j];
-        let (b1, b2) = (
-            &self.physics.bodies[jt.parent],
-            &self.physics.bodies[jt.child],
-        );
+        let bodies = self.rapier_bodies_synced();
+        let (b1, b2) = (&bodies[jt.parent], &bodies[jt.child]);
         self.physics
             .impulse_joints
             .get(jt.handle)
@@ -541,6 +642,7 @@ impl Quadruped {
 
     /// Sets lower leg `leg` to `fraction` of its length (damage).
     pub fn set_lower_fraction(&mut self, leg: usize, fraction: f64) {
+        self.sync_rapier();
         self.lower_fraction[leg] = fraction;
         self.physics.remove_collider(self.lower_collider[leg]);
         let b = Self::lower_collider(&self.params, fraction);
@@ -552,9 +654,18 @@ impl Quadruped {
             // rapier would recompute the body's mass at its next step, which this engine skips.
             let body = &mut self.physics.bodies[self.lower[leg]];
             body.recompute_mass_properties_from_colliders(&self.physics.colliders);
+            let fresh = Kin::of(body);
             if let Some(mut r) = self.reduced.take() {
-                self.tree_link_body(2 + 2 * leg, &mut r.links[2 + 2 * leg]);
+                let slot = 2 + 2 * leg;
+                self.tree_link_body(slot, &mut r.links[slot]);
                 r.poses = super::floating::poses(&r.links, &r.state);
+                // The queued loads are the next `apply_loads`'s to set.
+                let m = &mut r.mirror[slot];
+                *m = Kin {
+                    force: m.force,
+                    torque: m.torque,
+                    ..fresh
+                };
                 self.reduced = Some(r);
             }
         }
@@ -563,10 +674,14 @@ impl Quadruped {
     /// Applies muscle torque `torques_nm[j]` about each joint axis, equal and opposite on its two
     /// bodies (zero for disabled muscles).
     pub fn apply_loads(&mut self, torques_nm: &[f64; N_JOINTS]) {
-        for (_, b) in self.physics.bodies.iter_mut() {
-            // Forces too: a push from the viewer adds one each step.
-            b.reset_forces(false);
-            b.reset_torques(false);
+        // Forces too: a push from the viewer adds one each step.
+        if let Some(r) = self.reduced.as_deref_mut() {
+            r.mirror.iter_mut().for_each(Kin::reset_loads);
+        } else {
+            for (_, b) in self.physics.bodies.iter_mut() {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
         }
         let p = &self.params;
         let soft = p.joint_limit_mode == crate::sim::robot::swimmer::JointLimitMode::Soft;
@@ -591,8 +706,14 @@ impl Quadruped {
             if torque == 0.0 {
                 continue;
             }
-            let axis = *self.physics.bodies[jt.parent].rotation() * jt.axis_parent;
+            let (parent, child) = joint_slots(j);
+            let axis = self.kin(parent).rotation() * jt.axis_parent;
             let t = axis * torque as f32;
+            if let Some(r) = self.reduced.as_deref_mut() {
+                r.mirror[child].add_load(Vec3::ZERO, t);
+                r.mirror[parent].add_load(Vec3::ZERO, -t);
+                continue;
+            }
             self.physics.bodies[jt.child].add_torque(t, false);
             self.physics.bodies[jt.parent].add_torque(-t, false);
         }
@@ -606,7 +727,8 @@ impl Quadruped {
             } else {
                 0.0
             };
-            let axis = *self.physics.bodies[jt.parent].rotation() * jt.axis_parent;
+            let (parent, child) = joint_slots(j);
+            let axis = self.kin(parent).rotation() * jt.axis_parent;
             let leg = (j / 2) as u8;
             out.push(Load {
                 kind: LoadKind::JointTorque,
@@ -615,7 +737,7 @@ impl Quadruped {
                 } else {
                     Part::Tip(leg)
                 },
-                origin: self.physics.bodies[jt.child].translation().to_array(),
+                origin: self.kin(child).translation().to_array(),
                 vector: (axis * t).to_array(),
             });
         }
@@ -650,13 +772,13 @@ impl Quadruped {
 
     /// Heading: yaw of the torso's long axis (rad).
     pub fn heading_rad(&self) -> f64 {
-        let x = *self.physics.bodies[self.torso].rotation() * Vec3::X;
+        let x = self.kin(0).rotation() * Vec3::X;
         libm::atan2f(x.y, x.x) as f64
     }
 
     /// z component of the torso's up axis (1 upright, < 0 overturned).
     pub fn uprightness(&self) -> f64 {
-        (*self.physics.bodies[self.torso].rotation() * Vec3::Z).z as f64
+        (self.kin(0).rotation() * Vec3::Z).z as f64
     }
 
     /// Body length used for displacement per cycle: the torso length (m).
@@ -667,10 +789,13 @@ impl Quadruped {
     /// Body poses and shapes for a renderer.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
         let p = &self.params;
-        let b = &self.physics.bodies[self.torso];
+        let pose = |i: usize| {
+            let k = self.kin(i);
+            (k.translation(), k.rotation())
+        };
         let half = (0.5 * p.torso_length_m - p.torso_radius_m) as f32;
-        out.push(SceneBody::from_body(
-            b,
+        out.push(SceneBody::from_pose(
+            pose(0),
             Part::Torso,
             Shape::Capsule {
                 half_height: half,
@@ -681,8 +806,8 @@ impl Quadruped {
         let r = p.segment_radius_m as f32;
         for leg in 0..N_LEGS {
             let seg = p.segment_length_m as f32;
-            out.push(SceneBody::from_body(
-                &self.physics.bodies[self.upper[leg]],
+            out.push(SceneBody::from_pose(
+                pose(1 + 2 * leg),
                 Part::Limb(leg as u8),
                 Shape::Capsule {
                     half_height: 0.5 * seg,
@@ -691,8 +816,8 @@ impl Quadruped {
                 Vec3::X * 0.5 * seg,
             ));
             let ls = (p.segment_length_m * self.lower_fraction[leg]) as f32;
-            out.push(SceneBody::from_body(
-                &self.physics.bodies[self.lower[leg]],
+            out.push(SceneBody::from_pose(
+                pose(2 + 2 * leg),
                 Part::Tip(leg as u8),
                 Shape::Capsule {
                     half_height: 0.5 * ls,
@@ -705,15 +830,15 @@ impl Quadruped {
 
     /// Every body's pose and velocity in a fixed order, as f32s.
     pub fn state_words(&self, out: &mut Vec<f32>) {
-        for h in self.parts() {
-            out.extend_from_slice(&super::body_words(&self.physics.bodies[h]));
+        for i in 0..N_BODIES {
+            out.extend_from_slice(&self.kin(i).words());
         }
     }
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        self.parts().enumerate().find_map(|(b, h)| {
-            super::first_non_finite_word(&self.physics.bodies[h]).map(|(var, v)| {
+        (0..N_BODIES).find_map(|b| {
+            super::first_non_finite_in(&self.kin(b).words()).map(|(var, v)| {
                 let body = match b {
                     0 => "torso".to_string(),
                     b => format!(
@@ -863,5 +988,56 @@ impl QuadrupedParams {
             ..self.clone()
         };
         super::spec::body_from(spec, self, p, quadruped_spec).ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reduced engine's mirror holds what rapier would: once written into the rapier bodies,
+    /// every pose, velocity and centre of mass reads back bit for bit, after steps under muscle
+    /// torques and a push, and after a shortened lower leg in between.
+    #[test]
+    fn the_reduced_mirror_writes_into_rapier_bit_for_bit() {
+        let mut q = Quadruped::new(&QuadrupedParams::default());
+        for n in 0..400 {
+            if n == 200 {
+                q.set_lower_fraction(2, 0.5);
+            }
+            let t = 0.01 * n as f64;
+            let torques = std::array::from_fn(|j| 3.0 * libm::sin(4.0 * t + j as f64));
+            q.apply_loads(&torques);
+            q.add_force_at(
+                Part::Torso,
+                Vec3::new(5.0, 0.0, 1.0),
+                Vec3::new(0.2, 0.0, 0.4),
+            );
+            q.step_physics();
+        }
+        assert!(
+            q.reduced.as_ref().is_some_and(|r| r.rapier_stale),
+            "the steps wrote only the mirror"
+        );
+        let mut words = Vec::new();
+        q.state_words(&mut words);
+        let mirror_coms: Vec<Vec3> = (0..N_BODIES).map(|i| q.kin(i).com).collect();
+        q.sync_rapier();
+        let mut from_rapier = Vec::new();
+        for h in q.tree_handles() {
+            from_rapier.extend_from_slice(&super::super::body_words(&q.physics.bodies[h]));
+        }
+        let bits = |w: &[f32]| w.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&words), bits(&from_rapier));
+        for (i, h) in q.tree_handles().into_iter().enumerate() {
+            let c = q.physics.bodies[h].center_of_mass();
+            assert_eq!(
+                c.to_array().map(f32::to_bits),
+                mirror_coms[i].to_array().map(f32::to_bits)
+            );
+        }
+        // And the robot moved, so the comparison was not of rest poses.
+        let (c, _) = q.com();
+        assert!(c[0].hypot(c[1]) > 1e-3, "com {c:?}");
     }
 }

@@ -16,6 +16,7 @@ use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::kin::Kin;
 use super::planar::{
     self, LeverMemo, PlanarBodies, PlanarFrame, PlanarJoints, PlanarLoads, PlanarState,
 };
@@ -196,71 +197,6 @@ struct Arm {
     fin: RigidBodyHandle,
     arm_strips: Strips,
     fin_strips: Strips,
-}
-
-/// A body as the swimmer's step reads it: pose, velocities, centre of mass and the loads queued on
-/// it. Under the reduced engine these are the truth between steps (see [`Swimmer::mirror_planar`]);
-/// under rapier they are copied from its body.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Kin {
-    pose: Pose,
-    linvel: Vec3,
-    angvel: Vec3,
-    local_com: Vec3,
-    com: Vec3,
-    force: Vec3,
-    torque: Vec3,
-}
-
-impl Kin {
-    const REST: Kin = Kin {
-        pose: Pose::IDENTITY,
-        linvel: Vec3::ZERO,
-        angvel: Vec3::ZERO,
-        local_com: Vec3::ZERO,
-        com: Vec3::ZERO,
-        force: Vec3::ZERO,
-        torque: Vec3::ZERO,
-    };
-
-    fn of(b: &RigidBody) -> Kin {
-        Kin {
-            pose: *b.position(),
-            linvel: b.linvel(),
-            angvel: b.angvel(),
-            local_com: b.local_center_of_mass(),
-            com: b.center_of_mass(),
-            force: b.user_force(),
-            torque: b.user_torque(),
-        }
-    }
-
-    fn translation(&self) -> Vec3 {
-        self.pose.translation
-    }
-
-    fn rotation(&self) -> Quat {
-        self.pose.rotation
-    }
-
-    fn words(&self) -> [f32; 13] {
-        super::pose_words(
-            self.translation(),
-            self.rotation(),
-            self.linvel,
-            self.angvel,
-        )
-    }
-
-    /// rapier's `add_force` and `add_torque` on a dynamic body, in its arithmetic.
-    fn add_load(&mut self, force: Vec3, torque: Vec3) {
-        if force != Vec3::ZERO {
-            self.force += force;
-        }
-        if torque != Vec3::ZERO {
-            self.torque += torque;
-        }
-    }
 }
 
 /// Slots of [`Swimmer::kin`]: the torso, then arm k's arm and fin.
@@ -473,17 +409,7 @@ impl Swimmer {
             return;
         }
         for &(slot, (pose, linvel, angvel)) in &frames[..n] {
-            let m = &mut self.mirror[slot];
-            if m.pose != pose {
-                m.pose = pose;
-                m.com = pose * m.local_com;
-            }
-            if m.linvel != linvel {
-                m.linvel = linvel;
-            }
-            if m.angvel != angvel {
-                m.angvel = angvel;
-            }
+            self.mirror[slot].set_frame(pose, linvel, angvel);
         }
         self.rapier_stale = true;
         self.com_cache = self.mass_weighted_com();
@@ -495,22 +421,11 @@ impl Swimmer {
         if !self.rapier_stale {
             return;
         }
-        // Through NaN first: each setter skips a value equal to the one it holds, and +0 equals
-        // −0, so a direct write could keep an older zero's sign; rapier then holds the mirror's
-        // bits exactly, as it did when it was written every step.
-        let nan = Vec3::splat(f32::NAN);
         for slot in 0..N_SLOTS {
             let Some(h) = self.slot_handle(slot) else {
                 continue;
             };
-            let m = self.mirror[slot];
-            let b = &mut self.physics.bodies[h];
-            b.set_position(Pose::from_parts(nan, m.pose.rotation), false);
-            b.set_position(m.pose, false);
-            b.set_linvel(nan, false);
-            b.set_linvel(m.linvel, false);
-            b.set_angvel(nan, false);
-            b.set_angvel(m.angvel, false);
+            self.mirror[slot].write_into(&mut self.physics.bodies[h]);
         }
         self.rapier_stale = false;
     }
@@ -998,8 +913,7 @@ impl Swimmer {
 
     /// The velocity of world point `point_m` on `part` (m/s), as rapier's `velocity_at_point`.
     pub fn velocity_at(&self, part: Part, point_m: Vec3) -> Option<Vec3> {
-        let m = self.kin(self.part_slot(part)?);
-        Some(m.linvel + m.angvel.cross(point_m - m.com))
+        Some(self.kin(self.part_slot(part)?).velocity_at_point(point_m))
     }
 
     /// Pose of `part`'s body: its origin (m) and rotation.
@@ -1015,11 +929,7 @@ impl Swimmer {
             return;
         };
         if self.reduced() {
-            let m = &mut self.mirror[slot];
-            if force_n != Vec3::ZERO {
-                m.force += force_n;
-                m.torque += (point_m - m.com).cross(force_n);
-            }
+            self.mirror[slot].add_force_at_point(force_n, point_m);
             return;
         }
         if let Some(h) = self.slot_handle(slot) {
