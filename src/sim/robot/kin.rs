@@ -129,3 +129,13 @@ impl Kin {
         b.set_angvel(self.angvel, false);
     }
 }
+
+/// Whether every word of every mirror is finite: the sum of w·0 over all of them is zero exactly
+/// then, in any order (a NaN or an infinity makes it NaN), and it needs no branch per word.
+pub(super) fn all_finite(mirror: &[Kin]) -> bool {
+    mirror
+        .iter()
+        .map(|m| m.words().iter().map(|w| w * 0.0).sum::<f32>())
+        .sum::<f32>()
+        == 0.0
+}

@@ -837,6 +837,12 @@ impl Quadruped {
 
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        if let Some(r) = &self.reduced {
+            // Only a mirror with a non-finite word is searched.
+            if super::kin::all_finite(&r.mirror) {
+                return None;
+            }
+        }
         (0..N_BODIES).find_map(|b| {
             super::first_non_finite_in(&self.kin(b).words()).map(|(var, v)| {
                 let body = match b {
@@ -1039,5 +1045,13 @@ mod tests {
         // And the robot moved, so the comparison was not of rest poses.
         let (c, _) = q.com();
         assert!(c[0].hypot(c[1]) > 1e-3, "com {c:?}");
+        // The finiteness check sees the mirror: a NaN in lower leg 3's angular velocity is named.
+        assert_eq!(q.first_non_finite(), None);
+        if let Some(r) = q.reduced.as_deref_mut() {
+            r.mirror[6].angvel.y = f32::NAN;
+        }
+        let (body, var, v) = q.first_non_finite().expect("the NaN is found");
+        assert_eq!((body.as_str(), var), ("lower leg 3", "wy"));
+        assert!(v.is_nan());
     }
 }

@@ -1072,15 +1072,8 @@ impl Swimmer {
     /// The first body variable that is not finite: (body name, variable, value).
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
         if self.reduced() {
-            // As the controller's check: the sum of w·0 over every word is zero exactly when all
-            // are finite, in any order; only then is the search below skipped.
-            let all_finite = self
-                .mirror
-                .iter()
-                .map(|m| m.words().iter().map(|w| w * 0.0).sum::<f32>())
-                .sum::<f32>()
-                == 0.0;
-            if all_finite {
+            // Only a mirror with a non-finite word is searched.
+            if super::kin::all_finite(&self.mirror[..]) {
                 return None;
             }
         }
