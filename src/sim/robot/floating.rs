@@ -304,12 +304,24 @@ fn dynamics(
             cols[6 + slot] = (6 + b - 1, a.cross(p.com_m[i] - p.origin_m[b]), a);
         }
         let nc = 6 + n;
-        for (k, col) in cols[..nc].iter().enumerate() {
-            i_jw[k] = inertia * col.2;
+        // Columns 0–2 (the base's translation) have J = e_k and no angular part.
+        for k in 3..nc {
+            i_jw[k] = inertia * cols[k].2;
         }
-        for a in 0..nc {
+        for k in 0..3 {
+            m[k][k] += l.mass_kg;
+        }
+        for a in 3..nc {
             let (ka, va, _) = cols[a];
-            for b in 0..=a {
+            // Against a translation column b: m·(va · e_b) + 0 · (I w_a) is m·va[b] (the other
+            // terms are ±0 for finite values), and that sum, like the +0 of two translation
+            // columns against each other, is skipped or taken bit for bit as the full formula:
+            // each entry starts at +0, a sum that starts at +0 is never −0, and adding ±0 to it
+            // changes nothing.
+            m[ka][0] += l.mass_kg * va.x;
+            m[ka][1] += l.mass_kg * va.y;
+            m[ka][2] += l.mass_kg * va.z;
+            for b in 3..=a {
                 let (kb, vb, wb) = cols[b];
                 let v = l.mass_kg * va.dot(vb) + wb.dot(i_jw[a]);
                 // Columns are in ascending index order, so ka ≥ kb.
