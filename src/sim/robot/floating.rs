@@ -167,10 +167,18 @@ impl Default for WarmStart {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SingularMassMatrix;
 
-/// The bodies from body `i` up to the base, excluding the base (at most `N_BODIES - 1`), as a
-/// fixed array and its length: the hinges whose motion moves body `i`.
+/// The bodies from a body up to the base, excluding the base (at most `N_BODIES - 1`), as a
+/// fixed array and its length: the hinges whose motion moves that body.
+type Chain = ([usize; N_BODIES], usize);
+
+/// Every body's [`chain`], by body (once per sub-step: the tree does not change within one).
+fn chains(links: &[TreeLink; N_BODIES]) -> [Chain; N_BODIES] {
+    std::array::from_fn(|i| chain(links, i))
+}
+
+/// Body `i`'s [`Chain`].
 #[inline(always)]
-fn chain(links: &[TreeLink; N_BODIES], i: usize) -> ([usize; N_BODIES], usize) {
+fn chain(links: &[TreeLink; N_BODIES], i: usize) -> Chain {
     let mut out = [0usize; N_BODIES];
     let mut n = 0;
     let mut b = i;
@@ -233,7 +241,7 @@ fn poses_into(links: &[TreeLink; N_BODIES], s: &TreeState, p: &mut TreePoses) {
 /// Adds to `f` the generalised force of force `force` at world point `x` on body `i` plus a
 /// torque `torque` on it: the transposed Jacobian of that point and body applied to the wrench.
 fn add_wrench(
-    links: &[TreeLink; N_BODIES],
+    chains: &[Chain; N_BODIES],
     p: &TreePoses,
     i: usize,
     x: DVec3,
@@ -248,8 +256,8 @@ fn add_wrench(
     f[3] += t0.x;
     f[4] += t0.y;
     f[5] += t0.z;
-    let (c, n) = chain(links, i);
-    for &b in &c[..n] {
+    let (c, n) = &chains[i];
+    for &b in &c[..*n] {
         f[6 + b - 1] += p.axis[b].dot((x - p.origin_m[b]).cross(force) + torque);
     }
 }
@@ -258,6 +266,7 @@ fn add_wrench(
 /// f − c(q, u) of gravity, the loads and the velocity-product terms.
 fn dynamics(
     links: &[TreeLink; N_BODIES],
+    chains: &[Chain; N_BODIES],
     settings: &TreeSettings,
     p: &TreePoses,
     s: &TreeState,
@@ -291,13 +300,13 @@ fn dynamics(
         let iw = inertia * w;
         let force = (g - acc_c) * l.mass_kg + loads.force_n[i];
         let torque = loads.torque_nm[i] - inertia * alpha[i] - w.cross(iw);
-        add_wrench(links, p, i, p.com_m[i], force, torque, &mut f);
+        add_wrench(chains, p, i, p.com_m[i], force, torque, &mut f);
         let r0 = p.com_m[i] - p.origin_m[0];
         for k in 0..3 {
             cols[k] = (k, e[k], DVec3::ZERO);
             cols[3 + k] = (3 + k, e[k].cross(r0), e[k]);
         }
-        let (c, n) = chain(links, i);
+        let (c, n) = chains[i];
         // Ancestors first: the columns then stay in ascending index order.
         for (slot, &b) in c[..n].iter().rev().enumerate() {
             let a = p.axis[b];
@@ -494,7 +503,8 @@ pub fn substep(
     warm: &mut WarmStart,
     h_s: f64,
 ) -> Result<SolveReport, SingularMassMatrix> {
-    let (mut m, f) = dynamics(links, settings, p, s, loads);
+    let chains = chains(links);
+    let (mut m, f) = dynamics(links, &chains, settings, p, s, loads);
     if !cholesky_factor(&mut m) {
         return Err(SingularMassMatrix);
     }
@@ -526,7 +536,7 @@ pub fn substep(
             for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
                 let r = &mut rows[nr + d];
                 r.j = [0.0; N_DOF];
-                add_wrench(links, p, i, x, dir, DVec3::ZERO, &mut r.j);
+                add_wrench(&chains, p, i, x, dir, DVec3::ZERO, &mut r.j);
                 r.bound = 0.0;
             }
             rows[nr].bound = speculative_bound(gap, h_s);
@@ -810,7 +820,14 @@ mod tests {
         let l = links();
         let s = tumbling();
         let p = poses(&l, &s);
-        let (m, _) = dynamics(&l, &settings(0.0), &p, &s, &TreeLoads::default());
+        let (m, _) = dynamics(
+            &l,
+            &chains(&l),
+            &settings(0.0),
+            &p,
+            &s,
+            &TreeLoads::default(),
+        );
         let mut u = [0.0; N_DOF];
         for k in 0..3 {
             u[k] = s.base_vel_m_s[k];
