@@ -46,6 +46,16 @@ impl Kin {
         }
     }
 
+    /// Everything rapier holds for `b` but the queued loads, which stay (they are the next
+    /// step's loads to set; after damage has refreshed `b`'s mass properties).
+    pub(super) fn reread(&mut self, b: &RigidBody) {
+        *self = Kin {
+            force: self.force,
+            torque: self.torque,
+            ..Kin::of(b)
+        };
+    }
+
     /// The body frame's origin (m).
     pub(super) fn translation(&self) -> Vec3 {
         self.pose.translation
@@ -127,6 +137,17 @@ impl Kin {
         b.set_linvel(self.linvel, false);
         b.set_angvel(nan, false);
         b.set_angvel(self.angvel, false);
+    }
+}
+
+/// Writes every mirror into its rapier body ([`Kin::write_into`]), `handles[i]` for `mirror[i]`.
+pub(super) fn write_all(
+    mirror: &[Kin],
+    handles: &[rapier3d::dynamics::RigidBodyHandle],
+    bodies: &mut rapier3d::dynamics::RigidBodySet,
+) {
+    for (m, &h) in mirror.iter().zip(handles) {
+        m.write_into(&mut bodies[h]);
     }
 }
 

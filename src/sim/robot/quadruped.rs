@@ -365,9 +365,7 @@ impl Quadruped {
         if !r.rapier_stale {
             return;
         }
-        for (m, h) in r.mirror.iter().zip(handles) {
-            m.write_into(&mut self.physics.bodies[h]);
-        }
+        super::kin::write_all(&r.mirror, &handles, &mut self.physics.bodies);
         r.rapier_stale = false;
     }
 
@@ -378,9 +376,7 @@ impl Quadruped {
         match &self.reduced {
             Some(r) if r.rapier_stale => {
                 let mut bodies = self.physics.bodies.clone();
-                for (i, m) in r.mirror.iter().enumerate() {
-                    m.write_into(&mut bodies[self.handle(i)]);
-                }
+                super::kin::write_all(&r.mirror, &self.tree_handles(), &mut bodies);
                 std::borrow::Cow::Owned(bodies)
             }
             _ => std::borrow::Cow::Borrowed(&self.physics.bodies),
@@ -535,11 +531,7 @@ impl Quadruped {
 
     /// The rapier body of `part`: the torso, upper leg k (`Limb(k)`) or lower leg k (`Tip(k)`).
     pub fn part_handle(&self, part: Part) -> Option<RigidBodyHandle> {
-        match part {
-            Part::Torso => Some(self.torso),
-            Part::Limb(k) => self.upper.get(k as usize).copied(),
-            Part::Tip(k) => self.lower.get(k as usize).copied(),
-        }
+        Self::part_slot(part).map(|i| self.handle(i))
     }
 
     /// The tree slot of `part`'s body.
@@ -654,18 +646,11 @@ impl Quadruped {
             // rapier would recompute the body's mass at its next step, which this engine skips.
             let body = &mut self.physics.bodies[self.lower[leg]];
             body.recompute_mass_properties_from_colliders(&self.physics.colliders);
-            let fresh = Kin::of(body);
             if let Some(mut r) = self.reduced.take() {
                 let slot = 2 + 2 * leg;
                 self.tree_link_body(slot, &mut r.links[slot]);
                 r.poses = super::floating::poses(&r.links, &r.state);
-                // The queued loads are the next `apply_loads`'s to set.
-                let m = &mut r.mirror[slot];
-                *m = Kin {
-                    force: m.force,
-                    torque: m.torque,
-                    ..fresh
-                };
+                r.mirror[slot].reread(&self.physics.bodies[self.lower[leg]]);
                 self.reduced = Some(r);
             }
         }

@@ -396,13 +396,7 @@ impl Swimmer {
                 b.recompute_mass_properties_from_colliders(colliders);
                 b.set_linvel(linvel, false);
                 b.set_angvel(angvel, false);
-                // The queued loads are the next `apply_loads`'s to set.
-                let (force, torque) = (self.mirror[slot].force, self.mirror[slot].torque);
-                self.mirror[slot] = Kin {
-                    force,
-                    torque,
-                    ..Kin::of(b)
-                };
+                self.mirror[slot].reread(b);
             }
             self.rapier_stale = false;
             self.com_cache = self.mass_weighted_com();
