@@ -28,9 +28,10 @@ pub struct ConvergeArgs {
     /// rapier at 1, 4 and 16 solver iterations, 1 × 4 sub-steps and multibody hinges.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
-    /// The reference setting, in the same form (with `--quadruped`, the default becomes rapier
-    /// at 16 sub-steps with the controller stepped every physics step; the other settings run at
-    /// the scenario's `controller.update_every_steps`, 4, unless they name it).
+    /// The reference setting, in the same form. The default steps the controller every physics
+    /// step (`controller.update_every_steps=1`); the other settings run at the scenario's own
+    /// (the swimmer's 8, the quadruped's 4) unless they name it. With `--quadruped` the default
+    /// becomes rapier at 16 sub-steps.
     #[arg(long, default_value = DEFAULT_REFERENCE)]
     pub reference: String,
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
@@ -498,7 +499,14 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
         "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
         args.cycles
     );
-    let mut settings = vec![parse_setting(&args.reference)?];
+    // The controller at the paper's step, as in Stage 0 (the built-in swimmer's own is 8: Stage
+    // 0S1); the other settings run at the scenario's unless they name it.
+    let reference = if args.reference == DEFAULT_REFERENCE {
+        format!("{DEFAULT_REFERENCE},controller.update_every_steps=1")
+    } else {
+        args.reference.clone()
+    };
+    let mut settings = vec![parse_setting(&reference)?];
     let list: Vec<String> = if args.settings.is_empty() {
         BUILTIN.iter().map(|s| s.to_string()).collect()
     } else {
