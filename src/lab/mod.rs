@@ -23,9 +23,11 @@ pub const MAX_FAST_SIM_WALL_PER_FRAME_S: f64 = 0.1;
 /// Longest wall time one frame is credited with (s): slow frames (a software rasteriser draws at
 /// ~8 fps) still keep 1× in step with the clock; a stall longer than this is not made up.
 pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
-/// Most steps one frame may take whatever the clock says (25 s of simulated time): a safety net
-/// for clocks that do not advance while a frame runs (a browser's virtual time).
-pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
+/// Most steps one frame may take whatever the clock says (100 s of simulated time): a safety net
+/// for clocks that do not advance while a frame runs (a browser's virtual time). Above what the
+/// longest budget at "as fast as possible" ([`MAX_FAST_SIM_WALL_PER_FRAME_S`]) fits at today's
+/// step rates (≈ 19 000 swimmer steps), so at "max" the wall-clock budget is what stops a frame.
+pub const MAX_STEPS_PER_FRAME: u64 = 40_000;
 /// Share of wall time the simulation aims for at "as fast as possible".
 pub const FAST_SHARE: f64 = 0.8;
 /// Cycles the live behaviour label looks back over.
