@@ -256,7 +256,8 @@ const MU0_PROBE: [&str; 3] = [
 ];
 
 /// The swimmer's reference: the reduced-coordinate engine at 16 sub-steps of dt/16.
-const DEFAULT_REFERENCE: &str = "sub16:physics_substeps=16";
+/// The controller at the paper's step, as in Stage 0 (the built-in swimmer's own is 8: Stage 0S1).
+const DEFAULT_REFERENCE: &str = "sub16:physics_substeps=16,controller.update_every_steps=1";
 
 const BUILTIN: &[&str] = &[
     "sub1:physics_substeps=1",
@@ -499,14 +500,7 @@ pub fn converge(args: &ConvergeArgs) -> Result<()> {
         "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
         args.cycles
     );
-    // The controller at the paper's step, as in Stage 0 (the built-in swimmer's own is 8: Stage
-    // 0S1); the other settings run at the scenario's unless they name it.
-    let reference = if args.reference == DEFAULT_REFERENCE {
-        format!("{DEFAULT_REFERENCE},controller.update_every_steps=1")
-    } else {
-        args.reference.clone()
-    };
-    let mut settings = vec![parse_setting(&reference)?];
+    let mut settings = vec![parse_setting(&args.reference)?];
     let list: Vec<String> = if args.settings.is_empty() {
         BUILTIN.iter().map(|s| s.to_string()).collect()
     } else {
