@@ -48,10 +48,13 @@ pub struct ConvergeArgs {
     /// engine's (`reduced_substeps`, `contact_*`) the reduced engine.
     #[arg(long)]
     pub quadruped: bool,
-    /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
-    /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
-    /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
-    /// U1). A run that trips the plausibility guard is reported and counts as failing.
+    /// A ground robot file or URDF instead: the closed-loop probe at each engine setting
+    /// (settings `label:key=value,…` with the `engine.*` keys `kind`, `physics_substeps`,
+    /// `contact_iterations`, `contact_tolerance_m_s`, or rapier's `solver_iterations`; default
+    /// the reduced engine at 1, 2, 4 and the control 32 sub-steps and rapier at 16 iterations,
+    /// against the reduced engine at 16 sub-steps), compared as distributions over the seeds
+    /// (EXPERIMENTS.md, Stages U1 and E1). A run that trips the plausibility guard is reported
+    /// and counts as failing.
     #[arg(long, value_name = "ROBOT")]
     pub robot: Option<String>,
     /// Worker threads (default: all cores).
@@ -370,44 +373,88 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
         args.cycles
     );
     let mut list = vec![if args.reference == DEFAULT_REFERENCE {
-        "it16:solver_iterations=16".to_string()
+        "sub16:physics_substeps=16".to_string()
     } else {
         args.reference.clone()
     }];
     if args.settings.is_empty() {
         list.extend(
-            ["it2", "it4", "it8", "it32"]
-                .map(|l| format!("{l}:solver_iterations={}", l.trim_start_matches("it"))),
+            [
+                "sub1:physics_substeps=1",
+                "sub2:physics_substeps=2",
+                "sub4:physics_substeps=4",
+                "sub32:physics_substeps=32",
+                "rapier-it16:kind=rapier,solver_iterations=16",
+            ]
+            .map(String::from),
         );
     } else {
         list.extend(args.settings.iter().cloned());
     }
-    let iterations = |text: &str| -> Result<(String, usize)> {
-        let (label, rest) = text
-            .split_once(':')
-            .with_context(|| format!("setting `{text}`: expected label:solver_iterations=N"))?;
-        let n = rest
-            .strip_prefix("solver_iterations=")
-            .and_then(|n| n.trim().parse::<usize>().ok())
-            .filter(|n| (1..=64).contains(n))
-            .with_context(|| {
-                format!(
-                    "setting `{text}`: a file robot's setting is solver_iterations=N, 1 ≤ N ≤ 64"
-                )
-            })?;
-        Ok((label.to_string(), n))
-    };
-    let list: Vec<(String, usize)> = list.iter().map(|t| iterations(t)).collect::<Result<_>>()?;
-    let mut sets = args.sets.clone();
-    sets.extend(MU0_PROBE.map(String::from));
+    let list: Vec<(String, Vec<(String, String)>)> = list
+        .iter()
+        .map(|t| robot_setting(t))
+        .collect::<Result<_>>()?;
+    // The probe's keys first, so that `--set` can change them (e.g. μ fixed at μ_c).
+    let mut sets: Vec<String> = MU0_PROBE.map(String::from).to_vec();
+    sets.extend(args.sets.iter().cloned());
     let base = super::load_scenario(robot, None, Some(args.cycles), &sets)?;
     anyhow::ensure!(
         base.articulated,
         "`{robot}` does not run on the generic articulated body: `converge --robot` is for ground robot files and URDFs (the quadruped has `--quadruped`)"
     );
+    // Each setting's scenario, checked before any run.
+    let mut scenarios = Vec::new();
+    for (label, keys) in &list {
+        let mut s = base.clone();
+        for (key, value) in keys {
+            if key == "solver_iterations" {
+                let n = value
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|n| (1..=64).contains(n))
+                    .with_context(|| {
+                        format!("setting `{label}`: solver_iterations={value}: allowed 1 ≤ N ≤ 64")
+                    })?;
+                if let Some(Environment::Ground {
+                    solver_iterations, ..
+                }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
+                {
+                    *solver_iterations = n;
+                }
+                continue;
+            }
+            let text = format!("{key} = {value}");
+            let table: toml::Table = toml::from_str(&text)
+                .with_context(|| format!("setting `{label}`: `{text}` is not a TOML value"))?;
+            let mut engine = toml::Value::try_from(s.engine)?;
+            if let (Some(t), Some((k, v))) = (engine.as_table_mut(), table.into_iter().next()) {
+                anyhow::ensure!(
+                    t.contains_key(&k),
+                    "setting `{label}`: unknown key `{k}` (engine keys: kind, physics_substeps, contact_iterations, contact_tolerance_m_s; or solver_iterations for rapier)"
+                );
+                t.insert(k, v);
+            }
+            s.engine = engine
+                .try_into()
+                .with_context(|| format!("setting `{label}`: `{text}`"))?;
+        }
+        s.validate()
+            .map_err(|e| anyhow::anyhow!("setting `{label}`: {e}"))?;
+        scenarios.push((label.clone(), s));
+    }
     println!(
-        "Closed loop of `{robot}` (μ = 0, SAM on, search and learning off; {} cycles, last 100 measured), seeds {:?}:\n",
-        args.cycles, args.seeds
+        "Closed loop of `{robot}` ({}; {} cycles, last 100 measured), seeds {:?}:\n",
+        if base.controller.mu_fixed > 0.0 {
+            format!(
+                "μ fixed at {}, search and learning off",
+                base.controller.mu_fixed
+            )
+        } else {
+            "μ = 0, SAM on, search and learning off".to_string()
+        },
+        args.cycles,
+        args.seeds
     );
     println!(
         "| setting | steps/s per core | speed per seed, m/s | max joint-range excess (rad) | tripped the guard |"
@@ -415,20 +462,14 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
     println!("|---|---|---|---|---|");
     let pool = super::thread_pool(args.jobs)?;
     let mut distribution = Vec::new();
-    for (label, n) in &list {
+    for (label, scenario) in &scenarios {
         let started = Instant::now();
         let outs: Vec<std::result::Result<ClosedLoopOutcome, String>> = pool.install(|| {
             args.seeds
                 .par_iter()
                 .map(|&seed| {
-                    let mut s = base.clone();
+                    let mut s = scenario.clone();
                     s.seed = seed;
-                    if let Some(Environment::Ground {
-                        solver_iterations, ..
-                    }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
-                    {
-                        *solver_iterations = *n;
-                    }
                     convergence::closed_loop(&s, 100).map_err(|e| format!("seed {seed}: {e}"))
                 })
                 .collect()
@@ -484,6 +525,31 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
         .collect();
     print_distribution(&rows, args.seeds.len());
     Ok(())
+}
+
+/// A file robot's setting `label:key=value,…`: engine keys (`kind`, `physics_substeps`,
+/// `contact_iterations`, `contact_tolerance_m_s`) or rapier's `solver_iterations`.
+fn robot_setting(text: &str) -> Result<(String, Vec<(String, String)>)> {
+    let (label, rest) = text
+        .split_once(':')
+        .with_context(|| format!("setting `{text}`: expected label:key=value,…"))?;
+    let keys = rest
+        .split(',')
+        .map(|kv| {
+            let (k, v) = kv
+                .split_once('=')
+                .with_context(|| format!("setting `{text}`: `{kv}` is not key=value"))?;
+            let v = v.trim();
+            // A bare word (rapier, reduced) is a string.
+            let v = if v.parse::<f64>().is_err() && !v.starts_with('"') {
+                format!("\"{v}\"")
+            } else {
+                v.to_string()
+            };
+            Ok((k.trim().to_string(), v))
+        })
+        .collect::<Result<_>>()?;
+    Ok((label.to_string(), keys))
 }
 
 /// Runs every setting and prints the table.

@@ -2,6 +2,7 @@
 //! the world step and the scene snapshot. Nothing here knows of wgpu, egui, winit or the web,
 //! reads a clock, spawns a thread or does I/O.
 
+pub mod engine;
 pub mod error;
 pub mod hydro;
 pub mod limits;

@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::sim::engine::EngineParams;
 use crate::sim::error::ConfigError;
 use crate::sim::neural::ControllerParams;
 use crate::sim::robot::quadruped::{QuadrupedParams, N_JOINTS, N_LEGS};
@@ -106,6 +107,10 @@ pub struct Scenario {
     /// the quadruped's shape (a check of the generic body); `auto` (the default) as above.
     #[serde(default, skip_serializing_if = "RobotEngine::is_auto")]
     pub robot_engine: RobotEngine,
+    /// The engine that moves a robot file on the generic articulated body (`engine.kind`:
+    /// `reduced`, the default, or `rapier`, the reference) and its settings.
+    #[serde(default, skip_serializing_if = "EngineParams::is_default")]
+    pub engine: EngineParams,
     /// The robot file's contents, once attached.
     #[serde(skip)]
     pub robot_spec: Option<Box<crate::sim::robot::spec::RobotSpec>>,
@@ -269,6 +274,7 @@ impl Scenario {
             quadruped: QuadrupedParams::default(),
             robot_file: None,
             robot_engine: RobotEngine::Auto,
+            engine: EngineParams::default(),
             robot_spec: None,
             articulated: false,
             origin: None,

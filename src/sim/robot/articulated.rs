@@ -12,7 +12,9 @@ use std::f32::consts::FRAC_PI_2;
 use glam::{EulerRot, Quat, Vec3};
 use rapier3d::prelude::*;
 
+use super::compile::{compile, Compiled};
 use super::spec::{DamageSpec, Environment, RobotSpec, ShapeSpec};
+use crate::sim::engine::{self, EngineKind, EngineParams, Loads, State, Workspace};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, SceneMesh, Shape};
 
@@ -23,7 +25,7 @@ fn v3(a: [f64; 3]) -> Vec3 {
 }
 
 /// R = Rz(yaw)·Ry(pitch)·Rx(roll) from (roll, pitch, yaw).
-fn rpy_quat(rpy: [f64; 3]) -> Quat {
+pub(super) fn rpy_quat(rpy: [f64; 3]) -> Quat {
     Quat::from_euler(EulerRot::ZYX, rpy[2] as f32, rpy[1] as f32, rpy[0] as f32)
 }
 
@@ -67,6 +69,21 @@ pub struct Articulated {
     /// The drawn triangles of every hull shape, and for each link's shapes their mesh index.
     meshes: Vec<SceneMesh>,
     mesh_of: Vec<Vec<Option<u16>>>,
+    /// The reduced-coordinate engine that moves the links (None: rapier moves them).
+    reduced: Option<Box<Reduced>>,
+    params: EngineParams,
+}
+
+/// The engine's model of the robot, its state and buffers. The rapier bodies show its poses
+/// (written after every step): what the scene, the sensors and the push read.
+#[derive(Debug, Clone)]
+struct Reduced {
+    compiled: Compiled,
+    state: State,
+    ws: Workspace,
+    loads: Loads,
+    /// Set when a step found the mass matrix singular (reported as a blow-up).
+    singular: bool,
 }
 
 /// A shape's geometry, in f32.
@@ -80,7 +97,7 @@ enum Geom {
 
 /// One shape of a link at a fraction of the link's length along its x: the one description
 /// the collider, the scene and the standing height are all made from.
-struct Placed {
+pub(super) struct Placed {
     geom: Geom,
     /// Centre (a hull's origin) in the link's frame.
     centre: Vec3,
@@ -93,7 +110,7 @@ struct Placed {
 /// Shape `shape` of a link whose length along x is scaled by `fraction`: the centre's x scales;
 /// so does an extent lying along the link's x (a capsule's or cylinder's length, a box's side);
 /// a hull's points scale along the link's x; a ball keeps its size.
-fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
+pub(super) fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
     let f = fraction as f32;
     let o = v3(shape.offset_m());
     let rotation = rpy_quat(shape.rpy_rad());
@@ -154,7 +171,7 @@ fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
 
 impl Placed {
     /// The rapier shape.
-    fn builder(&self) -> ColliderBuilder {
+    pub(super) fn builder(&self) -> ColliderBuilder {
         let b = match &self.geom {
             Geom::Capsule {
                 half_height,
@@ -378,19 +395,24 @@ pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
 /// A link's mass properties in its own frame: the file's inertia, or its shapes filled
 /// uniformly (the mass spread by volume, as the colliders do).
 fn link_mass(spec: &RobotSpec, link: usize) -> MassProperties {
-    if let Some(m) = link_mass_properties(spec, link, 1.0) {
+    mass_at(spec, link, 1.0)
+}
+
+/// [`link_mass`] at `fraction` of the link's length (and mass), as its colliders are then.
+pub(super) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassProperties {
+    if let Some(m) = link_mass_properties(spec, link, fraction) {
         return m;
     }
     let l = &spec.links[link];
     let filled: MassProperties = l
         .shapes()
         .map(|s| {
-            let c = placed(s, 1.0).builder().build();
+            let c = placed(s, fraction).builder().build();
             c.shape().mass_properties(1.0).transform_by(c.position())
         })
         .sum();
     let mut m = filled;
-    m.set_mass(l.mass_kg as f32, true);
+    m.set_mass((l.mass_kg * fraction) as f32, true);
     m
 }
 
@@ -513,8 +535,16 @@ pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
 }
 
 impl Articulated {
-    /// Compiles a (validated) robot file into rapier, standing at the origin, joints at zero.
+    /// Compiles a (validated) robot file, standing at the origin, joints at the middle of their
+    /// range, on the default engine (the reduced one).
     pub fn new(spec: &RobotSpec) -> Self {
+        Self::with_engine(spec, &EngineParams::default())
+    }
+
+    /// Compiles a (validated) robot file for the engine `params` name: into rapier always (its
+    /// shapes and masses; the reference engine's bodies), and into the reduced engine's model
+    /// unless `params` asks for rapier.
+    pub fn with_engine(spec: &RobotSpec, params: &EngineParams) -> Self {
         // A fluid robot compiles onto the planar engine ([`super::Body::new`]); here it would
         // stand weightless on a frictionless floor.
         let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
@@ -610,7 +640,12 @@ impl Articulated {
             mesh_of: vec![Vec::new(); spec.links.len()],
             unit_limbs: Vec::new(),
             limb_units: Vec::new(),
+            reduced: None,
+            params: *params,
         };
+        if params.kind == EngineKind::Reduced {
+            out.recompile();
+        }
         out.unit_limbs = out
             .units
             .iter()
@@ -701,6 +736,15 @@ impl Articulated {
         if !self.present[u.link] {
             return (0.0, 0.0);
         }
+        if let Some(r) = &self.reduced {
+            let Some(at) = r.compiled.link_of[u.link].filter(|&at| at > 0) else {
+                return (0.0, 0.0);
+            };
+            return (
+                r.state.theta_rad[at - 1] - u.centre_rad as f64,
+                r.state.theta_dot_rad_s[at - 1],
+            );
+        }
         let (b1, b2) = (
             &self.physics.bodies[u.parent],
             &self.physics.bodies[u.child],
@@ -770,9 +814,111 @@ impl Articulated {
         }
     }
 
-    /// Advances the rapier world one step.
+    /// Advances the links one step: on the reduced engine under the loads queued on the rapier
+    /// bodies (muscles, push), whose poses then show the result; else the rapier world.
     pub fn step_physics(&mut self) {
-        self.physics.step();
+        let Some(r) = self.reduced.as_deref_mut() else {
+            self.physics.step();
+            return;
+        };
+        if r.singular {
+            return;
+        }
+        for (at, &i) in r.compiled.spec_of.iter().enumerate() {
+            let b = &self.physics.bodies[self.bodies[i]];
+            let (f, t) = (b.user_force(), b.user_torque());
+            r.loads.force_n[at] = glam::DVec3::new(f.x as f64, f.y as f64, f.z as f64);
+            r.loads.torque_nm[at] = glam::DVec3::new(t.x as f64, t.y as f64, t.z as f64);
+        }
+        let dt = self.physics.integration_parameters.dt as f64;
+        let dt = if dt == crate::sim::DT_S as f32 as f64 {
+            crate::sim::DT_S
+        } else {
+            dt
+        };
+        if engine::step(&r.compiled.model, &mut r.state, &r.loads, &mut r.ws, dt).is_err() {
+            r.singular = true;
+            return;
+        }
+        self.show_reduced_poses();
+    }
+
+    /// Writes the reduced engine's poses and velocities into the rapier bodies.
+    fn show_reduced_poses(&mut self) {
+        let Some(r) = self.reduced.as_deref() else {
+            return;
+        };
+        let p = r.ws.poses();
+        let f = |v: glam::DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
+        for (at, &i) in r.compiled.spec_of.iter().enumerate() {
+            let q = p.rot[at];
+            let rot = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
+            let b = &mut self.physics.bodies[self.bodies[i]];
+            b.set_position(Pose::from_parts(f(p.origin_m[at]), rot), false);
+            b.set_linvel(f(p.com_vel_m_s[at]), false);
+            b.set_angvel(f(p.angvel_rad_s[at]), false);
+        }
+    }
+
+    /// (Re)compiles the reduced engine's model for the links' present lengths and presence,
+    /// carrying the root's state and every remaining hinge's angle and rate across; a returning
+    /// link starts at the middle of its range, moving with its parent.
+    fn recompile(&mut self) {
+        let compiled = match compile(&self.spec, &self.scale, &self.present, &self.params) {
+            Ok(c) => c,
+            Err(_) => {
+                // Validation refuses what the compiler cannot take: stay on rapier.
+                self.reduced = None;
+                return;
+            }
+        };
+        let centre = |i: usize| self.spec.links[i].joint.map_or(0.0, |j| j.centre_rad);
+        let theta: Vec<f64> = compiled.spec_of[1..].iter().map(|&i| centre(i)).collect();
+        let state = match &self.reduced {
+            Some(old) => {
+                let mut s = old.state.clone();
+                s.theta_rad = theta;
+                s.theta_dot_rad_s = vec![0.0; s.theta_rad.len()];
+                for (at, &i) in compiled.spec_of.iter().enumerate().skip(1) {
+                    if let Some(o) = old.compiled.link_of[i].filter(|&o| o > 0) {
+                        s.theta_rad[at - 1] = old.state.theta_rad[o - 1];
+                        s.theta_dot_rad_s[at - 1] = old.state.theta_dot_rad_s[o - 1];
+                    }
+                }
+                s
+            }
+            None => {
+                let root = &self.physics.bodies[self.bodies[0]];
+                let (t, q) = (root.translation(), *root.rotation());
+                State::at_rest(
+                    glam::DVec3::new(t.x as f64, t.y as f64, t.z as f64),
+                    glam::DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64)
+                        .normalize(),
+                    theta,
+                )
+            }
+        };
+        let mut ws = Workspace::new(&compiled.model);
+        ws.sync(&compiled.model, &state);
+        let n = compiled.model.links.len();
+        let singular = self.reduced.as_ref().is_some_and(|r| r.singular);
+        self.reduced = Some(Box::new(Reduced {
+            compiled,
+            state,
+            ws,
+            loads: Loads::zero(n),
+            singular,
+        }));
+        self.show_reduced_poses();
+    }
+
+    /// The engine moving the links.
+    pub fn engine_kind(&self) -> EngineKind {
+        if self.reduced.is_some() {
+            EngineKind::Reduced
+        } else {
+            EngineKind::Rapier
+        }
     }
 
     /// The scene part of link `i`: the root is the torso; in limb k, the last link (no child in
@@ -858,8 +1004,12 @@ impl Articulated {
         }
     }
 
-    /// The first body variable that is not finite: (link name, variable, value).
+    /// The first body variable that is not finite: (link name, variable, value); a singular
+    /// mass matrix of the reduced engine is reported on the root.
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
+        if self.reduced.as_ref().is_some_and(|r| r.singular) {
+            return Some((self.spec.links[0].name.clone(), "mass matrix", f64::NAN));
+        }
         self.bodies.iter().enumerate().find_map(|(i, &h)| {
             super::first_non_finite_word(&self.physics.bodies[h])
                 .map(|(var, v)| (self.spec.links[i].name.clone(), var, v))
@@ -877,9 +1027,10 @@ impl Articulated {
             return;
         };
         self.active[i] = on;
-        match d {
+        match &d {
             DamageSpec::ScaleLink { link, fraction, .. } => {
-                let Some(at) = self.spec.link_index(&link) else {
+                let fraction = *fraction;
+                let Some(at) = self.spec.link_index(link) else {
                     return;
                 };
                 let f = if on { fraction } else { 1.0 };
@@ -909,14 +1060,18 @@ impl Articulated {
                 }
             }
             DamageSpec::RemoveLimb { .. } => self.update_presence(),
-            DamageSpec::DisableJoint { link, .. } => {
-                if let Some(k) = self
-                    .spec
-                    .link_index(&link)
-                    .and_then(|at| self.units.iter().position(|u| u.link == at))
-                {
-                    self.muscles_on[k] = !on;
-                }
+            DamageSpec::DisableJoint { .. } => {}
+        }
+        if self.reduced.is_some() && !matches!(d, DamageSpec::DisableJoint { .. }) {
+            self.recompile();
+        }
+        if let DamageSpec::DisableJoint { link, .. } = d {
+            if let Some(k) = self
+                .spec
+                .link_index(&link)
+                .and_then(|at| self.units.iter().position(|u| u.link == at))
+            {
+                self.muscles_on[k] = !on;
             }
         }
     }

@@ -6,6 +6,7 @@
 //! ([`planar`], [`floating`]) that mirrors its poses into the rapier bodies.
 
 pub mod articulated;
+pub mod compile;
 pub mod floating;
 mod kin;
 pub mod linalg;
@@ -296,7 +297,10 @@ impl Body {
             .as_ref()
             .filter(|_| scenario.articulated)
         {
-            return Body::Articulated(Box::new(articulated::Articulated::new(spec)));
+            return Body::Articulated(Box::new(articulated::Articulated::with_engine(
+                spec,
+                &scenario.engine,
+            )));
         }
         match scenario.robot {
             RobotKind::Swimmer => Body::Swimmer(swimmer::Swimmer::new(&scenario.swimmer)),

@@ -1,0 +1,75 @@
+//! The one reduced-coordinate engine: a constant [`Model`] (a tree of rigid links on hinges, a
+//! root that is free, planar or fixed, the links' inertias, floor-contact shapes and fluid
+//! strips) and a separate mutable [`State`] (root pose and velocity, hinge angles and rates),
+//! advanced by [`step`]. Every hinge holds exactly; hinge stops and floor contacts are one set of
+//! velocity-level rows solved by projected Gauss–Seidel on the generalised velocities; passive
+//! hinge springs are integrated implicitly in their linear part; the fluid's strip drag is a
+//! passive force on any link that has strips.
+//!
+//! The engine knows no robot and no scenario: the robot layer compiles a robot file into a
+//! [`Model`] ([`crate::sim::robot::compile`]); the engine only moves it. Plain `f64` arithmetic
+//! in a fixed order with every transcendental through `libm`, floor geometry through parry3d's
+//! support features (in f32, deterministic), so the same model and state give the same bits
+//! natively and in wasm. A step allocates nothing: [`Workspace`] holds every buffer, sized once
+//! for its model.
+
+mod model;
+mod tree;
+
+pub use model::{ContactShape, FluidStrip, Hinge, Link, Model, PlacedShape, RootKind};
+pub use tree::{
+    kinetic_energy_j, poses, step, Loads, Poses, SingularMassMatrix, SolveReport, State, Workspace,
+    CONTACT_MARGIN_M, ERP, LIMIT_MARGIN_RAD,
+};
+
+#[cfg(test)]
+mod tests;
+
+use serde::{Deserialize, Serialize};
+
+/// Which dynamics move a robot compiled from a file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EngineKind {
+    /// This module's reduced-coordinate engine (the default).
+    #[default]
+    Reduced,
+    /// rapier3d's impulse solver on the same links, shapes and joints: the reference of
+    /// `chaoslab converge` (its own `solver_iterations` apply, from the robot file).
+    Rapier,
+}
+
+/// The settings of the engine for a robot compiled from a file (scenario keys `engine.*`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EngineParams {
+    /// Which dynamics move the links.
+    pub kind: EngineKind,
+    /// Sub-steps of the reduced engine per 2.5 ms physics step. [choice] 1, chosen by the
+    /// closed-loop convergence test of EXPERIMENTS.md (Stage E1).
+    pub physics_substeps: usize,
+    /// Gauss–Seidel sweeps at most per sub-step for the contacts and stops (it stops earlier
+    /// once converged). [choice] 50, as the quadruped's reduced engine.
+    pub contact_iterations: usize,
+    /// The sweep stops once no row's velocity changes by more than this (m/s, rad/s). [choice]
+    /// 1e-3, as the quadruped's reduced engine (Stage 0Q6).
+    pub contact_tolerance_m_s: f64,
+}
+
+impl Default for EngineParams {
+    fn default() -> Self {
+        Self {
+            kind: EngineKind::Reduced,
+            physics_substeps: 1,
+            contact_iterations: 50,
+            contact_tolerance_m_s: 1e-3,
+        }
+    }
+}
+
+impl EngineParams {
+    /// Whether these are the defaults (a scenario file then leaves them out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}

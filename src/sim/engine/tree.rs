@@ -1,0 +1,754 @@
+//! The step of the reduced-coordinate engine on any [`Model`]: poses by a pass down the tree,
+//! the mass matrix summed over the links' Jacobians (dense: the trees here have tens of links),
+//! the generalised force of gravity, the loads, the velocity-product terms (gyroscopic ones
+//! included), the passive hinge springs and the fluid's strip drag; then one Cholesky factor, and
+//! velocity-level rows for the hinge stops and floor contacts solved by projected Gauss–Seidel.
+//!
+//! Scheme, per sub-step of `h = dt / substeps` (loads held over the step, as rapier holds user
+//! forces): semi-implicit Euler on M(q) u̇ = f − c(q, u), with the linear spring and damper of a
+//! sprung hinge implicit (M + h c + h² k on its diagonal); then the rows on the result. A contact
+//! is a point of a link's shape within `CONTACT_MARGIN_M` of the floor z = 0 (normal impulse ≥ 0,
+//! Coulomb friction on the disc |λ_t| ≤ μ λ_n, no restitution), a stop row a hinge within
+//! `LIMIT_MARGIN_RAD` of a stop. Both are speculative: a row with a gap g ≥ 0 lets the body close
+//! it within the sub-step and no more (an inelastic impact at the instant of touching); a row past
+//! its bound (g < 0, from linearising rotations) is pushed back at `ERP`·|g|/h. Positions follow
+//! the new velocities, the root's orientation through the exact rotation of ω h.
+//!
+//! A shape's contact points: a ball's lowest point, a capsule's two end spheres, and for boxes,
+//! cylinders and hulls the vertices of parry3d's support feature toward the floor (a face, an edge
+//! or a vertex; a cylinder's side as its lowest line, a cap as a square on its rim).
+
+// Index loops over matrix, Jacobian and coordinate entries read as the linear algebra they are.
+#![allow(clippy::needless_range_loop)]
+
+use glam::{DMat3, DQuat, DVec3, Vec3};
+use rapier3d::parry::shape::{PolygonalFeature, PolygonalFeatureMap};
+
+use super::model::{ContactShape, Hinge, Model};
+
+/// A shape point within this height (m) of the floor gets a (speculative) contact. [choice] 1 cm,
+/// as the quadruped's engine: more than a foot falling at 4 m/s moves in one 2.5 ms step.
+pub const CONTACT_MARGIN_M: f64 = 0.01;
+/// A hinge within this angle (rad) of a stop gets a (speculative) stop row. [choice]
+pub const LIMIT_MARGIN_RAD: f64 = 0.05;
+/// Fraction of a penetration (contact or stop) removed per sub-step. [choice]
+pub const ERP: f64 = 0.2;
+/// Contact points per shape at most.
+const POINTS_PER_SHAPE: usize = 4;
+
+/// The mutable part of a simulation: the root's pose and velocity and the hinges' angles and
+/// rates (indexed by link − 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// The root frame's origin (m, world).
+    pub base_m: DVec3,
+    /// The root frame's orientation.
+    pub base_rot: DQuat,
+    /// Velocity of the root origin (m/s, world).
+    pub base_vel_m_s: DVec3,
+    /// Angular velocity of the root (rad/s, world).
+    pub base_angvel_rad_s: DVec3,
+    /// Hinge angles (rad), link i's at i − 1.
+    pub theta_rad: Vec<f64>,
+    /// Hinge rates (rad/s).
+    pub theta_dot_rad_s: Vec<f64>,
+}
+
+impl State {
+    /// At rest: the root at `base_m` turned by `base_rot`, hinges at `theta_rad`.
+    pub fn at_rest(base_m: DVec3, base_rot: DQuat, theta_rad: Vec<f64>) -> Self {
+        let n = theta_rad.len();
+        Self {
+            base_m,
+            base_rot,
+            base_vel_m_s: DVec3::ZERO,
+            base_angvel_rad_s: DVec3::ZERO,
+            theta_rad,
+            theta_dot_rad_s: vec![0.0; n],
+        }
+    }
+}
+
+/// Loads held over a step, per link: a force through its centre of mass and a torque (world).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loads {
+    /// Force on each link (N).
+    pub force_n: Vec<DVec3>,
+    /// Torque on each link (Nm).
+    pub torque_nm: Vec<DVec3>,
+}
+
+impl Loads {
+    /// No loads on `n` links.
+    pub fn zero(n: usize) -> Self {
+        Self {
+            force_n: vec![DVec3::ZERO; n],
+            torque_nm: vec![DVec3::ZERO; n],
+        }
+    }
+
+    /// Clears every load.
+    pub fn clear(&mut self) {
+        self.force_n.fill(DVec3::ZERO);
+        self.torque_nm.fill(DVec3::ZERO);
+    }
+}
+
+/// Every link's pose and velocity in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Poses {
+    /// Orientation of each link's frame.
+    pub rot: Vec<DQuat>,
+    /// The same as matrices.
+    pub rmat: Vec<DMat3>,
+    /// Each link frame's origin (its hinge point; the root's origin) (m).
+    pub origin_m: Vec<DVec3>,
+    /// Each link's centre of mass (m).
+    pub com_m: Vec<DVec3>,
+    /// Link i's hinge axis in the world (unit; zero for the root).
+    pub axis: Vec<DVec3>,
+    /// Angular velocity of each link (rad/s).
+    pub angvel_rad_s: Vec<DVec3>,
+    /// Velocity of each link frame's origin (m/s).
+    pub origin_vel_m_s: Vec<DVec3>,
+    /// Velocity of each link's centre of mass (m/s).
+    pub com_vel_m_s: Vec<DVec3>,
+}
+
+impl Poses {
+    fn new(n: usize) -> Self {
+        Self {
+            rot: vec![DQuat::IDENTITY; n],
+            rmat: vec![DMat3::IDENTITY; n],
+            origin_m: vec![DVec3::ZERO; n],
+            com_m: vec![DVec3::ZERO; n],
+            axis: vec![DVec3::ZERO; n],
+            angvel_rad_s: vec![DVec3::ZERO; n],
+            origin_vel_m_s: vec![DVec3::ZERO; n],
+            com_vel_m_s: vec![DVec3::ZERO; n],
+        }
+    }
+}
+
+fn hinge_quat(axis: DVec3, angle_rad: f64) -> DQuat {
+    let (s, c) = libm::sincos(0.5 * angle_rad);
+    DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
+}
+
+/// Poses and velocities of every link of `model` in state `s`.
+pub fn poses(model: &Model, s: &State) -> Poses {
+    let mut p = Poses::new(model.links.len());
+    poses_into(model, s, &mut p);
+    p
+}
+
+fn poses_into(model: &Model, s: &State, p: &mut Poses) {
+    for (i, l) in model.links.iter().enumerate() {
+        if i == 0 {
+            p.rot[0] = s.base_rot;
+            p.origin_m[0] = s.base_m;
+            p.angvel_rad_s[0] = s.base_angvel_rad_s;
+            p.origin_vel_m_s[0] = s.base_vel_m_s;
+        } else {
+            let (pr, j) = (l.parent, i - 1);
+            let axis = p.rmat[pr] * l.axis;
+            p.axis[i] = axis;
+            p.rot[i] = (p.rot[pr] * hinge_quat(l.axis, s.theta_rad[j]) * l.rest).normalize();
+            let r = p.rmat[pr] * l.anchor_m;
+            p.origin_m[i] = p.origin_m[pr] + r;
+            p.origin_vel_m_s[i] = p.origin_vel_m_s[pr] + p.angvel_rad_s[pr].cross(r);
+            p.angvel_rad_s[i] = p.angvel_rad_s[pr] + axis * s.theta_dot_rad_s[j];
+        }
+        p.rmat[i] = DMat3::from_quat(p.rot[i]);
+        let rc = p.rmat[i] * l.com_m;
+        p.com_m[i] = p.origin_m[i] + rc;
+        p.com_vel_m_s[i] = p.origin_vel_m_s[i] + p.angvel_rad_s[i].cross(rc);
+    }
+}
+
+/// Why a step could not be taken: a mass matrix that is not positive definite (a link without
+/// mass or inertia on a hinge, or non-finite coordinates).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SingularMassMatrix;
+
+/// What the row solve saw in the last sub-step (for tests and overlays).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SolveReport {
+    /// Contact points in the problem.
+    pub contacts: usize,
+    /// Stop rows in the problem.
+    pub limits: usize,
+    /// Gauss–Seidel sweeps taken.
+    pub sweeps: usize,
+    /// Total normal impulse of the floor (N s).
+    pub normal_impulse_n_s: f64,
+}
+
+/// Every buffer a step needs, sized once for a model: a step allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    n: usize,
+    n_root: usize,
+    /// The hinges above each link (nearest first).
+    chains: Vec<Vec<usize>>,
+    /// Each shape's (link, index in the link), in order; its contacts' warm-start slots follow.
+    shapes: Vec<(usize, usize)>,
+    poses: Poses,
+    m: Vec<f64>,
+    f: Vec<f64>,
+    u: Vec<f64>,
+    alpha: Vec<DVec3>,
+    acc_o: Vec<DVec3>,
+    cols: Vec<(usize, DVec3, DVec3)>,
+    i_jw: Vec<DVec3>,
+    /// Rows: J (n each), M⁻¹Jᵀ (n each), 1/(J M⁻¹ Jᵀ), the bound on J u, J's nonzeros.
+    jr: Vec<f64>,
+    wr: Vec<f64>,
+    inv_a: Vec<f64>,
+    bound: Vec<f64>,
+    nz: Vec<u16>,
+    nnz: Vec<usize>,
+    lambda: Vec<f64>,
+    /// Contacts: (warm-start key, first row); stops: (hinge, row, side).
+    contacts: Vec<(usize, usize)>,
+    limits: Vec<(usize, usize, usize)>,
+    warm_contact: Vec<[f64; 3]>,
+    warm_limit: Vec<[f64; 2]>,
+    points: Vec<(DVec3, f64)>,
+    feature: PolygonalFeature,
+    initialised: bool,
+}
+
+impl Workspace {
+    /// Buffers for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.n_dof();
+        let nl = model.links.len();
+        let shapes: Vec<(usize, usize)> = model
+            .links
+            .iter()
+            .enumerate()
+            .flat_map(|(i, l)| (0..l.shapes.len()).map(move |k| (i, k)))
+            .collect();
+        let max_rows = 3 * POINTS_PER_SHAPE * shapes.len() + 2 * model.n_hinges();
+        let max_cols = model.root.basis().len() + nl;
+        Self {
+            n,
+            n_root: model.root.basis().len(),
+            chains: (0..nl).map(|i| model.chain(i)).collect(),
+            poses: Poses::new(nl),
+            m: vec![0.0; n * n],
+            f: vec![0.0; n],
+            u: vec![0.0; n],
+            alpha: vec![DVec3::ZERO; nl],
+            acc_o: vec![DVec3::ZERO; nl],
+            cols: vec![(0, DVec3::ZERO, DVec3::ZERO); max_cols],
+            i_jw: vec![DVec3::ZERO; max_cols],
+            jr: vec![0.0; max_rows * n],
+            wr: vec![0.0; max_rows * n],
+            inv_a: vec![0.0; max_rows],
+            bound: vec![0.0; max_rows],
+            nz: vec![0; max_rows * n],
+            nnz: vec![0; max_rows],
+            lambda: vec![0.0; max_rows],
+            contacts: Vec::with_capacity(POINTS_PER_SHAPE * shapes.len()),
+            limits: Vec::with_capacity(2 * model.n_hinges()),
+            warm_contact: vec![[0.0; 3]; POINTS_PER_SHAPE * shapes.len()],
+            warm_limit: vec![[0.0; 2]; model.n_hinges()],
+            points: Vec::with_capacity(64),
+            feature: PolygonalFeature::default(),
+            shapes,
+            initialised: false,
+        }
+    }
+
+    /// The poses of the state after the last step (or of the state the workspace was last
+    /// [`Workspace::sync`]ed to).
+    pub fn poses(&self) -> &Poses {
+        &self.poses
+    }
+
+    /// Computes the poses of `s` (after the state was set from outside).
+    pub fn sync(&mut self, model: &Model, s: &State) {
+        poses_into(model, s, &mut self.poses);
+        self.initialised = true;
+    }
+}
+
+/// Adds to `f` the generalised force of force `force` at world point `x` on link `i` plus a
+/// torque `torque` on it: the transposed Jacobian of that point and link applied to the wrench.
+#[allow(clippy::too_many_arguments)]
+fn add_wrench(
+    basis: &[(DVec3, DVec3)],
+    chain: &[usize],
+    p: &Poses,
+    n_root: usize,
+    x: DVec3,
+    force: DVec3,
+    torque: DVec3,
+    f: &mut [f64],
+) {
+    let t0 = (x - p.origin_m[0]).cross(force) + torque;
+    for (k, (lin, ang)) in basis.iter().enumerate() {
+        f[k] += lin.dot(force) + ang.dot(t0);
+    }
+    for &b in chain {
+        f[n_root + b - 1] += p.axis[b].dot((x - p.origin_m[b]).cross(force) + torque);
+    }
+}
+
+/// The mass matrix (lower triangle, then mirrored) and the generalised force into the
+/// workspace, for sub-step `h_s` (the implicit spring terms need it).
+fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f64) {
+    let n = ws.n;
+    let n_root = ws.n_root;
+    let basis = model.root.basis();
+    ws.m.fill(0.0);
+    ws.f.fill(0.0);
+    let g = DVec3::new(0.0, 0.0, -model.gravity_m_s2);
+    let p = &ws.poses;
+    for (i, l) in model.links.iter().enumerate() {
+        if i == 0 {
+            ws.alpha[0] = DVec3::ZERO;
+            ws.acc_o[0] = DVec3::ZERO;
+        } else {
+            let pr = l.parent;
+            let w_p = p.angvel_rad_s[pr];
+            let r = p.origin_m[i] - p.origin_m[pr];
+            ws.alpha[i] = ws.alpha[pr] + w_p.cross(p.axis[i] * s.theta_dot_rad_s[i - 1]);
+            ws.acc_o[i] = ws.acc_o[pr] + ws.alpha[pr].cross(r) + w_p.cross(w_p.cross(r));
+        }
+        let w = p.angvel_rad_s[i];
+        let rc = p.com_m[i] - p.origin_m[i];
+        let acc_c = ws.acc_o[i] + ws.alpha[i].cross(rc) + w.cross(w.cross(rc));
+        let rm = p.rmat[i];
+        let inertia = rm * l.inertia_kg_m2 * rm.transpose();
+        let iw = inertia * w;
+        let force = (g - acc_c) * l.mass_kg + loads.force_n[i];
+        let torque = loads.torque_nm[i] - inertia * ws.alpha[i] - w.cross(iw);
+        let chain = &ws.chains[i];
+        add_wrench(
+            basis, chain, p, n_root, p.com_m[i], force, torque, &mut ws.f,
+        );
+        // The fluid's strips: drag on each strip moving into the fluid.
+        for st in &l.strips {
+            let x = p.origin_m[i] + rm * st.centre_m;
+            let nrm = rm * st.normal;
+            let v = p.com_vel_m_s[i] + w.cross(x - p.com_m[i]);
+            let vn = v.dot(nrm);
+            if vn > 0.0 {
+                let drag = nrm * (-st.coeff_kg_m * vn * vn);
+                add_wrench(basis, chain, p, n_root, x, drag, DVec3::ZERO, &mut ws.f);
+            }
+        }
+        // Jacobian columns at the centre of mass: root, then the hinges above, ancestors first
+        // (ascending index order).
+        let r0 = p.com_m[i] - p.origin_m[0];
+        let mut nc = 0;
+        for (k, (lin, ang)) in basis.iter().enumerate() {
+            ws.cols[nc] = (k, *lin + ang.cross(r0), *ang);
+            nc += 1;
+        }
+        for &b in chain.iter().rev() {
+            let a = p.axis[b];
+            ws.cols[nc] = (n_root + b - 1, a.cross(p.com_m[i] - p.origin_m[b]), a);
+            nc += 1;
+        }
+        for k in 0..nc {
+            ws.i_jw[k] = inertia * ws.cols[k].2;
+        }
+        for a in 0..nc {
+            let (ka, va, _) = ws.cols[a];
+            for b in 0..=a {
+                let (kb, vb, wb) = ws.cols[b];
+                ws.m[ka * n + kb] += l.mass_kg * va.dot(vb) + wb.dot(ws.i_jw[a]);
+            }
+        }
+    }
+    // Passive springs: the linear terms implicit.
+    for (i, l) in model.links.iter().enumerate().skip(1) {
+        if let Hinge::Sprung {
+            rest_rad,
+            stiffness_nm_per_rad: k,
+            cubic_nm_per_rad3: k3,
+            damping_nms: c,
+            ..
+        } = l.hinge
+        {
+            let d = n_root + i - 1;
+            let (th, om) = (s.theta_rad[i - 1] - rest_rad, s.theta_dot_rad_s[i - 1]);
+            ws.f[d] += -k * th - k3 * th * th * th - c * om - h_s * k * om;
+            ws.m[d * n + d] += h_s * c + h_s * h_s * k;
+        }
+    }
+    for i in 0..n {
+        for j in 0..i {
+            ws.m[j * n + i] = ws.m[i * n + j];
+        }
+    }
+}
+
+/// Factors the symmetric positive definite n × n `a` in place (lower Cholesky factor); false if
+/// it is not positive definite.
+fn cholesky_factor(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place.
+fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+}
+
+/// The lower bound on a row's separating velocity for gap `gap` (m or rad) over `h_s`.
+fn speculative_bound(gap: f64, h_s: f64) -> f64 {
+    if gap >= 0.0 {
+        -gap / h_s
+    } else {
+        -ERP * gap / h_s
+    }
+}
+
+/// The contact points of a shape at world pose (c, r) within the margin: (point, gap), at most
+/// [`POINTS_PER_SHAPE`], into `out`.
+fn shape_points(
+    shape: &ContactShape,
+    c: DVec3,
+    r: DQuat,
+    feature: &mut PolygonalFeature,
+    out: &mut Vec<(DVec3, f64)>,
+) {
+    out.clear();
+    let mut push = |x: DVec3, gap: f64| {
+        if gap < CONTACT_MARGIN_M {
+            out.push((x, gap));
+        }
+    };
+    match shape {
+        ContactShape::Ball { radius_m } => push(c - DVec3::Z * *radius_m, c.z - radius_m),
+        ContactShape::Capsule { a_m, b_m, radius_m } => {
+            for end in [c + r * *a_m, c + r * *b_m] {
+                push(end - DVec3::Z * *radius_m, end.z - radius_m);
+            }
+        }
+        ContactShape::Cuboid(_) | ContactShape::Cylinder(_) | ContactShape::Hull(_) => {
+            let down = r.inverse() * DVec3::NEG_Z;
+            let dir = Vec3::new(down.x as f32, down.y as f32, down.z as f32);
+            match shape {
+                ContactShape::Cuboid(b) => b.local_support_feature(dir, feature),
+                ContactShape::Cylinder(b) => b.local_support_feature(dir, feature),
+                ContactShape::Hull(b) => b.local_support_feature(dir, feature),
+                _ => {}
+            }
+            for k in 0..feature.num_vertices.min(POINTS_PER_SHAPE) {
+                let v = feature.vertices[k];
+                let x = c + r * DVec3::new(v.x as f64, v.y as f64, v.z as f64);
+                push(x, x.z);
+            }
+        }
+    }
+}
+
+/// Advances `s` by one step of `dt_s` (the model's sub-steps) under `loads`. The workspace
+/// holds the poses of `s` on return ([`Workspace::poses`]).
+pub fn step(
+    model: &Model,
+    s: &mut State,
+    loads: &Loads,
+    ws: &mut Workspace,
+    dt_s: f64,
+) -> Result<SolveReport, SingularMassMatrix> {
+    if !ws.initialised {
+        ws.sync(model, s);
+    }
+    let substeps = model.substeps.max(1);
+    let h_s = dt_s / substeps as f64;
+    let mut report = SolveReport::default();
+    for _ in 0..substeps {
+        report = substep(model, s, loads, ws, h_s)?;
+    }
+    Ok(report)
+}
+
+fn substep(
+    model: &Model,
+    s: &mut State,
+    loads: &Loads,
+    ws: &mut Workspace,
+    h_s: f64,
+) -> Result<SolveReport, SingularMassMatrix> {
+    let n = ws.n;
+    let n_root = ws.n_root;
+    let basis = model.root.basis();
+    dynamics(model, s, loads, ws, h_s);
+    if !cholesky_factor(&mut ws.m, n) {
+        return Err(SingularMassMatrix);
+    }
+    // Unconstrained velocities.
+    ws.u.copy_from_slice(&ws.f);
+    cholesky_solve(&ws.m, n, &mut ws.u);
+    for (k, (lin, ang)) in basis.iter().enumerate() {
+        let u0 = lin.dot(s.base_vel_m_s) + ang.dot(s.base_angvel_rad_s);
+        ws.u[k] = u0 + h_s * ws.u[k];
+    }
+    for j in 0..model.n_hinges() {
+        ws.u[n_root + j] = s.theta_dot_rad_s[j] + h_s * ws.u[n_root + j];
+    }
+
+    // Rows: contacts (normal, tangent x, tangent y), then stops.
+    ws.contacts.clear();
+    ws.limits.clear();
+    let mut nr = 0usize;
+    if model.floor {
+        for (g, &(i, k)) in ws.shapes.iter().enumerate() {
+            let l = &model.links[i];
+            let sh = &l.shapes[k];
+            let p = &ws.poses;
+            let c = p.origin_m[i] + p.rmat[i] * sh.centre_m;
+            let r = p.rot[i] * sh.rotation;
+            shape_points(&sh.shape, c, r, &mut ws.feature, &mut ws.points);
+            for (slot, &(x, gap)) in ws.points.iter().enumerate() {
+                for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
+                    let row = &mut ws.jr[(nr + d) * n..(nr + d + 1) * n];
+                    row.fill(0.0);
+                    add_wrench(basis, &ws.chains[i], p, n_root, x, dir, DVec3::ZERO, row);
+                    ws.bound[nr + d] = 0.0;
+                }
+                ws.bound[nr] = speculative_bound(gap, h_s);
+                ws.contacts.push((g * POINTS_PER_SHAPE + slot, nr));
+                nr += 3;
+            }
+        }
+    }
+    for j in 0..model.n_hinges() {
+        let Some((lower, upper)) = model.links[j + 1].hinge.stops_rad() else {
+            continue;
+        };
+        let th = s.theta_rad[j];
+        // side 0: the upper stop (−θ̇ ≥ −gap/h, gap = upper − θ); side 1: the lower.
+        for (side, sign, gap) in [(0usize, 1.0f64, upper - th), (1, -1.0, th - lower)] {
+            if gap >= LIMIT_MARGIN_RAD {
+                continue;
+            }
+            let row = &mut ws.jr[nr * n..(nr + 1) * n];
+            row.fill(0.0);
+            row[n_root + j] = -sign;
+            ws.bound[nr] = speculative_bound(gap, h_s);
+            ws.limits.push((j, nr, side));
+            nr += 1;
+        }
+    }
+    // Each row's M⁻¹Jᵀ, its nonzeros and 1 / (J M⁻¹ Jᵀ).
+    for r in 0..nr {
+        let (j, w) = (&ws.jr[r * n..(r + 1) * n], &mut ws.wr[r * n..(r + 1) * n]);
+        w.copy_from_slice(j);
+        cholesky_solve(&ws.m, n, w);
+        let mut nnz = 0;
+        let mut a = 0.0;
+        for k in 0..n {
+            if j[k] != 0.0 {
+                ws.nz[r * n + nnz] = k as u16;
+                nnz += 1;
+                a += j[k] * w[k];
+            }
+        }
+        ws.nnz[r] = nnz;
+        ws.inv_a[r] = if a > 0.0 { 1.0 / a } else { 0.0 };
+    }
+    let (sweeps, normal) = gauss_seidel(model, ws);
+
+    // Positions from the new velocities.
+    let (mut v, mut w) = (DVec3::ZERO, DVec3::ZERO);
+    for (k, (lin, ang)) in basis.iter().enumerate() {
+        v += *lin * ws.u[k];
+        w += *ang * ws.u[k];
+    }
+    s.base_vel_m_s = v;
+    s.base_angvel_rad_s = w;
+    s.base_m += v * h_s;
+    let turn = w * h_s;
+    let angle = turn.length();
+    if angle > 0.0 {
+        let (sn, cs) = libm::sincos(0.5 * angle);
+        let a = turn * (sn / angle);
+        s.base_rot = (DQuat::from_xyzw(a.x, a.y, a.z, cs) * s.base_rot).normalize();
+    }
+    for j in 0..model.n_hinges() {
+        s.theta_dot_rad_s[j] = ws.u[n_root + j];
+        s.theta_rad[j] += h_s * ws.u[n_root + j];
+    }
+    poses_into(model, s, &mut ws.poses);
+    Ok(SolveReport {
+        contacts: ws.contacts.len(),
+        limits: ws.limits.len(),
+        sweeps,
+        normal_impulse_n_s: normal,
+    })
+}
+
+/// J u of row `r` over its nonzeros.
+#[inline(always)]
+fn row_times(ws: &Workspace, r: usize, x: &[f64]) -> f64 {
+    let n = ws.n;
+    let mut s = 0.0;
+    for t in 0..ws.nnz[r] {
+        let k = usize::from(ws.nz[r * n + t]);
+        s += ws.jr[r * n + k] * x[k];
+    }
+    s
+}
+
+/// u += a · w_r.
+#[inline(always)]
+fn add_row(ws: &mut Workspace, r: usize, a: f64) {
+    let n = ws.n;
+    let (w, u) = (&ws.wr[r * n..(r + 1) * n], &mut ws.u);
+    for k in 0..n {
+        u[k] += a * w[k];
+    }
+}
+
+/// One Gauss–Seidel update of a one-sided row: its impulse moved to where J u reaches the bound,
+/// kept ≥ 0; the change of the row's velocity.
+fn project_one_sided(ws: &mut Workspace, r: usize) -> f64 {
+    let new = (ws.lambda[r] - (row_times(ws, r, &ws.u) - ws.bound[r]) * ws.inv_a[r]).max(0.0);
+    let dl = new - ws.lambda[r];
+    if dl == 0.0 {
+        return 0.0;
+    }
+    add_row(ws, r, dl);
+    ws.lambda[r] = new;
+    if ws.inv_a[r] > 0.0 {
+        (dl / ws.inv_a[r]).abs()
+    } else {
+        0.0
+    }
+}
+
+/// Projected Gauss–Seidel on the workspace's velocities from last sub-step's impulses, contact
+/// by contact (normal, then the friction pair projected on its disc), then the stops, until a
+/// sweep changes no row's velocity by more than the tolerance or the sweep cap. Keeps the
+/// impulses for the next sub-step; returns the sweeps taken and the total normal impulse.
+fn gauss_seidel(model: &Model, ws: &mut Workspace) -> (usize, f64) {
+    let mu = model.friction;
+    for c in 0..ws.contacts.len() {
+        let (key, r0) = ws.contacts[c];
+        let wv = ws.warm_contact[key];
+        for d in 0..3 {
+            ws.lambda[r0 + d] = wv[d];
+            add_row(ws, r0 + d, wv[d]);
+        }
+    }
+    for c in 0..ws.limits.len() {
+        let (j, r, side) = ws.limits[c];
+        let wv = ws.warm_limit[j][side];
+        ws.lambda[r] = wv;
+        add_row(ws, r, wv);
+    }
+    let mut sweeps = 0;
+    for _ in 0..model.contact_iterations.max(1) {
+        sweeps += 1;
+        let mut change = 0.0f64;
+        for c in 0..ws.contacts.len() {
+            let r0 = ws.contacts[c].1;
+            change = change.max(project_one_sided(ws, r0));
+            let (r1, r2) = (r0 + 1, r0 + 2);
+            let mut t1 = ws.lambda[r1] - row_times(ws, r1, &ws.u) * ws.inv_a[r1];
+            let mut t2 = ws.lambda[r2] - row_times(ws, r2, &ws.u) * ws.inv_a[r2];
+            let cap = mu * ws.lambda[r0];
+            let norm2 = t1 * t1 + t2 * t2;
+            if norm2 > cap * cap {
+                let k = if norm2 > 0.0 { cap / norm2.sqrt() } else { 0.0 };
+                t1 *= k;
+                t2 *= k;
+            }
+            let (d1, d2) = (t1 - ws.lambda[r1], t2 - ws.lambda[r2]);
+            if d1 != 0.0 {
+                add_row(ws, r1, d1);
+                if ws.inv_a[r1] > 0.0 {
+                    change = change.max((d1 / ws.inv_a[r1]).abs());
+                }
+            }
+            if d2 != 0.0 {
+                add_row(ws, r2, d2);
+                if ws.inv_a[r2] > 0.0 {
+                    change = change.max((d2 / ws.inv_a[r2]).abs());
+                }
+            }
+            ws.lambda[r1] = t1;
+            ws.lambda[r2] = t2;
+        }
+        for c in 0..ws.limits.len() {
+            let r = ws.limits[c].1;
+            change = change.max(project_one_sided(ws, r));
+        }
+        if change <= model.contact_tolerance_m_s {
+            break;
+        }
+    }
+    ws.warm_contact.fill([0.0; 3]);
+    ws.warm_limit.fill([0.0; 2]);
+    let mut normal = 0.0;
+    for &(key, r0) in &ws.contacts {
+        ws.warm_contact[key] = [ws.lambda[r0], ws.lambda[r0 + 1], ws.lambda[r0 + 2]];
+        normal += ws.lambda[r0];
+    }
+    for &(j, r, side) in &ws.limits {
+        ws.warm_limit[j][side] = ws.lambda[r];
+    }
+    (sweeps, normal)
+}
+
+/// Kinetic energy ½ Σ (m |v_c|² + ωᵀ I ω) of the poses (J).
+pub fn kinetic_energy_j(model: &Model, p: &Poses) -> f64 {
+    let mut e = 0.0;
+    for (i, l) in model.links.iter().enumerate() {
+        let rm = p.rmat[i];
+        let w = p.angvel_rad_s[i];
+        let inertia = rm * l.inertia_kg_m2 * rm.transpose();
+        e += 0.5 * l.mass_kg * p.com_vel_m_s[i].length_squared() + 0.5 * w.dot(inertia * w);
+    }
+    e
+}
+
+/// The mass matrix and force of `s` into `ws` (for the tests beside this module).
+#[cfg(test)]
+pub(super) fn test_dynamics(model: &Model, s: &State, ws: &mut Workspace) {
+    dynamics(model, s, &Loads::zero(model.links.len()), ws, 0.0);
+}
+
+/// The workspace's mass matrix (row-major).
+#[cfg(test)]
+pub(super) fn test_mass(ws: &Workspace) -> Vec<f64> {
+    ws.m.clone()
+}
