@@ -21,7 +21,8 @@ pub struct BenchArgs {
     /// Repeats (the median is printed).
     #[arg(long, default_value_t = 7)]
     pub repeats: usize,
-    /// Only this robot (`swimmer` or `quadruped`); default both.
+    /// Only this robot: `swimmer`, `quadruped`, or a robot file or URDF (any scenario name or
+    /// path `run` takes); default both built-in robots.
     #[arg(long)]
     pub robot: Option<String>,
     /// Override scenario keys for the benchmarked worlds, e.g. `--set swimmer.solver_iterations=4`
@@ -123,17 +124,12 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         args.steps > 0 && args.repeats > 0,
         "--steps and --repeats must be ≥ 1"
     );
-    if let Some(r) = &args.robot {
-        anyhow::ensure!(
-            RobotKind::ALL.iter().any(|k| k.name() == r),
-            "--robot `{r}`: allowed swimmer, quadruped"
-        );
-    }
-    for robot in RobotKind::ALL {
-        if args.robot.as_deref().is_some_and(|r| r != robot.name()) {
-            continue;
-        }
-        let scenario = super::load_scenario(robot.name(), Some(1), None, &args.sets)?;
+    let robots: Vec<String> = match &args.robot {
+        Some(r) => vec![r.clone()],
+        None => RobotKind::ALL.iter().map(|k| k.name().to_string()).collect(),
+    };
+    for robot in &robots {
+        let scenario = super::load_scenario(robot, Some(1), None, &args.sets)?;
         let mut world = World::new(&scenario);
         for _ in 0..2_000 {
             world.step()?;
@@ -155,14 +151,18 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             shares.push(physics_s / total);
         }
         let counted = if args.instructions {
-            let (per, tool) = instructions_per_step(robot.name(), &args.sets)?;
+            let (per, tool) = instructions_per_step(robot, &args.sets)?;
             format!(" instructions_per_step {per:.0} ({tool})")
         } else {
             String::new()
         };
+        // A file robot is named by its file's stem (one word, as side-by-side scripts read it).
+        let name = std::path::Path::new(robot)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or(robot);
         println!(
-            "{} steps_per_s {:.0} physics_share {:.3}{counted}",
-            robot.name(),
+            "{name} steps_per_s {:.0} physics_share {:.3}{counted}",
             median(&mut rates),
             median(&mut shares)
         );

@@ -372,6 +372,17 @@ pub const LIMITS: &[Limit] = &[
         "m/s",
         "reduced-engine sweep stops once no row's velocity changes by more",
     ),
+    row("quadruped.muscle.alpha_nm", Ex(0.0), In(800.0), "Nm", MUSCLE_WHY),
+    row("quadruped.muscle.beta_nm", Ex(0.0), In(170.0), "Nm/rad", MUSCLE_WHY),
+    row("quadruped.muscle.gamma", Ex(0.0), In(2000.0), "", MUSCLE_WHY),
+    row("quadruped.muscle.delta_nms", In(0.0), In(120.0), "Nms/rad", MUSCLE_WHY),
+    row(
+        "quadruped.muscle.k_reflex",
+        In(0.0),
+        In(10.0),
+        "",
+        "stretch-reflex gain (paper 0.1); above 10 the reflex outweighs the oscillator",
+    ),
     row(
         "engine.physics_substeps",
         In(1.0),
@@ -392,17 +403,6 @@ pub const LIMITS: &[Limit] = &[
         In(1.0),
         "m/s",
         "generic-engine sweep stops once no row's velocity changes by more",
-    ),
-    row("quadruped.muscle.alpha_nm", Ex(0.0), In(800.0), "Nm", MUSCLE_WHY),
-    row("quadruped.muscle.beta_nm", Ex(0.0), In(170.0), "Nm/rad", MUSCLE_WHY),
-    row("quadruped.muscle.gamma", Ex(0.0), In(2000.0), "", MUSCLE_WHY),
-    row("quadruped.muscle.delta_nms", In(0.0), In(120.0), "Nms/rad", MUSCLE_WHY),
-    row(
-        "quadruped.muscle.k_reflex",
-        In(0.0),
-        In(10.0),
-        "",
-        "stretch-reflex gain (paper 0.1); above 10 the reflex outweighs the oscillator",
     ),
 ];
 

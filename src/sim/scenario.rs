@@ -109,7 +109,7 @@ pub struct Scenario {
     pub robot_engine: RobotEngine,
     /// The engine that moves a robot file on the generic articulated body (`engine.kind`:
     /// `reduced`, the default, or `rapier`, the reference) and its settings.
-    #[serde(default, skip_serializing_if = "EngineParams::is_default")]
+    #[serde(default)]
     pub engine: EngineParams,
     /// The robot file's contents, once attached.
     #[serde(skip)]

@@ -21,12 +21,17 @@ fn words(w: &World) -> Vec<f32> {
 
 #[test]
 fn the_quadruped_file_builds_the_built_in_quadruped() {
-    // Like with like: the built-in body on rapier, as the generic body runs (its default is the
-    // reduced-coordinate engine).
-    let rapier = chaoslab::scenario::builtin("quadruped").expect("built-in");
-    let rapier = Scenario::parse(rapier, "quadruped", &["quadruped.engine=\"rapier\"".into()])
+    // Like with like: the built-in body on its own reduced-coordinate engine (`floating.rs`), with
+    // the controller every step as the file's scenario has it, against the file on the one
+    // engine (`src/sim/engine/`) with the muscles explicit as there: two implementations of the
+    // same reduced dynamics (the one engine reads parry3d's shapes, the other its own spheres).
+    let reduced = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let reduced = Scenario::parse(reduced, "quadruped", &["controller.update_every_steps=1".into()])
         .expect("valid");
-    let (mut file, mut built_in) = (World::new(&scenario("quadruped-file")), World::new(&rapier));
+    let file = chaoslab::scenario::builtin("quadruped-file").expect("built-in");
+    let file = Scenario::parse(file, "quadruped-file", &["engine.implicit_muscles=false".into()])
+        .expect("valid");
+    let (mut file, mut built_in) = (World::new(&file), World::new(&reduced));
     assert!(
         file.body().as_articulated().is_some(),
         "the file robot is the generic body"

@@ -54,6 +54,12 @@ pub struct EngineParams {
     /// The sweep stops once no row's velocity changes by more than this (m/s, rad/s). [choice]
     /// 1e-3, as the quadruped's reduced engine (Stage 0Q6).
     pub contact_tolerance_m_s: f64,
+    /// Whether the muscles' stiffness and damping are integrated implicitly (backward Euler on
+    /// their linear part: stable for any link at the full step); `false` applies the muscle
+    /// torques explicitly, as the built-in robots' engines do (for comparisons). [choice] true:
+    /// a muscle rule sized for a heavy limb stays stable on a light one (a removed limb's
+    /// parent, a light URDF link).
+    pub implicit_muscles: bool,
 }
 
 impl Default for EngineParams {
@@ -63,13 +69,7 @@ impl Default for EngineParams {
             physics_substeps: 1,
             contact_iterations: 50,
             contact_tolerance_m_s: 1e-3,
+            implicit_muscles: true,
         }
-    }
-}
-
-impl EngineParams {
-    /// Whether these are the defaults (a scenario file then leaves them out).
-    pub fn is_default(&self) -> bool {
-        *self == Self::default()
     }
 }

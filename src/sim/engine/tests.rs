@@ -474,3 +474,46 @@ fn strip_drag_decelerates_a_plate() {
     assert!((decel / expect - 1.0).abs() < 1e-3, "{decel} vs {expect}");
     assert!(s.base_angvel_rad_s.length() < 1e-9);
 }
+
+/// A stiff, damped muscle on a light link, as a hinge load with its stiffness and damping: the
+/// explicit step would diverge (h·C/I = 2.5, h·√(K/I) = 1.4), the implicit one settles on the
+/// static angle τ₀/K.
+#[test]
+fn stiff_damped_hinge_loads_are_stable_at_the_full_step() {
+    let (m, com, inertia) = rod(0.01, 0.1, 0.01);
+    let mut model = quadruped(None);
+    model.links.truncate(1);
+    model.root = RootKind::Fixed;
+    model.floor = false;
+    model.gravity_m_s2 = 0.0;
+    model.links.push(Link {
+        parent: 0,
+        anchor_m: DVec3::ZERO,
+        axis: DVec3::Z,
+        rest: DQuat::IDENTITY,
+        hinge: Hinge::Continuous,
+        mass_kg: m,
+        com_m: com,
+        inertia_kg_m2: inertia,
+        shapes: Vec::new(),
+        strips: Vec::new(),
+    });
+    let about = inertia.z_axis.z + m * com.x * com.x;
+    let h = 2.5e-3;
+    let (c, k, tau0) = (2.5 * about / h, (1.4 / h).powi(2) * about, 0.01);
+    let mut s = State::at_rest(DVec3::ZERO, DQuat::IDENTITY, vec![0.3]);
+    let mut ws = Workspace::new(&model);
+    let mut loads = Loads::zero(2);
+    let mut worst = 0.0f64;
+    for _ in 0..400 {
+        // The muscle's torque at the step's start, as the robot layer computes it.
+        let (th, om) = (s.theta_rad[0], s.theta_dot_rad_s[0]);
+        loads.hinge_torque_nm[0] = tau0 - k * th - c * om;
+        loads.hinge_stiffness_nm_per_rad[0] = k;
+        loads.hinge_damping_nms[0] = c;
+        step(&model, &mut s, &loads, &mut ws, h).expect("step");
+        worst = worst.max(s.theta_rad[0].abs());
+    }
+    assert!(worst <= 0.3 + 1e-12, "{worst}");
+    assert!((s.theta_rad[0] - tau0 / k).abs() < 1e-6, "{} vs {}", s.theta_rad[0], tau0 / k);
+}

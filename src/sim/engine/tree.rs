@@ -1,7 +1,7 @@
 //! The step of the reduced-coordinate engine on any [`Model`]: poses by a pass down the tree,
 //! the mass matrix summed over the links' Jacobians (dense: the trees here have tens of links),
 //! the generalised force of gravity, the loads, the velocity-product terms (gyroscopic ones
-//! included), the passive hinge springs and the fluid's strip drag; then one Cholesky factor, and
+//! included), the passive hinge springs and the fluid's strip drag; then its LᵀDL factor (no fill-in on a tree), and
 //! velocity-level rows for the hinge stops and floor contacts solved by projected Gauss–Seidel.
 //!
 //! Scheme, per sub-step of `h = dt / substeps` (loads held over the step, as rapier holds user
@@ -69,21 +69,36 @@ impl State {
     }
 }
 
-/// Loads held over a step, per link: a force through its centre of mass and a torque (world).
+/// Loads held over a step: per link a force through its centre of mass and a torque (world);
+/// per hinge a torque about its axis (a muscle pair's, equal and opposite on the link and its
+/// parent) with its stiffness K = −∂τ/∂θ and damping C = −∂τ/∂θ̇ at the step's start, which the
+/// step integrates implicitly: within the step the torque is τ − K(θ − θ₀) − C(θ̇ − θ̇₀) at the
+/// end of each sub-step (backward Euler on its linear part), so a stiff, damped muscle on a light
+/// link stays stable at any step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loads {
     /// Force on each link (N).
     pub force_n: Vec<DVec3>,
     /// Torque on each link (Nm).
     pub torque_nm: Vec<DVec3>,
+    /// Torque about each hinge (Nm), hinge of link i at i − 1.
+    pub hinge_torque_nm: Vec<f64>,
+    /// Its stiffness K ≥ 0 (Nm/rad).
+    pub hinge_stiffness_nm_per_rad: Vec<f64>,
+    /// Its damping C ≥ 0 (Nms/rad).
+    pub hinge_damping_nms: Vec<f64>,
 }
 
 impl Loads {
     /// No loads on `n` links.
     pub fn zero(n: usize) -> Self {
+        let h = n.saturating_sub(1);
         Self {
             force_n: vec![DVec3::ZERO; n],
             torque_nm: vec![DVec3::ZERO; n],
+            hinge_torque_nm: vec![0.0; h],
+            hinge_stiffness_nm_per_rad: vec![0.0; h],
+            hinge_damping_nms: vec![0.0; h],
         }
     }
 
@@ -91,6 +106,9 @@ impl Loads {
     pub fn clear(&mut self) {
         self.force_n.fill(DVec3::ZERO);
         self.torque_nm.fill(DVec3::ZERO);
+        self.hinge_torque_nm.fill(0.0);
+        self.hinge_stiffness_nm_per_rad.fill(0.0);
+        self.hinge_damping_nms.fill(0.0);
     }
 }
 
@@ -191,6 +209,9 @@ pub struct Workspace {
     n_root: usize,
     /// The hinges above each link (nearest first).
     chains: Vec<Vec<usize>>,
+    /// Each dof's parent dof ([`NONE`] for the first): the root's in a chain, a hinge's the
+    /// parent link's hinge or the root's last.
+    dof_parent: Vec<usize>,
     /// Each shape's (link, index in the link), in order; its contacts' warm-start slots follow.
     shapes: Vec<(usize, usize)>,
     poses: Poses,
@@ -216,6 +237,9 @@ pub struct Workspace {
     warm_limit: Vec<[f64; 2]>,
     points: Vec<(DVec3, f64)>,
     feature: PolygonalFeature,
+    /// The hinges' angles and rates at the start of the step (the hinge loads' linearisation).
+    theta0: Vec<f64>,
+    theta_dot0: Vec<f64>,
     initialised: bool,
 }
 
@@ -236,6 +260,7 @@ impl Workspace {
             n,
             n_root: model.root.basis().len(),
             chains: (0..nl).map(|i| model.chain(i)).collect(),
+            dof_parent: dof_parents(model),
             poses: Poses::new(nl),
             m: vec![0.0; n * n],
             f: vec![0.0; n],
@@ -257,6 +282,8 @@ impl Workspace {
             warm_limit: vec![[0.0; 2]; model.n_hinges()],
             points: Vec::with_capacity(64),
             feature: PolygonalFeature::default(),
+            theta0: vec![0.0; model.n_hinges()],
+            theta_dot0: vec![0.0; model.n_hinges()],
             shapes,
             initialised: false,
         }
@@ -273,6 +300,22 @@ impl Workspace {
         poses_into(model, s, &mut self.poses);
         self.initialised = true;
     }
+}
+
+/// Each dof's parent dof: the root's dofs in a chain, then each hinge under its parent link's
+/// hinge (the root's last dof for a link on the root).
+fn dof_parents(model: &Model) -> Vec<usize> {
+    let n_root = model.root.basis().len();
+    let root_last = if n_root > 0 { n_root - 1 } else { NONE };
+    let mut out: Vec<usize> = (0..n_root).map(|k| if k == 0 { NONE } else { k - 1 }).collect();
+    for l in model.links.iter().skip(1) {
+        out.push(if l.parent == 0 {
+            root_last
+        } else {
+            n_root + l.parent - 1
+        });
+    }
+    out
 }
 
 /// Adds to `f` the generalised force of force `force` at world point `x` on link `i` plus a
@@ -297,7 +340,7 @@ fn add_wrench(
     }
 }
 
-/// The mass matrix (lower triangle, then mirrored) and the generalised force into the
+/// The mass matrix (its lower triangle) and the generalised force into the
 /// workspace, for sub-step `h_s` (the implicit spring terms need it).
 fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f64) {
     let n = ws.n;
@@ -365,6 +408,20 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
             }
         }
     }
+    // Hinge loads: τ linearised about the step's start, the linear terms implicit.
+    for j in 0..model.n_hinges() {
+        let (k, c) = (
+            loads.hinge_stiffness_nm_per_rad[j],
+            loads.hinge_damping_nms[j],
+        );
+        let d = n_root + j;
+        let (th, om) = (s.theta_rad[j], s.theta_dot_rad_s[j]);
+        ws.f[d] += loads.hinge_torque_nm[j]
+            - k * (th - ws.theta0[j])
+            - c * (om - ws.theta_dot0[j])
+            - h_s * k * om;
+        ws.m[d * n + d] += h_s * c + h_s * h_s * k;
+    }
     // Passive springs: the linear terms implicit.
     for (i, l) in model.links.iter().enumerate().skip(1) {
         if let Hinge::Sprung {
@@ -381,54 +438,61 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
             ws.m[d * n + d] += h_s * c + h_s * h_s * k;
         }
     }
-    for i in 0..n {
-        for j in 0..i {
-            ws.m[j * n + i] = ws.m[i * n + j];
-        }
-    }
 }
 
-/// Factors the symmetric positive definite n × n `a` in place (lower Cholesky factor); false if
-/// it is not positive definite.
-fn cholesky_factor(a: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
+/// Factors the tree-sparse mass matrix `a` (row-major n × n, lower triangle filled; entry (i, j)
+/// nonzero only where dof j is dof i or one of its ancestors in `parent`) in place into
+/// M = Lᵀ D L (Featherstone's LTDL, no fill-in): L's strict lower entries over the ancestors,
+/// D on the diagonal. False if M is not positive definite.
+fn ltdl_factor(a: &mut [f64], n: usize, parent: &[usize]) -> bool {
+    for k in (0..n).rev() {
+        let d = a[k * n + k];
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+        let mut i = parent[k];
+        while i != NONE {
+            let l = a[k * n + i] / d;
+            let mut j = i;
+            while j != NONE {
+                a[i * n + j] -= l * a[k * n + j];
+                j = parent[j];
             }
-            a[i * n + j] = s / d;
+            a[k * n + i] = l;
+            i = parent[i];
         }
     }
     true
 }
 
-/// Solves L Lᵀ x = b in place.
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+/// Solves M x = b in place with the factor of [`ltdl_factor`].
+fn ltdl_solve(a: &[f64], n: usize, parent: &[usize], b: &mut [f64]) {
+    for i in (0..n).rev() {
+        let bi = b[i];
+        if bi != 0.0 {
+            let mut j = parent[i];
+            while j != NONE {
+                b[j] -= a[i * n + j] * bi;
+                j = parent[j];
+            }
+        }
+    }
+    for i in 0..n {
+        b[i] /= a[i * n + i];
+    }
     for i in 0..n {
         let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
+        let mut j = parent[i];
+        while j != NONE {
+            s -= a[i * n + j] * b[j];
+            j = parent[j];
         }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        b[i] = s;
     }
 }
+
+/// No parent (a root dof, or a hinge on a fixed root).
+const NONE: usize = usize::MAX;
 
 /// The lower bound on a row's separating velocity for gap `gap` (m or rad) over `h_s`.
 fn speculative_bound(gap: f64, h_s: f64) -> f64 {
@@ -493,6 +557,8 @@ pub fn step(
     }
     let substeps = model.substeps.max(1);
     let h_s = dt_s / substeps as f64;
+    ws.theta0.copy_from_slice(&s.theta_rad);
+    ws.theta_dot0.copy_from_slice(&s.theta_dot_rad_s);
     let mut report = SolveReport::default();
     for _ in 0..substeps {
         report = substep(model, s, loads, ws, h_s)?;
@@ -511,12 +577,12 @@ fn substep(
     let n_root = ws.n_root;
     let basis = model.root.basis();
     dynamics(model, s, loads, ws, h_s);
-    if !cholesky_factor(&mut ws.m, n) {
+    if !ltdl_factor(&mut ws.m, n, &ws.dof_parent) {
         return Err(SingularMassMatrix);
     }
     // Unconstrained velocities.
     ws.u.copy_from_slice(&ws.f);
-    cholesky_solve(&ws.m, n, &mut ws.u);
+    ltdl_solve(&ws.m, n, &ws.dof_parent, &mut ws.u);
     for (k, (lin, ang)) in basis.iter().enumerate() {
         let u0 = lin.dot(s.base_vel_m_s) + ang.dot(s.base_angvel_rad_s);
         ws.u[k] = u0 + h_s * ws.u[k];
@@ -572,7 +638,7 @@ fn substep(
     for r in 0..nr {
         let (j, w) = (&ws.jr[r * n..(r + 1) * n], &mut ws.wr[r * n..(r + 1) * n]);
         w.copy_from_slice(j);
-        cholesky_solve(&ws.m, n, w);
+        ltdl_solve(&ws.m, n, &ws.dof_parent, w);
         let mut nnz = 0;
         let mut a = 0.0;
         for k in 0..n {
@@ -750,5 +816,11 @@ pub(super) fn test_dynamics(model: &Model, s: &State, ws: &mut Workspace) {
 /// The workspace's mass matrix (row-major).
 #[cfg(test)]
 pub(super) fn test_mass(ws: &Workspace) -> Vec<f64> {
-    ws.m.clone()
+    let (n, mut m) = (ws.n, ws.m.clone());
+    for i in 0..n {
+        for j in 0..i {
+            m[j * n + i] = m[i * n + j];
+        }
+    }
+    m
 }

@@ -780,9 +780,36 @@ impl Articulated {
     /// Applies muscle torque `torques_nm[k]` about each unit's axis, equal and opposite on its two
     /// links (zero for disabled muscles). Clears the previous step's forces first.
     pub fn apply_loads(&mut self, torques_nm: &[f64]) {
+        self.apply_muscle_loads(torques_nm, &[]);
+    }
+
+    /// [`Articulated::apply_loads`] with each unit's muscle stiffness (Nm/rad; its damping is
+    /// the muscle's δ): the reduced engine takes the torques as hinge loads and integrates their
+    /// stiffness and damping implicitly; on rapier they are body torques, explicit.
+    pub fn apply_muscle_loads(&mut self, torques_nm: &[f64], stiffness_nm_per_rad: &[f64]) {
         for (_, b) in self.physics.bodies.iter_mut() {
             b.reset_forces(false);
             b.reset_torques(false);
+        }
+        if let Some(r) = self.reduced.as_deref_mut() {
+            r.loads.clear();
+            let stiffness_nm_per_rad = if self.params.implicit_muscles {
+                stiffness_nm_per_rad
+            } else {
+                &[]
+            };
+            for (k, u) in self.units.iter().enumerate() {
+                let on = self.muscles_on[k] && self.present[u.link];
+                let Some(at) = r.compiled.link_of[u.link].filter(|&at| at > 0 && on) else {
+                    continue;
+                };
+                r.loads.hinge_torque_nm[at - 1] = torques_nm.get(k).copied().unwrap_or(0.0);
+                r.loads.hinge_stiffness_nm_per_rad[at - 1] =
+                    stiffness_nm_per_rad.get(k).copied().unwrap_or(0.0);
+                r.loads.hinge_damping_nms[at - 1] =
+                    if stiffness_nm_per_rad.is_empty() { 0.0 } else { self.muscles[k].delta_nms };
+            }
+            return;
         }
         for (k, &asked) in torques_nm.iter().enumerate().take(self.units.len()) {
             let torque = if self.unit_acts(k) { asked } else { 0.0 };
@@ -824,6 +851,8 @@ impl Articulated {
         if r.singular {
             return;
         }
+        // The push (and any other body load) queued on the rapier bodies; the muscles' hinge
+        // loads are already in place.
         for (at, &i) in r.compiled.spec_of.iter().enumerate() {
             let b = &self.physics.bodies[self.bodies[i]];
             let (f, t) = (b.user_force(), b.user_torque());

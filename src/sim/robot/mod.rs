@@ -150,7 +150,9 @@ impl ControlTiming {
 /// file's): when the controller updates, each muscle senses its stretch, s = (σ + 1)(1 ∓ θ/Φ) − 2
 /// (eq. A.13), from the activations of the current outputs and the joint angle, and the
 /// controller steps with those sensors and the COM velocity; then the outputs at `timing`'s
-/// point give the torques (0 where `on` is false).
+/// point give the torques (0 where `on` is false) and each muscle pair's stiffness
+/// β(σ_l + σ_r + γ) (Nm/rad; its damping is the muscle's δ), for an engine that integrates the
+/// muscle implicitly.
 #[allow(clippy::too_many_arguments)]
 fn stretch_control(
     joints: &[(f64, f64)],
@@ -161,6 +163,7 @@ fn stretch_control(
     timing: ControlTiming,
     sensors: &mut [f64],
     torques_nm: &mut [f64],
+    stiffness_nm_per_rad: &mut [f64],
 ) {
     if let Some(h_s) = timing.update_dt_s {
         for (j, &(th, thd)) in joints.iter().enumerate() {
@@ -192,6 +195,14 @@ fn stretch_control(
             thd,
         );
         torques_nm[j] = if on[j] { out.torque_nm } else { 0.0 };
+        if let Some(k) = stiffness_nm_per_rad.get_mut(j) {
+            let m = &muscles[j];
+            *k = if on[j] {
+                (m.beta_nm * (out.sigma_l + out.sigma_r + m.gamma)).max(0.0)
+            } else {
+                0.0
+            };
+        }
     }
 }
 
@@ -369,6 +380,7 @@ impl Body {
                     timing,
                     sensors,
                     torques_nm,
+                    &mut [],
                 );
                 let mut torques = [0.0; N_JOINTS];
                 torques.copy_from_slice(torques_nm);
@@ -381,6 +393,7 @@ impl Body {
                     std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
                 let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
                 let (_, v) = a.com();
+                let mut stiffness = [0.0f64; spec::MAX_LINKS];
                 stretch_control(
                     &joints[..n],
                     a.muscles(),
@@ -390,8 +403,9 @@ impl Body {
                     timing,
                     sensors,
                     torques_nm,
+                    &mut stiffness[..n],
                 );
-                a.apply_loads(torques_nm);
+                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
             }
         }
     }
