@@ -222,13 +222,19 @@ pub struct Workspace {
     acc_o: Vec<DVec3>,
     cols: Vec<(usize, DVec3, DVec3)>,
     i_jw: Vec<DVec3>,
-    /// Rows: J (n each), M⁻¹Jᵀ (n each), 1/(J M⁻¹ Jᵀ), the bound on J u, J's nonzeros.
+    /// Each link's dof chain: its hinge's dof, then every ancestor dof (the root's last).
+    link_dofs: Vec<Vec<usize>>,
+    /// Rows: J (dense, n each), the link whose chain it lives on, y = L⁻ᵀJᵀ and D⁻¹y on that
+    /// chain (n each, the chain's length used), J u_free, 1/(J M⁻¹ Jᵀ), the bound on J u.
     jr: Vec<f64>,
-    wr: Vec<f64>,
+    row_link: Vec<usize>,
+    ry: Vec<f64>,
+    ryd: Vec<f64>,
+    free_vel: Vec<f64>,
     inv_a: Vec<f64>,
     bound: Vec<f64>,
-    nz: Vec<u16>,
-    nnz: Vec<usize>,
+    /// D⁻¹L⁻ᵀJᵀλ: the rows' impulses in the factor's coordinates.
+    zeta: Vec<f64>,
     lambda: Vec<f64>,
     /// Contacts: (warm-start key, first row); stops: (hinge, row, side).
     contacts: Vec<(usize, usize)>,
@@ -256,11 +262,12 @@ impl Workspace {
             .collect();
         let max_rows = 3 * POINTS_PER_SHAPE * shapes.len() + 2 * model.n_hinges();
         let max_cols = model.root.basis().len() + nl;
+        let parents = dof_parents(model);
         Self {
             n,
             n_root: model.root.basis().len(),
             chains: (0..nl).map(|i| model.chain(i)).collect(),
-            dof_parent: dof_parents(model),
+            dof_parent: parents.clone(),
             poses: Poses::new(nl),
             m: vec![0.0; n * n],
             f: vec![0.0; n],
@@ -269,12 +276,15 @@ impl Workspace {
             acc_o: vec![DVec3::ZERO; nl],
             cols: vec![(0, DVec3::ZERO, DVec3::ZERO); max_cols],
             i_jw: vec![DVec3::ZERO; max_cols],
+            link_dofs: (0..nl).map(|i| link_dofs(model, &parents, i)).collect(),
             jr: vec![0.0; max_rows * n],
-            wr: vec![0.0; max_rows * n],
+            row_link: vec![0; max_rows],
+            ry: vec![0.0; max_rows * n],
+            ryd: vec![0.0; max_rows * n],
+            free_vel: vec![0.0; max_rows],
             inv_a: vec![0.0; max_rows],
             bound: vec![0.0; max_rows],
-            nz: vec![0; max_rows * n],
-            nnz: vec![0; max_rows],
+            zeta: vec![0.0; n],
             lambda: vec![0.0; max_rows],
             contacts: Vec::with_capacity(POINTS_PER_SHAPE * shapes.len()),
             limits: Vec::with_capacity(2 * model.n_hinges()),
@@ -314,6 +324,25 @@ fn dof_parents(model: &Model) -> Vec<usize> {
         } else {
             n_root + l.parent - 1
         });
+    }
+    out
+}
+
+/// Link `i`'s dof chain: its hinge's dof (the root's last dof for the root), then each parent
+/// dof up to the first.
+fn link_dofs(model: &Model, parent: &[usize], i: usize) -> Vec<usize> {
+    let n_root = model.root.basis().len();
+    let mut d = if i > 0 {
+        n_root + i - 1
+    } else if n_root > 0 {
+        n_root - 1
+    } else {
+        NONE
+    };
+    let mut out = Vec::new();
+    while d != NONE {
+        out.push(d);
+        d = parent[d];
     }
     out
 }
@@ -609,6 +638,7 @@ fn substep(
                     row.fill(0.0);
                     add_wrench(basis, &ws.chains[i], p, n_root, x, dir, DVec3::ZERO, row);
                     ws.bound[nr + d] = 0.0;
+                    ws.row_link[nr + d] = i;
                 }
                 ws.bound[nr] = speculative_bound(gap, h_s);
                 ws.contacts.push((g * POINTS_PER_SHAPE + slot, nr));
@@ -630,28 +660,59 @@ fn substep(
             row.fill(0.0);
             row[n_root + j] = -sign;
             ws.bound[nr] = speculative_bound(gap, h_s);
+            ws.row_link[nr] = j + 1;
             ws.limits.push((j, nr, side));
             nr += 1;
         }
     }
-    // Each row's M⁻¹Jᵀ, its nonzeros and 1 / (J M⁻¹ Jᵀ).
+    // Each row in the factor's coordinates: J's entries on its dof chain (the dofs that move the
+    // row's link: all it can touch), y = L⁻ᵀJᵀ on the same chain (the chain holds every
+    // ancestor, so the backward pass stays on it), J u_free and 1 / (J M⁻¹ Jᵀ) = 1 / Σ y²/D.
     for r in 0..nr {
-        let (j, w) = (&ws.jr[r * n..(r + 1) * n], &mut ws.wr[r * n..(r + 1) * n]);
-        w.copy_from_slice(j);
-        ltdl_solve(&ws.m, n, &ws.dof_parent, w);
-        let mut nnz = 0;
-        let mut a = 0.0;
-        for k in 0..n {
-            if j[k] != 0.0 {
-                ws.nz[r * n + nnz] = k as u16;
-                nnz += 1;
-                a += j[k] * w[k];
+        let link = ws.row_link[r];
+        let chain = &ws.link_dofs[link];
+        let len = chain.len();
+        let (j, y, yd) = (
+            &ws.jr[r * n..(r + 1) * n],
+            &mut ws.ry[r * n..r * n + len],
+            &mut ws.ryd[r * n..r * n + len],
+        );
+        let mut b = 0.0;
+        for (t, &d) in chain.iter().enumerate() {
+            y[t] = j[d];
+            b += j[d] * ws.u[d];
+        }
+        for t in 0..len {
+            let (yt, dt) = (y[t], chain[t]);
+            if yt != 0.0 {
+                for q in t + 1..len {
+                    y[q] -= ws.m[dt * n + chain[q]] * yt;
+                }
             }
         }
-        ws.nnz[r] = nnz;
+        let mut a = 0.0;
+        for (t, &d) in chain.iter().enumerate() {
+            yd[t] = y[t] / ws.m[d * n + d];
+            a += y[t] * yd[t];
+        }
+        ws.free_vel[r] = b;
         ws.inv_a[r] = if a > 0.0 { 1.0 / a } else { 0.0 };
     }
+    ws.zeta.fill(0.0);
     let (sweeps, normal) = gauss_seidel(model, ws);
+    // u = u_free + M⁻¹Jᵀλ = u_free + L⁻¹ζ.
+    if nr > 0 {
+        for i in 0..n {
+            let mut acc = ws.zeta[i];
+            let mut j = ws.dof_parent[i];
+            while j != NONE {
+                acc -= ws.m[i * n + j] * ws.zeta[j];
+                j = ws.dof_parent[j];
+            }
+            ws.zeta[i] = acc;
+            ws.u[i] += acc;
+        }
+    }
 
     // Positions from the new velocities.
     let (mut v, mut w) = (DVec3::ZERO, DVec3::ZERO);
@@ -682,32 +743,32 @@ fn substep(
     })
 }
 
-/// J u of row `r` over its nonzeros.
+/// J u of row `r`: its free velocity plus y·ζ over its chain.
 #[inline(always)]
-fn row_times(ws: &Workspace, r: usize, x: &[f64]) -> f64 {
-    let n = ws.n;
-    let mut s = 0.0;
-    for t in 0..ws.nnz[r] {
-        let k = usize::from(ws.nz[r * n + t]);
-        s += ws.jr[r * n + k] * x[k];
+fn row_velocity(ws: &Workspace, r: usize) -> f64 {
+    let chain = &ws.link_dofs[ws.row_link[r]];
+    let y = &ws.ry[r * ws.n..r * ws.n + chain.len()];
+    let mut s = ws.free_vel[r];
+    for (t, &d) in chain.iter().enumerate() {
+        s += y[t] * ws.zeta[d];
     }
     s
 }
 
-/// u += a · w_r.
+/// The impulse of row `r` changes by `a`: ζ += a · D⁻¹y over its chain.
 #[inline(always)]
 fn add_row(ws: &mut Workspace, r: usize, a: f64) {
-    let n = ws.n;
-    let (w, u) = (&ws.wr[r * n..(r + 1) * n], &mut ws.u);
-    for k in 0..n {
-        u[k] += a * w[k];
+    let chain = &ws.link_dofs[ws.row_link[r]];
+    let yd = &ws.ryd[r * ws.n..r * ws.n + chain.len()];
+    for (t, &d) in chain.iter().enumerate() {
+        ws.zeta[d] += a * yd[t];
     }
 }
 
 /// One Gauss–Seidel update of a one-sided row: its impulse moved to where J u reaches the bound,
 /// kept ≥ 0; the change of the row's velocity.
 fn project_one_sided(ws: &mut Workspace, r: usize) -> f64 {
-    let new = (ws.lambda[r] - (row_times(ws, r, &ws.u) - ws.bound[r]) * ws.inv_a[r]).max(0.0);
+    let new = (ws.lambda[r] - (row_velocity(ws, r) - ws.bound[r]) * ws.inv_a[r]).max(0.0);
     let dl = new - ws.lambda[r];
     if dl == 0.0 {
         return 0.0;
@@ -749,8 +810,8 @@ fn gauss_seidel(model: &Model, ws: &mut Workspace) -> (usize, f64) {
             let r0 = ws.contacts[c].1;
             change = change.max(project_one_sided(ws, r0));
             let (r1, r2) = (r0 + 1, r0 + 2);
-            let mut t1 = ws.lambda[r1] - row_times(ws, r1, &ws.u) * ws.inv_a[r1];
-            let mut t2 = ws.lambda[r2] - row_times(ws, r2, &ws.u) * ws.inv_a[r2];
+            let mut t1 = ws.lambda[r1] - row_velocity(ws, r1) * ws.inv_a[r1];
+            let mut t2 = ws.lambda[r2] - row_velocity(ws, r2) * ws.inv_a[r2];
             let cap = mu * ws.lambda[r0];
             let norm2 = t1 * t1 + t2 * t2;
             if norm2 > cap * cap {
