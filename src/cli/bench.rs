@@ -126,7 +126,10 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     );
     let robots: Vec<String> = match &args.robot {
         Some(r) => vec![r.clone()],
-        None => RobotKind::ALL.iter().map(|k| k.name().to_string()).collect(),
+        None => RobotKind::ALL
+            .iter()
+            .map(|k| k.name().to_string())
+            .collect(),
     };
     for robot in &robots {
         let scenario = super::load_scenario(robot, Some(1), None, &args.sets)?;

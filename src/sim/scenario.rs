@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::sim::engine::EngineParams;
+use crate::sim::engine::{EngineKind, EngineParams};
 use crate::sim::error::ConfigError;
 use crate::sim::neural::ControllerParams;
 use crate::sim::robot::quadruped::{QuadrupedParams, N_JOINTS, N_LEGS};
@@ -461,20 +461,12 @@ impl Scenario {
         let mut articulated = false;
         if let Some(spec) = &spec {
             if spec.environment.is_fluid() {
-                if engine == RobotEngine::Articulated {
-                    return Err(field_error(
-                        "robot_engine",
-                        "the articulated body has no fluid: a fluid robot runs on the planar \
-                         engine (leave `robot_engine` out)"
-                            .into(),
-                    ));
+                // The swimmer's tree runs on its hand-built planar engine; any other fluid body
+                // (another number of arms, another tree) on the one engine.
+                match base.swimmer.with_body_from(spec) {
+                    Ok(sw) if engine == RobotEngine::Auto => base.swimmer = sw,
+                    _ => articulated = true,
                 }
-                base.swimmer = base
-                    .swimmer
-                    .with_body_from(spec)
-                    .map_err(|(field, message)| {
-                        field_error("robot_file", format!("{}: `{field}`: {message}", spec.name))
-                    })?;
             } else {
                 match base.quadruped.with_body_from(spec) {
                     Some(q) if engine == RobotEngine::Auto => base.quadruped = q,
@@ -569,6 +561,29 @@ impl Scenario {
             q.hip_x_m <= 0.5 * q.torso_length_m,
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
+        if let (true, Some(spec)) = (self.articulated, &self.robot_spec) {
+            if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
+                return Err(ConfigError::Invalid {
+                    field: "engine.kind".into(),
+                    message: "rapier has no fluid: a fluid robot runs on the reduced engine \
+                              (engine.kind = \"reduced\")"
+                        .into(),
+                });
+            }
+            if self.engine.kind == EngineKind::Reduced {
+                let n = spec.links.len();
+                crate::sim::robot::compile::compile(
+                    spec,
+                    &vec![1.0; n],
+                    &vec![true; n],
+                    &self.engine,
+                )
+                .map_err(|message| ConfigError::Invalid {
+                    field: "robot_file".into(),
+                    message: format!("{}: {message}", spec.name),
+                })?;
+            }
+        }
         let robot = self.robot.name();
         for (i, ev) in self.events.iter().enumerate() {
             let f = format!("events[{i}]");

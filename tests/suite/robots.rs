@@ -26,11 +26,19 @@ fn the_quadruped_file_builds_the_built_in_quadruped() {
     // engine (`src/sim/engine/`) with the muscles explicit as there: two implementations of the
     // same reduced dynamics (the one engine reads parry3d's shapes, the other its own spheres).
     let reduced = chaoslab::scenario::builtin("quadruped").expect("built-in");
-    let reduced = Scenario::parse(reduced, "quadruped", &["controller.update_every_steps=1".into()])
-        .expect("valid");
+    let reduced = Scenario::parse(
+        reduced,
+        "quadruped",
+        &["controller.update_every_steps=1".into()],
+    )
+    .expect("valid");
     let file = chaoslab::scenario::builtin("quadruped-file").expect("built-in");
-    let file = Scenario::parse(file, "quadruped-file", &["engine.implicit_muscles=false".into()])
-        .expect("valid");
+    let file = Scenario::parse(
+        file,
+        "quadruped-file",
+        &["engine.implicit_muscles=false".into()],
+    )
+    .expect("valid");
     let (mut file, mut built_in) = (World::new(&file), World::new(&reduced));
     assert!(
         file.body().as_articulated().is_some(),

@@ -515,5 +515,10 @@ fn stiff_damped_hinge_loads_are_stable_at_the_full_step() {
         worst = worst.max(s.theta_rad[0].abs());
     }
     assert!(worst <= 0.3 + 1e-12, "{worst}");
-    assert!((s.theta_rad[0] - tau0 / k).abs() < 1e-6, "{} vs {}", s.theta_rad[0], tau0 / k);
+    assert!(
+        (s.theta_rad[0] - tau0 / k).abs() < 1e-6,
+        "{} vs {}",
+        s.theta_rad[0],
+        tau0 / k
+    );
 }

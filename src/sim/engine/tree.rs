@@ -317,7 +317,9 @@ impl Workspace {
 fn dof_parents(model: &Model) -> Vec<usize> {
     let n_root = model.root.basis().len();
     let root_last = if n_root > 0 { n_root - 1 } else { NONE };
-    let mut out: Vec<usize> = (0..n_root).map(|k| if k == 0 { NONE } else { k - 1 }).collect();
+    let mut out: Vec<usize> = (0..n_root)
+        .map(|k| if k == 0 { NONE } else { k - 1 })
+        .collect();
     for l in model.links.iter().skip(1) {
         out.push(if l.parent == 0 {
             root_last

@@ -69,6 +69,8 @@ pub struct Articulated {
     /// The drawn triangles of every hull shape, and for each link's shapes their mesh index.
     meshes: Vec<SceneMesh>,
     mesh_of: Vec<Vec<Option<u16>>>,
+    /// Each unit's fin ([`Articulated::fin_link`]).
+    fins: Vec<Option<usize>>,
     /// The reduced-coordinate engine that moves the links (None: rapier moves them).
     reduced: Option<Box<Reduced>>,
     params: EngineParams,
@@ -87,7 +89,7 @@ struct Reduced {
 }
 
 /// A shape's geometry, in f32.
-enum Geom {
+pub(super) enum Geom {
     Capsule { half_height: f32, radius: f32 },
     Cuboid { half: Vec3 },
     Ball { radius: f32 },
@@ -98,11 +100,11 @@ enum Geom {
 /// One shape of a link at a fraction of the link's length along its x: the one description
 /// the collider, the scene and the standing height are all made from.
 pub(super) struct Placed {
-    geom: Geom,
+    pub(super) geom: Geom,
     /// Centre (a hull's origin) in the link's frame.
-    centre: Vec3,
+    pub(super) centre: Vec3,
     /// Rotation in the link's frame.
-    rotation: Quat,
+    pub(super) rotation: Quat,
     /// Whether the file gave a rotation (the collider gets one only then).
     rotated: bool,
 }
@@ -416,6 +418,16 @@ pub(super) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassPrope
     m
 }
 
+/// The first link below `link` (in file order) on a sprung passive joint.
+fn fin_below(spec: &RobotSpec, link: usize) -> Option<usize> {
+    carried(spec, link).into_iter().find(|&i| {
+        i != link
+            && spec.links[i]
+                .joint
+                .is_some_and(|j| !j.motor && j.spring.is_some())
+    })
+}
+
 /// The links the joint of `link` carries: `link` and all links below it.
 fn carried(spec: &RobotSpec, link: usize) -> Vec<usize> {
     let parent_of = parents(spec);
@@ -566,7 +578,12 @@ impl Articulated {
             .zip(&poses)
             .flat_map(|(l, &(t, r))| l.shapes().map(move |s| placed(s, 1.0).lowest_z(t, r)))
             .fold(f32::INFINITY, f32::min);
-        let lift = Vec3::Z * -low;
+        // A swimmer floats at z = 0 (its plane of motion); a ground robot stands on the floor.
+        let lift = if spec.environment.is_fluid() {
+            Vec3::ZERO
+        } else {
+            Vec3::Z * -low
+        };
         let mut bodies = Vec::with_capacity(spec.links.len());
         let mut colliders = Vec::with_capacity(spec.links.len());
         let mut units = Vec::new();
@@ -640,9 +657,11 @@ impl Articulated {
             mesh_of: vec![Vec::new(); spec.links.len()],
             unit_limbs: Vec::new(),
             limb_units: Vec::new(),
+            fins: Vec::new(),
             reduced: None,
             params: *params,
         };
+        out.fins = out.units.iter().map(|u| fin_below(spec, u.link)).collect();
         if params.kind == EngineKind::Reduced {
             out.recompile();
         }
@@ -760,6 +779,36 @@ impl Articulated {
         ((angle - u.centre_rad) as f64, rate as f64)
     }
 
+    /// Whether the robot swims (a fluid robot file: the swimmer's controller form, its unit
+    /// sensors the fin angles of [`Articulated::fin_angle_rad`]).
+    pub fn in_fluid(&self) -> bool {
+        self.spec.environment.is_fluid()
+    }
+
+    /// The fin of unit `k`: the first link below the unit's (in file order) on a sprung passive
+    /// joint, if it has one.
+    pub fn fin_link(&self, k: usize) -> Option<usize> {
+        self.fins.get(k).copied().flatten()
+    }
+
+    /// The swimmer form's sensor of unit `k` (rad): its fin's bending φ from the fin joint's
+    /// centre, or, for a unit without a fin, its own joint angle θ (0 for a removed link).
+    pub fn fin_angle_rad(&self, k: usize) -> f64 {
+        let Some(fin) = self.fin_link(k) else {
+            return self.joint(k).0;
+        };
+        let Some(r) = &self.reduced else {
+            return 0.0;
+        };
+        match r.compiled.link_of[fin].filter(|&at| at > 0) {
+            Some(at) => {
+                let centre = self.spec.links[fin].joint.map_or(0.0, |j| j.centre_rad);
+                r.state.theta_rad[at - 1] - centre
+            }
+            None => 0.0,
+        }
+    }
+
     /// The joint axis of unit `k` in world coordinates.
     fn axis_world(&self, k: usize) -> Vec3 {
         let u = &self.units[k];
@@ -806,8 +855,11 @@ impl Articulated {
                 r.loads.hinge_torque_nm[at - 1] = torques_nm.get(k).copied().unwrap_or(0.0);
                 r.loads.hinge_stiffness_nm_per_rad[at - 1] =
                     stiffness_nm_per_rad.get(k).copied().unwrap_or(0.0);
-                r.loads.hinge_damping_nms[at - 1] =
-                    if stiffness_nm_per_rad.is_empty() { 0.0 } else { self.muscles[k].delta_nms };
+                r.loads.hinge_damping_nms[at - 1] = if stiffness_nm_per_rad.is_empty() {
+                    0.0
+                } else {
+                    self.muscles[k].delta_nms
+                };
             }
             return;
         }

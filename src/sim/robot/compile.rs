@@ -8,9 +8,12 @@
 
 use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
 
-use super::articulated::{mass_at, placed, rpy_quat};
-use super::spec::{Environment, RobotSpec};
-use crate::sim::engine::{ContactShape, EngineParams, Hinge, Link, Model, PlacedShape, RootKind};
+use super::articulated::{mass_at, placed, rpy_quat, Geom};
+use super::spec::{Environment, RobotSpec, ShapeSpec};
+use crate::sim::engine::{
+    ContactShape, EngineParams, FluidStrip, Hinge, Link, Model, PlacedShape, RootKind,
+};
+use crate::sim::hydro::{box_strips, HydroParams};
 
 /// A compiled robot and the map between its links and the file's.
 #[derive(Debug, Clone)]
@@ -57,21 +60,77 @@ fn contact_shape(shape: &rapier3d::geometry::SharedShape) -> Option<ContactShape
         .map(|h| ContactShape::Hull(h.clone()))
 }
 
+/// The fluid's strips on link `i`'s shapes at `fraction` of its length: every box's four side
+/// faces (normals in the plane of motion) but a face whose centre sits on the link's joint (it
+/// abuts the parent: the swimmer's arm and fin at their hinges), cut into the fluid's strips
+/// ([`box_strips`]). A fluid robot's shapes are boxes turned about z only (checked).
+fn strips(
+    spec: &RobotSpec,
+    i: usize,
+    fraction: f64,
+    hydro: &HydroParams,
+) -> Result<Vec<FluidStrip>, String> {
+    let l = &spec.links[i];
+    let mut out = Vec::new();
+    for s in l.shapes() {
+        let ShapeSpec::Box { rpy_rad, .. } = s else {
+            return Err(format!(
+                "link `{}`: a fluid robot's shapes are boxes (the strip drag acts on box faces)",
+                l.name
+            ));
+        };
+        if rpy_rad[0] != 0.0 || rpy_rad[1] != 0.0 {
+            return Err(format!(
+                "link `{}`: a fluid robot's boxes turn about z only (their side faces stay upright)",
+                l.name
+            ));
+        }
+        let p = placed(s, fraction);
+        let Geom::Cuboid { half } = p.geom else {
+            continue;
+        };
+        let (c, r) = (d3(p.centre), dq(p.rotation));
+        let on_joint = |local: DVec3| l.parent.is_some() && (c + r * local).length() < 1e-6;
+        let hx = half.x as f64;
+        let hy = half.y as f64;
+        let mut faces = 0b1111u8;
+        for (bit, local) in [
+            (0, DVec3::new(-hx, 0.0, 0.0)),
+            (1, DVec3::new(hx, 0.0, 0.0)),
+            (2, DVec3::new(0.0, -hy, 0.0)),
+            (3, DVec3::new(0.0, hy, 0.0)),
+        ] {
+            if on_joint(local) {
+                faces &= !(1u8 << bit);
+            }
+        }
+        for st in box_strips(-half.x, half.x, half.y, half.z, faces, hydro).iter() {
+            out.push(FluidStrip {
+                centre_m: c + r * d3(st.centre),
+                normal: r * d3(st.normal),
+                coeff_kg_m: st.coeff as f64,
+            });
+        }
+    }
+    Ok(out)
+}
+
 /// Compiles `spec` with each link's length fraction `scale` and the links `present`, for
-/// `params`; the root starts free on the floor (ground robots).
+/// `params`: a ground robot's root is free on the floor; a fluid robot's is planar (x, y, yaw),
+/// with no gravity and no floor, its hinges about z, the fluid's strips on its boxes.
 pub fn compile(
     spec: &RobotSpec,
     scale: &[f64],
     present: &[bool],
     params: &EngineParams,
 ) -> Result<Compiled, String> {
-    let (gravity_m_s2, friction, floor, root) = match spec.environment {
+    let (gravity_m_s2, friction, floor, root, hydro) = match spec.environment {
         Environment::Ground {
             gravity_m_s2,
             friction,
             ..
-        } => (gravity_m_s2, friction, true, RootKind::Free),
-        Environment::Fluid { .. } => (0.0, 0.0, false, RootKind::Planar),
+        } => (gravity_m_s2, friction, true, RootKind::Free, None),
+        Environment::Fluid { hydro } => (0.0, 0.0, false, RootKind::Planar, Some(hydro)),
     };
     let mut link_of = vec![None; spec.links.len()];
     let mut spec_of = Vec::new();
@@ -139,6 +198,10 @@ pub fn compile(
                 })
             })
             .collect();
+        let strips = match &hydro {
+            Some(h) => strips(spec, i, fraction, h)?,
+            None => Vec::new(),
+        };
         link_of[i] = Some(links.len());
         spec_of.push(i);
         links.push(Link {
@@ -151,7 +214,7 @@ pub fn compile(
             com_m: d3(mp.local_com),
             inertia_kg_m2: inertia,
             shapes,
-            strips: Vec::new(),
+            strips,
         });
     }
     let model = Model {

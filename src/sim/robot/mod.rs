@@ -386,6 +386,44 @@ impl Body {
                 torques.copy_from_slice(torques_nm);
                 quad.apply_loads(&torques);
             }
+            Body::Articulated(a) if a.in_fluid() => {
+                // The swimmer form (eq. A.11–A.12): unit k senses its fin's bending, φ and −φ.
+                let n = a.n_units();
+                if let Some(h_s) = timing.update_dt_s {
+                    for k in 0..n {
+                        let phi = a.fin_angle_rad(k);
+                        sensors[2 * k] = phi;
+                        sensors[2 * k + 1] = -phi;
+                    }
+                    let (_, v) = a.com();
+                    controller.step(
+                        h_s,
+                        &ControllerInputs {
+                            sensors: &*sensors,
+                            velocity_mps: v,
+                        },
+                    );
+                }
+                let mut stiffness = [0.0f64; spec::MAX_LINKS];
+                for k in 0..n {
+                    let (th, thd) = a.joint(k);
+                    let m = &a.muscles()[k];
+                    let out = m.torque(
+                        controller.x_out_between(2 * k, w),
+                        controller.x_out_between(2 * k + 1, w),
+                        th,
+                        thd,
+                    );
+                    let on = a.muscles_on(k);
+                    torques_nm[k] = if on { out.torque_nm } else { 0.0 };
+                    stiffness[k] = if on {
+                        (m.beta_nm * (out.sigma_l + out.sigma_r + m.gamma)).max(0.0)
+                    } else {
+                        0.0
+                    };
+                }
+                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
+            }
             Body::Articulated(a) => {
                 // Stack buffers (a file has at most MAX_LINKS joints): the step allocates nothing.
                 let n = a.n_units();
@@ -526,7 +564,11 @@ impl Body {
 
     /// Whether the body moves in water (the scene draws water and fluid forces).
     pub fn in_water(&self) -> bool {
-        matches!(self, Body::Swimmer(_))
+        match self {
+            Body::Swimmer(_) => true,
+            Body::Quadruped(_) => false,
+            Body::Articulated(a) => a.in_fluid(),
+        }
     }
 
     /// Whether the paper's behaviour classes (ST, STC, R, PL, VB, BA: `analysis::classify`)

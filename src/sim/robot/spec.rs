@@ -838,9 +838,16 @@ impl RobotSpec {
             }
         }
         if self.environment.is_fluid() {
-            super::swimmer::SwimmerParams::default()
-                .with_body_from(self)
-                .map_err(|(field, message)| bad(field, message))?;
+            // What the one engine needs of a swimmer (boxes, hinges about z); the four-arm tree
+            // also fits the hand-built planar engine, any other on the one engine.
+            let n = self.links.len();
+            super::compile::compile(
+                self,
+                &vec![1.0; n],
+                &vec![true; n],
+                &crate::sim::engine::EngineParams::default(),
+            )
+            .map_err(|message| bad("link".into(), message))?;
         }
         Ok(())
     }
