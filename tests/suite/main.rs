@@ -9,6 +9,7 @@ mod convergence;
 mod damage;
 mod determinism;
 mod emergence;
+mod engine;
 mod fuzz;
 mod golden;
 mod lab;

@@ -1,0 +1,157 @@
+//! The one reduced-coordinate engine (`src/sim/engine/`) on whole robots: against the
+//! hand-built planar engine on the swimmer's tree, on swimmers of other trees under the full
+//! system, and the URDF robots' hard stops under maximal chaos.
+
+use std::path::Path;
+
+use chaoslab::{Scenario, World};
+
+fn open(path: &str, sets: &[&str]) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    chaoslab::lab::scenario_from_text(&text, &path, &sets, &read)
+        .expect("opens")
+        .scenario
+}
+
+/// The four-arm swimmer's robot file on the one engine (muscles explicit, as the planar engine
+/// has them) swims as the built-in swimmer on its hand-built planar engine: two implementations
+/// of the same planar dynamics, fluid and fin springs (they differ in how a stop is met: a
+/// velocity row here, a position projection there). Joint angles and the centre of mass stay
+/// together over two cycles.
+#[test]
+fn the_swimmer_file_on_the_one_engine_swims_as_the_planar_engine() {
+    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
+    let planar = Scenario::parse(
+        text,
+        "swimmer",
+        &[
+            "controller.update_every_steps=1".into(),
+            "controller.search=false".into(),
+        ],
+    )
+    .expect("valid");
+    let file = Scenario::parse(
+        text,
+        "swimmer",
+        &[
+            "controller.update_every_steps=1".into(),
+            "controller.search=false".into(),
+            "robot_engine=\"articulated\"".into(),
+            "engine.implicit_muscles=false".into(),
+        ],
+    )
+    .expect("valid");
+    let (mut a, mut b) = (World::new(&file), World::new(&planar));
+    assert!(a.body().as_articulated().is_some() && b.body().as_swimmer().is_some());
+    let steps = (2.0 * a.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+    let (mut worst_angle, mut worst_com): (f64, f64) = (0.0, 0.0);
+    for _ in 0..steps {
+        a.step().expect("finite");
+        b.step().expect("finite");
+        for k in 0..4 {
+            worst_angle = worst_angle.max((a.body().joint(k).0 - b.body().joint(k).0).abs());
+        }
+        let (ca, cb) = (a.body().com().0, b.body().com().0);
+        worst_com = worst_com.max((ca[0] - cb[0]).hypot(ca[1] - cb[1]));
+    }
+    println!(
+        "over {steps} steps: joint angles within {worst_angle:e} rad, COM within {worst_com:e} m"
+    );
+    assert!(
+        worst_angle < 1e-4,
+        "joint angles differ by {worst_angle} rad"
+    );
+    assert!(worst_com < 1e-5, "centres of mass differ by {worst_com} m");
+    // The arms did stroke: the comparison is not of two bodies at rest.
+    assert!(b.body().joint(1).0.abs() + b.body().joint(2).0.abs() > 0.1);
+}
+
+/// Swimmers of three, five and six arms (robot files, no Rust of their own) swim under the full
+/// system: every arm strokes, the stops hold, the search is driven (μ rises above μ_c/2 while
+/// the body is slower than it expects), and the body travels. (When the search settles is
+/// EXPERIMENTS.md's question, Stage E3: on seed 2 μ first reaches 0 at cycles 180, 71 and 94.)
+#[test]
+fn swimmers_of_three_five_and_six_arms_swim_under_the_full_system() {
+    const CYCLES: f64 = 60.0;
+    for n in [3usize, 5, 6] {
+        let file = format!("assets/robots/swimmer-{n}.toml");
+        let s = open(&file, &["seed=2"]);
+        assert!(s.controller.search && s.controller.sam && s.controller.learning);
+        let mut w = World::new(&s);
+        let a = w.body().as_articulated().expect("the one engine's body");
+        assert!(a.in_fluid() && w.body().in_water());
+        assert_eq!(w.body().n_units(), n);
+        let range: Vec<f64> = (0..n).map(|k| a.range_rad(k)).collect();
+        let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+        let start = w.body().com().0;
+        let (mut swing, mut excess, mut mu_max) = (vec![0.0f64; n], 0.0f64, 0.0f64);
+        for i in 0..steps {
+            w.step().unwrap_or_else(|e| panic!("{file}: {e}"));
+            for (k, sw) in swing.iter_mut().enumerate() {
+                let th = w.body().joint(k).0;
+                if i > steps / 2 {
+                    *sw = sw.max(th.abs());
+                }
+                excess = excess.max(th.abs() - range[k]);
+            }
+            mu_max = mu_max.max(w.controller().mu());
+        }
+        let end = w.body().com().0;
+        let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
+        println!(
+            "{file}: moved {moved:.2} m in {CYCLES} cycles, swings {swing:.2?} rad, \
+             stop excess {excess:.1e} rad, μ up to {mu_max:.3}"
+        );
+        assert!(
+            swing.iter().all(|&s| s > 0.3),
+            "{file}: an arm does not stroke: {swing:?}"
+        );
+        assert!(excess < 0.01, "{file}: a joint {excess} rad past its stop");
+        let mu_c = w.controller().params().mu_c;
+        assert!(
+            mu_max > 0.5 * mu_c,
+            "{file}: μ stayed at {mu_max} (μ_c {mu_c})"
+        );
+        assert!(moved > 0.3, "{file}: moved only {moved} m");
+    }
+}
+
+/// Every shipped ground robot file holds its hard stops (excess < 0.01 rad) under maximal chaos
+/// (μ fixed at μ_c, search off) on the one engine — what rapier at 4 iterations did not
+/// (Stage U1: the hexapod went 0.25 rad past a stop).
+#[test]
+fn urdf_robots_hold_their_stops_under_maximal_chaos() {
+    const CYCLES: f64 = 20.0;
+    for file in [
+        "assets/robots/hexapod.urdf",
+        "assets/robots/snake.urdf",
+        "assets/robots/quadruped.urdf",
+    ] {
+        let s = open(
+            file,
+            &["controller.search=false", "controller.mu_fixed=0.32"],
+        );
+        let mut w = World::new(&s);
+        let a = w.body().as_articulated().expect("the one engine's body");
+        let n = a.n_units();
+        let range: Vec<f64> = (0..n).map(|k| a.range_rad(k)).collect();
+        let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+        let mut excess = f64::NEG_INFINITY;
+        for _ in 0..steps {
+            w.step().unwrap_or_else(|e| panic!("{file}: {e}"));
+            for (k, r) in range.iter().enumerate() {
+                excess = excess.max(w.body().joint(k).0.abs() - r);
+            }
+        }
+        println!("{file}: largest stop excess over {CYCLES} cycles at μ = μ_c: {excess:.1e} rad");
+        assert!(excess < 0.01, "{file}: a joint {excess} rad past its stop");
+        // Chaos drives the joints to their stops: the check is not of a body at rest.
+        assert!(
+            excess > -0.05,
+            "{file}: no joint came near a stop ({excess})"
+        );
+    }
+}
