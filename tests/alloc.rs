@@ -87,7 +87,15 @@ fn the_step_does_not_allocate() {
     drop(v);
 
     // (scenario, overrides, allowed allocations per step).
-    let cases: [(&str, &[&str], f64); 6] = [
+    let cases: [(&str, &[&str], f64); 8] = [
+        // A robot file on the one engine (the quadruped's file), and with a damage handle in
+        // place during the warm-up (a damage recompiles the model: it may allocate, once).
+        ("quadruped-file", &[], 0.0),
+        (
+            "quadruped-file",
+            &["events=[{at_cycle=1.0, damage={kind=\"handle\", handle=1, active=true}}]"],
+            0.0,
+        ),
         ("swimmer", &[], 0.0),
         // Search and learning on, fin 4 shortened during the warm-up (a damage rebuilds a collider: it may allocate, once).
         (

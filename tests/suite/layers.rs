@@ -206,3 +206,36 @@ fn the_panels_and_the_renderer_know_nothing_of_the_app() {
         wrong.join("\n")
     );
 }
+
+/// The one engine moves a model it is given: it names no robot, scenario or world module (the
+/// robot layer compiles robot files into its model, never the other way round).
+#[test]
+fn the_engine_imports_no_robot_scenario_or_world() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim/engine");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    assert!(files.len() >= 3, "src/sim/engine/ has its files");
+    let mut wrong = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for word in [
+                "sim::robot",
+                "sim::scenario",
+                "sim::world",
+                "sim::neural",
+                "super::super",
+            ] {
+                if code.contains(word) {
+                    wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "the engine reaches into the robot layer:\n{}",
+        wrong.join("\n")
+    );
+}
