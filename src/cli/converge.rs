@@ -401,7 +401,7 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
     let base = super::load_scenario(robot, None, Some(args.cycles), &sets)?;
     anyhow::ensure!(
         base.articulated,
-        "`{robot}` does not run on the generic articulated body: `converge --robot` is for ground robot files and URDFs (the quadruped has `--quadruped`)"
+        "`{robot}` does not run on the one engine: `converge --robot` is for robot files and URDFs on it (the hand-built quadruped has `--quadruped`, the swimmer the default probe)"
     );
     // Each setting's scenario, checked before any run.
     let mut scenarios = Vec::new();

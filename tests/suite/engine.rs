@@ -119,16 +119,19 @@ fn swimmers_of_three_five_and_six_arms_swim_under_the_full_system() {
     }
 }
 
-/// Every shipped ground robot file holds its hard stops (excess < 0.01 rad) under maximal chaos
-/// (μ fixed at μ_c, search off) on the one engine — what rapier at 4 iterations did not
-/// (Stage U1: the hexapod went 0.25 rad past a stop).
+/// Every shipped robot file on the one engine holds its hard stops (excess < 0.01 rad) under
+/// maximal chaos (μ fixed at 0.32, search off) — what rapier at 4 iterations did not for the
+/// hexapod (Stage U1: 0.25 rad past a stop).
 #[test]
-fn urdf_robots_hold_their_stops_under_maximal_chaos() {
+fn robot_files_hold_their_stops_under_maximal_chaos() {
     const CYCLES: f64 = 20.0;
     for file in [
         "assets/robots/hexapod.urdf",
         "assets/robots/snake.urdf",
         "assets/robots/quadruped.urdf",
+        "assets/robots/swimmer-3.toml",
+        "assets/robots/swimmer-5.toml",
+        "assets/robots/swimmer-6.toml",
     ] {
         let s = open(
             file,

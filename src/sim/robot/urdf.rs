@@ -21,10 +21,13 @@
 //!   joint gets a damage handle `<joint name> off` (its muscles disabled), and each limb a
 //!   handle `limb k off` that removes it.
 //! - The robot starts at rest, joints at zero, its lowest point on the floor (the articulated
-//!   body's rule); gravity 9.81 m/s², friction 1, [`URDF_SOLVER_ITERATIONS`] solver iterations.
-//! - A `<chaoslab>` element carries what URDF cannot say: with `<fluid>` the
-//!   robot is a fluid robot for the planar engine (the swimmer's tree, its handles, its
-//!   muscles unless `<muscle>` gives them), and `<spring>` makes a continuous joint a sprung fin.
+//!   body's rule); gravity 9.81 m/s², friction 1; it moves on the one engine
+//!   ([`crate::sim::engine`]), and [`URDF_SOLVER_ITERATIONS`] solver iterations are the rapier
+//!   reference's (`engine.kind = "rapier"`).
+//! - A `<chaoslab>` element carries what URDF cannot say: with `<fluid>` the robot is a fluid
+//!   robot (the swimmer's handles, its muscles unless `<muscle>` gives them; the four-arm
+//!   swimmer's tree runs on its hand-built planar engine, any other tree on the one engine), and
+//!   `<spring>` makes a continuous joint a sprung fin.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -749,11 +752,11 @@ fn wrap_pi(a: f64) -> f64 {
     }
 }
 
-/// A URDF with `<chaoslab><fluid>`: a fluid robot, for the planar engine. Its muscles are the
-/// extension's (or the swimmer's), an `<inertial>` that is just its shapes filled uniformly is
-/// dropped (the planar engine fills its boxes), and it gets a swimmer's handles: per limb the
-/// distal link at 10 % and the limb removed. The engine's shape check then names the first
-/// field that is not a swimmer's.
+/// A URDF with `<chaoslab><fluid>`: a fluid robot. Its muscles are the extension's (or the
+/// swimmer's), an `<inertial>` that is just its shapes filled uniformly is dropped (the planar
+/// engine fills its boxes), and it gets a swimmer's handles: per limb the distal link at 10 % and
+/// the limb removed. Validation then checks what the one engine needs of a swimmer (boxes,
+/// hinges about z), naming the link.
 fn fluid_robot(
     mut spec: RobotSpec,
     hydro: crate::sim::hydro::HydroParams,
