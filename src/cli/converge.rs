@@ -50,7 +50,8 @@ pub struct ConvergeArgs {
     pub quadruped: bool,
     /// A ground robot file or URDF instead: the closed-loop probe at each engine setting
     /// (settings `label:key=value,…` with the `engine.*` keys `kind`, `physics_substeps`,
-    /// `contact_iterations`, `contact_tolerance_m_s`, or rapier's `solver_iterations`; default
+    /// `contact_iterations`, `contact_tolerance_m_s`, `implicit_muscles`, the controller's
+    /// `update_every_steps`, or rapier's `solver_iterations`; default
     /// the reduced engine at 1, 2, 4 and the control 32 sub-steps and rapier at 16 iterations,
     /// against the reduced engine at 16 sub-steps), compared as distributions over the seeds
     /// (EXPERIMENTS.md, Stages U1 and E1). A run that trips the plausibility guard is reported
@@ -408,6 +409,16 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
     for (label, keys) in &list {
         let mut s = base.clone();
         for (key, value) in keys {
+            if key == "update_every_steps" {
+                s.controller.update_every_steps = value
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|n| (1..=16).contains(n))
+                    .with_context(|| {
+                        format!("setting `{label}`: update_every_steps={value}: allowed 1 ≤ k ≤ 16")
+                    })?;
+                continue;
+            }
             if key == "solver_iterations" {
                 let n = value
                     .parse::<usize>()
@@ -431,7 +442,7 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
             if let (Some(t), Some((k, v))) = (engine.as_table_mut(), table.into_iter().next()) {
                 anyhow::ensure!(
                     t.contains_key(&k),
-                    "setting `{label}`: unknown key `{k}` (engine keys: kind, physics_substeps, contact_iterations, contact_tolerance_m_s; or solver_iterations for rapier)"
+                    "setting `{label}`: unknown key `{k}` (engine keys: kind, physics_substeps, contact_iterations, contact_tolerance_m_s, implicit_muscles; the controller's update_every_steps; or solver_iterations for rapier)"
                 );
                 t.insert(k, v);
             }
@@ -528,7 +539,8 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
 }
 
 /// A file robot's setting `label:key=value,…`: engine keys (`kind`, `physics_substeps`,
-/// `contact_iterations`, `contact_tolerance_m_s`) or rapier's `solver_iterations`.
+/// `contact_iterations`, `contact_tolerance_m_s`, `implicit_muscles`), the controller's
+/// `update_every_steps`, or rapier's `solver_iterations`.
 fn robot_setting(text: &str) -> Result<(String, Vec<(String, String)>)> {
     let (label, rest) = text
         .split_once(':')
