@@ -110,6 +110,24 @@ pub enum ContactShape {
     Hull(ConvexPolyhedron),
 }
 
+impl ContactShape {
+    /// The largest distance from the shape's centre to any of its points (m): a shape whose
+    /// centre is higher than this above the floor's margin cannot touch it.
+    pub fn bound_m(&self) -> f64 {
+        let len = |v: glam::Vec3| DVec3::new(v.x as f64, v.y as f64, v.z as f64).length();
+        match self {
+            ContactShape::Ball { radius_m } => *radius_m,
+            ContactShape::Capsule { a_m, b_m, radius_m } => a_m.length().max(b_m.length()) + radius_m,
+            ContactShape::Cuboid(c) => len(c.half_extents),
+            ContactShape::Cylinder(c) => {
+                let (h, r) = (c.half_height as f64, c.radius as f64);
+                (h * h + r * r).sqrt()
+            }
+            ContactShape::Hull(h) => h.points().iter().map(|&p| len(p)).fold(0.0, f64::max),
+        }
+    }
+}
+
 /// One contact shape placed in its link.
 #[derive(Debug, Clone)]
 pub struct PlacedShape {

@@ -214,6 +214,8 @@ pub struct Workspace {
     dof_parent: Vec<usize>,
     /// Each shape's (link, index in the link), in order; its contacts' warm-start slots follow.
     shapes: Vec<(usize, usize)>,
+    /// Each shape's [`ContactShape::bound_m`] plus 1 µm (rounding), the floor test's cull.
+    shape_bound: Vec<f64>,
     poses: Poses,
     m: Vec<f64>,
     f: Vec<f64>,
@@ -242,6 +244,7 @@ pub struct Workspace {
     warm_contact: Vec<[f64; 3]>,
     warm_limit: Vec<[f64; 2]>,
     points: Vec<(DVec3, f64)>,
+    scratch: Vec<(DVec3, f64)>,
     feature: PolygonalFeature,
     /// The hinges' angles and rates at the start of the step (the hinge loads' linearisation).
     theta0: Vec<f64>,
@@ -290,8 +293,24 @@ impl Workspace {
             limits: Vec::with_capacity(2 * model.n_hinges()),
             warm_contact: vec![[0.0; 3]; POINTS_PER_SHAPE * shapes.len()],
             warm_limit: vec![[0.0; 2]; model.n_hinges()],
-            points: Vec::with_capacity(64),
+            points: Vec::with_capacity(POINTS_PER_SHAPE),
+            scratch: Vec::with_capacity(
+                model
+                    .links
+                    .iter()
+                    .flat_map(|l| &l.shapes)
+                    .map(|s| match &s.shape {
+                        ContactShape::Hull(h) => h.points().len(),
+                        _ => 0,
+                    })
+                    .max()
+                    .unwrap_or(0),
+            ),
             feature: PolygonalFeature::default(),
+            shape_bound: shapes
+                .iter()
+                .map(|&(i, k)| model.links[i].shapes[k].shape.bound_m() + 1e-6)
+                .collect(),
             theta0: vec![0.0; model.n_hinges()],
             theta_dot0: vec![0.0; model.n_hinges()],
             shapes,
@@ -535,12 +554,13 @@ fn speculative_bound(gap: f64, h_s: f64) -> f64 {
 }
 
 /// The contact points of a shape at world pose (c, r) within the margin: (point, gap), at most
-/// [`POINTS_PER_SHAPE`], into `out`.
+/// [`POINTS_PER_SHAPE`], into `out`; `scratch` holds a hull's candidates.
 fn shape_points(
     shape: &ContactShape,
     c: DVec3,
     r: DQuat,
     feature: &mut PolygonalFeature,
+    scratch: &mut Vec<(DVec3, f64)>,
     out: &mut Vec<(DVec3, f64)>,
 ) {
     out.clear();
@@ -556,13 +576,24 @@ fn shape_points(
                 push(end - DVec3::Z * *radius_m, end.z - radius_m);
             }
         }
-        ContactShape::Cuboid(_) | ContactShape::Cylinder(_) | ContactShape::Hull(_) => {
+        ContactShape::Hull(h) => {
+            // Every hull vertex within the margin (parry's support face keeps only four
+            // vertices of a face and need not hold the lowest one), reduced to four.
+            scratch.clear();
+            for v in h.points() {
+                let x = c + r * DVec3::new(v.x as f64, v.y as f64, v.z as f64);
+                if x.z < CONTACT_MARGIN_M {
+                    scratch.push((x, x.z));
+                }
+            }
+            reduce_to_four(scratch, out);
+        }
+        ContactShape::Cuboid(_) | ContactShape::Cylinder(_) => {
             let down = r.inverse() * DVec3::NEG_Z;
             let dir = Vec3::new(down.x as f32, down.y as f32, down.z as f32);
             match shape {
                 ContactShape::Cuboid(b) => b.local_support_feature(dir, feature),
                 ContactShape::Cylinder(b) => b.local_support_feature(dir, feature),
-                ContactShape::Hull(b) => b.local_support_feature(dir, feature),
                 _ => {}
             }
             for k in 0..feature.num_vertices.min(POINTS_PER_SHAPE) {
@@ -571,6 +602,44 @@ fn shape_points(
                 push(x, x.z);
             }
         }
+    }
+}
+
+/// At most four of the contact points `all` into `out`, spanning their support polygon: the
+/// deepest; the farthest from it in the floor's plane; then the two that make the largest
+/// triangles with those on either side of their line (ties to the first, so the choice is
+/// deterministic).
+fn reduce_to_four(all: &[(DVec3, f64)], out: &mut Vec<(DVec3, f64)>) {
+    if all.len() <= POINTS_PER_SHAPE {
+        out.extend_from_slice(all);
+        return;
+    }
+    let argmax = |f: &dyn Fn(&(DVec3, f64)) -> f64| {
+        let mut best = (0, f64::NEG_INFINITY);
+        for (k, p) in all.iter().enumerate() {
+            let v = f(p);
+            if v > best.1 {
+                best = (k, v);
+            }
+        }
+        best
+    };
+    let (i0, _) = argmax(&|p| -p.1);
+    let p0 = all[i0].0;
+    let (i1, _) = argmax(&|p| (p.0 - p0).truncate().length_squared());
+    let e = (all[i1].0 - p0).truncate();
+    let area = |p: &(DVec3, f64)| e.perp_dot((p.0 - p0).truncate());
+    let (i2, a2) = argmax(&|p| area(p));
+    let (i3, a3) = argmax(&|p| -area(p));
+    out.push(all[i0]);
+    if i1 != i0 {
+        out.push(all[i1]);
+    }
+    if a2 > 0.0 {
+        out.push(all[i2]);
+    }
+    if a3 > 0.0 {
+        out.push(all[i3]);
     }
 }
 
@@ -632,8 +701,12 @@ fn substep(
             let sh = &l.shapes[k];
             let p = &ws.poses;
             let c = p.origin_m[i] + p.rmat[i] * sh.centre_m;
+            if c.z - ws.shape_bound[g] >= CONTACT_MARGIN_M {
+                // No point of the shape is within the margin of the floor.
+                continue;
+            }
             let r = p.rot[i] * sh.rotation;
-            shape_points(&sh.shape, c, r, &mut ws.feature, &mut ws.points);
+            shape_points(&sh.shape, c, r, &mut ws.feature, &mut ws.scratch, &mut ws.points);
             for (slot, &(x, gap)) in ws.points.iter().enumerate() {
                 for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
                     let row = &mut ws.jr[(nr + d) * n..(nr + d + 1) * n];

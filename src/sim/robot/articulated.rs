@@ -1135,6 +1135,10 @@ impl Articulated {
                             .insert_with_parent(c, body, &mut self.physics.bodies)
                     })
                     .collect();
+                // The mass the COM and the push read, now (rapier would recompute it only when
+                // it steps, which the one engine's bodies never do).
+                let (bodies, cols) = (&mut self.physics.bodies, &self.physics.colliders);
+                bodies[body].recompute_mass_properties_from_colliders(cols);
                 self.remesh(at);
                 if !self.present[at] {
                     self.update_presence();
