@@ -522,3 +522,23 @@ fn stiff_damped_hinge_loads_are_stable_at_the_full_step() {
         tau0 / k
     );
 }
+
+/// A hull resting on a face of more than four vertices (a hexagonal plate) stands on four of
+/// them spanning the face, carries its weight and does not tip.
+#[test]
+fn a_hull_rests_on_a_wide_face() {
+    let h = 2.5e-3;
+    let mut pts = Vec::new();
+    for k in 0..6 {
+        let a = std::f32::consts::PI / 3.0 * k as f32;
+        for z in [-0.02f32, 0.02] {
+            pts.push(glam::Vec3::new(0.16 * a.cos(), 0.16 * a.sin(), z));
+        }
+    }
+    let hull = rapier3d::parry::shape::ConvexPolyhedron::from_convex_hull(&pts).expect("hull");
+    let (model, mut s) = single(ContactShape::Hull(hull), DQuat::IDENTITY, 0.02);
+    let last = run(&model, &mut s, 400, h);
+    assert_eq!(last.contacts, 4, "{last:?}");
+    assert!((last.normal_impulse_n_s / h / (2.0 * 9.81) - 1.0).abs() < 1e-6, "{last:?}");
+    assert!((s.base_m.z - 0.02).abs() < 1e-4 && s.base_angvel_rad_s.length() < 1e-6, "{s:?}");
+}
