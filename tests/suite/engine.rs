@@ -158,3 +158,67 @@ fn robot_files_hold_their_stops_under_maximal_chaos() {
         );
     }
 }
+
+/// An arm on a bench: a robot file whose root is welded to the world (`fixed_root`). Its root
+/// stays exactly where it was placed while chaos swings its joints against their stops.
+#[test]
+fn a_fixed_root_stays_put_while_its_joints_swing() {
+    let text = r#"
+name = "arm"
+body_length_m = 0.5
+[environment]
+kind = "ground"
+fixed_root = true
+[[link]]
+name = "base"
+mass_kg = 2.0
+shape = { kind = "box", half_extents_m = [0.1, 0.1, 0.05] }
+[[link]]
+name = "upper"
+parent = "base"
+mass_kg = 0.5
+limb = 1
+shape = { kind = "capsule", half_height_m = 0.1, radius_m = 0.03, offset_m = [0.1, 0.0, 0.0] }
+joint = { anchor_m = [0.0, 0.0, 0.1], axis = [0.0, 0.0, 1.0], range_rad = 0.8 }
+[[link]]
+name = "fore"
+parent = "upper"
+mass_kg = 0.3
+limb = 1
+shape = { kind = "capsule", half_height_m = 0.1, radius_m = 0.025, offset_m = [0.1, 0.0, 0.0] }
+joint = { anchor_m = [0.2, 0.0, 0.0], axis = [0.0, 1.0, 0.0], range_rad = 0.6 }
+"#;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("arm.toml");
+    std::fs::write(&path, text).expect("write");
+    let s = open(
+        path.to_str().expect("utf-8 path"),
+        &["controller.search=false", "controller.mu_fixed=0.3"],
+    );
+    let mut w = World::new(&s);
+    let start = w
+        .body()
+        .part_pose(chaoslab::sim::scene::Part::Torso)
+        .expect("root");
+    let steps = (10.0 * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+    let (mut swing, mut excess) = ([0.0f64; 2], f64::NEG_INFINITY);
+    let ranges = [0.8, 0.6];
+    for _ in 0..steps {
+        w.step().expect("finite");
+        for k in 0..2 {
+            let th = w.body().joint(k).0.abs();
+            swing[k] = swing[k].max(th);
+            excess = excess.max(th - ranges[k]);
+        }
+    }
+    let end = w
+        .body()
+        .part_pose(chaoslab::sim::scene::Part::Torso)
+        .expect("root");
+    assert_eq!(start, end, "the welded root moved");
+    assert!(
+        swing.iter().all(|&s| s > 0.2),
+        "joints barely move: {swing:?}"
+    );
+    assert!(excess < 0.01, "a joint {excess} rad past its stop");
+}

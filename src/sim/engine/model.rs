@@ -117,7 +117,9 @@ impl ContactShape {
         let len = |v: glam::Vec3| DVec3::new(v.x as f64, v.y as f64, v.z as f64).length();
         match self {
             ContactShape::Ball { radius_m } => *radius_m,
-            ContactShape::Capsule { a_m, b_m, radius_m } => a_m.length().max(b_m.length()) + radius_m,
+            ContactShape::Capsule { a_m, b_m, radius_m } => {
+                a_m.length().max(b_m.length()) + radius_m
+            }
             ContactShape::Cuboid(c) => len(c.half_extents),
             ContactShape::Cylinder(c) => {
                 let (h, r) = (c.half_height as f64, c.radius as f64);

@@ -539,6 +539,12 @@ fn a_hull_rests_on_a_wide_face() {
     let (model, mut s) = single(ContactShape::Hull(hull), DQuat::IDENTITY, 0.02);
     let last = run(&model, &mut s, 400, h);
     assert_eq!(last.contacts, 4, "{last:?}");
-    assert!((last.normal_impulse_n_s / h / (2.0 * 9.81) - 1.0).abs() < 1e-6, "{last:?}");
-    assert!((s.base_m.z - 0.02).abs() < 1e-4 && s.base_angvel_rad_s.length() < 1e-6, "{s:?}");
+    assert!(
+        (last.normal_impulse_n_s / h / (2.0 * 9.81) - 1.0).abs() < 1e-6,
+        "{last:?}"
+    );
+    assert!(
+        (s.base_m.z - 0.02).abs() < 1e-4 && s.base_angvel_rad_s.length() < 1e-6,
+        "{s:?}"
+    );
 }

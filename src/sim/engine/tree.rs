@@ -706,7 +706,14 @@ fn substep(
                 continue;
             }
             let r = p.rot[i] * sh.rotation;
-            shape_points(&sh.shape, c, r, &mut ws.feature, &mut ws.scratch, &mut ws.points);
+            shape_points(
+                &sh.shape,
+                c,
+                r,
+                &mut ws.feature,
+                &mut ws.scratch,
+                &mut ws.points,
+            );
             for (slot, &(x, gap)) in ws.points.iter().enumerate() {
                 for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
                     let row = &mut ws.jr[(nr + d) * n..(nr + d + 1) * n];

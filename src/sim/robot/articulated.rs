@@ -564,6 +564,7 @@ impl Articulated {
                 gravity_m_s2,
                 friction,
                 solver_iterations,
+                ..
             } => (gravity_m_s2, friction, solver_iterations),
             Environment::Fluid { .. } => (0.0, 0.0, 2),
         };
@@ -591,10 +592,22 @@ impl Articulated {
         let mut joints = vec![None; spec.links.len()];
         for (i, l) in spec.links.iter().enumerate() {
             let (t, r) = poses[i];
-            let mut builder = RigidBodyBuilder::dynamic()
-                .translation(t + lift)
-                .rotation(r.to_scaled_axis())
-                .can_sleep(false);
+            let welded = i == 0
+                && matches!(
+                    spec.environment,
+                    Environment::Ground {
+                        fixed_root: true,
+                        ..
+                    }
+                );
+            let mut builder = if welded {
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic()
+            }
+            .translation(t + lift)
+            .rotation(r.to_scaled_axis())
+            .can_sleep(false);
             if let Some(m) = link_mass_properties(spec, i, 1.0) {
                 builder = builder.additional_mass_properties(m);
             }

@@ -116,7 +116,8 @@ fn strips(
 }
 
 /// Compiles `spec` with each link's length fraction `scale` and the links `present`, for
-/// `params`: a ground robot's root is free on the floor; a fluid robot's is planar (x, y, yaw),
+/// `params`: a ground robot's root is free on the floor (welded where the file says
+/// `fixed_root`); a fluid robot's is planar (x, y, yaw),
 /// with no gravity and no floor, its hinges about z, the fluid's strips on its boxes.
 pub fn compile(
     spec: &RobotSpec,
@@ -128,8 +129,16 @@ pub fn compile(
         Environment::Ground {
             gravity_m_s2,
             friction,
+            fixed_root,
             ..
-        } => (gravity_m_s2, friction, true, RootKind::Free, None),
+        } => {
+            let root = if fixed_root {
+                RootKind::Fixed
+            } else {
+                RootKind::Free
+            };
+            (gravity_m_s2, friction, true, root, None)
+        }
         Environment::Fluid { hydro } => (0.0, 0.0, false, RootKind::Planar, Some(hydro)),
     };
     let mut link_of = vec![None; spec.links.len()];

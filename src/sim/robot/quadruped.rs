@@ -924,6 +924,7 @@ pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
             gravity_m_s2: p.gravity_m_s2,
             friction: p.friction,
             solver_iterations: p.solver_iterations,
+            fixed_root: false,
         },
         muscle: p.muscle,
         links,
@@ -943,6 +944,7 @@ impl QuadrupedParams {
             gravity_m_s2,
             friction,
             solver_iterations,
+            fixed_root: false,
         } = spec.environment
         else {
             return None;

@@ -53,9 +53,13 @@ pub enum Environment {
         /// Friction coefficient of the robot's links on the floor.
         #[serde(default = "default_friction")]
         friction: f64,
-        /// rapier solver iterations per step (the quadruped's converged 2 by default).
+        /// rapier solver iterations per step (the quadruped's converged 2 by default); the
+        /// rapier reference's (`engine.kind = "rapier"`).
         #[serde(default = "default_iterations")]
         solver_iterations: usize,
+        /// Whether the root link is welded to the world (an arm on a bench) instead of free.
+        #[serde(default, skip_serializing_if = "is_false")]
+        fixed_root: bool,
     },
     /// Water, motion in the horizontal plane, no gravity: each box face feels the strip drag of
     /// [`crate::sim::hydro`]. A fluid robot compiles onto the swimmer's exact planar engine
@@ -85,6 +89,9 @@ fn default_friction() -> f64 {
 }
 fn default_iterations() -> usize {
     2
+}
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 /// A link's collision and drawing shape, in the link's frame: its centre at `offset_m`, turned
@@ -600,6 +607,7 @@ impl RobotSpec {
                 gravity_m_s2,
                 friction,
                 solver_iterations,
+                ..
             } => {
                 if !(gravity_m_s2.is_finite() && (0.0..=100.0).contains(&gravity_m_s2)) {
                     return Err(bad(

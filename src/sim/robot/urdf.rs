@@ -695,6 +695,7 @@ pub fn import(
             gravity_m_s2: 9.81,
             friction: 1.0,
             solver_iterations: URDF_SOLVER_ITERATIONS,
+            fixed_root: false,
         },
         muscle: MuscleParams::quadruped(),
         links,
