@@ -282,26 +282,46 @@ fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
 }
 
 #[test]
-fn a_fluid_robot_file_without_the_swimmers_tree_is_refused_with_the_field_named() {
+fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
     let good = chaoslab::scenario::builtin_robot("swimmer").expect("shipped");
+    // Arm 2's shoulder moved off the torso's face: not the swimmer's tree any more, so the file
+    // runs on the one engine instead of the planar one (it was refused before there was one).
+    let moved = good.replacen(
+        "anchor_m = [0.0, 0.1, 0.0]",
+        "anchor_m = [0.02, 0.1, 0.0]",
+        1,
+    );
+    let spec = RobotSpec::parse(&moved, "moved.toml").expect("a fluid tree of its own");
+    let s = Scenario::parse(
+        chaoslab::scenario::builtin("swimmer").expect("built-in"),
+        "s",
+        &[],
+    )
+    .expect("valid")
+    .with_robot(spec)
+    .expect("fits");
+    assert!(
+        World::new(&s).body().as_articulated().is_some(),
+        "on the one engine"
+    );
     let cases: [(&str, &str, &str); 3] = [
-        // Arm 2's shoulder moved off the torso's face.
-        (
-            "anchor_m = [0.0, 0.1, 0.0]",
-            "anchor_m = [0.02, 0.1, 0.0]",
-            "link[4].joint.anchor_m[1]",
-        ),
         // A fin without its spring.
         (
             "[link.joint.spring]\nstiffness_nm_per_rad = 0.1",
             "[link.joint.springs]\nstiffness_nm_per_rad = 0.1",
             "unknown field",
         ),
-        // A round torso.
+        // A round torso: the strip drag acts on box faces.
         (
             "kind = \"box\"\nhalf_extents_m = [0.1, 0.1, 0.1]",
             "kind = \"sphere\"\nradius_m = 0.1",
-            "link[1].shape",
+            "link `torso`: a fluid robot's shapes are boxes",
+        ),
+        // A shoulder that turns out of the plane of motion.
+        (
+            "anchor_m = [0.1, 0.0, 0.0]\nrpy_rad = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]",
+            "anchor_m = [0.1, 0.0, 0.0]\nrpy_rad = [0.0, 0.0, 0.0]\naxis = [0.0, 1.0, 0.0]",
+            "link `arm_1`: a fluid robot moves in the horizontal plane, so its joints turn about z",
         ),
     ];
     for (from, to, needle) in cases {
@@ -334,12 +354,21 @@ fn a_fluid_robot_file_without_the_swimmers_tree_is_refused_with_the_field_named(
     // A file's environment sets the controller form: a swimmer is not a quadruped.
     let e = parse("robot = \"quadruped\"\nrobot_file = \"swimmer\"\n", &[]).expect_err("form");
     assert!(e.contains("`robot`") && e.contains("fluid"), "{e}");
-    let e = parse(
+    // The swimmer's file on the one engine is fine; on rapier (no fluid) it is refused.
+    parse(
         "robot_file = \"swimmer\"\nrobot_engine = \"articulated\"\n",
         &[],
     )
-    .expect_err("no fluid on the articulated body");
-    assert!(e.contains("robot_engine"), "{e}");
+    .expect("the one engine has the fluid");
+    let e = parse(
+        "robot_file = \"swimmer\"\nrobot_engine = \"articulated\"\n[engine]\nkind = \"rapier\"\n",
+        &[],
+    )
+    .expect_err("no fluid in rapier");
+    assert!(
+        e.contains("engine.kind") && e.contains("rapier has no fluid"),
+        "{e}"
+    );
 }
 
 #[test]

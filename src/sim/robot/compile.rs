@@ -165,6 +165,15 @@ pub fn compile(
                         l.name
                     ));
                 }
+                let axis_p = rest * (axis_j / len);
+                if hydro.is_some() && axis_p.cross(DVec3::Z).length() > 1e-9 {
+                    return Err(format!(
+                        "link `{}`: a fluid robot moves in the horizontal plane, so its joints \
+                         turn about z (this one's axis is {:?} in its parent's frame)",
+                        l.name,
+                        axis_p.to_array()
+                    ));
+                }
                 let stops = (j.range_rad > 0.0)
                     .then_some((j.centre_rad - j.range_rad, j.centre_rad + j.range_rad));
                 let hinge = match (j.spring, stops) {
