@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::analysis::convergence::{self, ClosedLoopOutcome, FROG};
 use crate::sim::robot::quadruped::QuadrupedParams;
+use crate::Scenario;
 
 /// Arguments of `converge`.
 #[derive(Debug, Args)]
@@ -366,7 +367,6 @@ fn phases(o: &ClosedLoopOutcome) -> String {
 
 /// `converge --robot`: a file robot's solver iterations, as distributions over seeds.
 fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
-    use crate::sim::robot::spec::Environment;
     anyhow::ensure!(!args.seeds.is_empty(), "--seeds: give at least one seed");
     anyhow::ensure!(
         args.cycles >= 110.0 && args.cycles <= 1e5,
@@ -405,55 +405,10 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
         "`{robot}` does not run on the one engine: `converge --robot` is for robot files and URDFs on it (the hand-built quadruped has `--quadruped`, the swimmer the default probe)"
     );
     // Each setting's scenario, checked before any run.
-    let mut scenarios = Vec::new();
-    for (label, keys) in &list {
-        let mut s = base.clone();
-        for (key, value) in keys {
-            if key == "update_every_steps" {
-                s.controller.update_every_steps = value
-                    .parse::<u32>()
-                    .ok()
-                    .filter(|n| (1..=16).contains(n))
-                    .with_context(|| {
-                        format!("setting `{label}`: update_every_steps={value}: allowed 1 ≤ k ≤ 16")
-                    })?;
-                continue;
-            }
-            if key == "solver_iterations" {
-                let n = value
-                    .parse::<usize>()
-                    .ok()
-                    .filter(|n| (1..=64).contains(n))
-                    .with_context(|| {
-                        format!("setting `{label}`: solver_iterations={value}: allowed 1 ≤ N ≤ 64")
-                    })?;
-                if let Some(Environment::Ground {
-                    solver_iterations, ..
-                }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
-                {
-                    *solver_iterations = n;
-                }
-                continue;
-            }
-            let text = format!("{key} = {value}");
-            let table: toml::Table = toml::from_str(&text)
-                .with_context(|| format!("setting `{label}`: `{text}` is not a TOML value"))?;
-            let mut engine = toml::Value::try_from(s.engine)?;
-            if let (Some(t), Some((k, v))) = (engine.as_table_mut(), table.into_iter().next()) {
-                anyhow::ensure!(
-                    t.contains_key(&k),
-                    "setting `{label}`: unknown key `{k}` (engine keys: kind, physics_substeps, contact_iterations, contact_tolerance_m_s, implicit_muscles; the controller's update_every_steps; or solver_iterations for rapier)"
-                );
-                t.insert(k, v);
-            }
-            s.engine = engine
-                .try_into()
-                .with_context(|| format!("setting `{label}`: `{text}`"))?;
-        }
-        s.validate()
-            .map_err(|e| anyhow::anyhow!("setting `{label}`: {e}"))?;
-        scenarios.push((label.clone(), s));
-    }
+    let scenarios: Vec<(String, Scenario)> = list
+        .iter()
+        .map(|(label, keys)| Ok((label.clone(), setting_scenario(&base, label, keys)?)))
+        .collect::<Result<_>>()?;
     println!(
         "Closed loop of `{robot}` ({}; {} cycles, last 100 measured), seeds {:?}:\n",
         if base.controller.mu_fixed > 0.0 {
@@ -536,6 +491,58 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
         .collect();
     print_distribution(&rows, args.seeds.len());
     Ok(())
+}
+
+/// `base` under one `converge --robot` setting's keys (engine keys, `update_every_steps`,
+/// rapier's `solver_iterations`), validated.
+fn setting_scenario(base: &Scenario, label: &str, keys: &[(String, String)]) -> Result<Scenario> {
+    use crate::sim::robot::spec::Environment;
+    let mut s = base.clone();
+    for (key, value) in keys {
+        if key == "update_every_steps" {
+            s.controller.update_every_steps = value
+                .parse::<u32>()
+                .ok()
+                .filter(|n| (1..=16).contains(n))
+                .with_context(|| {
+                    format!("setting `{label}`: update_every_steps={value}: allowed 1 ≤ k ≤ 16")
+                })?;
+            continue;
+        }
+        if key == "solver_iterations" {
+            let n = value
+                .parse::<usize>()
+                .ok()
+                .filter(|n| (1..=64).contains(n))
+                .with_context(|| {
+                    format!("setting `{label}`: solver_iterations={value}: allowed 1 ≤ N ≤ 64")
+                })?;
+            if let Some(Environment::Ground {
+                solver_iterations, ..
+            }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
+            {
+                *solver_iterations = n;
+            }
+            continue;
+        }
+        let text = format!("{key} = {value}");
+        let table: toml::Table = toml::from_str(&text)
+            .with_context(|| format!("setting `{label}`: `{text}` is not a TOML value"))?;
+        let mut engine = toml::Value::try_from(s.engine)?;
+        if let (Some(t), Some((k, v))) = (engine.as_table_mut(), table.into_iter().next()) {
+            anyhow::ensure!(
+                t.contains_key(&k),
+                "setting `{label}`: unknown key `{k}` (engine keys: kind, physics_substeps, contact_iterations, contact_tolerance_m_s, implicit_muscles; the controller's update_every_steps; or solver_iterations for rapier)"
+            );
+            t.insert(k, v);
+        }
+        s.engine = engine
+            .try_into()
+            .with_context(|| format!("setting `{label}`: `{text}`"))?;
+    }
+    s.validate()
+        .map_err(|e| anyhow::anyhow!("setting `{label}`: {e}"))?;
+    Ok(s)
 }
 
 /// A file robot's setting `label:key=value,…`: engine keys (`kind`, `physics_substeps`,

@@ -666,32 +666,12 @@ pub fn step(
     Ok(report)
 }
 
-fn substep(
-    model: &Model,
-    s: &mut State,
-    loads: &Loads,
-    ws: &mut Workspace,
-    h_s: f64,
-) -> Result<SolveReport, SingularMassMatrix> {
+/// The sub-step's rows into the workspace: per floor contact point (normal, tangent x, tangent
+/// y), then per hinge near a stop; their Jacobians, bounds and links. Returns their number.
+fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
     let n = ws.n;
     let n_root = ws.n_root;
     let basis = model.root.basis();
-    dynamics(model, s, loads, ws, h_s);
-    if !ltdl_factor(&mut ws.m, n, &ws.dof_parent) {
-        return Err(SingularMassMatrix);
-    }
-    // Unconstrained velocities.
-    ws.u.copy_from_slice(&ws.f);
-    ltdl_solve(&ws.m, n, &ws.dof_parent, &mut ws.u);
-    for (k, (lin, ang)) in basis.iter().enumerate() {
-        let u0 = lin.dot(s.base_vel_m_s) + ang.dot(s.base_angvel_rad_s);
-        ws.u[k] = u0 + h_s * ws.u[k];
-    }
-    for j in 0..model.n_hinges() {
-        ws.u[n_root + j] = s.theta_dot_rad_s[j] + h_s * ws.u[n_root + j];
-    }
-
-    // Rows: contacts (normal, tangent x, tangent y), then stops.
     ws.contacts.clear();
     ws.limits.clear();
     let mut nr = 0usize;
@@ -747,9 +727,14 @@ fn substep(
             nr += 1;
         }
     }
-    // Each row in the factor's coordinates: J's entries on its dof chain (the dofs that move the
-    // row's link: all it can touch), y = L⁻ᵀJᵀ on the same chain (the chain holds every
-    // ancestor, so the backward pass stays on it), J u_free and 1 / (J M⁻¹ Jᵀ) = 1 / Σ y²/D.
+    nr
+}
+
+/// Each of the `nr` rows in the factor's coordinates: J's entries on its dof chain (the dofs
+/// that move the row's link: all it can touch), y = L⁻ᵀJᵀ on the same chain (the chain holds
+/// every ancestor, so the backward pass stays on it), J u_free and 1 / (J M⁻¹ Jᵀ) = 1 / Σ y²/D.
+fn prepare_rows(ws: &mut Workspace, nr: usize) {
+    let n = ws.n;
     for r in 0..nr {
         let link = ws.row_link[r];
         let chain = &ws.link_dofs[link];
@@ -780,6 +765,35 @@ fn substep(
         ws.free_vel[r] = b;
         ws.inv_a[r] = if a > 0.0 { 1.0 / a } else { 0.0 };
     }
+}
+
+fn substep(
+    model: &Model,
+    s: &mut State,
+    loads: &Loads,
+    ws: &mut Workspace,
+    h_s: f64,
+) -> Result<SolveReport, SingularMassMatrix> {
+    let n = ws.n;
+    let n_root = ws.n_root;
+    let basis = model.root.basis();
+    dynamics(model, s, loads, ws, h_s);
+    if !ltdl_factor(&mut ws.m, n, &ws.dof_parent) {
+        return Err(SingularMassMatrix);
+    }
+    // Unconstrained velocities.
+    ws.u.copy_from_slice(&ws.f);
+    ltdl_solve(&ws.m, n, &ws.dof_parent, &mut ws.u);
+    for (k, (lin, ang)) in basis.iter().enumerate() {
+        let u0 = lin.dot(s.base_vel_m_s) + ang.dot(s.base_angvel_rad_s);
+        ws.u[k] = u0 + h_s * ws.u[k];
+    }
+    for j in 0..model.n_hinges() {
+        ws.u[n_root + j] = s.theta_dot_rad_s[j] + h_s * ws.u[n_root + j];
+    }
+
+    let nr = build_rows(model, s, ws, h_s);
+    prepare_rows(ws, nr);
     ws.zeta.fill(0.0);
     let (sweeps, normal) = gauss_seidel(model, ws);
     // u = u_free + M⁻¹Jᵀλ = u_free + L⁻¹ζ.
