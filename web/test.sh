@@ -80,7 +80,7 @@ if ! grep -q 'snake seed' "$out/drop.json" || grep -q '"error": "' "$out/drop.js
 fi
 
 # The same numbers as native: the digest of a headless run, in the page and on this machine.
-for spec in "swimmer 7 20" "quadruped 2 10"; do
+for spec in "swimmer 7 20" "quadruped 2 10" "quadruped-file 3 5"; do
   read -r scenario seed cycles <<<"$spec"
   browse "http://127.0.0.1:$port/?scenario=$scenario&seed=$seed&digest_cycles=$cycles" 10 - \
     "${webgl[@]}" >"$out/digest-$scenario.json" || true
