@@ -441,13 +441,19 @@ pub fn scenario_from_text(
         let s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
         let description = robot.description.clone();
         let mut scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
-        // The built-in quadruped's controller step (4 physics steps) was chosen for its own
-        // engine (EXPERIMENTS.md, Stage 0Q5); a robot on the generic articulated body keeps the
-        // paper's one step unless the overrides name one.
+        // The controller step of a robot file on the one engine: a ground robot keeps the
+        // quadruped scenario's 4 physics steps (EXPERIMENTS.md, Stage E2: converged on the
+        // hexapod, the snake and quadruped.urdf); a fluid robot of another tree than the
+        // swimmer's takes the paper's one step (the swimmer's 8 were chosen for its own engine,
+        // Stage 0S1), unless the overrides name one.
         let named = overrides
             .iter()
             .any(|o| o.trim_start().starts_with("controller.update_every_steps"));
-        if scenario.articulated && !named {
+        let fluid = scenario
+            .robot_spec
+            .as_ref()
+            .is_some_and(|r| r.environment.is_fluid());
+        if scenario.articulated && !named && fluid {
             scenario.controller.update_every_steps = 1;
         }
         scenario.description = description;
