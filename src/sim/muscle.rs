@@ -78,6 +78,13 @@ impl MuscleParams {
             sigma_r,
         }
     }
+
+    /// The pair's stiffness β(σ_l + σ_r + γ) at `out` (Nm/rad, ≥ 0): the torque's derivative
+    /// with respect to θ but for the reflex; with δ, what an engine integrating the muscle
+    /// implicitly needs.
+    pub fn stiffness_nm_per_rad(&self, out: &MuscleOutput) -> f64 {
+        (self.beta_nm * (out.sigma_l + out.sigma_r + self.gamma)).max(0.0)
+    }
 }
 
 #[cfg(test)]

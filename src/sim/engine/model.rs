@@ -210,18 +210,6 @@ impl Model {
         self.root.basis().len() + self.n_hinges()
     }
 
-    /// The hinges from link `i` up to the root, excluding the root: those whose motion moves
-    /// link `i`, nearest first.
-    pub fn chain(&self, i: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut b = i;
-        while b != 0 && out.len() < self.links.len() {
-            out.push(b);
-            b = self.links[b].parent;
-        }
-        out
-    }
-
     /// Checks the tree's order (every parent before its child) and that masses and inertias are
     /// finite and not negative: the message names the link.
     pub fn check(&self) -> Result<(), String> {

@@ -207,8 +207,6 @@ pub struct SolveReport {
 pub struct Workspace {
     n: usize,
     n_root: usize,
-    /// The hinges above each link (nearest first).
-    chains: Vec<Vec<usize>>,
     /// Each dof's parent dof ([`NONE`] for the first): the root's in a chain, a hinge's the
     /// parent link's hinge or the root's last.
     dof_parent: Vec<usize>,
@@ -266,11 +264,11 @@ impl Workspace {
         let max_rows = 3 * POINTS_PER_SHAPE * shapes.len() + 2 * model.n_hinges();
         let max_cols = model.root.basis().len() + nl;
         let parents = dof_parents(model);
+        let link_dofs = (0..nl).map(|i| link_dofs(model, &parents, i)).collect();
         Self {
             n,
             n_root: model.root.basis().len(),
-            chains: (0..nl).map(|i| model.chain(i)).collect(),
-            dof_parent: parents.clone(),
+            dof_parent: parents,
             poses: Poses::new(nl),
             m: vec![0.0; n * n],
             f: vec![0.0; n],
@@ -279,7 +277,7 @@ impl Workspace {
             acc_o: vec![DVec3::ZERO; nl],
             cols: vec![(0, DVec3::ZERO, DVec3::ZERO); max_cols],
             i_jw: vec![DVec3::ZERO; max_cols],
-            link_dofs: (0..nl).map(|i| link_dofs(model, &parents, i)).collect(),
+            link_dofs,
             jr: vec![0.0; max_rows * n],
             row_link: vec![0; max_rows],
             ry: vec![0.0; max_rows * n],
@@ -368,12 +366,13 @@ fn link_dofs(model: &Model, parent: &[usize], i: usize) -> Vec<usize> {
     out
 }
 
-/// Adds to `f` the generalised force of force `force` at world point `x` on link `i` plus a
+/// Adds to `f` the generalised force of force `force` at world point `x` on a link plus a
 /// torque `torque` on it: the transposed Jacobian of that point and link applied to the wrench.
+/// `dofs` is the link's dof chain ([`link_dofs`]): its hinges are the entries ≥ `n_root`.
 #[allow(clippy::too_many_arguments)]
 fn add_wrench(
     basis: &[(DVec3, DVec3)],
-    chain: &[usize],
+    dofs: &[usize],
     p: &Poses,
     n_root: usize,
     x: DVec3,
@@ -385,8 +384,9 @@ fn add_wrench(
     for (k, (lin, ang)) in basis.iter().enumerate() {
         f[k] += lin.dot(force) + ang.dot(t0);
     }
-    for &b in chain {
-        f[n_root + b - 1] += p.axis[b].dot((x - p.origin_m[b]).cross(force) + torque);
+    for &d in dofs.iter().filter(|&&d| d >= n_root) {
+        let b = d - n_root + 1;
+        f[d] += p.axis[b].dot((x - p.origin_m[b]).cross(force) + torque);
     }
 }
 
@@ -419,7 +419,7 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
         let iw = inertia * w;
         let force = (g - acc_c) * l.mass_kg + loads.force_n[i];
         let torque = loads.torque_nm[i] - inertia * ws.alpha[i] - w.cross(iw);
-        let chain = &ws.chains[i];
+        let chain = &ws.link_dofs[i];
         add_wrench(
             basis, chain, p, n_root, p.com_m[i], force, torque, &mut ws.f,
         );
@@ -442,9 +442,10 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
             ws.cols[nc] = (k, *lin + ang.cross(r0), *ang);
             nc += 1;
         }
-        for &b in chain.iter().rev() {
+        for &d in chain.iter().rev().filter(|&&d| d >= n_root) {
+            let b = d - n_root + 1;
             let a = p.axis[b];
-            ws.cols[nc] = (n_root + b - 1, a.cross(p.com_m[i] - p.origin_m[b]), a);
+            ws.cols[nc] = (d, a.cross(p.com_m[i] - p.origin_m[b]), a);
             nc += 1;
         }
         for k in 0..nc {
@@ -698,7 +699,7 @@ fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
                 for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
                     let row = &mut ws.jr[(nr + d) * n..(nr + d + 1) * n];
                     row.fill(0.0);
-                    add_wrench(basis, &ws.chains[i], p, n_root, x, dir, DVec3::ZERO, row);
+                    add_wrench(basis, &ws.link_dofs[i], p, n_root, x, dir, DVec3::ZERO, row);
                     ws.bound[nr + d] = 0.0;
                     ws.row_link[nr + d] = i;
                 }

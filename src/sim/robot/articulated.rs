@@ -924,13 +924,15 @@ impl Articulated {
             r.loads.force_n[at] = glam::DVec3::new(f.x as f64, f.y as f64, f.z as f64);
             r.loads.torque_nm[at] = glam::DVec3::new(t.x as f64, t.y as f64, t.z as f64);
         }
-        let dt = self.physics.integration_parameters.dt as f64;
-        let dt = if dt == crate::sim::DT_S as f32 as f64 {
-            crate::sim::DT_S
-        } else {
-            dt
-        };
-        if engine::step(&r.compiled.model, &mut r.state, &r.loads, &mut r.ws, dt).is_err() {
+        if engine::step(
+            &r.compiled.model,
+            &mut r.state,
+            &r.loads,
+            &mut r.ws,
+            crate::sim::DT_S,
+        )
+        .is_err()
+        {
             r.singular = true;
             return;
         }
@@ -958,13 +960,11 @@ impl Articulated {
     /// carrying the root's state and every remaining hinge's angle and rate across; a returning
     /// link starts at the middle of its range, moving with its parent.
     fn recompile(&mut self) {
-        let compiled = match compile(&self.spec, &self.scale, &self.present, &self.params) {
-            Ok(c) => c,
-            Err(_) => {
-                // Validation refuses what the compiler cannot take: stay on rapier.
-                self.reduced = None;
-                return;
-            }
+        // Validation compiled the whole body already, and damage only drops links or shortens
+        // them: a failure here would be a bug, and the body keeps its present model.
+        let Ok(compiled) = compile(&self.spec, &self.scale, &self.present, &self.params) else {
+            debug_assert!(false, "a validated robot file failed to recompile");
+            return;
         };
         let centre = |i: usize| self.spec.links[i].joint.map_or(0.0, |j| j.centre_rad);
         let theta: Vec<f64> = compiled.spec_of[1..].iter().map(|&i| centre(i)).collect();
@@ -1004,15 +1004,6 @@ impl Articulated {
             singular,
         }));
         self.show_reduced_poses();
-    }
-
-    /// The engine moving the links.
-    pub fn engine_kind(&self) -> EngineKind {
-        if self.reduced.is_some() {
-            EngineKind::Reduced
-        } else {
-            EngineKind::Rapier
-        }
     }
 
     /// The scene part of link `i`: the root is the torso; in limb k, the last link (no child in
@@ -1158,19 +1149,20 @@ impl Articulated {
                 }
             }
             DamageSpec::RemoveLimb { .. } => self.update_presence(),
-            DamageSpec::DisableJoint { .. } => {}
-        }
-        if self.reduced.is_some() && !matches!(d, DamageSpec::DisableJoint { .. }) {
-            self.recompile();
-        }
-        if let DamageSpec::DisableJoint { link, .. } = d {
-            if let Some(k) = self
-                .spec
-                .link_index(&link)
-                .and_then(|at| self.units.iter().position(|u| u.link == at))
-            {
-                self.muscles_on[k] = !on;
+            DamageSpec::DisableJoint { link, .. } => {
+                if let Some(k) = self
+                    .spec
+                    .link_index(link)
+                    .and_then(|at| self.units.iter().position(|u| u.link == at))
+                {
+                    self.muscles_on[k] = !on;
+                }
+                // Muscles are a flag of the state: the model stays.
+                return;
             }
+        }
+        if self.reduced.is_some() {
+            self.recompile();
         }
     }
 

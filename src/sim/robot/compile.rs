@@ -190,13 +190,7 @@ pub fn compile(
                     },
                     (None, None) => Hinge::Continuous,
                 };
-                (
-                    parent,
-                    DVec3::from_array(j.anchor_m),
-                    rest * (axis_j / len),
-                    rest,
-                    hinge,
-                )
+                (parent, DVec3::from_array(j.anchor_m), axis_p, rest, hinge)
             }
             _ => return Err(format!("link `{}` has no parent or no joint", l.name)),
         };
@@ -204,8 +198,10 @@ pub fn compile(
         let mp = mass_at(spec, i, fraction);
         let t = mp.reconstruct_inertia_matrix();
         let inertia = DMat3::from_cols(d3(t.x_axis), d3(t.y_axis), d3(t.z_axis));
+        // A fluid robot has no floor to touch.
         let shapes = l
             .shapes()
+            .filter(|_| hydro.is_none())
             .filter_map(|s| {
                 let c = placed(s, fraction).builder().build();
                 let pos = c.position();

@@ -186,7 +186,29 @@ fn stretch_control(
             },
         );
     }
-    let w = timing.output_fraction;
+    muscle_outputs(
+        joints,
+        muscles,
+        on,
+        controller,
+        timing.output_fraction,
+        torques_nm,
+        stiffness_nm_per_rad,
+    );
+}
+
+/// Each unit's muscle torque from the controller's outputs at fraction `w` of its step (0 where
+/// `on` is false), and its stiffness where `stiffness_nm_per_rad` has room for it: the output half
+/// of every robot's control step, whatever the sensors.
+fn muscle_outputs(
+    joints: &[(f64, f64)],
+    muscles: &[crate::sim::muscle::MuscleParams],
+    on: &[bool],
+    controller: &Controller,
+    w: f64,
+    torques_nm: &mut [f64],
+    stiffness_nm_per_rad: &mut [f64],
+) {
     for (j, &(th, thd)) in joints.iter().enumerate() {
         let out = muscles[j].torque(
             controller.x_out_between(2 * j, w),
@@ -196,9 +218,8 @@ fn stretch_control(
         );
         torques_nm[j] = if on[j] { out.torque_nm } else { 0.0 };
         if let Some(k) = stiffness_nm_per_rad.get_mut(j) {
-            let m = &muscles[j];
             *k = if on[j] {
-                (m.beta_nm * (out.sigma_l + out.sigma_r + m.gamma)).max(0.0)
+                muscles[j].stiffness_nm_per_rad(&out)
             } else {
                 0.0
             };
@@ -404,24 +425,19 @@ impl Body {
                         },
                     );
                 }
+                let joints: [(f64, f64); spec::MAX_LINKS] =
+                    std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
+                let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
                 let mut stiffness = [0.0f64; spec::MAX_LINKS];
-                for k in 0..n {
-                    let (th, thd) = a.joint(k);
-                    let m = &a.muscles()[k];
-                    let out = m.torque(
-                        controller.x_out_between(2 * k, w),
-                        controller.x_out_between(2 * k + 1, w),
-                        th,
-                        thd,
-                    );
-                    let on = a.muscles_on(k);
-                    torques_nm[k] = if on { out.torque_nm } else { 0.0 };
-                    stiffness[k] = if on {
-                        (m.beta_nm * (out.sigma_l + out.sigma_r + m.gamma)).max(0.0)
-                    } else {
-                        0.0
-                    };
-                }
+                muscle_outputs(
+                    &joints[..n],
+                    a.muscles(),
+                    &on[..n],
+                    controller,
+                    w,
+                    torques_nm,
+                    &mut stiffness[..n],
+                );
                 a.apply_muscle_loads(torques_nm, &stiffness[..n]);
             }
             Body::Articulated(a) => {
