@@ -660,143 +660,7 @@ impl RobotSpec {
             ));
         }
         for (i, l) in self.links.iter().enumerate() {
-            let f = |what: &str| format!("link[{}].{what}", i + 1);
-            let bad = |field: String, message: String| {
-                bad(field, format!("{message} (link `{}`)", l.name))
-            };
-            if l.name.trim().is_empty() || self.links[..i].iter().any(|o| o.name == l.name) {
-                return Err(bad(f("name"), "names must be non-empty and unique".into()));
-            }
-            if !pos(l.mass_kg) {
-                return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
-            }
-            let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
-            if !sizes_ok {
-                return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
-            }
-            if let Some(i) = l.inertia {
-                let ok = i
-                    .com_m
-                    .iter()
-                    .chain(i.inertia_kg_m2.iter())
-                    .all(|v| v.is_finite())
-                    && i.inertia_kg_m2[..3].iter().all(|&v| v > 0.0);
-                if !ok {
-                    return Err(bad(
-                        f("inertia"),
-                        "needs a finite centre of mass and ixx, iyy, izz > 0 kg m²".into(),
-                    ));
-                }
-                if !physical_inertia(&i.inertia_kg_m2) {
-                    return Err(bad(
-                        f("inertia"),
-                        "no body has this tensor: its principal moments must be > 0 and each at \
-                         most the sum of the other two"
-                            .into(),
-                    ));
-                }
-            }
-            if let Some(k) = l.limb {
-                if k == 0 {
-                    return Err(bad(f("limb"), "limbs are numbered from 1".into()));
-                }
-            }
-            match (i, &l.parent, &l.joint) {
-                (0, None, None) => {}
-                (0, _, _) => {
-                    return Err(bad(
-                        f("parent"),
-                        "the first link is the root: no parent, no joint".into(),
-                    ))
-                }
-                (_, None, _) => {
-                    return Err(bad(
-                        f("parent"),
-                        "only the first link is a root: name this link's parent".into(),
-                    ))
-                }
-                (_, Some(_), None) => {
-                    return Err(bad(
-                        f("joint"),
-                        "a link with a parent needs its joint".into(),
-                    ))
-                }
-                (_, Some(p), Some(j)) => {
-                    if !self.links[..i].iter().any(|o| &o.name == p) {
-                        return Err(bad(
-                            f("parent"),
-                            format!("`{p}` is not a link listed before this one"),
-                        ));
-                    }
-                    let norm = j.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    if !(norm.is_finite() && (norm - 1.0).abs() < 1e-6) {
-                        return Err(bad(f("joint.axis"), "must be a unit vector".into()));
-                    }
-                    let free = j.range_rad == 0.0 && !j.motor && j.spring.is_some();
-                    let in_range = j.range_rad.is_finite()
-                        && j.range_rad > 0.0
-                        && j.range_rad < std::f64::consts::PI;
-                    if !(free || in_range) {
-                        return Err(bad(
-                            f("joint.range_rad"),
-                            "allowed 0 < value < π (0, no stop, only on a passive joint with a \
-                             spring)"
-                                .into(),
-                        ));
-                    }
-                    if let Some(sp) = j.spring {
-                        if !self.environment.is_fluid() {
-                            return Err(bad(
-                                f("joint.spring"),
-                                "passive springs are supported on fluid robots (the swimmer's \
-                                 fin hinge) only"
-                                    .into(),
-                            ));
-                        }
-                        let ok = [
-                            sp.stiffness_nm_per_rad,
-                            sp.cubic_nm_per_rad3,
-                            sp.damping_nms,
-                        ]
-                        .iter()
-                        .all(|v| v.is_finite() && *v >= 0.0);
-                        if !ok {
-                            return Err(bad(
-                                f("joint.spring"),
-                                "stiffness, cubic and damping must be finite and ≥ 0".into(),
-                            ));
-                        }
-                    }
-                    if !(j.centre_rad.is_finite()
-                        && j.centre_rad.abs() + j.range_rad < std::f64::consts::PI)
-                    {
-                        return Err(bad(
-                            f("joint.centre_rad"),
-                            "|centre| + range must stay below π".into(),
-                        ));
-                    }
-                    if let Some(m) = j.muscle {
-                        let ok = [m.alpha_nm, m.beta_nm, m.gamma, m.delta_nms]
-                            .iter()
-                            .all(|v| v.is_finite() && *v > 0.0)
-                            && m.k_reflex.is_finite();
-                        if !ok {
-                            return Err(bad(
-                                f("joint.muscle"),
-                                "α, β, γ, δ must be finite and > 0".into(),
-                            ));
-                        }
-                    }
-                    if !j
-                        .anchor_m
-                        .iter()
-                        .chain(j.rpy_rad.iter())
-                        .all(|v| v.is_finite())
-                    {
-                        return Err(bad(f("joint"), "anchor and rotation must be finite".into()));
-                    }
-                }
-            }
+            self.validate_link(i, l, source_name)?;
         }
         if self.motor_links().is_empty() {
             return Err(bad(
@@ -856,6 +720,152 @@ impl RobotSpec {
                 &crate::sim::engine::EngineParams::default(),
             )
             .map_err(|message| bad("link".into(), message))?;
+        }
+        Ok(())
+    }
+
+    /// [`RobotSpec::validate`]'s checks of link `i` (`l`): its name, mass, shapes, inertia, limb
+    /// and joint, the error naming the field and the link.
+    fn validate_link(&self, i: usize, l: &LinkSpec, source_name: &str) -> Result<(), RobotError> {
+        let f = |what: &str| format!("link[{}].{what}", i + 1);
+        let bad = |field: String, message: String| RobotError::Invalid {
+            source_name: source_name.to_string(),
+            field,
+            message: format!("{message} (link `{}`)", l.name),
+        };
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if l.name.trim().is_empty() || self.links[..i].iter().any(|o| o.name == l.name) {
+            return Err(bad(f("name"), "names must be non-empty and unique".into()));
+        }
+        if !pos(l.mass_kg) {
+            return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
+        }
+        let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
+        if !sizes_ok {
+            return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
+        }
+        if let Some(i) = l.inertia {
+            let ok = i
+                .com_m
+                .iter()
+                .chain(i.inertia_kg_m2.iter())
+                .all(|v| v.is_finite())
+                && i.inertia_kg_m2[..3].iter().all(|&v| v > 0.0);
+            if !ok {
+                return Err(bad(
+                    f("inertia"),
+                    "needs a finite centre of mass and ixx, iyy, izz > 0 kg m²".into(),
+                ));
+            }
+            if !physical_inertia(&i.inertia_kg_m2) {
+                return Err(bad(
+                    f("inertia"),
+                    "no body has this tensor: its principal moments must be > 0 and each at \
+                     most the sum of the other two"
+                        .into(),
+                ));
+            }
+        }
+        if let Some(k) = l.limb {
+            if k == 0 {
+                return Err(bad(f("limb"), "limbs are numbered from 1".into()));
+            }
+        }
+        match (i, &l.parent, &l.joint) {
+            (0, None, None) => {}
+            (0, _, _) => {
+                return Err(bad(
+                    f("parent"),
+                    "the first link is the root: no parent, no joint".into(),
+                ))
+            }
+            (_, None, _) => {
+                return Err(bad(
+                    f("parent"),
+                    "only the first link is a root: name this link's parent".into(),
+                ))
+            }
+            (_, Some(_), None) => {
+                return Err(bad(
+                    f("joint"),
+                    "a link with a parent needs its joint".into(),
+                ))
+            }
+            (_, Some(p), Some(j)) => {
+                if !self.links[..i].iter().any(|o| &o.name == p) {
+                    return Err(bad(
+                        f("parent"),
+                        format!("`{p}` is not a link listed before this one"),
+                    ));
+                }
+                let norm = j.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if !(norm.is_finite() && (norm - 1.0).abs() < 1e-6) {
+                    return Err(bad(f("joint.axis"), "must be a unit vector".into()));
+                }
+                let free = j.range_rad == 0.0 && !j.motor && j.spring.is_some();
+                let in_range = j.range_rad.is_finite()
+                    && j.range_rad > 0.0
+                    && j.range_rad < std::f64::consts::PI;
+                if !(free || in_range) {
+                    return Err(bad(
+                        f("joint.range_rad"),
+                        "allowed 0 < value < π (0, no stop, only on a passive joint with a \
+                         spring)"
+                            .into(),
+                    ));
+                }
+                if let Some(sp) = j.spring {
+                    if !self.environment.is_fluid() {
+                        return Err(bad(
+                            f("joint.spring"),
+                            "passive springs are supported on fluid robots (the swimmer's \
+                             fin hinge) only"
+                                .into(),
+                        ));
+                    }
+                    let ok = [
+                        sp.stiffness_nm_per_rad,
+                        sp.cubic_nm_per_rad3,
+                        sp.damping_nms,
+                    ]
+                    .iter()
+                    .all(|v| v.is_finite() && *v >= 0.0);
+                    if !ok {
+                        return Err(bad(
+                            f("joint.spring"),
+                            "stiffness, cubic and damping must be finite and ≥ 0".into(),
+                        ));
+                    }
+                }
+                if !(j.centre_rad.is_finite()
+                    && j.centre_rad.abs() + j.range_rad < std::f64::consts::PI)
+                {
+                    return Err(bad(
+                        f("joint.centre_rad"),
+                        "|centre| + range must stay below π".into(),
+                    ));
+                }
+                if let Some(m) = j.muscle {
+                    let ok = [m.alpha_nm, m.beta_nm, m.gamma, m.delta_nms]
+                        .iter()
+                        .all(|v| v.is_finite() && *v > 0.0)
+                        && m.k_reflex.is_finite();
+                    if !ok {
+                        return Err(bad(
+                            f("joint.muscle"),
+                            "α, β, γ, δ must be finite and > 0".into(),
+                        ));
+                    }
+                }
+                if !j
+                    .anchor_m
+                    .iter()
+                    .chain(j.rpy_rad.iter())
+                    .all(|v| v.is_finite())
+                {
+                    return Err(bad(f("joint"), "anchor and rotation must be finite".into()));
+                }
+            }
         }
         Ok(())
     }
