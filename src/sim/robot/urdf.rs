@@ -274,6 +274,92 @@ pub fn muscle_rule(
     }
 }
 
+/// One rigid body of an imported URDF: a link and the links fixed to it.
+struct Body {
+    /// The URDF link it is named after (its first member).
+    link: usize,
+    /// The parent body.
+    parent: Option<usize>,
+    /// The URDF joint that carries it.
+    joint: Option<usize>,
+    /// The joint frame in the parent body.
+    at: Frame,
+    /// Its URDF links and their frames in the body.
+    members: Vec<(usize, Frame)>,
+}
+
+/// Each body's limb (1, 2, …): the subtrees below the root, or each joint of a single chain (or
+/// of a robot with fewer than two subtrees). Returns the number of subtrees below the root.
+fn assign_limbs(bodies: &[Body], links: &mut [LinkSpec]) -> usize {
+    let top: Vec<usize> = (1..links.len())
+        .filter(|&k| bodies[k].parent == Some(0))
+        .collect();
+    let limb_root = |mut k: usize| {
+        while bodies[k].parent != Some(0) {
+            k = bodies[k].parent.unwrap_or(0);
+        }
+        k
+    };
+    let chain = bodies
+        .iter()
+        .enumerate()
+        .all(|(k, _)| bodies.iter().filter(|b| b.parent == Some(k)).count() <= 1);
+    for (k, link) in links.iter_mut().enumerate().skip(1) {
+        link.limb = Some(if chain || top.len() < 2 {
+            k
+        } else {
+            1 + top.iter().position(|&t| t == limb_root(k)).unwrap_or(0)
+        });
+    }
+    top.len()
+}
+
+/// A ground robot's muscles (by [`muscle_rule`], unless the extension gave them), its damage
+/// handles (`<joint> off` per motor joint, `limb k off` per limb) and body length, validated.
+fn ground_robot(
+    mut spec: RobotSpec,
+    bodies: &[Body],
+    joint_names: &[String],
+    muscle: Option<MuscleParams>,
+    subtrees: usize,
+    source_name: &str,
+    notes: Vec<String>,
+) -> Result<UrdfImport, RobotError> {
+    if let Some(m) = muscle {
+        spec.muscle = m;
+    }
+    let reference = reference_inertia_kg_m2();
+    // The weight each subtree below the root stands on: the robot's over their number.
+    let weight_n =
+        spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / subtrees.max(1) as f64;
+    for (k, body) in bodies.iter().enumerate().skip(1) {
+        let inertia = super::articulated::joint_inertia_kg_m2(&spec, k);
+        let support = super::articulated::support_moment_nm(&spec, k, weight_n);
+        if let Some(j) = spec.links[k].joint.as_mut().filter(|_| muscle.is_none()) {
+            j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
+        }
+        let joint_name = body
+            .joint
+            .map_or(String::new(), |ji| joint_names[ji].clone());
+        spec.damages.push(DamageSpec::DisableJoint {
+            label: format!("{joint_name} off"),
+            link: spec.links[k].name.clone(),
+        });
+    }
+    // One `limb k off` per limb, at its first link: the limb and all below it come off.
+    for k in 1..=spec.limb_count() {
+        if let Some(first) = spec.links.iter().find(|l| l.limb == Some(k)) {
+            spec.damages.push(DamageSpec::RemoveLimb {
+                label: format!("limb {k} off"),
+                link: first.name.clone(),
+            });
+        }
+    }
+    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
+    spec.validate(source_name)?;
+    Ok(UrdfImport { spec, notes })
+}
+
 /// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
 /// (`filename`, e.g. `package://robot/meshes/leg.stl`), or why it cannot.
 pub fn import(
@@ -409,14 +495,6 @@ pub fn import(
 
     // Depth first from the root: each link's body (itself after a revolute joint, its parent's
     // body after a fixed one) and its frame in that body.
-    struct Body {
-        link: usize,
-        parent: Option<usize>,
-        joint: Option<usize>,
-        /// The joint frame in the parent body.
-        at: Frame,
-        members: Vec<(usize, Frame)>,
-    }
     let mut bodies: Vec<Body> = vec![Body {
         link: root,
         parent: None,
@@ -660,34 +738,14 @@ pub fn import(
         ));
     }
 
-    // Limbs: the subtrees below the root, or each joint of a single chain.
-    let top: Vec<usize> = (1..links.len())
-        .filter(|&k| bodies[k].parent == Some(0))
-        .collect();
-    let limb_root = |mut k: usize| {
-        while bodies[k].parent != Some(0) {
-            k = bodies[k].parent.unwrap_or(0);
-        }
-        k
-    };
-    let chain = bodies
-        .iter()
-        .enumerate()
-        .all(|(k, _)| bodies.iter().filter(|b| b.parent == Some(k)).count() <= 1);
-    for (k, link) in links.iter_mut().enumerate().skip(1) {
-        link.limb = Some(if chain || top.len() < 2 {
-            k
-        } else {
-            1 + top.iter().position(|&t| t == limb_root(k)).unwrap_or(0)
-        });
-    }
+    let subtrees = assign_limbs(&bodies, &mut links);
 
     let name = if robot.name.trim().is_empty() {
         source_name.to_string()
     } else {
         robot.name.clone()
     };
-    let mut spec = RobotSpec {
+    let spec = RobotSpec {
         name,
         description: format!("imported from the URDF `{source_name}`"),
         body_length_m: 1.0,
@@ -704,44 +762,16 @@ pub fn import(
     if let Some(hydro) = ext.hydro {
         return fluid_robot(spec, hydro, ext.muscle, source_name, notes);
     }
-    if let Some(m) = ext.muscle {
-        spec.muscle = m;
-    }
-    // Muscles by the rule, damage handles, the body length.
-    let reference = reference_inertia_kg_m2();
-    // The weight each subtree below the root stands on: the robot's over their number.
-    let weight_n =
-        spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / top.len().max(1) as f64;
-    for (k, body) in bodies.iter().enumerate().skip(1) {
-        let inertia = super::articulated::joint_inertia_kg_m2(&spec, k);
-        let support = super::articulated::support_moment_nm(&spec, k, weight_n);
-        if let Some(j) = spec.links[k]
-            .joint
-            .as_mut()
-            .filter(|_| ext.muscle.is_none())
-        {
-            j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
-        }
-        let joint_name = body
-            .joint
-            .map_or(String::new(), |ji| robot.joints[ji].name.clone());
-        spec.damages.push(DamageSpec::DisableJoint {
-            label: format!("{joint_name} off"),
-            link: spec.links[k].name.clone(),
-        });
-    }
-    // One `limb k off` per limb, at its first link: the limb and all below it come off.
-    for k in 1..=spec.limb_count() {
-        if let Some(first) = spec.links.iter().find(|l| l.limb == Some(k)) {
-            spec.damages.push(DamageSpec::RemoveLimb {
-                label: format!("limb {k} off"),
-                link: first.name.clone(),
-            });
-        }
-    }
-    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
-    spec.validate(source_name)?;
-    Ok(UrdfImport { spec, notes })
+    let joint_names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
+    ground_robot(
+        spec,
+        &bodies,
+        &joint_names,
+        ext.muscle,
+        subtrees,
+        source_name,
+        notes,
+    )
 }
 
 /// An angle wrapped into (−π, π] (a yaw of π may come back from a quaternion as −π).
