@@ -792,6 +792,22 @@ impl Articulated {
         ((angle - u.centre_rad) as f64, rate as f64)
     }
 
+    /// Every unit's (angle, rate) ([`Articulated::joint`]) and whether its muscles act, in stack
+    /// arrays (a file has at most `MAX_LINKS` joints; the step allocates nothing), the first
+    /// [`Articulated::n_units`] entries used.
+    pub fn joints_and_switches(
+        &self,
+    ) -> (
+        [(f64, f64); super::spec::MAX_LINKS],
+        [bool; super::spec::MAX_LINKS],
+    ) {
+        let n = self.n_units();
+        (
+            std::array::from_fn(|j| if j < n { self.joint(j) } else { (0.0, 0.0) }),
+            std::array::from_fn(|j| j < n && self.muscles_on(j)),
+        )
+    }
+
     /// Whether the robot swims (a fluid robot file: the swimmer's controller form, its unit
     /// sensors the fin angles of [`Articulated::fin_angle_rad`]).
     pub fn in_fluid(&self) -> bool {

@@ -425,9 +425,7 @@ impl Body {
                         },
                     );
                 }
-                let joints: [(f64, f64); spec::MAX_LINKS] =
-                    std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
-                let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
+                let (joints, on) = a.joints_and_switches();
                 let mut stiffness = [0.0f64; spec::MAX_LINKS];
                 muscle_outputs(
                     &joints[..n],
@@ -443,9 +441,7 @@ impl Body {
             Body::Articulated(a) => {
                 // Stack buffers (a file has at most MAX_LINKS joints): the step allocates nothing.
                 let n = a.n_units();
-                let joints: [(f64, f64); spec::MAX_LINKS] =
-                    std::array::from_fn(|j| if j < n { a.joint(j) } else { (0.0, 0.0) });
-                let on: [bool; spec::MAX_LINKS] = std::array::from_fn(|j| j < n && a.muscles_on(j));
+                let (joints, on) = a.joints_and_switches();
                 let (_, v) = a.com();
                 let mut stiffness = [0.0f64; spec::MAX_LINKS];
                 stretch_control(
