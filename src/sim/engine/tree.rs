@@ -148,7 +148,8 @@ impl Poses {
     }
 }
 
-fn hinge_quat(axis: DVec3, angle_rad: f64) -> DQuat {
+/// The rotation of `angle_rad` about the unit `axis`.
+pub(crate) fn hinge_quat(axis: DVec3, angle_rad: f64) -> DQuat {
     let (s, c) = libm::sincos(0.5 * angle_rad);
     DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
 }
@@ -546,7 +547,7 @@ fn ltdl_solve(a: &[f64], n: usize, parent: &[usize], b: &mut [f64]) {
 const NONE: usize = usize::MAX;
 
 /// The lower bound on a row's separating velocity for gap `gap` (m or rad) over `h_s`.
-fn speculative_bound(gap: f64, h_s: f64) -> f64 {
+pub(crate) fn speculative_bound(gap: f64, h_s: f64) -> f64 {
     if gap >= 0.0 {
         -gap / h_s
     } else {

@@ -35,14 +35,12 @@ pub const N_HINGES: usize = N_BODIES - 1;
 pub const N_DOF: usize = 6 + N_HINGES;
 const N_SPHERES: usize = 2 * N_BODIES;
 const MAX_ROWS: usize = 3 * N_SPHERES + 2 * N_HINGES;
-/// A capsule end within this height (m) of the floor gets a (speculative) contact. [choice] 1 cm:
-/// more than a foot falling at 4 m/s moves in one 2.5 ms step.
-pub const CONTACT_MARGIN_M: f64 = 0.01;
-/// A hinge within this angle (rad) of its stop gets a (speculative) limit row. [choice]
-pub const LIMIT_MARGIN_RAD: f64 = 0.05;
-/// Fraction of a penetration (contact or stop) removed per sub-step. [choice] rapier's own
-/// contacts correct penetration softly; here it only arises from linearising rotations.
-pub const ERP: f64 = 0.2;
+// The speculative margins, the penetration correction, the solve's report and its one error
+// are the one engine's ([`crate::sim::engine`]): this tree solves its rows the same way.
+use crate::sim::engine::{hinge_quat, speculative_bound};
+pub use crate::sim::engine::{
+    SingularMassMatrix, SolveReport, CONTACT_MARGIN_M, ERP, LIMIT_MARGIN_RAD,
+};
 /// One body of the tree, described in its parent's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeLink {
@@ -162,11 +160,6 @@ impl Default for WarmStart {
     }
 }
 
-/// Why a step could not be taken (a mass matrix that is not positive definite: a body without
-/// mass, or non-finite coordinates).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SingularMassMatrix;
-
 /// The bodies from a body up to the base, excluding the base (at most `N_BODIES - 1`), as a
 /// fixed array and its length: the hinges whose motion moves that body.
 type Chain = ([usize; N_BODIES], usize);
@@ -188,11 +181,6 @@ fn chain(links: &[TreeLink; N_BODIES], i: usize) -> Chain {
         b = links[b].parent;
     }
     (out, n)
-}
-
-fn hinge_quat(axis: DVec3, angle_rad: f64) -> DQuat {
-    let (s, c) = libm::sincos(0.5 * angle_rad);
-    DQuat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c)
 }
 
 /// Poses and velocities of every body in state `s`. Parents come before children in `links`.
@@ -468,28 +456,6 @@ fn solve_rows(l: &[[f64; N_DOF]; N_DOF], rows: &mut [Row], x: &mut [[f64; MAX_RO
         }
         row.finish();
     }
-}
-
-/// The lower bound on a row's separating velocity for gap `gap` (m or rad) over `h_s`.
-fn speculative_bound(gap: f64, h_s: f64) -> f64 {
-    if gap >= 0.0 {
-        -gap / h_s
-    } else {
-        -ERP * gap / h_s
-    }
-}
-
-/// What the contact solve saw in the last sub-step (for tests and overlays).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SolveReport {
-    /// Contact rows (spheres) in the problem.
-    pub contacts: usize,
-    /// Stop rows in the problem.
-    pub limits: usize,
-    /// Gauss–Seidel sweeps taken.
-    pub sweeps: usize,
-    /// Total normal impulse of the floor (N s).
-    pub normal_impulse_n_s: f64,
 }
 
 /// Advances `s` by one sub-step of `h_s` under `loads`; `p` must be [`poses`] of `s` on entry
