@@ -21,17 +21,12 @@ fn words(w: &World) -> Vec<f32> {
 
 #[test]
 fn the_quadruped_file_builds_the_built_in_quadruped() {
-    // Like with like: the built-in body on its own reduced-coordinate engine (`floating.rs`), with
-    // the controller every step as the file's scenario has it, against the file on the one
-    // engine (`src/sim/engine/`) with the muscles explicit as there: two implementations of the
-    // same reduced dynamics (the one engine reads parry3d's shapes, the other its own spheres).
+    // Like with like: the built-in body on its own reduced-coordinate engine (`floating.rs`)
+    // against the file on the one engine (`src/sim/engine/`) with the muscles explicit as there,
+    // both with the controller every 4 steps: two implementations of the same reduced dynamics
+    // (the one engine reads parry3d's shapes, the other its own spheres).
     let reduced = chaoslab::scenario::builtin("quadruped").expect("built-in");
-    let reduced = Scenario::parse(
-        reduced,
-        "quadruped",
-        &["controller.update_every_steps=1".into()],
-    )
-    .expect("valid");
+    let reduced = Scenario::parse(reduced, "quadruped", &[]).expect("valid");
     let file = chaoslab::scenario::builtin("quadruped-file").expect("built-in");
     let file = Scenario::parse(
         file,
@@ -39,6 +34,13 @@ fn the_quadruped_file_builds_the_built_in_quadruped() {
         &["engine.implicit_muscles=false".into()],
     )
     .expect("valid");
+    assert_eq!(
+        (
+            file.controller.update_every_steps,
+            reduced.controller.update_every_steps
+        ),
+        (4, 4)
+    );
     let (mut file, mut built_in) = (World::new(&file), World::new(&reduced));
     assert!(
         file.body().as_articulated().is_some(),
