@@ -2,18 +2,10 @@
 //! hand-built planar engine on the swimmer's tree, on swimmers of other trees under the full
 //! system, and the URDF robots' hard stops under maximal chaos.
 
-use std::path::Path;
-
 use chaoslab::{Scenario, World};
 
 fn open(path: &str, sets: &[&str]) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let text = std::fs::read_to_string(&path).expect("readable");
-    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    chaoslab::lab::scenario_from_text(&text, &path, &sets, &read)
-        .expect("opens")
-        .scenario
+    crate::open_repo_file(path, sets)
 }
 
 /// The four-arm swimmer's robot file on the one engine (muscles explicit, as the planar engine

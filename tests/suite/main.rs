@@ -25,3 +25,16 @@ mod soak;
 mod ui;
 mod urdf;
 mod validation;
+
+/// A robot file, URDF or scenario (`path` relative to the repository, or absolute) opened as the
+/// loaders open it, under the overrides `sets`.
+pub fn open_repo_file(path: &str, sets: &[&str]) -> chaoslab::Scenario {
+    use std::path::Path;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    chaoslab::lab::scenario_from_text(&text, &path, &sets, &read)
+        .expect("opens")
+        .scenario
+}

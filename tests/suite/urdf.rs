@@ -19,12 +19,7 @@ fn load(path: &str) -> (RobotSpec, Vec<String>) {
 
 /// A robot file or URDF of the repository in the quadruped's scenario, as the loaders open it.
 fn open(path: &str) -> chaoslab::Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let text = std::fs::read_to_string(&path).expect("readable");
-    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
-    chaoslab::lab::scenario_from_text(&text, &path, &[], &read)
-        .expect("opens")
-        .scenario
+    crate::open_repo_file(path, &[])
 }
 
 fn weightless(mut spec: RobotSpec) -> RobotSpec {
