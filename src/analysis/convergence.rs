@@ -11,8 +11,8 @@
 use crate::analysis::classify::{classify, Thresholds};
 use crate::analysis::summary::RunTracker;
 use crate::sim::error::BlowUp;
-use crate::sim::muscle::MuscleParams;
 use crate::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
+use crate::sim::robot::Body;
 use crate::sim::scenario::Scenario;
 use crate::sim::world::World;
 use crate::sim::DT_S;
@@ -65,12 +65,27 @@ pub fn prescribed_strokes_with_fin(
     cycles: usize,
     fin4_fraction: f64,
 ) -> PrescribedOutcome {
+    let mut body = Body::Swimmer(Swimmer::new(params));
+    prescribed_strokes_of(&mut body, phases, amp, cycles, fin4_fraction)
+}
+
+/// [`prescribed_strokes_with_fin`] on any four-arm swimmer body (the hand-built one, or the
+/// paper's swimmer compiled onto the one engine): the same strokes through the body's own
+/// muscles and loads ([`Body::drive_muscles`]).
+pub fn prescribed_strokes_of(
+    s: &mut Body,
+    phases: [f64; N_ARMS],
+    amp: f64,
+    cycles: usize,
+    fin4_fraction: f64,
+) -> PrescribedOutcome {
     let cycle_s = 8.13 * 0.8;
-    let mut s = Swimmer::new(params);
     if fin4_fraction != 1.0 {
-        s.set_fin_fraction(3, fin4_fraction);
+        s.apply_damage(crate::sim::scenario::Damage::ShortenFin {
+            arm: 4,
+            fraction: fin4_fraction,
+        });
     }
-    let muscle = MuscleParams::swimmer();
     let steps_per_cycle = (cycle_s / DT_S).round() as usize;
     let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
     let mut coms = Vec::with_capacity(cycles + 1);
@@ -79,25 +94,26 @@ pub fn prescribed_strokes_with_fin(
     let mut words = Vec::new();
     let (mut phi_sq, mut yaw_sq, mut n_sq) = ([0.0f64; N_ARMS], 0.0f64, 0usize);
     let mut last_heading = s.heading_rad();
+    let mut torques = [0.0; N_ARMS];
     for i in 0..steps_per_cycle * cycles {
         if i % steps_per_cycle == 0 {
             coms.push(s.com().0);
         }
         let t = i as f64 * DT_S;
-        let mut torques = [0.0; N_ARMS];
-        let states = s.arm_states();
+        let mut x = [(0.0, 0.0); N_ARMS];
         for k in 0..N_ARMS {
             let x_l = amp * (omega * t + phases[k]).sin();
-            let (th, thd) = (states[k].theta_rad, states[k].theta_dot_rad_s);
-            torques[k] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
+            x[k] = (x_l, -x_l);
+            let th = s.joint(k).0;
             max_theta = max_theta.max(th.abs());
             if i + 3 * steps_per_cycle > steps_per_cycle * cycles {
                 amp_seen[k] = amp_seen[k].max(th.abs());
             }
         }
         if 2 * i >= steps_per_cycle * cycles {
-            for (v, st) in phi_sq.iter_mut().zip(&states) {
-                *v += st.phi_rad * st.phi_rad;
+            for (k, v) in phi_sq.iter_mut().enumerate() {
+                let phi = s.fin_angle_rad(k).unwrap_or(0.0);
+                *v += phi * phi;
             }
             let h = s.heading_rad();
             let dh = (h - last_heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
@@ -106,7 +122,7 @@ pub fn prescribed_strokes_with_fin(
             n_sq += 1;
         }
         last_heading = s.heading_rad();
-        s.apply_loads(&torques, &states);
+        s.drive_muscles(&x, &mut torques);
         s.step_physics();
         words.clear();
         s.state_words(&mut words);
@@ -205,11 +221,12 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
             }
         }
         if i >= from {
-            if let Some(s) = world.body().as_swimmer() {
+            let body = world.body();
+            if body.in_water() && body.n_units() == N_ARMS {
                 for (k, v) in sq.iter_mut().enumerate() {
-                    let phi = s.fin(k).0;
+                    let phi = body.fin_angle_rad(k).unwrap_or(0.0);
                     *v += phi * phi;
-                    max_theta = max_theta.max(s.joint(k).0.abs());
+                    max_theta = max_theta.max(body.joint(k).0.abs());
                 }
                 n += 1;
             }
@@ -255,43 +272,36 @@ pub struct QuadrupedPrescribed {
     pub max_limit_excess_rad: f64,
 }
 
-/// Drives the quadruped's hips in a trot (legs 1 and 4 in phase, 2 and 3 in antiphase) and each
-/// knee a quarter cycle later, x_l = amp·sin(ωt + phase), x_r = −x_l, through the paper's
-/// muscles, for `cycles` cycles of T = 8.13 × 0.4 s; no neural feedback.
-pub fn prescribed_trot(
-    params: &crate::sim::robot::quadruped::QuadrupedParams,
-    amp: f64,
-    cycles: usize,
-) -> QuadrupedPrescribed {
-    use crate::sim::robot::quadruped::{Quadruped, N_JOINTS, N_LEGS};
+/// Drives the quadruped of `scenario` (on whichever engine it names) with its hips in a trot
+/// (legs 1 and 4 in phase, 2 and 3 in antiphase) and each knee a quarter cycle later,
+/// x_l = amp·sin(ωt + phase), x_r = −x_l, through its muscles, for `cycles` cycles of
+/// T = 8.13 × 0.4 s; no neural feedback.
+pub fn prescribed_trot(scenario: &Scenario, amp: f64, cycles: usize) -> QuadrupedPrescribed {
+    use crate::sim::robot::quadruped::{N_JOINTS, N_LEGS};
     let cycle_s = 8.13 * 0.4;
-    let mut q = Quadruped::new(params);
-    let muscle = params.muscle;
+    let mut q = Body::new(scenario);
     let steps_per_cycle = (cycle_s / DT_S).round() as usize;
     let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
     let leg_phase = [0.0, std::f64::consts::PI, std::f64::consts::PI, 0.0];
     let mut coms = Vec::with_capacity(cycles + 1);
     let mut excess = 0.0f64;
+    let mut torques = [0.0; N_JOINTS];
+    let limits: [f64; N_JOINTS] =
+        std::array::from_fn(|j| q.joint_range_rad(j).map_or(f64::INFINITY, |r| r.0));
     for i in 0..steps_per_cycle * cycles {
         if i % steps_per_cycle == 0 {
             coms.push(q.com().0);
         }
         let t = i as f64 * DT_S;
-        let mut torques = [0.0; N_JOINTS];
+        let mut x = [(0.0, 0.0); N_JOINTS];
         for (leg, phase) in leg_phase.iter().enumerate().take(N_LEGS) {
             for (j, lag) in [(2 * leg, 0.0), (2 * leg + 1, std::f64::consts::FRAC_PI_2)] {
                 let x_l = amp * (omega * t + phase + lag).sin();
-                let (th, thd) = q.joint(j);
-                torques[j] = muscle.torque(x_l, -x_l, th, thd).torque_nm;
-                let limit = if j % 2 == 0 {
-                    params.hip_limit_rad
-                } else {
-                    params.knee_limit_rad
-                };
-                excess = excess.max(th.abs() - limit);
+                x[j] = (x_l, -x_l);
+                excess = excess.max(q.joint(j).0.abs() - limits[j]);
             }
         }
-        q.apply_loads(&torques);
+        q.drive_muscles(&x, &mut torques);
         q.step_physics();
     }
     coms.push(q.com().0);

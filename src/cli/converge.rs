@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::analysis::convergence::{self, ClosedLoopOutcome, FROG};
 use crate::sim::robot::quadruped::QuadrupedParams;
+use crate::sim::robot::Body;
 use crate::Scenario;
 
 /// Arguments of `converge`.
@@ -120,11 +121,10 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
         let setting = parse_setting_with(text, "quadruped.")?;
         let mut sets = args.sets.clone();
         sets.extend(setting.sets.iter().cloned());
-        let params = super::load_scenario("quadruped", Some(1), None, &sets)
-            .with_context(|| format!("setting `{}`", setting.label))?
-            .quadruped;
-        check_engine_keys(&setting.label, &sets, &params)?;
-        loaded.push((setting.label, params));
+        let scenario = super::load_scenario("quadruped", Some(1), None, &sets)
+            .with_context(|| format!("setting `{}`", setting.label))?;
+        check_engine_keys(&setting.label, &sets, &scenario.quadruped)?;
+        loaded.push((setting.label, scenario));
     }
     println!(
         "| setting | steps/s | trot m/cycle (rel. to {}) | max joint-range excess (rad) |",
@@ -132,9 +132,9 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     );
     println!("|---|---|---|---|");
     let mut reference = None;
-    for (label, params) in &loaded {
+    for (label, scenario) in &loaded {
         let started = Instant::now();
-        let o = convergence::prescribed_trot(params, 2.0, 12);
+        let o = convergence::prescribed_trot(scenario, 2.0, 12);
         let steps = 12.0 * 8.13 * 0.4 / crate::sim::DT_S;
         let r = *reference.get_or_insert(o.per_cycle_m);
         println!(
@@ -298,9 +298,13 @@ fn parse_setting_with(text: &str, prefix: &str) -> Result<Setting> {
         .filter(|k| !k.trim().is_empty())
         .map(|k| {
             let k = k.trim();
-            // The controller's numerical settings (`controller.update_every_steps`) are named in
-            // full; every other key is the robot section's.
-            if k.starts_with("controller.") {
+            // The controller's numerical settings (`controller.update_every_steps`), the one
+            // engine's (`engine.*`, and `robot_engine` that selects it for a built-in robot)
+            // are named in full; every other key is the robot section's.
+            if ["controller.", "engine.", "robot_engine"]
+                .iter()
+                .any(|p| k.starts_with(p))
+            {
                 k.to_string()
             } else {
                 format!("{prefix}{k}")
@@ -342,10 +346,15 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
         steps += o.steps;
         damaged.push(o);
     }
-    let body = super::load_scenario("swimmer", Some(1), None, &sets)?.swimmer;
-    let frog = convergence::prescribed_strokes(&body, FROG, 2.0, 12);
-    let ba_damaged =
-        convergence::prescribed_strokes_with_fin(&body, convergence::BOUND_ANTIPHASE, 2.0, 12, 0.1);
+    let body = super::load_scenario("swimmer", Some(1), None, &sets)?;
+    let frog = convergence::prescribed_strokes_of(&mut Body::new(&body), FROG, 2.0, 12, 1.0);
+    let ba_damaged = convergence::prescribed_strokes_of(
+        &mut Body::new(&body),
+        convergence::BOUND_ANTIPHASE,
+        2.0,
+        12,
+        0.1,
+    );
     steps += 2 * (12.0 * 8.13 * 0.8 / crate::sim::DT_S).round() as u64;
     Ok(Row {
         label: setting.label.clone(),
@@ -401,7 +410,7 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
     sets.extend(args.sets.iter().cloned());
     let base = super::load_scenario(robot, None, Some(args.cycles), &sets)?;
     anyhow::ensure!(
-        base.articulated,
+        base.articulated || base.robot_engine == crate::sim::scenario::RobotEngine::Articulated,
         "`{robot}` does not run on the one engine: `converge --robot` is for robot files and URDFs on it (the hand-built quadruped has `--quadruped`, the swimmer the default probe)"
     );
     // Each setting's scenario, checked before any run.

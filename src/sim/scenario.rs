@@ -103,8 +103,9 @@ pub struct Scenario {
     /// `quadruped.*` keys; any other ground robot runs on the generic articulated body.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot_file: Option<String>,
-    /// `articulated` runs a ground robot file on the generic articulated body even where it has
-    /// the quadruped's shape (a check of the generic body); `auto` (the default) as above.
+    /// `articulated` runs the robot on the one engine's articulated body even where it is the
+    /// paper's swimmer or quadruped (compiled from their builders); `auto` (the default) as
+    /// above.
     #[serde(default, skip_serializing_if = "RobotEngine::is_auto")]
     pub robot_engine: RobotEngine,
     /// The engine that moves a robot file on the generic articulated body (`engine.kind`:
@@ -133,7 +134,9 @@ pub enum RobotEngine {
     /// The hand-built engine where the file has its robot's shape, else the articulated body.
     #[default]
     Auto,
-    /// Always the generic articulated body.
+    /// Always the one engine's articulated body: a robot file as it is, and the paper's robots
+    /// (built in, or a file with their tree) compiled from their builders with the scenario's
+    /// `swimmer.*` / `quadruped.*` keys.
     Articulated,
 }
 
@@ -426,11 +429,10 @@ impl Scenario {
                     .map_err(|e| field_error("robot", e.to_string()))?,
             ),
         };
-        let engine = match overlay.get("robot_engine") {
-            None => RobotEngine::Auto,
-            Some(v) => RobotEngine::deserialize(v.clone())
-                .map_err(|e| field_error("robot_engine", e.to_string()))?,
-        };
+        if let Some(v) = overlay.get("robot_engine") {
+            RobotEngine::deserialize(v.clone())
+                .map_err(|e| field_error("robot_engine", e.to_string()))?;
+        }
         // A robot file's environment sets the controller form.
         let robot =
             match (&spec, named) {
@@ -461,16 +463,19 @@ impl Scenario {
         let mut articulated = false;
         if let Some(spec) = &spec {
             if spec.environment.is_fluid() {
-                // The swimmer's tree runs on its hand-built planar engine; any other fluid body
-                // (another number of arms, another tree) on the one engine.
+                // A file with the swimmer's tree (the quadruped's shape) becomes the paper's
+                // robot with the file's sizes under the scenario's keys: on its hand-built
+                // engine, or compiled from its builder onto the one engine
+                // (`robot_engine = "articulated"`); any other body runs from the file on the
+                // one engine.
                 match base.swimmer.with_body_from(spec) {
-                    Ok(sw) if engine == RobotEngine::Auto => base.swimmer = sw,
-                    _ => articulated = true,
+                    Ok(sw) => base.swimmer = sw,
+                    Err(_) => articulated = true,
                 }
             } else {
                 match base.quadruped.with_body_from(spec) {
-                    Some(q) if engine == RobotEngine::Auto => base.quadruped = q,
-                    _ => articulated = true,
+                    Some(q) => base.quadruped = q,
+                    None => articulated = true,
                 }
             }
         }
@@ -561,6 +566,7 @@ impl Scenario {
             q.hip_x_m <= 0.5 * q.torso_length_m,
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
+        self.check_builtin_on_engine()?;
         if let (true, Some(spec)) = (self.articulated, &self.robot_spec) {
             if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
                 return Err(ConfigError::Invalid {
@@ -682,6 +688,83 @@ impl Scenario {
                 (RobotKind::Quadruped, d) => return Err(wrong_robot(damage_kind(&d), "swimmer")),
             }
         }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// A built-in robot (or a file with its tree) on the one engine
+    /// (`robot_engine = "articulated"`) is compiled from its builder ([`crate::sim::robot::builtin_spec`]): the hand-built engines'
+    /// own settings must stay at their defaults (the one engine's are the `engine.*` keys), and
+    /// the model must compile.
+    fn check_builtin_on_engine(&self) -> Result<(), ConfigError> {
+        use crate::sim::robot::quadruped::QuadrupedEngine;
+        use crate::sim::robot::swimmer::{JointLimitMode, SwimmerEngine};
+        if self.articulated || self.robot_engine != RobotEngine::Articulated {
+            return Ok(());
+        }
+        let refuse = |field: &str, instead: &str| {
+            Err(ConfigError::Invalid {
+                field: field.to_string(),
+                message: format!(
+                    "a setting of the hand-built engine, which robot_engine = \"articulated\" \
+                     does not run; {instead}"
+                ),
+            })
+        };
+        let hard_only = "the one engine's joints stop hard at their range";
+        match self.robot {
+            RobotKind::Swimmer => {
+                let p = &self.swimmer;
+                if p.engine != SwimmerEngine::Reduced {
+                    return refuse("swimmer.engine", "the one engine is set by engine.kind");
+                }
+                if p.joint_limit_mode != JointLimitMode::Hard {
+                    return refuse("swimmer.joint_limit_mode", hard_only);
+                }
+                if p.physics_substeps != 1 {
+                    return refuse("swimmer.physics_substeps", "use engine.physics_substeps");
+                }
+            }
+            RobotKind::Quadruped => {
+                let (p, d) = (&self.quadruped, QuadrupedParams::default());
+                if p.engine != QuadrupedEngine::Reduced {
+                    return refuse("quadruped.engine", "the one engine is set by engine.kind");
+                }
+                if p.joint_limit_mode != JointLimitMode::Hard {
+                    return refuse("quadruped.joint_limit_mode", hard_only);
+                }
+                if p.reduced_substeps != d.reduced_substeps {
+                    return refuse("quadruped.reduced_substeps", "use engine.physics_substeps");
+                }
+                if p.contact_iterations != d.contact_iterations {
+                    return refuse(
+                        "quadruped.contact_iterations",
+                        "use engine.contact_iterations",
+                    );
+                }
+                if p.contact_tolerance_m_s != d.contact_tolerance_m_s {
+                    return refuse(
+                        "quadruped.contact_tolerance_m_s",
+                        "use engine.contact_tolerance_m_s",
+                    );
+                }
+            }
+        }
+        let spec = crate::sim::robot::builtin_spec(self);
+        if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
+            return Err(ConfigError::Invalid {
+                field: "engine.kind".into(),
+                message: "rapier has no fluid: the swimmer runs on the reduced engine \
+                          (engine.kind = \"reduced\")"
+                    .into(),
+            });
+        }
+        spec.validate(self.robot.name())
+            .map_err(|e| ConfigError::Invalid {
+                field: self.robot.name().to_string(),
+                message: e.to_string(),
+            })?;
         Ok(())
     }
 }

@@ -214,3 +214,98 @@ joint = { anchor_m = [0.2, 0.0, 0.0], axis = [0.0, 1.0, 0.0], range_rad = 0.6 }
     );
     assert!(excess < 0.01, "a joint {excess} rad past its stop");
 }
+
+/// The paper's robots compiled from their builders onto the one engine
+/// (`robot_engine = "articulated"`): the scenario's `swimmer.*` / `quadruped.*` keys shape the
+/// compiled body, the paper's damage commands act on the links they name, and the hand-built
+/// engines' own settings are refused with the key to use instead.
+#[test]
+fn the_paper_robots_compile_onto_the_one_engine_with_their_keys_and_damage() {
+    let parse = |robot: &str, sets: &[&str]| {
+        let text = chaoslab::scenario::builtin(robot).expect("built-in");
+        let mut all = vec!["robot_engine=\"articulated\"".to_string()];
+        all.extend(sets.iter().map(|s| s.to_string()));
+        Scenario::parse(text, robot, &all)
+    };
+    // A longer fin (a `swimmer.*` key) is in the compiled body: the body length grows.
+    let short = World::new(&parse("swimmer", &[]).expect("valid"));
+    let long = World::new(&parse("swimmer", &["swimmer.fin_length_m=0.3"]).expect("valid"));
+    assert!(short.body().as_articulated().is_some());
+    assert!(
+        long.body().body_length_m() > short.body().body_length_m() + 0.15,
+        "{} vs {}",
+        long.body().body_length_m(),
+        short.body().body_length_m()
+    );
+    assert!(short.body().has_behaviour_classes() && short.body().in_water());
+    assert_eq!(short.body().limb_name(0), "arm 1");
+
+    // The paper's damage commands: fin 4 at 10 % shortens its fin; arm 2 removed and restored.
+    let s = parse(
+        "swimmer",
+        &[
+            "controller.search=false",
+            "events=[{at_cycle=1.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}, \
+             {at_cycle=2.0, damage={kind=\"remove_arm\", arm=2}}, \
+             {at_cycle=3.0, damage={kind=\"restore_arm\", arm=2}}]",
+        ],
+    )
+    .expect("valid");
+    let mut w = World::new(&s);
+    let step_cycles = |w: &mut World, c: f64| {
+        let n = (c * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+        for _ in 0..n {
+            w.step().expect("finite");
+        }
+    };
+    let mass = w.body().total_mass_kg();
+    step_cycles(&mut w, 1.5);
+    let toggles = w.body().damage_toggles();
+    assert!(
+        toggles[6].damaged && toggles[6].label == "fin 10 %",
+        "{toggles:?}"
+    );
+    assert!(
+        w.body().total_mass_kg() < mass - 0.3,
+        "the fin lost 90 % of 0.375 kg"
+    );
+    step_cycles(&mut w, 1.0);
+    assert!(w.body().damage_toggles()[3].damaged, "arm 2 removed");
+    assert_eq!(
+        w.body().joint(1),
+        (0.0, 0.0),
+        "a removed arm's joint reads zero"
+    );
+    step_cycles(&mut w, 1.0);
+    assert!(!w.body().damage_toggles()[3].damaged, "arm 2 back");
+    step_cycles(&mut w, 1.0);
+    assert!(w.body().joint(1).0.abs() > 1e-3, "arm 2 strokes again");
+
+    // The quadruped: a knee's muscles off, a lower leg at half its length.
+    let q = parse(
+        "quadruped",
+        &[
+            "events=[{at_cycle=0.5, damage={kind=\"disable_joint\", joint=4}}, \
+             {at_cycle=0.5, damage={kind=\"shorten_lower_leg\", leg=3, fraction=0.5}}]",
+        ],
+    )
+    .expect("valid");
+    let mut w = World::new(&q);
+    assert_eq!(w.body().limb_name(2), "leg 3");
+    step_cycles(&mut w, 1.0);
+    let t = w.body().damage_toggles();
+    // Per leg: short, hip off, knee off.
+    assert!(t[5].damaged && t[5].label == "knee off", "{t:?}");
+    assert!(t[6].damaged && t[6].label == "short", "{t:?}");
+    assert!(!t[0].damaged && !t[4].damaged);
+
+    // The hand-built engines' own settings are refused, naming the key to use.
+    for (robot, key) in [
+        ("swimmer", "swimmer.physics_substeps=4"),
+        ("swimmer", "swimmer.joint_limit_mode=\"soft\""),
+        ("quadruped", "quadruped.reduced_substeps=2"),
+    ] {
+        let e = parse(robot, &[key]).expect_err("refused").to_string();
+        assert!(e.contains(key.split('=').next().expect("a key")), "{e}");
+    }
+}

@@ -206,6 +206,8 @@ pub struct SolveReport {
 /// Every buffer a step needs, sized once for a model: a step allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Workspace {
+    /// Each link's strips' moment arms (centre − centre of mass) × n̂, in the link's frame.
+    strip_arms: Vec<Vec<DVec3>>,
     n: usize,
     n_root: usize,
     /// Each dof's parent dof ([`NONE`] for the first): the root's in a chain, a hinge's the
@@ -267,6 +269,16 @@ impl Workspace {
         let parents = dof_parents(model);
         let link_dofs = (0..nl).map(|i| link_dofs(model, &parents, i)).collect();
         Self {
+            strip_arms: model
+                .links
+                .iter()
+                .map(|l| {
+                    l.strips
+                        .iter()
+                        .map(|st| (st.centre_m - l.com_m).cross(st.normal))
+                        .collect()
+                })
+                .collect(),
             n,
             n_root: model.root.basis().len(),
             dof_parent: parents,
@@ -418,23 +430,29 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
         let rm = p.rmat[i];
         let inertia = rm * l.inertia_kg_m2 * rm.transpose();
         let iw = inertia * w;
-        let force = (g - acc_c) * l.mass_kg + loads.force_n[i];
-        let torque = loads.torque_nm[i] - inertia * ws.alpha[i] - w.cross(iw);
+        let mut force = (g - acc_c) * l.mass_kg + loads.force_n[i];
+        let mut torque = loads.torque_nm[i] - inertia * ws.alpha[i] - w.cross(iw);
+        // The fluid's strips: drag on each strip moving into the fluid, summed in the link's
+        // frame into one force at the centre of mass and a torque about it.
+        if !l.strips.is_empty() {
+            // With a = r × n̂ (r from the centre of mass): v_n = v_c·n̂ + ω·a and r × F = −c v_n² a.
+            let (v_c, w_l) = (rm.transpose() * p.com_vel_m_s[i], rm.transpose() * w);
+            let (mut f_l, mut t_l) = (DVec3::ZERO, DVec3::ZERO);
+            for (st, a) in l.strips.iter().zip(&ws.strip_arms[i]) {
+                let vn = v_c.dot(st.normal) + w_l.dot(*a);
+                if vn > 0.0 {
+                    let c = -st.coeff_kg_m * vn * vn;
+                    f_l += st.normal * c;
+                    t_l += *a * c;
+                }
+            }
+            force += rm * f_l;
+            torque += rm * t_l;
+        }
         let chain = &ws.link_dofs[i];
         add_wrench(
             basis, chain, p, n_root, p.com_m[i], force, torque, &mut ws.f,
         );
-        // The fluid's strips: drag on each strip moving into the fluid.
-        for st in &l.strips {
-            let x = p.origin_m[i] + rm * st.centre_m;
-            let nrm = rm * st.normal;
-            let v = p.com_vel_m_s[i] + w.cross(x - p.com_m[i]);
-            let vn = v.dot(nrm);
-            if vn > 0.0 {
-                let drag = nrm * (-st.coeff_kg_m * vn * vn);
-                add_wrench(basis, chain, p, n_root, x, drag, DVec3::ZERO, &mut ws.f);
-            }
-        }
         // Jacobian columns at the centre of mass: root, then the hinges above, ancestors first
         // (ascending index order).
         let r0 = p.com_m[i] - p.origin_m[0];

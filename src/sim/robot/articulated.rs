@@ -1130,39 +1130,11 @@ impl Articulated {
         self.active[i] = on;
         match &d {
             DamageSpec::ScaleLink { link, fraction, .. } => {
-                let fraction = *fraction;
-                let Some(at) = self.spec.link_index(link) else {
-                    return;
-                };
-                let f = if on { fraction } else { 1.0 };
-                self.scale[at] = f;
-                let friction = match self.spec.environment {
-                    Environment::Ground { friction, .. } => friction,
-                    Environment::Fluid { .. } => 0.0,
-                };
-                for c in std::mem::take(&mut self.colliders[at]) {
-                    self.physics.remove_collider(c);
+                if let Some(at) = self.spec.link_index(link) {
+                    self.set_link_fraction(at, if on { *fraction } else { 1.0 });
                 }
-                let body = self.bodies[at];
-                if let Some(m) = link_mass_properties(&self.spec, at, f) {
-                    self.physics.bodies[body].set_additional_mass_properties(m, true);
-                }
-                self.colliders[at] = colliders(&self.spec, at, f, friction as f32)
-                    .into_iter()
-                    .map(|c| {
-                        self.physics
-                            .colliders
-                            .insert_with_parent(c, body, &mut self.physics.bodies)
-                    })
-                    .collect();
-                // The mass the COM and the push read, now (rapier would recompute it only when
-                // it steps, which the one engine's bodies never do).
-                let (bodies, cols) = (&mut self.physics.bodies, &self.physics.colliders);
-                bodies[body].recompute_mass_properties_from_colliders(cols);
-                self.remesh(at);
-                if !self.present[at] {
-                    self.update_presence();
-                }
+                self.active[i] = on;
+                return;
             }
             DamageSpec::RemoveLimb { .. } => self.update_presence(),
             DamageSpec::DisableJoint { link, .. } => {
@@ -1171,14 +1143,77 @@ impl Articulated {
                     .link_index(link)
                     .and_then(|at| self.units.iter().position(|u| u.link == at))
                 {
-                    self.muscles_on[k] = !on;
+                    self.set_unit_muscles(k, !on);
                 }
-                // Muscles are a flag of the state: the model stays.
+                self.active[i] = on;
                 return;
             }
         }
         if self.reduced.is_some() {
             self.recompile();
+        }
+    }
+
+    /// Sets link `at`'s length and mass to `fraction` of the file's (1: intact), in rapier's
+    /// shapes and masses and in the reduced engine's model (recompiled, the motion carried), and
+    /// marks the `scale_link` handles on it in place while the link is shorter than the file's.
+    pub fn set_link_fraction(&mut self, at: usize, fraction: f64) {
+        if at >= self.spec.links.len() {
+            return;
+        }
+        for (h, d) in self.spec.damages.iter().enumerate() {
+            if let DamageSpec::ScaleLink { link, .. } = d {
+                if self.spec.link_index(link) == Some(at) {
+                    self.active[h] = fraction < 1.0;
+                }
+            }
+        }
+        self.scale[at] = fraction;
+        let friction = match self.spec.environment {
+            Environment::Ground { friction, .. } => friction,
+            Environment::Fluid { .. } => 0.0,
+        };
+        for c in std::mem::take(&mut self.colliders[at]) {
+            self.physics.remove_collider(c);
+        }
+        let body = self.bodies[at];
+        if let Some(m) = link_mass_properties(&self.spec, at, fraction) {
+            self.physics.bodies[body].set_additional_mass_properties(m, true);
+        }
+        self.colliders[at] = colliders(&self.spec, at, fraction, friction as f32)
+            .into_iter()
+            .map(|c| {
+                self.physics
+                    .colliders
+                    .insert_with_parent(c, body, &mut self.physics.bodies)
+            })
+            .collect();
+        // The mass the COM and the push read, now (rapier would recompute it only when it
+        // steps, which the one engine's bodies never do).
+        let (bodies, cols) = (&mut self.physics.bodies, &self.physics.colliders);
+        bodies[body].recompute_mass_properties_from_colliders(cols);
+        self.remesh(at);
+        if !self.present[at] {
+            self.update_presence();
+        }
+        if self.reduced.is_some() {
+            self.recompile();
+        }
+    }
+
+    /// Switches unit `k`'s muscles on or off (a flag of the state: the model stays), and marks
+    /// the `disable_joint` handles on its link in place while they are off.
+    pub fn set_unit_muscles(&mut self, k: usize, on: bool) {
+        let Some(link) = self.units.get(k).map(|u| u.link) else {
+            return;
+        };
+        self.muscles_on[k] = on;
+        for (h, d) in self.spec.damages.iter().enumerate() {
+            if let DamageSpec::DisableJoint { link: l, .. } = d {
+                if self.spec.link_index(l) == Some(link) {
+                    self.active[h] = !on;
+                }
+            }
         }
     }
 

@@ -44,6 +44,16 @@ pub fn paper_robot(name: &str) -> Option<spec::RobotSpec> {
     }
 }
 
+/// The paper's robot a scenario names, as a robot spec built from its `swimmer.*` /
+/// `quadruped.*` parameters ([`swimmer::swimmer_spec`], [`quadruped::quadruped_spec`]): what the
+/// one engine runs for a built-in robot.
+pub fn builtin_spec(scenario: &Scenario) -> spec::RobotSpec {
+    match scenario.robot {
+        RobotKind::Swimmer => swimmer::swimmer_spec(&scenario.swimmer),
+        RobotKind::Quadruped => quadruped::quadruped_spec(&scenario.quadruped),
+    }
+}
+
 /// The angle (rad, in (−π, π]) of a hinge whose relative rotation `rel` (child joint frame in
 /// the parent's) turns about the frames' x axis.
 pub(crate) fn hinge_angle_rad(rel: glam::Quat) -> f32 {
@@ -209,13 +219,34 @@ fn muscle_outputs(
     torques_nm: &mut [f64],
     stiffness_nm_per_rad: &mut [f64],
 ) {
+    unit_torques(
+        joints,
+        muscles,
+        on,
+        |j| {
+            (
+                controller.x_out_between(2 * j, w),
+                controller.x_out_between(2 * j + 1, w),
+            )
+        },
+        torques_nm,
+        stiffness_nm_per_rad,
+    );
+}
+
+/// Each unit's muscle torque from its oscillator outputs `x(j) = (x_l, x_r)` (0 where `on` is
+/// false), and its stiffness where `stiffness_nm_per_rad` has room for it.
+fn unit_torques(
+    joints: &[(f64, f64)],
+    muscles: &[crate::sim::muscle::MuscleParams],
+    on: &[bool],
+    x: impl Fn(usize) -> (f64, f64),
+    torques_nm: &mut [f64],
+    stiffness_nm_per_rad: &mut [f64],
+) {
     for (j, &(th, thd)) in joints.iter().enumerate() {
-        let out = muscles[j].torque(
-            controller.x_out_between(2 * j, w),
-            controller.x_out_between(2 * j + 1, w),
-            th,
-            thd,
-        );
+        let (x_l, x_r) = x(j);
+        let out = muscles[j].torque(x_l, x_r, th, thd);
         torques_nm[j] = if on[j] { out.torque_nm } else { 0.0 };
         if let Some(k) = stiffness_nm_per_rad.get_mut(j) {
             *k = if on[j] {
@@ -334,9 +365,73 @@ impl Body {
                 &scenario.engine,
             )));
         }
+        // The paper's robots (built in, or a file with their tree) on the one engine: compiled
+        // from their builders, with the scenario's `swimmer.*` / `quadruped.*` keys.
+        if scenario.robot_engine == crate::sim::scenario::RobotEngine::Articulated {
+            return Body::Articulated(Box::new(articulated::Articulated::with_engine(
+                &builtin_spec(scenario),
+                &scenario.engine,
+            )));
+        }
         match scenario.robot {
             RobotKind::Swimmer => Body::Swimmer(swimmer::Swimmer::new(&scenario.swimmer)),
             RobotKind::Quadruped => Body::Quadruped(quadruped::Quadruped::new(&scenario.quadruped)),
+        }
+    }
+
+    /// Applies the muscle torques of prescribed oscillator outputs, `x[k] = (x_l, x_r)` for
+    /// unit k, with no controller (written to `torques_nm`): the prescribed probes' path
+    /// through the same muscles and loads as [`Body::control`].
+    pub fn drive_muscles(&mut self, x: &[(f64, f64)], torques_nm: &mut [f64]) {
+        match self {
+            Body::Swimmer(s) => {
+                let states = s.arm_states();
+                let muscle = s.params().muscle;
+                let mut torques = [0.0; N_ARMS];
+                for (k, st) in states.iter().enumerate() {
+                    let out = muscle.torque(x[k].0, x[k].1, st.theta_rad, st.theta_dot_rad_s);
+                    torques[k] = if s.has_arm(k) { out.torque_nm } else { 0.0 };
+                }
+                torques_nm[..N_ARMS].copy_from_slice(&torques);
+                s.apply_loads(&torques, &states);
+            }
+            Body::Quadruped(q) => {
+                let muscle = q.params().muscle;
+                let mut torques = [0.0; N_JOINTS];
+                for (j, t) in torques.iter_mut().enumerate() {
+                    let (th, thd) = q.joint(j);
+                    let out = muscle.torque(x[j].0, x[j].1, th, thd);
+                    *t = if q.muscles_on(j) { out.torque_nm } else { 0.0 };
+                }
+                torques_nm[..N_JOINTS].copy_from_slice(&torques);
+                q.apply_loads(&torques);
+            }
+            Body::Articulated(a) => {
+                let n = a.n_units();
+                let (joints, on) = a.joints_and_switches();
+                let mut stiffness = [0.0f64; spec::MAX_LINKS];
+                unit_torques(
+                    &joints[..n],
+                    a.muscles(),
+                    &on[..n],
+                    |k| x[k],
+                    torques_nm,
+                    &mut stiffness[..n],
+                );
+                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
+            }
+        }
+    }
+
+    /// The swimmer form's sensor of unit `k`: its fin's bending φ (rad), for a body in water
+    /// whose unit has a fin.
+    pub fn fin_angle_rad(&self, k: usize) -> Option<f64> {
+        match self {
+            Body::Swimmer(s) => (k < N_ARMS).then(|| s.fin(k).0),
+            Body::Articulated(a) if a.in_fluid() && k < a.n_units() => {
+                a.fin_link(k).map(|_| a.fin_angle_rad(k))
+            }
+            _ => None,
         }
     }
 
@@ -490,6 +585,9 @@ impl Body {
             (Body::Articulated(a), Damage::Handle { handle, active }) if handle >= 1 => {
                 a.set_handle(handle - 1, active)
             }
+            // The paper's damage commands on its robots compiled from their builders (their
+            // links are named `fin_k`, `arm_k`, `lower_k` there).
+            (Body::Articulated(a), d) => paper_damage(a, d),
             // Validation refuses damage that does not fit the robot; a UI command of the
             // wrong kind does nothing.
             _ => {}
@@ -586,7 +684,11 @@ impl Body {
     /// Whether the paper's behaviour classes (ST, STC, R, PL, VB, BA: `analysis::classify`)
     /// describe this body's gaits: the swimmer's; the paper defines none for the quadruped.
     pub fn has_behaviour_classes(&self) -> bool {
-        matches!(self, Body::Swimmer(_))
+        match self {
+            Body::Swimmer(_) => true,
+            Body::Quadruped(_) => false,
+            Body::Articulated(a) => a.in_fluid() && a.n_units() == N_ARMS,
+        }
     }
 
     /// Limbs (the swimmer's arms, the quadruped's legs), each one row of the damage panel and one
@@ -604,6 +706,8 @@ impl Body {
         match self {
             Body::Swimmer(_) => format!("arm {}", k + 1),
             Body::Quadruped(_) => format!("leg {}", k + 1),
+            Body::Articulated(a) if a.in_fluid() => format!("arm {}", k + 1),
+            Body::Articulated(a) if a.spec().name == "quadruped" => format!("leg {}", k + 1),
             Body::Articulated(_) => format!("limb {}", k + 1),
         }
     }
@@ -914,5 +1018,37 @@ impl Body {
             Body::Quadruped(q) => Some(q),
             Body::Swimmer(_) | Body::Articulated(_) => None,
         }
+    }
+}
+
+/// The paper's damage commands on a robot compiled from the paper's builders
+/// ([`builtin_spec`]): the fin of arm k is link `fin_k`, the arm `arm_k` (removed by its
+/// `remove_limb` handle), the lower leg `lower_k`, joint j unit j − 1. A command naming a link
+/// the robot does not have does nothing (validation refuses it first).
+fn paper_damage(a: &mut articulated::Articulated, d: Damage) {
+    let link = |name: String| a.spec().link_index(&name);
+    match d {
+        Damage::ShortenFin { arm, fraction } => {
+            if let Some(at) = link(format!("fin_{arm}")) {
+                a.set_link_fraction(at, fraction);
+            }
+        }
+        Damage::ShortenLowerLeg { leg, fraction } => {
+            if let Some(at) = link(format!("lower_{leg}")) {
+                a.set_link_fraction(at, fraction);
+            }
+        }
+        Damage::RemoveArm { arm } | Damage::RestoreArm { arm } => {
+            let name = format!("arm_{arm}");
+            let handle = a.spec().damages.iter().position(
+                |h| matches!(h, spec::DamageSpec::RemoveLimb { link, .. } if *link == name),
+            );
+            if let Some(h) = handle {
+                a.set_handle(h, matches!(d, Damage::RemoveArm { .. }));
+            }
+        }
+        Damage::DisableJoint { joint } if joint >= 1 => a.set_unit_muscles(joint - 1, false),
+        Damage::EnableJoint { joint } if joint >= 1 => a.set_unit_muscles(joint - 1, true),
+        Damage::DisableJoint { .. } | Damage::EnableJoint { .. } | Damage::Handle { .. } => {}
     }
 }
