@@ -801,11 +801,13 @@ impl Articulated {
         [(f64, f64); super::spec::MAX_LINKS],
         [bool; super::spec::MAX_LINKS],
     ) {
-        let n = self.n_units();
-        (
-            std::array::from_fn(|j| if j < n { self.joint(j) } else { (0.0, 0.0) }),
-            std::array::from_fn(|j| j < n && self.muscles_on(j)),
-        )
+        let mut joints = [(0.0, 0.0); super::spec::MAX_LINKS];
+        let mut on = [false; super::spec::MAX_LINKS];
+        for j in 0..self.n_units() {
+            joints[j] = self.joint(j);
+            on[j] = self.muscles_on(j);
+        }
+        (joints, on)
     }
 
     /// Whether the robot swims (a fluid robot file: the swimmer's controller form, its unit
@@ -1108,8 +1110,27 @@ impl Articulated {
     /// The first body variable that is not finite: (link name, variable, value); a singular
     /// mass matrix of the reduced engine is reported on the root.
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        if self.reduced.as_ref().is_some_and(|r| r.singular) {
-            return Some((self.spec.links[0].name.clone(), "mass matrix", f64::NAN));
+        if let Some(r) = &self.reduced {
+            if r.singular {
+                return Some((self.spec.links[0].name.clone(), "mass matrix", f64::NAN));
+            }
+            // The shown poses come from the engine's state: where every coordinate is finite
+            // in f32 (the poses' precision), so are they (the scan below names what is not).
+            let s = &r.state;
+            let root = [s.base_m, s.base_vel_m_s, s.base_angvel_rad_s];
+            let words = root
+                .iter()
+                .flat_map(|v| v.to_array())
+                .chain(s.base_rot.to_array())
+                .chain(s.theta_rad.iter().copied())
+                .chain(s.theta_dot_rad_s.iter().copied());
+            let mut finite = true;
+            for x in words {
+                finite &= (x as f32).is_finite();
+            }
+            if finite {
+                return None;
+            }
         }
         self.bodies.iter().enumerate().find_map(|(i, &h)| {
             super::first_non_finite_word(&self.physics.bodies[h])
@@ -1290,5 +1311,33 @@ impl Articulated {
         let d = self.spec.damages.get(i)?;
         let at = self.spec.link_index(d.link())?;
         self.spec.links[at].limb.map(|k| k - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A non-finite coordinate of the one engine's state is found (and named on its link), and
+    /// a finite state reports nothing: the quick check of the state stands for the scan of the
+    /// shown poses.
+    #[test]
+    fn a_non_finite_engine_coordinate_is_reported() {
+        let spec = crate::sim::robot::paper_robot("swimmer").expect("the paper's swimmer");
+        let mut a = Articulated::new(&spec);
+        a.step_physics();
+        assert_eq!(a.first_non_finite(), None);
+        for poison in [f64::NAN, 1e40] {
+            let mut b = Articulated::new(&spec);
+            if let Some(r) = b.reduced.as_deref_mut() {
+                r.state.theta_dot_rad_s[1] = poison;
+                r.ws.sync(&r.compiled.model, &r.state);
+            }
+            b.show_reduced_poses();
+            let found = b.first_non_finite();
+            assert!(found.is_some(), "{poison}: not reported");
+            let (link, _, _) = found.expect("reported");
+            assert!(spec.link_index(&link).is_some(), "{link}");
+        }
     }
 }
