@@ -386,23 +386,20 @@ impl Body {
         match self {
             Body::Swimmer(s) => {
                 let states = s.arm_states();
-                let muscle = s.params().muscle;
+                let joints = states.map(|st| (st.theta_rad, st.theta_dot_rad_s));
+                let on: [bool; N_ARMS] = std::array::from_fn(|k| s.has_arm(k));
                 let mut torques = [0.0; N_ARMS];
-                for (k, st) in states.iter().enumerate() {
-                    let out = muscle.torque(x[k].0, x[k].1, st.theta_rad, st.theta_dot_rad_s);
-                    torques[k] = if s.has_arm(k) { out.torque_nm } else { 0.0 };
-                }
+                let muscles = [s.params().muscle; N_ARMS];
+                unit_torques(&joints, &muscles, &on, |k| x[k], &mut torques, &mut []);
                 torques_nm[..N_ARMS].copy_from_slice(&torques);
                 s.apply_loads(&torques, &states);
             }
             Body::Quadruped(q) => {
-                let muscle = q.params().muscle;
+                let joints: [(f64, f64); N_JOINTS] = std::array::from_fn(|j| q.joint(j));
+                let on: [bool; N_JOINTS] = std::array::from_fn(|j| q.muscles_on(j));
                 let mut torques = [0.0; N_JOINTS];
-                for (j, t) in torques.iter_mut().enumerate() {
-                    let (th, thd) = q.joint(j);
-                    let out = muscle.torque(x[j].0, x[j].1, th, thd);
-                    *t = if q.muscles_on(j) { out.torque_nm } else { 0.0 };
-                }
+                let muscles = [q.params().muscle; N_JOINTS];
+                unit_torques(&joints, &muscles, &on, |j| x[j], &mut torques, &mut []);
                 torques_nm[..N_JOINTS].copy_from_slice(&torques);
                 q.apply_loads(&torques);
             }
