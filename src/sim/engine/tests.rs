@@ -295,21 +295,33 @@ fn sliding_stops_at_the_coulomb_distance() {
     );
 }
 
+/// A torque drives a hip into its stop. Alone (no floor, no gravity) the stop's row is the
+/// only row and Gauss–Seidel solves it exactly, so the stop holds to rounding. Standing, the
+/// row is solved together with the feet's friction, and the sweeps stop at the cap with a
+/// residual: the hip then goes past the stop by microradians (0.6–10 µrad from 20 to 1000
+/// sweeps, varying with rounding), which the ERP pushes back.
 #[test]
 fn stops_hold() {
-    let model = quadruped(Some(0.3));
-    let mut s = standing(&model);
-    let mut ws = Workspace::new(&model);
-    let mut loads = Loads::zero(model.links.len());
-    loads.torque_nm[1] = DVec3::Z * 20.0;
-    loads.torque_nm[0] = -DVec3::Z * 20.0;
-    let mut worst = 0.0f64;
-    for _ in 0..2000 {
-        step(&model, &mut s, &loads, &mut ws, 2.5e-3).expect("step");
-        worst = worst.max(s.theta_rad[0].abs());
+    for standing_on_floor in [false, true] {
+        let mut model = quadruped(Some(0.3));
+        if !standing_on_floor {
+            model.floor = false;
+            model.gravity_m_s2 = 0.0;
+        }
+        let mut s = standing(&model);
+        let mut ws = Workspace::new(&model);
+        let mut loads = Loads::zero(model.links.len());
+        loads.torque_nm[1] = DVec3::Z * 20.0;
+        loads.torque_nm[0] = -DVec3::Z * 20.0;
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            step(&model, &mut s, &loads, &mut ws, 2.5e-3).expect("step");
+            worst = worst.max(s.theta_rad[0].abs());
+        }
+        assert!(s.theta_rad[0] > 0.29, "{:?}", s.theta_rad);
+        let allowed = if standing_on_floor { 1e-4 } else { 1e-9 };
+        assert!(worst < 0.3 + allowed, "floor {standing_on_floor}: {worst}");
     }
-    assert!(s.theta_rad[0] > 0.29, "{:?}", s.theta_rad);
-    assert!(worst < 0.3 + 1e-6, "{worst}");
 }
 
 /// A single link on a sprung hinge, root fixed: its period is 2π √(I/k), also at a step close to

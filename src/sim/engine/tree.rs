@@ -1,5 +1,5 @@
 //! The step of the reduced-coordinate engine on any [`Model`]: poses by a pass down the tree,
-//! the mass matrix summed over the links' Jacobians (dense: the trees here have tens of links),
+//! the mass matrix by the composite-rigid-body algorithm (dense: the trees here have tens of links),
 //! the generalised force of gravity, the loads, the velocity-product terms (gyroscopic ones
 //! included), the passive hinge springs and the fluid's strip drag; then its LᵀDL factor (no fill-in on a tree), and
 //! velocity-level rows for the hinge stops and floor contacts solved by projected Gauss–Seidel.
@@ -172,7 +172,9 @@ fn poses_into(model: &Model, s: &State, p: &mut Poses) {
             let (pr, j) = (l.parent, i - 1);
             let axis = p.rmat[pr] * l.axis;
             p.axis[i] = axis;
-            p.rot[i] = (p.rot[pr] * hinge_quat(l.axis, s.theta_rad[j]) * l.rest).normalize();
+            // A product of unit quaternions (the root's is renormalised every sub-step): its
+            // norm drifts by rounding only, about 1e-16 per level of the tree.
+            p.rot[i] = p.rot[pr] * (hinge_quat(l.axis, s.theta_rad[j]) * l.rest);
             let r = p.rmat[pr] * l.anchor_m;
             p.origin_m[i] = p.origin_m[pr] + r;
             p.origin_vel_m_s[i] = p.origin_vel_m_s[pr] + p.angvel_rad_s[pr].cross(r);
@@ -223,19 +225,29 @@ pub struct Workspace {
     u: Vec<f64>,
     alpha: Vec<DVec3>,
     acc_o: Vec<DVec3>,
-    cols: Vec<(usize, DVec3, DVec3)>,
-    i_jw: Vec<DVec3>,
+    /// Each dof's motion subspace: angular velocity, velocity at the root's origin (world).
+    sw: Vec<DVec3>,
+    sv: Vec<DVec3>,
+    /// Each link's subtree (summed on the pass up): mass, first moment m c and inertia about the
+    /// root's origin; its wrench about that origin (force, torque).
+    ci_m: Vec<f64>,
+    ci_h: Vec<DVec3>,
+    ci_i: Vec<DMat3>,
+    wf: Vec<DVec3>,
+    wt: Vec<DVec3>,
     /// Each link's dof chain: its hinge's dof, then every ancestor dof (the root's last).
     link_dofs: Vec<Vec<usize>>,
-    /// Rows: J (dense, n each), the link whose chain it lives on, y = L⁻ᵀJᵀ and D⁻¹y on that
-    /// chain (n each, the chain's length used), J u_free, 1/(J M⁻¹ Jᵀ), the bound on J u.
-    jr: Vec<f64>,
+    /// Rows: the link whose chain J lives on, J's entries on that chain, y = L⁻ᵀJᵀ and D⁻¹y
+    /// on it (n each, the chain's length used), J u_free, 1/(J M⁻¹ Jᵀ), the bound on J u.
     row_link: Vec<usize>,
+    jz: Vec<f64>,
     ry: Vec<f64>,
     ryd: Vec<f64>,
     free_vel: Vec<f64>,
     inv_a: Vec<f64>,
     bound: Vec<f64>,
+    /// Each contact's couplings J_t M⁻¹ J_nᵀ of its tangents to its normal.
+    coupling: Vec<[f64; 2]>,
     /// D⁻¹L⁻ᵀJᵀλ: the rows' impulses in the factor's coordinates.
     zeta: Vec<f64>,
     lambda: Vec<f64>,
@@ -265,7 +277,6 @@ impl Workspace {
             .flat_map(|(i, l)| (0..l.shapes.len()).map(move |k| (i, k)))
             .collect();
         let max_rows = 3 * POINTS_PER_SHAPE * shapes.len() + 2 * model.n_hinges();
-        let max_cols = model.root.basis().len() + nl;
         let parents = dof_parents(model);
         let link_dofs = (0..nl).map(|i| link_dofs(model, &parents, i)).collect();
         Self {
@@ -288,17 +299,23 @@ impl Workspace {
             u: vec![0.0; n],
             alpha: vec![DVec3::ZERO; nl],
             acc_o: vec![DVec3::ZERO; nl],
-            cols: vec![(0, DVec3::ZERO, DVec3::ZERO); max_cols],
-            i_jw: vec![DVec3::ZERO; max_cols],
+            sw: vec![DVec3::ZERO; n],
+            sv: vec![DVec3::ZERO; n],
+            ci_m: vec![0.0; nl],
+            ci_h: vec![DVec3::ZERO; nl],
+            ci_i: vec![DMat3::ZERO; nl],
+            wf: vec![DVec3::ZERO; nl],
+            wt: vec![DVec3::ZERO; nl],
             link_dofs,
-            jr: vec![0.0; max_rows * n],
             row_link: vec![0; max_rows],
+            jz: vec![0.0; max_rows * n],
             ry: vec![0.0; max_rows * n],
             ryd: vec![0.0; max_rows * n],
             free_vel: vec![0.0; max_rows],
+            coupling: vec![[0.0; 2]; POINTS_PER_SHAPE * shapes.len()],
+            zeta: vec![0.0; n],
             inv_a: vec![0.0; max_rows],
             bound: vec![0.0; max_rows],
-            zeta: vec![0.0; n],
             lambda: vec![0.0; max_rows],
             contacts: Vec::with_capacity(POINTS_PER_SHAPE * shapes.len()),
             limits: Vec::with_capacity(2 * model.n_hinges()),
@@ -379,32 +396,30 @@ fn link_dofs(model: &Model, parent: &[usize], i: usize) -> Vec<usize> {
     out
 }
 
-/// Adds to `f` the generalised force of force `force` at world point `x` on a link plus a
-/// torque `torque` on it: the transposed Jacobian of that point and link applied to the wrench.
-/// `dofs` is the link's dof chain ([`link_dofs`]): its hinges are the entries ≥ `n_root`.
-#[allow(clippy::too_many_arguments)]
-fn add_wrench(
-    basis: &[(DVec3, DVec3)],
-    dofs: &[usize],
-    p: &Poses,
-    n_root: usize,
-    x: DVec3,
-    force: DVec3,
-    torque: DVec3,
-    f: &mut [f64],
-) {
-    let t0 = (x - p.origin_m[0]).cross(force) + torque;
+/// Each dof's motion subspace into `sw`, `sv`: the angular velocity of the link it moves and the
+/// velocity of that link's material point at the root's origin O, per unit rate (world). A root
+/// dof's is its basis twist; a hinge's (axis a through origin o) is (a, a × (O − o)).
+fn motion_subspaces(basis: &[(DVec3, DVec3)], p: &Poses, sw: &mut [DVec3], sv: &mut [DVec3]) {
+    let n_root = basis.len();
     for (k, (lin, ang)) in basis.iter().enumerate() {
-        f[k] += lin.dot(force) + ang.dot(t0);
+        sw[k] = *ang;
+        sv[k] = *lin;
     }
-    for &d in dofs.iter().filter(|&&d| d >= n_root) {
-        let b = d - n_root + 1;
-        f[d] += p.axis[b].dot((x - p.origin_m[b]).cross(force) + torque);
+    let o = p.origin_m[0];
+    for b in 1..p.axis.len() {
+        let a = p.axis[b];
+        sw[n_root + b - 1] = a;
+        sv[n_root + b - 1] = a.cross(o - p.origin_m[b]);
     }
 }
 
-/// The mass matrix (its lower triangle) and the generalised force into the
-/// workspace, for sub-step `h_s` (the implicit spring terms need it).
+/// The mass matrix (its lower triangle) and the generalised force into the workspace, for
+/// sub-step `h_s` (the implicit spring terms need it): each link's inertial, gravity, load and
+/// fluid wrench from a pass down the tree (its acceleration at zero generalised acceleration),
+/// then a pass up it summing the wrenches and the spatial inertias of each subtree about the
+/// root's origin (all in the world, so a subtree's is a plain sum): a dof's generalised force is
+/// its motion subspace against its subtree's wrench, and its column of M its subspace against
+/// the subtree's inertia times its own (the composite-rigid-body algorithm).
 fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f64) {
     let n = ws.n;
     let n_root = ws.n_root;
@@ -413,6 +428,8 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
     ws.f.fill(0.0);
     let g = DVec3::new(0.0, 0.0, -model.gravity_m_s2);
     let p = &ws.poses;
+    motion_subspaces(basis, p, &mut ws.sw, &mut ws.sv);
+    let o = p.origin_m[0];
     for (i, l) in model.links.iter().enumerate() {
         if i == 0 {
             ws.alpha[0] = DVec3::ZERO;
@@ -449,33 +466,48 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
             force += rm * f_l;
             torque += rm * t_l;
         }
-        let chain = &ws.link_dofs[i];
-        add_wrench(
-            basis, chain, p, n_root, p.com_m[i], force, torque, &mut ws.f,
-        );
-        // Jacobian columns at the centre of mass: root, then the hinges above, ancestors first
-        // (ascending index order).
-        let r0 = p.com_m[i] - p.origin_m[0];
-        let mut nc = 0;
-        for (k, (lin, ang)) in basis.iter().enumerate() {
-            ws.cols[nc] = (k, *lin + ang.cross(r0), *ang);
-            nc += 1;
+        // The wrench about O, and the link's spatial inertia about O: m, h = m c and
+        // I_O = I_c + m (|c|² 1 − c cᵀ), c = com − O.
+        let c = p.com_m[i] - o;
+        ws.wf[i] = force;
+        ws.wt[i] = torque + c.cross(force);
+        let mc = c * l.mass_kg;
+        ws.ci_m[i] = l.mass_kg;
+        ws.ci_h[i] = mc;
+        ws.ci_i[i] = inertia + DMat3::from_diagonal(DVec3::splat(mc.dot(c)))
+            - DMat3::from_cols(c * mc.x, c * mc.y, c * mc.z);
+    }
+    // Up the tree: each hinge's force and column against its subtree, then the subtree into its
+    // parent's.
+    for i in (1..model.links.len()).rev() {
+        let d = n_root + i - 1;
+        let (w_d, v_d) = (ws.sw[d], ws.sv[d]);
+        ws.f[d] += w_d.dot(ws.wt[i]) + v_d.dot(ws.wf[i]);
+        // The subtree's momentum moving with this dof alone: p = m v + ω × h, L = I ω + h × v.
+        let (mi, hi) = (ws.ci_m[i], ws.ci_h[i]);
+        let pm = v_d * mi + w_d.cross(hi);
+        let lm = ws.ci_i[i] * w_d + hi.cross(v_d);
+        for &j in &ws.link_dofs[i] {
+            ws.m[d * n + j] += ws.sw[j].dot(lm) + ws.sv[j].dot(pm);
         }
-        for &d in chain.iter().rev().filter(|&&d| d >= n_root) {
-            let b = d - n_root + 1;
-            let a = p.axis[b];
-            ws.cols[nc] = (d, a.cross(p.com_m[i] - p.origin_m[b]), a);
-            nc += 1;
-        }
-        for k in 0..nc {
-            ws.i_jw[k] = inertia * ws.cols[k].2;
-        }
-        for a in 0..nc {
-            let (ka, va, _) = ws.cols[a];
-            for b in 0..=a {
-                let (kb, vb, wb) = ws.cols[b];
-                ws.m[ka * n + kb] += l.mass_kg * va.dot(vb) + wb.dot(ws.i_jw[a]);
-            }
+        let pr = model.links[i].parent;
+        ws.ci_m[pr] += mi;
+        ws.ci_h[pr] += hi;
+        let ii = ws.ci_i[i];
+        ws.ci_i[pr] += ii;
+        let (wf, wt) = (ws.wf[i], ws.wt[i]);
+        ws.wf[pr] += wf;
+        ws.wt[pr] += wt;
+    }
+    // The root's dofs against the whole tree.
+    let (m0, h0, i0) = (ws.ci_m[0], ws.ci_h[0], ws.ci_i[0]);
+    for k in 0..n_root {
+        let (w_k, v_k) = (ws.sw[k], ws.sv[k]);
+        ws.f[k] += w_k.dot(ws.wt[0]) + v_k.dot(ws.wf[0]);
+        let pm = v_k * m0 + w_k.cross(h0);
+        let lm = i0 * w_k + h0.cross(v_k);
+        for j in 0..=k {
+            ws.m[k * n + j] += ws.sw[j].dot(lm) + ws.sv[j].dot(pm);
         }
     }
     // Hinge loads: τ linearised about the step's start, the linear terms implicit.
@@ -690,8 +722,6 @@ pub fn step(
 /// y), then per hinge near a stop; their Jacobians, bounds and links. Returns their number.
 fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
     let n = ws.n;
-    let n_root = ws.n_root;
-    let basis = model.root.basis();
     ws.contacts.clear();
     ws.limits.clear();
     let mut nr = 0usize;
@@ -714,11 +744,16 @@ fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
                 &mut ws.scratch,
                 &mut ws.points,
             );
+            let chain = &ws.link_dofs[i];
+            let o = p.origin_m[0];
             for (slot, &(x, gap)) in ws.points.iter().enumerate() {
                 for (d, dir) in [DVec3::Z, DVec3::X, DVec3::Y].into_iter().enumerate() {
-                    let row = &mut ws.jr[(nr + d) * n..(nr + d + 1) * n];
-                    row.fill(0.0);
-                    add_wrench(basis, &ws.link_dofs[i], p, n_root, x, dir, DVec3::ZERO, row);
+                    // A unit force along `dir` at x: each dof's rate against it.
+                    let torque = (x - o).cross(dir);
+                    let row = &mut ws.jz[(nr + d) * n..(nr + d) * n + chain.len()];
+                    for (jt, &k) in row.iter_mut().zip(chain) {
+                        *jt = ws.sw[k].dot(torque) + ws.sv[k].dot(dir);
+                    }
                     ws.bound[nr + d] = 0.0;
                     ws.row_link[nr + d] = i;
                 }
@@ -738,9 +773,10 @@ fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
             if gap >= LIMIT_MARGIN_RAD {
                 continue;
             }
-            let row = &mut ws.jr[nr * n..(nr + 1) * n];
+            // The hinge's own dof is the first of its link's chain.
+            let row = &mut ws.jz[nr * n..nr * n + ws.link_dofs[j + 1].len()];
             row.fill(0.0);
-            row[n_root + j] = -sign;
+            row[0] = -sign;
             ws.bound[nr] = speculative_bound(gap, h_s);
             ws.row_link[nr] = j + 1;
             ws.limits.push((j, nr, side));
@@ -750,40 +786,48 @@ fn build_rows(model: &Model, s: &State, ws: &mut Workspace, h_s: f64) -> usize {
     nr
 }
 
-/// Each of the `nr` rows in the factor's coordinates: J's entries on its dof chain (the dofs
-/// that move the row's link: all it can touch), y = L⁻ᵀJᵀ on the same chain (the chain holds
-/// every ancestor, so the backward pass stays on it), J u_free and 1 / (J M⁻¹ Jᵀ) = 1 / Σ y²/D.
+/// Each of the `nr` rows in the factor's coordinates: y = L⁻ᵀJᵀ on its link's dof chain (the
+/// dofs that move the link: all J can touch; the chain holds every ancestor, so the backward
+/// pass stays on it) and D⁻¹y, J u_free and 1 / (J M⁻¹ Jᵀ) = 1 / Σ y²/D; for each contact the
+/// couplings J_t M⁻¹ J_nᵀ = y_t·D⁻¹y_n of its tangents to its normal.
 fn prepare_rows(ws: &mut Workspace, nr: usize) {
     let n = ws.n;
     for r in 0..nr {
-        let link = ws.row_link[r];
-        let chain = &ws.link_dofs[link];
+        let chain = &ws.link_dofs[ws.row_link[r]];
         let len = chain.len();
-        let (j, y, yd) = (
-            &ws.jr[r * n..(r + 1) * n],
+        let (y, yd) = (
             &mut ws.ry[r * n..r * n + len],
             &mut ws.ryd[r * n..r * n + len],
         );
+        y.copy_from_slice(&ws.jz[r * n..r * n + len]);
         let mut b = 0.0;
-        for (t, &d) in chain.iter().enumerate() {
-            y[t] = j[d];
-            b += j[d] * ws.u[d];
+        for (&yt, &d) in y.iter().zip(chain) {
+            b += yt * ws.u[d];
         }
         for t in 0..len {
             let (yt, dt) = (y[t], chain[t]);
             if yt != 0.0 {
+                let lrow = &ws.m[dt * n..dt * n + n];
                 for q in t + 1..len {
-                    y[q] -= ws.m[dt * n + chain[q]] * yt;
+                    y[q] -= lrow[chain[q]] * yt;
                 }
             }
         }
         let mut a = 0.0;
-        for (t, &d) in chain.iter().enumerate() {
-            yd[t] = y[t] / ws.m[d * n + d];
+        for t in 0..len {
+            yd[t] = y[t] / ws.m[chain[t] * n + chain[t]];
             a += y[t] * yd[t];
         }
         ws.free_vel[r] = b;
         ws.inv_a[r] = if a > 0.0 { 1.0 / a } else { 0.0 };
+    }
+    for c in 0..ws.contacts.len() {
+        let r0 = ws.contacts[c].1;
+        let len = ws.link_dofs[ws.row_link[r0]].len();
+        let y = |r: usize| &ws.ry[r * n..r * n + len];
+        let yd = |r: usize| &ws.ryd[r * n..r * n + len];
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        ws.coupling[c] = [dot(y(r0 + 1), yd(r0)), dot(y(r0 + 2), yd(r0))];
     }
 }
 
@@ -865,8 +909,8 @@ fn row_velocity(ws: &Workspace, r: usize) -> f64 {
     let chain = &ws.link_dofs[ws.row_link[r]];
     let y = &ws.ry[r * ws.n..r * ws.n + chain.len()];
     let mut s = ws.free_vel[r];
-    for (t, &d) in chain.iter().enumerate() {
-        s += y[t] * ws.zeta[d];
+    for (&yt, &d) in y.iter().zip(chain) {
+        s += yt * ws.zeta[d];
     }
     s
 }
@@ -876,9 +920,77 @@ fn row_velocity(ws: &Workspace, r: usize) -> f64 {
 fn add_row(ws: &mut Workspace, r: usize, a: f64) {
     let chain = &ws.link_dofs[ws.row_link[r]];
     let yd = &ws.ryd[r * ws.n..r * ws.n + chain.len()];
-    for (t, &d) in chain.iter().enumerate() {
-        ws.zeta[d] += a * yd[t];
+    for (&y, &d) in yd.iter().zip(chain) {
+        ws.zeta[d] += a * y;
     }
+}
+
+/// One Gauss–Seidel update of contact `c` (rows r0: normal, r0 + 1, r0 + 2: tangents): the
+/// normal impulse moved to where its row's velocity reaches the bound (kept ≥ 0), then the
+/// friction pair, from the velocities after that change, projected on the disc |λ_t| ≤ μ λ_n.
+/// One pass over the chain reads the three velocities, the couplings carry the normal's change
+/// to the tangents, and one pass adds the three changes. The largest change of a row's
+/// velocity.
+fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
+    let (n, r0) = (ws.n, ws.contacts[c].1);
+    let chain = &ws.link_dofs[ws.row_link[r0]];
+    let len = chain.len();
+    let (y0, y1, y2) = (
+        &ws.ry[r0 * n..r0 * n + len],
+        &ws.ry[(r0 + 1) * n..(r0 + 1) * n + len],
+        &ws.ry[(r0 + 2) * n..(r0 + 2) * n + len],
+    );
+    let (mut v0, mut v1, mut v2) = (ws.free_vel[r0], ws.free_vel[r0 + 1], ws.free_vel[r0 + 2]);
+    for t in 0..len {
+        let z = ws.zeta[chain[t]];
+        v0 += y0[t] * z;
+        v1 += y1[t] * z;
+        v2 += y2[t] * z;
+    }
+    let (inv0, inv1, inv2) = (ws.inv_a[r0], ws.inv_a[r0 + 1], ws.inv_a[r0 + 2]);
+    let l0 = ws.lambda[r0];
+    let new0 = (l0 - (v0 - ws.bound[r0]) * inv0).max(0.0);
+    let d0 = new0 - l0;
+    let mut change = 0.0f64;
+    if d0 != 0.0 {
+        let k = ws.coupling[c];
+        v1 += d0 * k[0];
+        v2 += d0 * k[1];
+        if inv0 > 0.0 {
+            change = (d0 / inv0).abs();
+        }
+    }
+    let (l1, l2) = (ws.lambda[r0 + 1], ws.lambda[r0 + 2]);
+    let mut t1 = l1 - v1 * inv1;
+    let mut t2 = l2 - v2 * inv2;
+    let cap = mu * new0;
+    let norm2 = t1 * t1 + t2 * t2;
+    if norm2 > cap * cap {
+        let k = if norm2 > 0.0 { cap / norm2.sqrt() } else { 0.0 };
+        t1 *= k;
+        t2 *= k;
+    }
+    let (d1, d2) = (t1 - l1, t2 - l2);
+    if d1 != 0.0 && inv1 > 0.0 {
+        change = change.max((d1 / inv1).abs());
+    }
+    if d2 != 0.0 && inv2 > 0.0 {
+        change = change.max((d2 / inv2).abs());
+    }
+    if d0 != 0.0 || d1 != 0.0 || d2 != 0.0 {
+        let (e0, e1, e2) = (
+            &ws.ryd[r0 * n..r0 * n + len],
+            &ws.ryd[(r0 + 1) * n..(r0 + 1) * n + len],
+            &ws.ryd[(r0 + 2) * n..(r0 + 2) * n + len],
+        );
+        for t in 0..len {
+            ws.zeta[chain[t]] += d0 * e0[t] + d1 * e1[t] + d2 * e2[t];
+        }
+    }
+    ws.lambda[r0] = new0;
+    ws.lambda[r0 + 1] = t1;
+    ws.lambda[r0 + 2] = t2;
+    change
 }
 
 /// One Gauss–Seidel update of a one-sided row: its impulse moved to where J u reaches the bound,
@@ -923,33 +1035,7 @@ fn gauss_seidel(model: &Model, ws: &mut Workspace) -> (usize, f64) {
         sweeps += 1;
         let mut change = 0.0f64;
         for c in 0..ws.contacts.len() {
-            let r0 = ws.contacts[c].1;
-            change = change.max(project_one_sided(ws, r0));
-            let (r1, r2) = (r0 + 1, r0 + 2);
-            let mut t1 = ws.lambda[r1] - row_velocity(ws, r1) * ws.inv_a[r1];
-            let mut t2 = ws.lambda[r2] - row_velocity(ws, r2) * ws.inv_a[r2];
-            let cap = mu * ws.lambda[r0];
-            let norm2 = t1 * t1 + t2 * t2;
-            if norm2 > cap * cap {
-                let k = if norm2 > 0.0 { cap / norm2.sqrt() } else { 0.0 };
-                t1 *= k;
-                t2 *= k;
-            }
-            let (d1, d2) = (t1 - ws.lambda[r1], t2 - ws.lambda[r2]);
-            if d1 != 0.0 {
-                add_row(ws, r1, d1);
-                if ws.inv_a[r1] > 0.0 {
-                    change = change.max((d1 / ws.inv_a[r1]).abs());
-                }
-            }
-            if d2 != 0.0 {
-                add_row(ws, r2, d2);
-                if ws.inv_a[r2] > 0.0 {
-                    change = change.max((d2 / ws.inv_a[r2]).abs());
-                }
-            }
-            ws.lambda[r1] = t1;
-            ws.lambda[r2] = t2;
+            change = change.max(project_contact(ws, c, mu));
         }
         for c in 0..ws.limits.len() {
             let r = ws.limits[c].1;

@@ -20,6 +20,16 @@ use crate::sim::scene::{Load, LoadKind, Part, SceneBody, SceneMesh, Shape};
 
 use super::robot_groups;
 
+/// An engine vector in f32.
+fn f32v(v: glam::DVec3) -> Vec3 {
+    Vec3::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+/// An engine rotation in f32.
+fn f32q(q: glam::DQuat) -> Quat {
+    Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32)
+}
+
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
@@ -76,8 +86,9 @@ pub struct Articulated {
     params: EngineParams,
 }
 
-/// The engine's model of the robot, its state and buffers. The rapier bodies show its poses
-/// (written after every step): what the scene, the sensors and the push read.
+/// The engine's model of the robot, its state and buffers. The scene, the sensors, the centre
+/// of mass and the push read its poses; the rapier bodies are written from them only where a
+/// damage edits the rapier world (a returning link is placed on its parent's rapier body).
 #[derive(Debug, Clone)]
 struct Reduced {
     compiled: Compiled,
@@ -867,10 +878,6 @@ impl Articulated {
     /// the muscle's δ): the reduced engine takes the torques as hinge loads and integrates their
     /// stiffness and damping implicitly; on rapier they are body torques, explicit.
     pub fn apply_muscle_loads(&mut self, torques_nm: &[f64], stiffness_nm_per_rad: &[f64]) {
-        for (_, b) in self.physics.bodies.iter_mut() {
-            b.reset_forces(false);
-            b.reset_torques(false);
-        }
         if let Some(r) = self.reduced.as_deref_mut() {
             r.loads.clear();
             let stiffness_nm_per_rad = if self.params.implicit_muscles {
@@ -894,6 +901,10 @@ impl Articulated {
             }
             return;
         }
+        for (_, b) in self.physics.bodies.iter_mut() {
+            b.reset_forces(false);
+            b.reset_torques(false);
+        }
         for (k, &asked) in torques_nm.iter().enumerate().take(self.units.len()) {
             let torque = if self.unit_acts(k) { asked } else { 0.0 };
             if torque == 0.0 {
@@ -915,17 +926,27 @@ impl Articulated {
                 0.0
             };
             let u = self.units[k];
+            let (origin, axis) = match self.engine_link(u.link) {
+                Some((r, at)) => {
+                    let p = r.ws.poses();
+                    (f32v(p.origin_m[at]), f32v(p.axis[at]))
+                }
+                None => (
+                    self.physics.bodies[u.child].translation(),
+                    self.axis_world(k),
+                ),
+            };
             out.push(Load {
                 kind: LoadKind::JointTorque,
                 part: self.part_of(u.link),
-                origin: self.physics.bodies[u.child].translation().to_array(),
-                vector: (self.axis_world(k) * t).to_array(),
+                origin: origin.to_array(),
+                vector: (axis * t).to_array(),
             });
         }
     }
 
-    /// Advances the links one step: on the reduced engine under the loads queued on the rapier
-    /// bodies (muscles, push), whose poses then show the result; else the rapier world.
+    /// Advances the links one step: on the reduced engine under its loads (muscles, push), else
+    /// the rapier world.
     pub fn step_physics(&mut self) {
         let Some(r) = self.reduced.as_deref_mut() else {
             self.physics.step();
@@ -934,14 +955,7 @@ impl Articulated {
         if r.singular {
             return;
         }
-        // The push (and any other body load) queued on the rapier bodies; the muscles' hinge
-        // loads are already in place.
-        for (at, &i) in r.compiled.spec_of.iter().enumerate() {
-            let b = &self.physics.bodies[self.bodies[i]];
-            let (f, t) = (b.user_force(), b.user_torque());
-            r.loads.force_n[at] = glam::DVec3::new(f.x as f64, f.y as f64, f.z as f64);
-            r.loads.torque_nm[at] = glam::DVec3::new(t.x as f64, t.y as f64, t.z as f64);
-        }
+        // The muscles' hinge loads and the push's link loads are in place.
         if engine::step(
             &r.compiled.model,
             &mut r.state,
@@ -952,9 +966,7 @@ impl Articulated {
         .is_err()
         {
             r.singular = true;
-            return;
         }
-        self.show_reduced_poses();
     }
 
     /// Writes the reduced engine's poses and velocities into the rapier bodies.
@@ -963,14 +975,14 @@ impl Articulated {
             return;
         };
         let p = r.ws.poses();
-        let f = |v: glam::DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
         for (at, &i) in r.compiled.spec_of.iter().enumerate() {
-            let q = p.rot[at];
-            let rot = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
             let b = &mut self.physics.bodies[self.bodies[i]];
-            b.set_position(Pose::from_parts(f(p.origin_m[at]), rot), false);
-            b.set_linvel(f(p.com_vel_m_s[at]), false);
-            b.set_angvel(f(p.angvel_rad_s[at]), false);
+            b.set_position(
+                Pose::from_parts(f32v(p.origin_m[at]), f32q(p.rot[at])),
+                false,
+            );
+            b.set_linvel(f32v(p.com_vel_m_s[at]), false);
+            b.set_angvel(f32v(p.angvel_rad_s[at]), false);
         }
     }
 
@@ -1051,8 +1063,85 @@ impl Articulated {
             .map(|i| self.bodies[i])
     }
 
+    /// Spec link `i` on the reduced engine: the engine and the link's index in its model (None
+    /// where rapier moves the body, or the link is off the robot).
+    fn engine_link(&self, i: usize) -> Option<(&Reduced, usize)> {
+        let r = self.reduced.as_deref()?;
+        Some((r, r.compiled.link_of.get(i).copied().flatten()?))
+    }
+
+    /// The first link that is `part`.
+    fn part_link(&self, part: Part) -> Option<usize> {
+        (0..self.bodies.len()).find(|&i| self.part_of(i) == part)
+    }
+
+    /// Pose of link `i`'s frame (origin, rotation).
+    fn link_pose(&self, i: usize) -> (Vec3, Quat) {
+        match self.engine_link(i) {
+            Some((r, at)) => {
+                let p = r.ws.poses();
+                (f32v(p.origin_m[at]), f32q(p.rot[at]))
+            }
+            None => {
+                let b = &self.physics.bodies[self.bodies[i]];
+                (b.translation(), *b.rotation())
+            }
+        }
+    }
+
+    /// Pose of `part`'s first link (origin, rotation), if the robot has it.
+    pub fn part_pose(&self, part: Part) -> Option<(Vec3, Quat)> {
+        Some(self.link_pose(self.part_link(part)?))
+    }
+
+    /// Velocity (m/s) of world point `point_m` moving with `part`'s first link.
+    pub fn velocity_at(&self, part: Part, point_m: Vec3) -> Option<Vec3> {
+        let i = self.part_link(part)?;
+        match self.engine_link(i) {
+            Some((r, at)) => {
+                let p = r.ws.poses();
+                let x = glam::DVec3::new(point_m.x as f64, point_m.y as f64, point_m.z as f64);
+                let v = p.com_vel_m_s[at] + p.angvel_rad_s[at].cross(x - p.com_m[at]);
+                Some(f32v(v))
+            }
+            None => Some(self.physics.bodies[self.bodies[i]].velocity_at_point(point_m)),
+        }
+    }
+
+    /// Adds force `force_n` (N) at world point `point_m` on `part`'s first link to the loads of
+    /// the next step (after [`Articulated::apply_muscle_loads`] has set the step's own).
+    pub fn add_force_at(&mut self, part: Part, force_n: Vec3, point_m: Vec3) {
+        let Some(i) = self.part_link(part) else {
+            return;
+        };
+        if let Some(r) = self.reduced.as_deref_mut() {
+            let Some(at) = r.compiled.link_of[i] else {
+                return;
+            };
+            let d = |v: Vec3| glam::DVec3::new(v.x as f64, v.y as f64, v.z as f64);
+            let (f, x) = (d(force_n), d(point_m));
+            r.loads.force_n[at] += f;
+            r.loads.torque_nm[at] += (x - r.ws.poses().com_m[at]).cross(f);
+            return;
+        }
+        self.physics.bodies[self.bodies[i]].add_force_at_point(force_n, point_m, true);
+    }
+
     /// Centre of mass (x, y) and its velocity in the horizontal plane.
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
+        if let Some(r) = &self.reduced {
+            let p = r.ws.poses();
+            let (mut m, mut c, mut v) = (0.0, glam::DVec3::ZERO, glam::DVec3::ZERO);
+            for (i, l) in r.compiled.model.links.iter().enumerate() {
+                m += l.mass_kg;
+                c += p.com_m[i] * l.mass_kg;
+                v += p.com_vel_m_s[i] * l.mass_kg;
+            }
+            if m <= 0.0 {
+                return ([p.origin_m[0].x, p.origin_m[0].y], [0.0, 0.0]);
+            }
+            return ([c.x / m, c.y / m], [v.x / m, v.y / m]);
+        }
         super::horizontal_com(
             &self.physics.bodies,
             self.bodies
@@ -1065,18 +1154,18 @@ impl Articulated {
 
     /// Heading: yaw of the root's x axis (rad).
     pub fn heading_rad(&self) -> f64 {
-        let x = *self.physics.bodies[self.bodies[0]].rotation() * Vec3::X;
+        let x = self.link_pose(0).1 * Vec3::X;
         libm::atan2f(x.y, x.x) as f64
     }
 
     /// Height of the root link's origin above the floor (m).
     pub fn root_height_m(&self) -> f64 {
-        self.physics.bodies[self.bodies[0]].translation().z as f64
+        self.link_pose(0).0.z as f64
     }
 
     /// z component of the root's up axis (1 upright, < 0 overturned).
     pub fn uprightness(&self) -> f64 {
-        (*self.physics.bodies[self.bodies[0]].rotation() * Vec3::Z).z as f64
+        (self.link_pose(0).1 * Vec3::Z).z as f64
     }
 
     /// Body poses and shapes for a renderer.
@@ -1085,25 +1174,38 @@ impl Articulated {
             if !self.present[i] {
                 continue;
             }
-            let body = &self.physics.bodies[self.bodies[i]];
+            let pose = self.link_pose(i);
             let mesh = &self.mesh_of[i];
             for (k, s) in l.shapes().enumerate() {
                 let (shape, centre, rotation) = placed(s, self.scale[i]).scene(mesh[k]);
-                out.push(SceneBody::from_body_posed(
-                    body,
-                    self.part_of(i),
-                    shape,
-                    centre,
-                    rotation,
-                ));
+                let mut b = SceneBody::from_pose(pose, self.part_of(i), shape, centre);
+                b.rotation = (pose.1 * rotation).to_array();
+                out.push(b);
             }
+        }
+    }
+
+    /// Link `i`'s pose and velocities ([`super::body_words`]): the engine's where it moves the
+    /// link, else its rapier body's (a removed link's frozen one).
+    fn link_words(&self, i: usize) -> [f32; 13] {
+        match self.engine_link(i) {
+            Some((r, at)) => {
+                let p = r.ws.poses();
+                super::pose_words(
+                    f32v(p.origin_m[at]),
+                    f32q(p.rot[at]),
+                    f32v(p.com_vel_m_s[at]),
+                    f32v(p.angvel_rad_s[at]),
+                )
+            }
+            None => super::body_words(&self.physics.bodies[self.bodies[i]]),
         }
     }
 
     /// Every link's pose and velocity in file order, as f32s.
     pub fn state_words(&self, out: &mut Vec<f32>) {
-        for &h in &self.bodies {
-            out.extend_from_slice(&super::body_words(&self.physics.bodies[h]));
+        for i in 0..self.bodies.len() {
+            out.extend_from_slice(&self.link_words(i));
         }
     }
 
@@ -1114,26 +1216,25 @@ impl Articulated {
             if r.singular {
                 return Some((self.spec.links[0].name.clone(), "mass matrix", f64::NAN));
             }
-            // The shown poses come from the engine's state: where every coordinate is finite
-            // in f32 (the poses' precision), so are they (the scan below names what is not).
+            // The poses come from the engine's state: where every coordinate is finite in f32
+            // (the words' precision), so are they (the scan below names what is not).
+            // The sum of their magnitudes is finite in f32 when every one is (a NaN or a value
+            // beyond f32 makes it infinite or NaN; a sum that overflows alone only costs the
+            // scan, which then finds nothing).
             let s = &r.state;
-            let root = [s.base_m, s.base_vel_m_s, s.base_angvel_rad_s];
-            let words = root
-                .iter()
-                .flat_map(|v| v.to_array())
-                .chain(s.base_rot.to_array())
-                .chain(s.theta_rad.iter().copied())
-                .chain(s.theta_dot_rad_s.iter().copied());
-            let mut finite = true;
-            for x in words {
-                finite &= (x as f32).is_finite();
+            let abs = |v: glam::DVec3| v.abs().element_sum();
+            let mut sum = abs(s.base_m) + abs(s.base_vel_m_s) + abs(s.base_angvel_rad_s);
+            sum += s.base_rot.x.abs() + s.base_rot.y.abs() + s.base_rot.z.abs();
+            sum += s.base_rot.w.abs();
+            for (th, om) in s.theta_rad.iter().zip(&s.theta_dot_rad_s) {
+                sum += th.abs() + om.abs();
             }
-            if finite {
+            if (sum as f32).is_finite() {
                 return None;
             }
         }
-        self.bodies.iter().enumerate().find_map(|(i, &h)| {
-            super::first_non_finite_word(&self.physics.bodies[h])
+        (0..self.bodies.len()).find_map(|i| {
+            super::first_non_finite_in(&self.link_words(i))
                 .map(|(var, v)| (self.spec.links[i].name.clone(), var, v))
         })
     }
@@ -1148,6 +1249,7 @@ impl Articulated {
         let Some(d) = self.spec.damages.get(i).cloned() else {
             return;
         };
+        self.show_reduced_poses();
         self.active[i] = on;
         match &d {
             DamageSpec::ScaleLink { link, fraction, .. } => {
@@ -1179,6 +1281,7 @@ impl Articulated {
     /// shapes and masses and in the reduced engine's model (recompiled, the motion carried), and
     /// marks the `scale_link` handles on it in place while the link is shorter than the file's.
     pub fn set_link_fraction(&mut self, at: usize, fraction: f64) {
+        self.show_reduced_poses();
         if at >= self.spec.links.len() {
             return;
         }
@@ -1244,6 +1347,7 @@ impl Articulated {
     /// moving with the parent), parents first; absent links' bodies and colliders are disabled
     /// in rapier (no collisions, no integration) and their joints to their parents switched off.
     fn update_presence(&mut self) {
+        self.show_reduced_poses();
         let n = self.spec.links.len();
         let mut want = vec![true; n];
         for (h, d) in self.spec.damages.iter().enumerate() {

@@ -933,12 +933,10 @@ impl Body {
     /// Pose of `part`'s body (origin, m; rotation), if the robot has it.
     pub fn part_pose(&self, part: crate::sim::scene::Part) -> Option<(glam::Vec3, glam::Quat)> {
         match self {
-            Body::Swimmer(s) => return s.part_pose(part),
-            Body::Quadruped(q) => return q.part_pose(part),
-            Body::Articulated(_) => {}
+            Body::Swimmer(s) => s.part_pose(part),
+            Body::Quadruped(q) => q.part_pose(part),
+            Body::Articulated(a) => a.part_pose(part),
         }
-        let b = self.rapier_body(part)?;
-        Some((b.translation(), *b.rotation()))
     }
     /// Velocity (m/s) of world point `point_m` moving with `part`'s body.
     pub fn velocity_at(
@@ -947,11 +945,10 @@ impl Body {
         point_m: glam::Vec3,
     ) -> Option<glam::Vec3> {
         match self {
-            Body::Swimmer(s) => return s.velocity_at(part, point_m),
-            Body::Quadruped(q) => return q.velocity_at(part, point_m),
-            Body::Articulated(_) => {}
+            Body::Swimmer(s) => s.velocity_at(part, point_m),
+            Body::Quadruped(q) => q.velocity_at(part, point_m),
+            Body::Articulated(a) => a.velocity_at(part, point_m),
         }
-        Some(self.rapier_body(part)?.velocity_at_point(point_m))
     }
     /// Adds force `force_n` (N) at world point `point_m` on `part` to the loads of the next
     /// physics step (after [`Body::control`] has set the step's own loads).
@@ -961,25 +958,15 @@ impl Body {
         force_n: glam::Vec3,
         point_m: glam::Vec3,
     ) {
-        let Some(h) = self.part_handle(part) else {
-            return;
-        };
-        let bodies = match self {
-            // The reduced engines' loads live in their mirrors.
-            Body::Swimmer(s) => return s.add_force_at(part, force_n, point_m),
-            Body::Quadruped(q) => return q.add_force_at(part, force_n, point_m),
-            Body::Articulated(a) => &mut a.physics.bodies,
-        };
-        if let Some(b) = bodies.get_mut(h) {
-            b.add_force_at_point(force_n, point_m, true);
+        match self {
+            Body::Swimmer(s) => s.add_force_at(part, force_n, point_m),
+            Body::Quadruped(q) => q.add_force_at(part, force_n, point_m),
+            Body::Articulated(a) => a.add_force_at(part, force_n, point_m),
         }
     }
     /// Total mass of the robot's bodies (kg).
     pub fn total_mass_kg(&self) -> f32 {
         self.rapier_bodies().iter().map(|(_, b)| b.mass()).sum()
-    }
-    fn rapier_body(&self, part: crate::sim::scene::Part) -> Option<&rapier3d::dynamics::RigidBody> {
-        self.rapier_bodies().get(self.part_handle(part)?)
     }
     /// The rapier bodies as they stand: their masses are always current, but under the swimmer's
     /// and the quadruped's reduced engines their poses are those of the last damage (read
