@@ -84,6 +84,20 @@ pub struct Articulated {
     /// The reduced-coordinate engine that moves the links (None: rapier moves them).
     reduced: Option<Box<Reduced>>,
     params: EngineParams,
+    /// The step's per-unit buffers ([`Articulated::take_unit_buffers`]).
+    unit_buffers: UnitBuffers,
+}
+
+/// Per-unit buffers of a step: each unit's joint (angle, rate), whether its muscles act, and
+/// its muscles' stiffness (Nm/rad, written by the muscle model).
+#[derive(Debug, Clone, Default)]
+pub struct UnitBuffers {
+    /// (angle from the range's middle (rad), rate (rad/s)) per unit.
+    pub joints: Vec<(f64, f64)>,
+    /// Whether each unit's muscles act.
+    pub on: Vec<bool>,
+    /// Each unit's muscle stiffness (Nm/rad).
+    pub stiffness: Vec<f64>,
 }
 
 /// The engine's model of the robot, its state and buffers. The scene, the sensors, the centre
@@ -684,6 +698,11 @@ impl Articulated {
             fins: Vec::new(),
             reduced: None,
             params: *params,
+            unit_buffers: UnitBuffers {
+                joints: vec![(0.0, 0.0); n_units],
+                on: vec![false; n_units],
+                stiffness: vec![0.0; n_units],
+            },
         };
         out.fins = out.units.iter().map(|u| fin_below(spec, u.link)).collect();
         if params.kind == EngineKind::Reduced {
@@ -803,22 +822,26 @@ impl Articulated {
         ((angle - u.centre_rad) as f64, rate as f64)
     }
 
-    /// Every unit's (angle, rate) ([`Articulated::joint`]) and whether its muscles act, in stack
-    /// arrays (a file has at most `MAX_LINKS` joints; the step allocates nothing), the first
-    /// [`Articulated::n_units`] entries used.
-    pub fn joints_and_switches(
-        &self,
-    ) -> (
-        [(f64, f64); super::spec::MAX_LINKS],
-        [bool; super::spec::MAX_LINKS],
-    ) {
-        let mut joints = [(0.0, 0.0); super::spec::MAX_LINKS];
-        let mut on = [false; super::spec::MAX_LINKS];
-        for j in 0..self.n_units() {
-            joints[j] = self.joint(j);
-            on[j] = self.muscles_on(j);
+    /// Every unit's (angle, rate) ([`Articulated::joint`]), whether its muscles act, and a
+    /// zeroed stiffness per unit, in the body's own buffers (sized when it is built: the step
+    /// allocates nothing); hand them back with [`Articulated::return_unit_buffers`].
+    pub fn take_unit_buffers(&mut self) -> UnitBuffers {
+        let mut b = std::mem::take(&mut self.unit_buffers);
+        let n = self.n_units();
+        b.joints.resize(n, (0.0, 0.0));
+        b.on.resize(n, false);
+        b.stiffness.resize(n, 0.0);
+        for k in 0..n {
+            b.joints[k] = self.joint(k);
+            b.on[k] = self.muscles_on(k);
+            b.stiffness[k] = 0.0;
         }
-        (joints, on)
+        b
+    }
+
+    /// Gives back the buffers of [`Articulated::take_unit_buffers`].
+    pub fn return_unit_buffers(&mut self, b: UnitBuffers) {
+        self.unit_buffers = b;
     }
 
     /// Whether the robot swims (a fluid robot file: the swimmer's controller form, its unit

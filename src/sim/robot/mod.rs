@@ -404,18 +404,17 @@ impl Body {
                 q.apply_loads(&torques);
             }
             Body::Articulated(a) => {
-                let n = a.n_units();
-                let (joints, on) = a.joints_and_switches();
-                let mut stiffness = [0.0f64; spec::MAX_LINKS];
+                let mut b = a.take_unit_buffers();
                 unit_torques(
-                    &joints[..n],
+                    &b.joints,
                     a.muscles(),
-                    &on[..n],
+                    &b.on,
                     |k| x[k],
                     torques_nm,
-                    &mut stiffness[..n],
+                    &mut b.stiffness,
                 );
-                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
+                a.apply_muscle_loads(torques_nm, &b.stiffness);
+                a.return_unit_buffers(b);
             }
         }
     }
@@ -517,37 +516,36 @@ impl Body {
                         },
                     );
                 }
-                let (joints, on) = a.joints_and_switches();
-                let mut stiffness = [0.0f64; spec::MAX_LINKS];
+                let mut b = a.take_unit_buffers();
                 muscle_outputs(
-                    &joints[..n],
+                    &b.joints,
                     a.muscles(),
-                    &on[..n],
+                    &b.on,
                     controller,
                     w,
                     torques_nm,
-                    &mut stiffness[..n],
+                    &mut b.stiffness,
                 );
-                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
+                a.apply_muscle_loads(torques_nm, &b.stiffness);
+                a.return_unit_buffers(b);
             }
             Body::Articulated(a) => {
-                // Stack buffers (a file has at most MAX_LINKS joints): the step allocates nothing.
-                let n = a.n_units();
-                let (joints, on) = a.joints_and_switches();
+                // The body's own buffers: the step allocates nothing.
+                let mut b = a.take_unit_buffers();
                 let (_, v) = a.com();
-                let mut stiffness = [0.0f64; spec::MAX_LINKS];
                 stretch_control(
-                    &joints[..n],
+                    &b.joints,
                     a.muscles(),
-                    &on[..n],
+                    &b.on,
                     v,
                     controller,
                     timing,
                     sensors,
                     torques_nm,
-                    &mut stiffness[..n],
+                    &mut b.stiffness,
                 );
-                a.apply_muscle_loads(torques_nm, &stiffness[..n]);
+                a.apply_muscle_loads(torques_nm, &b.stiffness);
+                a.return_unit_buffers(b);
             }
         }
     }
