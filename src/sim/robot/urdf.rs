@@ -360,51 +360,32 @@ fn ground_robot(
     Ok(UrdfImport { spec, notes })
 }
 
-/// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
-/// (`filename`, e.g. `package://robot/meshes/leg.stl`), or why it cannot.
-pub fn import(
-    text: &str,
-    source_name: &str,
-    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
-) -> Result<UrdfImport, RobotError> {
-    let bad = |field: String, message: String| RobotError::Invalid {
+/// Builds the error of an invalid URDF.
+fn invalid(source_name: &str, field: String, message: String) -> RobotError {
+    RobotError::Invalid {
         source_name: source_name.to_string(),
         field,
         message,
-    };
-    let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
-        source_name: source_name.to_string(),
-        message: format!("not a URDF this reader understands: {e}"),
-    })?;
-    let ext = extension(text).map_err(|(field, message)| bad(field, message))?;
-    if ext.hydro.is_none() && !ext.springs.is_empty() {
-        return Err(bad(
-            "chaoslab.spring".into(),
-            "springs are for fluid robots: add <fluid/> to <chaoslab>".into(),
-        ));
     }
-    let mut notes = Vec::new();
-    for tag in ["transmission", "gazebo"] {
-        let n = text.matches(&format!("<{tag}")).count();
-        if n > 0 {
-            notes.push(format!(
-                "ignored {n} <{tag}> element(s): chaoslab drives the joints with its own muscles"
-            ));
-        }
-    }
-    if robot.links.is_empty() {
-        return Err(bad("robot".into(), "has no <link>".into()));
-    }
-    let index: BTreeMap<&str, usize> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
-    if index.len() != robot.links.len() {
-        return Err(bad("link".into(), "two links share a name".into()));
-    }
-    // The tree: each link's joint from its parent.
+}
+
+/// The URDF's tree: each link's parent joint and children, and the root link.
+struct Tree {
+    parent_joint: Vec<Option<usize>>,
+    children: Vec<Vec<usize>>,
+    root: usize,
+}
+
+/// The tree of `robot`'s joints, each joint checked (its type, `<mimic>`, its links) and the
+/// ignored elements noted.
+fn tree(
+    robot: &urdf_rs::Robot,
+    index: &BTreeMap<&str, usize>,
+    ext: &Extension,
+    notes: &mut Vec<String>,
+    source_name: &str,
+) -> Result<Tree, RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (ji, j) in robot.joints.iter().enumerate() {
@@ -493,8 +474,23 @@ pub fn import(
         ));
     };
 
-    // Depth first from the root: each link's body (itself after a revolute joint, its parent's
-    // body after a fixed one) and its frame in that body.
+    Ok(Tree {
+        parent_joint,
+        children,
+        root,
+    })
+}
+
+/// Depth first from the root: each link's body (itself after a revolute joint, its parent's
+/// body after a fixed one) and its frame in that body.
+fn bodies(
+    robot: &urdf_rs::Robot,
+    index: &BTreeMap<&str, usize>,
+    t: &Tree,
+    source_name: &str,
+) -> Result<Vec<Body>, RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
+    let (parent_joint, children, root) = (&t.parent_joint, &t.children, t.root);
     let mut bodies: Vec<Body> = vec![Body {
         link: root,
         parent: None,
@@ -546,8 +542,257 @@ pub fn import(
         ));
     }
 
+    Ok(bodies)
+}
+
+/// Body `b`'s shapes (its members' collision geometry, else their visual) and its mass
+/// properties, in the body's frame.
+fn shapes_and_mass(
+    robot: &urdf_rs::Robot,
+    b: &Body,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    source_name: &str,
+) -> Result<(Vec<ShapeSpec>, Mass), RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
+    let mut shapes = Vec::new();
+    let mut mass = Mass {
+        m: 0.0,
+        c: DVec3::ZERO,
+        i: DMat3::ZERO,
+    };
+    for &(li, f) in &b.members {
+        let l = &robot.links[li];
+        let geometry: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if l.collision.is_empty() {
+            l.visual.iter().map(|v| (&v.origin, &v.geometry)).collect()
+        } else {
+            l.collision
+                .iter()
+                .map(|c| (&c.origin, &c.geometry))
+                .collect()
+        };
+        for (origin, g) in geometry {
+            if let Some(s) = shape(g, f.then(Frame::of(origin)), meshes)
+                .map_err(|e| bad(format!("link {}", l.name), e))?
+            {
+                shapes.push(s);
+            }
+        }
+        let inertial = &l.inertial;
+        if inertial.mass.value < 0.0 || !inertial.mass.value.is_finite() {
+            return Err(bad(
+                format!("link {}", l.name),
+                "<mass> must be finite and ≥ 0".into(),
+            ));
+        }
+        if inertial.mass.value > 0.0 {
+            let fi = f.then(Frame::of(&inertial.origin));
+            let t = &inertial.inertia;
+            let local = DMat3::from_cols(
+                DVec3::new(t.ixx, t.ixy, t.ixz),
+                DVec3::new(t.ixy, t.iyy, t.iyz),
+                DVec3::new(t.ixz, t.iyz, t.izz),
+            );
+            let r = DMat3::from_quat(fi.r);
+            mass = Mass::combine(
+                mass,
+                Mass {
+                    m: inertial.mass.value,
+                    c: fi.t,
+                    i: r * local * r.transpose(),
+                },
+            );
+        }
+    }
+    Ok((shapes, mass))
+}
+
+/// The joint that carries body `b`, as a [`JointSpec`]: a motor hinge over its `<limit>`, or a
+/// sprung fin where the extension gives its joint a spring.
+fn body_joint(
+    robot: &urdf_rs::Robot,
+    b: &Body,
+    ext: &Extension,
+    source_name: &str,
+) -> Result<Option<JointSpec>, RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
+    let joint = b.joint.map(|ji| {
+        let j = &robot.joints[ji];
+        let axis = DVec3::from_array(j.axis.xyz.0).normalize_or_zero();
+        (j, axis)
+    });
+    let joint = match joint {
+        None => None,
+        Some((j, axis)) => {
+            let field = format!("joint {}", j.name);
+            if axis == DVec3::ZERO {
+                return Err(bad(field, "<axis xyz> is zero".into()));
+            }
+            if let Some(&spring) = ext.springs.get(&j.name) {
+                if j.joint_type != urdf_rs::JointType::Continuous {
+                    return Err(bad(
+                        field,
+                        "has a <chaoslab> spring: a sprung passive hinge is `continuous` \
+                         (it has no stop)"
+                            .into(),
+                    ));
+                }
+                let mut rpy = rpy_of(b.at.r);
+                rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
+                Some(JointSpec {
+                    anchor_m: clean3(b.at.t),
+                    rpy_rad: rpy,
+                    axis: clean3(axis),
+                    range_rad: 0.0,
+                    centre_rad: 0.0,
+                    motor: false,
+                    muscle: None,
+                    spring: Some(spring),
+                })
+            } else {
+                let (lo, hi) = (j.limit.lower, j.limit.upper);
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return Err(bad(
+                        field,
+                        format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
+                    ));
+                }
+                let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
+                if centre.abs() + range >= std::f64::consts::PI {
+                    return Err(bad(
+                        field,
+                        format!(
+                            "its limits {lo}, {hi} reach ±π: the angle must stay within (−π, π)"
+                        ),
+                    ));
+                }
+                let mut rpy = rpy_of(b.at.r);
+                if ext.hydro.is_some() {
+                    rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
+                }
+                Some(JointSpec {
+                    anchor_m: clean3(b.at.t),
+                    rpy_rad: rpy,
+                    axis: clean3(axis),
+                    range_rad: range,
+                    centre_rad: centre,
+                    motor: true,
+                    muscle: None,
+                    spring: None,
+                })
+            }
+        }
+    };
+    Ok(joint)
+}
+
+/// Body `bi` of `bodies` as a link of the spec, named `names[bi]`.
+fn body_link(
+    robot: &urdf_rs::Robot,
+    bodies: &[Body],
+    names: &[String],
+    bi: usize,
+    ext: &Extension,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    source_name: &str,
+) -> Result<LinkSpec, RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
+    let b = &bodies[bi];
+    let name = names[bi].clone();
+    let (shapes, mass) = shapes_and_mass(robot, b, meshes, source_name)?;
+    let merged: Vec<&str> = b
+        .members
+        .iter()
+        .map(|&(li, _)| robot.links[li].name.as_str())
+        .collect();
+    let what = if merged.len() > 1 {
+        format!("link {name} (with {} fixed to it)", merged[1..].join(", "))
+    } else {
+        format!("link {name}")
+    };
+    if shapes.is_empty() {
+        return Err(bad(
+            what,
+            "has no <collision> or <visual> geometry: a body needs a shape to collide and be \
+             drawn"
+                .into(),
+        ));
+    }
+    if mass.m <= 0.0 {
+        return Err(bad(
+            what,
+            "has no mass: give it an <inertial> with <mass value> > 0".into(),
+        ));
+    }
+    let diag = [mass.i.x_axis.x, mass.i.y_axis.y, mass.i.z_axis.z];
+    if diag.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
+        return Err(bad(what, "<inertia> needs ixx, iyy, izz > 0 kg m²".into()));
+    }
+    let joint = body_joint(robot, b, ext, source_name)?;
+    let i = mass.i;
+    let mut shapes = shapes.into_iter();
+    let first = shapes
+        .next()
+        .ok_or_else(|| bad(what.clone(), "no shape".into()))?;
+    Ok(LinkSpec {
+        name,
+        parent: b.parent.map(|p| names[p].clone()),
+        mass_kg: mass.m,
+        shape: first,
+        more_shapes: shapes.collect(),
+        inertia: Some(InertiaSpec {
+            com_m: clean3(mass.c),
+            inertia_kg_m2: [
+                i.x_axis.x, i.y_axis.y, i.z_axis.z, i.y_axis.x, i.z_axis.x, i.z_axis.y,
+            ],
+        }),
+        limb: None,
+        joint,
+    })
+}
+
+/// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
+/// (`filename`, e.g. `package://robot/meshes/leg.stl`), or why it cannot.
+pub fn import(
+    text: &str,
+    source_name: &str,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<UrdfImport, RobotError> {
+    let bad = |field: String, message: String| invalid(source_name, field, message);
+    let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
+        source_name: source_name.to_string(),
+        message: format!("not a URDF this reader understands: {e}"),
+    })?;
+    let ext = extension(text).map_err(|(field, message)| bad(field, message))?;
+    if ext.hydro.is_none() && !ext.springs.is_empty() {
+        return Err(bad(
+            "chaoslab.spring".into(),
+            "springs are for fluid robots: add <fluid/> to <chaoslab>".into(),
+        ));
+    }
+    let mut notes = Vec::new();
+    for tag in ["transmission", "gazebo"] {
+        let n = text.matches(&format!("<{tag}")).count();
+        if n > 0 {
+            notes.push(format!(
+                "ignored {n} <{tag}> element(s): chaoslab drives the joints with its own muscles"
+            ));
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(bad("robot".into(), "has no <link>".into()));
+    }
+    let index: BTreeMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    if index.len() != robot.links.len() {
+        return Err(bad("link".into(), "two links share a name".into()));
+    }
+    let t = tree(&robot, &index, &ext, &mut notes, source_name)?;
+    let bodies = bodies(&robot, &index, &t, source_name)?;
     // Shapes and masses per body.
-    let mut links: Vec<LinkSpec> = Vec::with_capacity(bodies.len());
     // A body is named after its first link with mass or geometry (an empty root frame such as
     // `base_footprint` gives way to the `base_link` fixed to it).
     let named = |b: &Body| {
@@ -562,175 +807,9 @@ pub fn import(
             .clone()
     };
     let names: Vec<String> = bodies.iter().map(named).collect();
-    for (bi, b) in bodies.iter().enumerate() {
-        let name = names[bi].clone();
-        let mut shapes = Vec::new();
-        let mut mass = Mass {
-            m: 0.0,
-            c: DVec3::ZERO,
-            i: DMat3::ZERO,
-        };
-        for &(li, f) in &b.members {
-            let l = &robot.links[li];
-            let geometry: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if l.collision.is_empty() {
-                l.visual.iter().map(|v| (&v.origin, &v.geometry)).collect()
-            } else {
-                l.collision
-                    .iter()
-                    .map(|c| (&c.origin, &c.geometry))
-                    .collect()
-            };
-            for (origin, g) in geometry {
-                if let Some(s) = shape(g, f.then(Frame::of(origin)), meshes)
-                    .map_err(|e| bad(format!("link {}", l.name), e))?
-                {
-                    shapes.push(s);
-                }
-            }
-            let inertial = &l.inertial;
-            if inertial.mass.value < 0.0 || !inertial.mass.value.is_finite() {
-                return Err(bad(
-                    format!("link {}", l.name),
-                    "<mass> must be finite and ≥ 0".into(),
-                ));
-            }
-            if inertial.mass.value > 0.0 {
-                let fi = f.then(Frame::of(&inertial.origin));
-                let t = &inertial.inertia;
-                let local = DMat3::from_cols(
-                    DVec3::new(t.ixx, t.ixy, t.ixz),
-                    DVec3::new(t.ixy, t.iyy, t.iyz),
-                    DVec3::new(t.ixz, t.iyz, t.izz),
-                );
-                let r = DMat3::from_quat(fi.r);
-                mass = Mass::combine(
-                    mass,
-                    Mass {
-                        m: inertial.mass.value,
-                        c: fi.t,
-                        i: r * local * r.transpose(),
-                    },
-                );
-            }
-        }
-        let merged: Vec<&str> = b
-            .members
-            .iter()
-            .map(|&(li, _)| robot.links[li].name.as_str())
-            .collect();
-        let what = if merged.len() > 1 {
-            format!("link {name} (with {} fixed to it)", merged[1..].join(", "))
-        } else {
-            format!("link {name}")
-        };
-        if shapes.is_empty() {
-            return Err(bad(
-                what,
-                "has no <collision> or <visual> geometry: a body needs a shape to collide and be \
-                 drawn"
-                    .into(),
-            ));
-        }
-        if mass.m <= 0.0 {
-            return Err(bad(
-                what,
-                "has no mass: give it an <inertial> with <mass value> > 0".into(),
-            ));
-        }
-        let diag = [mass.i.x_axis.x, mass.i.y_axis.y, mass.i.z_axis.z];
-        if diag.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
-            return Err(bad(what, "<inertia> needs ixx, iyy, izz > 0 kg m²".into()));
-        }
-        let joint = b.joint.map(|ji| {
-            let j = &robot.joints[ji];
-            let axis = DVec3::from_array(j.axis.xyz.0).normalize_or_zero();
-            (j, axis)
-        });
-        let joint = match joint {
-            None => None,
-            Some((j, axis)) => {
-                let field = format!("joint {}", j.name);
-                if axis == DVec3::ZERO {
-                    return Err(bad(field, "<axis xyz> is zero".into()));
-                }
-                if let Some(&spring) = ext.springs.get(&j.name) {
-                    if j.joint_type != urdf_rs::JointType::Continuous {
-                        return Err(bad(
-                            field,
-                            "has a <chaoslab> spring: a sprung passive hinge is `continuous` \
-                             (it has no stop)"
-                                .into(),
-                        ));
-                    }
-                    let mut rpy = rpy_of(b.at.r);
-                    rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
-                    Some(JointSpec {
-                        anchor_m: clean3(b.at.t),
-                        rpy_rad: rpy,
-                        axis: clean3(axis),
-                        range_rad: 0.0,
-                        centre_rad: 0.0,
-                        motor: false,
-                        muscle: None,
-                        spring: Some(spring),
-                    })
-                } else {
-                    let (lo, hi) = (j.limit.lower, j.limit.upper);
-                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                        return Err(bad(
-                            field,
-                            format!(
-                                "a revolute joint needs <limit lower < upper> (has {lo}, {hi})"
-                            ),
-                        ));
-                    }
-                    let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
-                    if centre.abs() + range >= std::f64::consts::PI {
-                        return Err(bad(
-                            field,
-                            format!(
-                            "its limits {lo}, {hi} reach ±π: the angle must stay within (−π, π)"
-                        ),
-                        ));
-                    }
-                    let mut rpy = rpy_of(b.at.r);
-                    if ext.hydro.is_some() {
-                        rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
-                    }
-                    Some(JointSpec {
-                        anchor_m: clean3(b.at.t),
-                        rpy_rad: rpy,
-                        axis: clean3(axis),
-                        range_rad: range,
-                        centre_rad: centre,
-                        motor: true,
-                        muscle: None,
-                        spring: None,
-                    })
-                }
-            }
-        };
-        let i = mass.i;
-        let mut shapes = shapes.into_iter();
-        let first = shapes
-            .next()
-            .ok_or_else(|| bad(what.clone(), "no shape".into()))?;
-        links.push(LinkSpec {
-            name,
-            parent: b.parent.map(|p| names[p].clone()),
-            mass_kg: mass.m,
-            shape: first,
-            more_shapes: shapes.collect(),
-            inertia: Some(InertiaSpec {
-                com_m: clean3(mass.c),
-                inertia_kg_m2: [
-                    i.x_axis.x, i.y_axis.y, i.z_axis.z, i.y_axis.x, i.z_axis.x, i.z_axis.y,
-                ],
-            }),
-            limb: None,
-            joint,
-        });
-    }
+    let mut links = (0..bodies.len())
+        .map(|bi| body_link(&robot, &bodies, &names, bi, &ext, meshes, source_name))
+        .collect::<Result<Vec<LinkSpec>, RobotError>>()?;
     if links.len() < 2 {
         return Err(bad(
             "joint".into(),
