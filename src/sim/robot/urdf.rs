@@ -1000,158 +1000,169 @@ fn shape(
     }))
 }
 
-/// Writes a robot file as a URDF: links with `<inertial>` (the file's, or its shapes filled
-/// uniformly), collision and visual geometry (a capsule as a cylinder and two spheres, which
-/// every URDF reader knows; a hull as the list of its points is not expressible and is
-/// refused), revolute joints with the file's ranges, a passive free joint (a swimmer's fin) as
-/// continuous with its damper. A fluid robot's fluid, muscles and fin springs, which URDF cannot
-/// say, go in a `<chaoslab>` element that other readers skip and [`import`] reads back. Damage
-/// handles have no URDF form; an import makes them by its rules.
-pub fn export(spec: &RobotSpec) -> Result<String, String> {
-    let mut out = String::new();
-    let f = |v: f64| format!("{}", if v.abs() < 1e-15 { 0.0 } else { v });
-    let v3 = |a: [f64; 3]| format!("{} {} {}", f(a[0]), f(a[1]), f(a[2]));
-    let _ = writeln!(out, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(
-        out,
-        "<!-- {}: written as URDF by chaoslab's export command from its robot file. -->",
-        spec.name.replace("--", "- -")
-    );
-    let _ = writeln!(out, "<robot name=\"{}\">", xml(&spec.name));
-    for (k, l) in spec.links.iter().enumerate() {
-        let m = super::articulated::link_inertia(spec, k);
-        let _ = writeln!(out, "  <link name=\"{}\">", xml(&l.name));
-        let _ = writeln!(out, "    <inertial>");
-        let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>", v3(m.com_m));
-        let _ = writeln!(out, "      <mass value=\"{}\"/>", f(l.mass_kg));
-        let [ixx, iyy, izz, ixy, ixz, iyz] = m.inertia_kg_m2;
-        let _ = writeln!(
-            out,
-            "      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
-            f(ixx),
-            f(ixy),
-            f(ixz),
-            f(iyy),
-            f(iyz),
-            f(izz)
-        );
-        let _ = writeln!(out, "    </inertial>");
-        let mut geoms: Vec<(String, String)> = Vec::new();
-        for s in l.shapes() {
-            let at = Frame {
-                t: DVec3::from_array(s.offset_m()),
-                r: {
-                    let r = s.rpy_rad();
-                    DQuat::from_euler(EulerRot::ZYX, r[2], r[1], r[0])
-                },
-            };
-            // Our x-axis shapes onto URDF's z.
-            let along = at.r * DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
-            let origin =
-                |fr: Frame| format!("xyz=\"{}\" rpy=\"{}\"", v3(clean3(fr.t)), v3(rpy_of(fr.r)));
-            match s {
-                ShapeSpec::Box { half_extents_m, .. } => geoms.push((
-                    origin(at),
-                    format!("<box size=\"{}\"/>", v3(half_extents_m.map(|v| 2.0 * v))),
-                )),
-                ShapeSpec::Sphere { radius_m, .. } => {
-                    geoms.push((origin(at), format!("<sphere radius=\"{}\"/>", f(*radius_m))))
-                }
-                ShapeSpec::Cylinder {
-                    half_height_m,
-                    radius_m,
-                    ..
-                } => geoms.push((
+/// A number as export writes it (−0 and rounding noise below 1e-15 as 0).
+fn num(v: f64) -> String {
+    format!("{}", if v.abs() < 1e-15 { 0.0 } else { v })
+}
+
+/// Three numbers as export writes them.
+fn num3(a: [f64; 3]) -> String {
+    format!("{} {} {}", num(a[0]), num(a[1]), num(a[2]))
+}
+
+/// Shape `s` of link `link` as URDF geometry: (origin attributes, geometry element) per
+/// primitive (a capsule is a cylinder and two spheres).
+fn urdf_geometry(s: &ShapeSpec, link: &str) -> Result<Vec<(String, String)>, String> {
+    let (f, v3) = (num, num3);
+    let mut geoms: Vec<(String, String)> = Vec::new();
+    let at = Frame {
+        t: DVec3::from_array(s.offset_m()),
+        r: {
+            let r = s.rpy_rad();
+            DQuat::from_euler(EulerRot::ZYX, r[2], r[1], r[0])
+        },
+    };
+    // Our x-axis shapes onto URDF's z.
+    let along = at.r * DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
+    let origin = |fr: Frame| format!("xyz=\"{}\" rpy=\"{}\"", v3(clean3(fr.t)), v3(rpy_of(fr.r)));
+    match s {
+        ShapeSpec::Box { half_extents_m, .. } => geoms.push((
+            origin(at),
+            format!("<box size=\"{}\"/>", v3(half_extents_m.map(|v| 2.0 * v))),
+        )),
+        ShapeSpec::Sphere { radius_m, .. } => {
+            geoms.push((origin(at), format!("<sphere radius=\"{}\"/>", f(*radius_m))))
+        }
+        ShapeSpec::Cylinder {
+            half_height_m,
+            radius_m,
+            ..
+        } => geoms.push((
+            origin(Frame { t: at.t, r: along }),
+            format!(
+                "<cylinder radius=\"{}\" length=\"{}\"/>",
+                f(*radius_m),
+                f(2.0 * half_height_m)
+            ),
+        )),
+        ShapeSpec::Capsule {
+            half_height_m,
+            radius_m,
+            ..
+        } => {
+            if *half_height_m > 0.0 {
+                geoms.push((
                     origin(Frame { t: at.t, r: along }),
                     format!(
                         "<cylinder radius=\"{}\" length=\"{}\"/>",
                         f(*radius_m),
                         f(2.0 * half_height_m)
                     ),
-                )),
-                ShapeSpec::Capsule {
-                    half_height_m,
-                    radius_m,
-                    ..
-                } => {
-                    if *half_height_m > 0.0 {
-                        geoms.push((
-                            origin(Frame { t: at.t, r: along }),
-                            format!(
-                                "<cylinder radius=\"{}\" length=\"{}\"/>",
-                                f(*radius_m),
-                                f(2.0 * half_height_m)
-                            ),
-                        ));
-                    }
-                    for end in [-1.0, 1.0] {
-                        let t = at.t + at.r * DVec3::X * (end * half_height_m);
-                        geoms.push((
-                            origin(Frame {
-                                t,
-                                r: DQuat::IDENTITY,
-                            }),
-                            format!("<sphere radius=\"{}\"/>", f(*radius_m)),
-                        ));
-                    }
-                }
-                ShapeSpec::Hull { .. } => {
-                    return Err(format!(
-                        "link `{}`: a hull has no URDF form without a mesh file",
-                        l.name
-                    ))
-                }
+                ));
+            }
+            for end in [-1.0, 1.0] {
+                let t = at.t + at.r * DVec3::X * (end * half_height_m);
+                geoms.push((
+                    origin(Frame {
+                        t,
+                        r: DQuat::IDENTITY,
+                    }),
+                    format!("<sphere radius=\"{}\"/>", f(*radius_m)),
+                ));
             }
         }
-        for kind in ["collision", "visual"] {
-            for (origin, g) in &geoms {
-                let _ = writeln!(out, "    <{kind}>");
-                let _ = writeln!(out, "      <origin {origin}/>");
-                let _ = writeln!(out, "      <geometry>{g}</geometry>");
-                let _ = writeln!(out, "    </{kind}>");
-            }
+        ShapeSpec::Hull { .. } => {
+            return Err(format!(
+                "link `{}`: a hull has no URDF form without a mesh file",
+                link
+            ))
         }
-        let _ = writeln!(out, "  </link>");
     }
-    for l in &spec.links {
-        let (Some(p), Some(j)) = (&l.parent, l.joint) else {
-            continue;
-        };
-        // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has its
-        // damper, the `<chaoslab>` element its spring.
-        let free = !j.motor && j.range_rad == 0.0;
+    Ok(geoms)
+}
+
+/// Link `k` of `spec` as a URDF `<link>`: its inertial, and its shapes as collision and visual.
+fn export_link(out: &mut String, spec: &RobotSpec, k: usize) -> Result<(), String> {
+    let (f, v3) = (num, num3);
+    let l = &spec.links[k];
+    let m = super::articulated::link_inertia(spec, k);
+    let _ = writeln!(out, "  <link name=\"{}\">", xml(&l.name));
+    let _ = writeln!(out, "    <inertial>");
+    let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>", v3(m.com_m));
+    let _ = writeln!(out, "      <mass value=\"{}\"/>", f(l.mass_kg));
+    let [ixx, iyy, izz, ixy, ixz, iyz] = m.inertia_kg_m2;
+    let _ = writeln!(
+        out,
+        "      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
+        f(ixx),
+        f(ixy),
+        f(ixz),
+        f(iyy),
+        f(iyz),
+        f(izz)
+    );
+    let _ = writeln!(out, "    </inertial>");
+    let mut geoms = Vec::new();
+    for s in l.shapes() {
+        geoms.extend(urdf_geometry(s, &l.name)?);
+    }
+    for kind in ["collision", "visual"] {
+        for (origin, g) in &geoms {
+            let _ = writeln!(out, "    <{kind}>");
+            let _ = writeln!(out, "      <origin {origin}/>");
+            let _ = writeln!(out, "      <geometry>{g}</geometry>");
+            let _ = writeln!(out, "    </{kind}>");
+        }
+    }
+    let _ = writeln!(out, "  </link>");
+    Ok(())
+}
+
+/// The `<joint>` that carries link `l` (none for the root).
+fn export_joint(out: &mut String, l: &LinkSpec) {
+    let (f, v3) = (num, num3);
+    let (Some(p), Some(j)) = (&l.parent, l.joint) else {
+        return;
+    };
+    // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has its
+    // damper, the `<chaoslab>` element its spring.
+    let free = !j.motor && j.range_rad == 0.0;
+    let _ = writeln!(
+        out,
+        "  <joint name=\"{}_joint\" type=\"{}\">",
+        xml(&l.name),
+        if free { "continuous" } else { "revolute" }
+    );
+    let _ = writeln!(out, "    <parent link=\"{}\"/>", xml(p));
+    let _ = writeln!(out, "    <child link=\"{}\"/>", xml(&l.name));
+    let _ = writeln!(
+        out,
+        "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+        v3(j.anchor_m),
+        v3(j.rpy_rad)
+    );
+    let _ = writeln!(out, "    <axis xyz=\"{}\"/>", v3(j.axis));
+    if let Some(sp) = j.spring {
         let _ = writeln!(
             out,
-            "  <joint name=\"{}_joint\" type=\"{}\">",
-            xml(&l.name),
-            if free { "continuous" } else { "revolute" }
+            "    <dynamics damping=\"{}\" friction=\"0\"/>",
+            f(sp.damping_nms)
         );
-        let _ = writeln!(out, "    <parent link=\"{}\"/>", xml(p));
-        let _ = writeln!(out, "    <child link=\"{}\"/>", xml(&l.name));
+    }
+    if !free {
         let _ = writeln!(
             out,
-            "    <origin xyz=\"{}\" rpy=\"{}\"/>",
-            v3(j.anchor_m),
-            v3(j.rpy_rad)
+            "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
+            f(j.centre_rad - j.range_rad),
+            f(j.centre_rad + j.range_rad)
         );
-        let _ = writeln!(out, "    <axis xyz=\"{}\"/>", v3(j.axis));
-        if let Some(sp) = j.spring {
-            let _ = writeln!(
-                out,
-                "    <dynamics damping=\"{}\" friction=\"0\"/>",
-                f(sp.damping_nms)
-            );
-        }
-        if !free {
-            let _ = writeln!(
-                out,
-                "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
-                f(j.centre_rad - j.range_rad),
-                f(j.centre_rad + j.range_rad)
-            );
-        }
-        let _ = writeln!(out, "  </joint>");
     }
+    let _ = writeln!(out, "  </joint>");
+}
+
+/// A fluid robot's `<chaoslab>` element: its fluid, muscles and fin springs.
+fn export_extension(out: &mut String, spec: &RobotSpec) {
+    let f = num;
     if let Environment::Fluid { hydro } = spec.environment {
         let m = spec.muscle;
         let _ = writeln!(out, "  <chaoslab>");
@@ -1185,6 +1196,31 @@ pub fn export(spec: &RobotSpec) -> Result<String, String> {
         }
         let _ = writeln!(out, "  </chaoslab>");
     }
+}
+
+/// Writes a robot file as a URDF: links with `<inertial>` (the file's, or its shapes filled
+/// uniformly), collision and visual geometry (a capsule as a cylinder and two spheres, which
+/// every URDF reader knows; a hull as the list of its points is not expressible and is
+/// refused), revolute joints with the file's ranges, a passive free joint (a swimmer's fin) as
+/// continuous with its damper. A fluid robot's fluid, muscles and fin springs, which URDF cannot
+/// say, go in a `<chaoslab>` element that other readers skip and [`import`] reads back. Damage
+/// handles have no URDF form; an import makes them by its rules.
+pub fn export(spec: &RobotSpec) -> Result<String, String> {
+    let mut out = String::new();
+    let _ = writeln!(out, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        out,
+        "<!-- {}: written as URDF by chaoslab's export command from its robot file. -->",
+        spec.name.replace("--", "- -")
+    );
+    let _ = writeln!(out, "<robot name=\"{}\">", xml(&spec.name));
+    for k in 0..spec.links.len() {
+        export_link(&mut out, spec, k)?;
+    }
+    for l in &spec.links {
+        export_joint(&mut out, l);
+    }
+    export_extension(&mut out, spec);
     let _ = writeln!(out, "</robot>");
     Ok(out)
 }
