@@ -213,7 +213,7 @@ impl LabApp {
             return;
         };
         self.screenshots += 1;
-        let name = crate::cli::folder_name(&self.scenario().name);
+        let name = crate::lab::folder_name(&self.scenario().name);
         let dir = self.screenshot_dir.clone();
         let path = dir.join(format!(
             "{name}-seed{}-cycle{:.0}-{}.png",

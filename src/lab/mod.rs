@@ -483,3 +483,26 @@ pub fn scenario_from_text(
     let scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
     Ok(Opened { scenario, notes })
 }
+
+/// `name` as one folder name inside `out/`: letters, digits, `-`, `_` and inner dots kept, any
+/// other character (a path separator, a leading dot) replaced by `_`, at most 64 characters; so
+/// `name = "../../x"` or `"/elsewhere"` cannot write outside `out/`.
+pub fn folder_name(name: &str) -> String {
+    let kept: String = name
+        .chars()
+        .take(64)
+        .enumerate()
+        .map(|(i, c)| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || (c == '.' && i > 0) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if kept.is_empty() || kept.chars().all(|c| c == '.' || c == '_') {
+        "scenario".to_string()
+    } else {
+        kept
+    }
+}

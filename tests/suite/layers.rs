@@ -239,3 +239,49 @@ fn the_engine_imports_no_robot_scenario_or_world() {
         wrong.join("\n")
     );
 }
+
+/// The command line and the window are two front ends over the lab: the window's code names
+/// nothing of the command line's, and the command line only starts the window
+/// (`run_window` with its `LabStart`, and `parse_speed` for its flag), reading none of its
+/// internals.
+#[test]
+fn the_app_and_the_command_line_share_only_the_window_start() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let (mut app, mut cli) = (Vec::new(), Vec::new());
+    rust_files(&root.join("app"), &mut app);
+    rust_files(&root.join("cli"), &mut cli);
+    assert!(
+        !app.is_empty() && !cli.is_empty(),
+        "src/app and src/cli have files"
+    );
+    let mut wrong = Vec::new();
+    for f in &app {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            if code.contains("crate::cli") {
+                wrong.push(format!("{}:{}: `crate::cli`", f.display(), n + 1));
+            }
+        }
+    }
+    const START: [&str; 3] = ["run_window", "LabStart", "parse_speed"];
+    for f in &cli {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            let mut rest = code;
+            while let Some(at) = rest.find("crate::app::") {
+                let path = &rest[at + "crate::app::".len()..];
+                if !START.iter().any(|s| path.starts_with(s)) {
+                    wrong.push(format!("{}:{}: `crate::app::{}`", f.display(), n + 1, path));
+                }
+                rest = path;
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "the window and the command line reach into each other:\n{}",
+        wrong.join("\n")
+    );
+}
