@@ -524,17 +524,6 @@ impl Scenario {
 
     /// Checks every range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let range = |field: &str, value: f64, ok: bool, allowed: &str| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(ConfigError::OutOfRange {
-                    field: field.to_string(),
-                    value,
-                    allowed: allowed.to_string(),
-                })
-            }
-        };
         let value = serde_json::to_value(self).map_err(|e| ConfigError::Invalid {
             field: "scenario".into(),
             message: e.to_string(),
@@ -542,7 +531,7 @@ impl Scenario {
         crate::sim::limits::check("", &value)?;
         self.controller.validate("controller.", self.robot.form())?;
         let steps = self.cycles * self.controller.cycle_s() / crate::sim::DT_S;
-        range(
+        in_range(
             "cycles",
             self.cycles,
             (1..=MAX_STEPS).contains(&self.total_steps()),
@@ -554,19 +543,28 @@ impl Scenario {
             ),
         )?;
         let q = &self.quadruped;
-        range(
+        in_range(
             "quadruped.torso_length_m",
             q.torso_length_m,
             q.torso_length_m >= 2.0 * q.torso_radius_m,
             "2 × torso_radius_m ≤ torso_length_m (a capsule)",
         )?;
-        range(
+        in_range(
             "quadruped.hip_x_m",
             q.hip_x_m,
             q.hip_x_m <= 0.5 * q.torso_length_m,
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
         self.check_builtin_on_engine()?;
+        self.validate_robot_file_engine()?;
+        for (i, ev) in self.events.iter().enumerate() {
+            self.validate_event(i, ev)?;
+        }
+        Ok(())
+    }
+
+    /// A robot file's engine: rapier has no fluid, and the one engine must compile the file.
+    fn validate_robot_file_engine(&self) -> Result<(), ConfigError> {
         if let (true, Some(spec)) = (self.articulated, &self.robot_spec) {
             if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
                 return Err(ConfigError::Invalid {
@@ -590,103 +588,106 @@ impl Scenario {
                 })?;
             }
         }
+        Ok(())
+    }
+
+    /// Event `i`: its cycle within the run, and its damage one that this scenario's robot has.
+    fn validate_event(&self, i: usize, ev: &DamageEvent) -> Result<(), ConfigError> {
         let robot = self.robot.name();
-        for (i, ev) in self.events.iter().enumerate() {
-            let f = format!("events[{i}]");
-            range(
-                &format!("{f}.at_cycle"),
-                ev.at_cycle,
-                ev.at_cycle >= 0.0 && ev.at_cycle <= self.cycles,
-                &format!(
-                    "0 ≤ at_cycle ≤ cycles ({}): a later event would never be applied",
-                    self.cycles
-                ),
-            )?;
-            let fraction_ok = |fraction: f64| {
-                range(
-                    &format!("{f}.damage.fraction"),
-                    fraction,
-                    fraction > 0.0 && fraction <= 1.0,
-                    "0 < fraction ≤ 1",
-                )
-            };
-            let arm_ok = |arm: usize| {
-                range(
-                    &format!("{f}.damage.arm"),
-                    arm as f64,
-                    (1..=N_ARMS).contains(&arm),
-                    "arm 1–4",
-                )
-            };
-            let wrong_robot = |kind: &str, for_robot: &str| ConfigError::Invalid {
+        let f = format!("events[{i}]");
+        in_range(
+            &format!("{f}.at_cycle"),
+            ev.at_cycle,
+            ev.at_cycle >= 0.0 && ev.at_cycle <= self.cycles,
+            &format!(
+                "0 ≤ at_cycle ≤ cycles ({}): a later event would never be applied",
+                self.cycles
+            ),
+        )?;
+        let fraction_ok = |fraction: f64| {
+            in_range(
+                &format!("{f}.damage.fraction"),
+                fraction,
+                fraction > 0.0 && fraction <= 1.0,
+                "0 < fraction ≤ 1",
+            )
+        };
+        let arm_ok = |arm: usize| {
+            in_range(
+                &format!("{f}.damage.arm"),
+                arm as f64,
+                (1..=N_ARMS).contains(&arm),
+                "arm 1–4",
+            )
+        };
+        let wrong_robot = |kind: &str, for_robot: &str| ConfigError::Invalid {
+            field: format!("{f}.damage.kind"),
+            message: format!(
+                "`{kind}` applies to the {for_robot}, but this scenario's robot is the {robot}"
+            ),
+        };
+        if let Damage::Handle { handle, .. } = ev.damage {
+            match &self.robot_spec {
+                Some(spec) => in_range(
+                    &format!("{f}.damage.handle"),
+                    handle as f64,
+                    (1..=spec.damages.len()).contains(&handle),
+                    &format!(
+                        "handle 1–{} (`{}`'s damage handles)",
+                        spec.damages.len(),
+                        spec.name
+                    ),
+                )?,
+                // Checked once the robot file is attached.
+                None if self.robot_file.is_some() => {}
+                None => {
+                    return Err(ConfigError::Invalid {
+                        field: format!("{f}.damage.kind"),
+                        message: "`handle` applies to robots from files (`robot_file`)".into(),
+                    })
+                }
+            }
+            return Ok(());
+        }
+        if self.articulated {
+            return Err(ConfigError::Invalid {
                 field: format!("{f}.damage.kind"),
                 message: format!(
-                    "`{kind}` applies to the {for_robot}, but this scenario's robot is the {robot}"
+                    "a robot from a file is damaged through its handles (kind = \"handle\"), not `{}`",
+                    damage_kind(&ev.damage)
                 ),
-            };
-            if let Damage::Handle { handle, .. } = ev.damage {
-                match &self.robot_spec {
-                    Some(spec) => range(
-                        &format!("{f}.damage.handle"),
-                        handle as f64,
-                        (1..=spec.damages.len()).contains(&handle),
-                        &format!(
-                            "handle 1–{} (`{}`'s damage handles)",
-                            spec.damages.len(),
-                            spec.name
-                        ),
-                    )?,
-                    // Checked once the robot file is attached.
-                    None if self.robot_file.is_some() => {}
-                    None => {
-                        return Err(ConfigError::Invalid {
-                            field: format!("{f}.damage.kind"),
-                            message: "`handle` applies to robots from files (`robot_file`)".into(),
-                        })
-                    }
-                }
-                continue;
+            });
+        }
+        match (self.robot, ev.damage) {
+            (RobotKind::Swimmer, Damage::ShortenFin { arm, fraction }) => {
+                fraction_ok(fraction)?;
+                arm_ok(arm)?;
             }
-            if self.articulated {
-                return Err(ConfigError::Invalid {
-                    field: format!("{f}.damage.kind"),
-                    message: format!(
-                        "a robot from a file is damaged through its handles (kind = \"handle\"), not `{}`",
-                        damage_kind(&ev.damage)
-                    ),
-                });
+            (RobotKind::Swimmer, Damage::RemoveArm { arm } | Damage::RestoreArm { arm }) => {
+                arm_ok(arm)?;
             }
-            match (self.robot, ev.damage) {
-                (RobotKind::Swimmer, Damage::ShortenFin { arm, fraction }) => {
-                    fraction_ok(fraction)?;
-                    arm_ok(arm)?;
-                }
-                (RobotKind::Swimmer, Damage::RemoveArm { arm } | Damage::RestoreArm { arm }) => {
-                    arm_ok(arm)?;
-                }
-                (
-                    RobotKind::Quadruped,
-                    Damage::DisableJoint { joint } | Damage::EnableJoint { joint },
-                ) => {
-                    range(
-                        &format!("{f}.damage.joint"),
-                        joint as f64,
-                        (1..=N_JOINTS).contains(&joint),
-                        "joint 1–8",
-                    )?;
-                }
-                (RobotKind::Quadruped, Damage::ShortenLowerLeg { leg, fraction }) => {
-                    fraction_ok(fraction)?;
-                    range(
-                        &format!("{f}.damage.leg"),
-                        leg as f64,
-                        (1..=N_LEGS).contains(&leg),
-                        "leg 1–4",
-                    )?;
-                }
-                (RobotKind::Swimmer, d) => return Err(wrong_robot(damage_kind(&d), "quadruped")),
-                (RobotKind::Quadruped, d) => return Err(wrong_robot(damage_kind(&d), "swimmer")),
+            (
+                RobotKind::Quadruped,
+                Damage::DisableJoint { joint } | Damage::EnableJoint { joint },
+            ) => {
+                in_range(
+                    &format!("{f}.damage.joint"),
+                    joint as f64,
+                    (1..=N_JOINTS).contains(&joint),
+                    "joint 1–8",
+                )?;
             }
+            (RobotKind::Quadruped, Damage::ShortenLowerLeg { leg, fraction }) => {
+                fraction_ok(fraction)?;
+                in_range(
+                    &format!("{f}.damage.leg"),
+                    leg as f64,
+                    (1..=N_LEGS).contains(&leg),
+                    "leg 1–4",
+                )?;
+            }
+            (RobotKind::Swimmer, d) => return Err(wrong_robot(damage_kind(&d), "quadruped")),
+            (RobotKind::Quadruped, d) => return Err(wrong_robot(damage_kind(&d), "swimmer")),
         }
         Ok(())
     }
@@ -914,5 +915,18 @@ fn merge(base: &mut toml::Value, overlay: toml::Value) {
             }
         }
         (b, o) => *b = o,
+    }
+}
+
+/// `Ok` when `ok` holds and `value` is finite, else the out-of-range error naming `field`.
+fn in_range(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ConfigError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange {
+            field: field.to_string(),
+            value,
+            allowed: allowed.to_string(),
+        })
     }
 }
