@@ -155,6 +155,19 @@ fn arm_colour(k: usize) -> egui::Color32 {
 /// The control panel: clock, speed, scenario, controller parameters and toggles, damage.
 pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
     let mut out = Vec::new();
+    status_ui(ui, lab);
+    run_ui(ui, lab, state, &mut out);
+    ui.separator();
+    scenario_ui(ui, lab, &mut out);
+    ui.separator();
+    controller_ui(ui, lab, &mut out);
+    ui.separator();
+    damage_ui(ui, lab, &mut out);
+    out
+}
+
+/// The clock, the frame rate and the controller's state.
+fn status_ui(ui: &mut egui::Ui, lab: &Lab) {
     let w = &lab.world;
     let c = w.controller();
     ui.heading("chaoslab");
@@ -185,6 +198,11 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
     if let Some(m) = &lab.message {
         ui.colored_label(egui::Color32::LIGHT_RED, m);
     }
+}
+
+/// Pause and step, keys and screenshot, speed, and what the view shows.
+fn run_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState, out: &mut Vec<UiCommand>) {
+    let w = &lab.world;
     ui.horizontal(|ui| {
         if ui
             .button(if lab.driver.paused {
@@ -260,7 +278,10 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
     if changed {
         out.push(UiCommand::SetOverlays(o));
     }
-    ui.separator();
+}
+
+/// The scenario picker and the seed.
+fn scenario_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
     egui::ComboBox::from_label("scenario")
         .selected_text(lab.scenario().name.clone())
         .show_ui(ui, |ui| {
@@ -282,7 +303,11 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
             out.push(UiCommand::Reset(lab.scenario().seed.wrapping_add(1)));
         }
     });
-    ui.separator();
+}
+
+/// The controller's parameters and switches.
+fn controller_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
+    let c = lab.world.controller();
     ui.label("controller");
     let mut p = c.params().clone();
     let mu_max = crate::sim::neural::bvp::mu_c_max(lab.scenario().robot.form());
@@ -336,7 +361,11 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
     if ui.button("reset E_d").clicked() {
         out.push(UiCommand::Sim(Command::ResetEd));
     }
-    ui.separator();
+}
+
+/// One row of damage switches per limb.
+fn damage_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
+    let w = &lab.world;
     ui.label("damage (or click a fin / lower leg in the view)");
     let body = w.body();
     let toggles = body.damage_toggles();
@@ -352,7 +381,6 @@ pub fn controls_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiComma
             }
         });
     }
-    out
 }
 
 /// Most points drawn per plot line.
