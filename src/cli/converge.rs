@@ -505,7 +505,7 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
 /// `base` under one `converge --robot` setting's keys (engine keys, `update_every_steps`,
 /// rapier's `solver_iterations`), validated.
 fn setting_scenario(base: &Scenario, label: &str, keys: &[(String, String)]) -> Result<Scenario> {
-    use crate::sim::robot::spec::Environment;
+    use crate::sim::model::spec::Environment;
     let mut s = base.clone();
     for (key, value) in keys {
         if key == "update_every_steps" {

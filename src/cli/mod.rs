@@ -86,9 +86,9 @@ pub enum ExportFormat {
 }
 
 /// Reads a robot by built-in name or path (robot file or URDF), printing the import's notes.
-pub fn load_robot(spec: &str) -> Result<crate::sim::robot::spec::RobotSpec> {
+pub fn load_robot(spec: &str) -> Result<crate::sim::model::spec::RobotSpec> {
     if let Some(text) = crate::scenario::builtin_robot(spec) {
-        return Ok(crate::sim::robot::spec::RobotSpec::parse(text, spec)?);
+        return Ok(crate::sim::model::spec::RobotSpec::parse(text, spec)?);
     }
     let path = Path::new(spec);
     let text = std::fs::read_to_string(path).with_context(|| {
@@ -125,7 +125,7 @@ fn export(args: &ExportArgs) -> Result<()> {
             )
         }
         ExportFormat::Urdf => {
-            crate::sim::robot::urdf::export(&robot).map_err(anyhow::Error::msg)?
+            crate::sim::model::urdf::export(&robot).map_err(anyhow::Error::msg)?
         }
     };
     match &args.out {

@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 use crate::analysis::classify::{classify, Behaviour, Thresholds};
 use crate::analysis::summary::RunTracker;
 use crate::scenario::Scenario;
-use crate::sim::robot::spec::RobotSpec;
+use crate::sim::model::spec::RobotSpec;
 use crate::sim::world::Command;
 use crate::World;
 
@@ -377,7 +377,7 @@ pub fn robot_from_text(
     source: &std::path::Path,
     read: ReadFile,
 ) -> Result<(RobotSpec, Vec<String>), String> {
-    use crate::sim::robot::urdf;
+    use crate::sim::model::urdf;
     let name = source.display().to_string();
     if urdf::looks_like_urdf(text) {
         let dir = source.parent().unwrap_or(std::path::Path::new("."));
@@ -415,7 +415,7 @@ pub fn robot_from_text(
 
 /// Whether a text is a robot (a robot file or a URDF) rather than a scenario.
 pub fn is_robot(text: &str) -> bool {
-    RobotSpec::looks_like_robot_file(text) || crate::sim::robot::urdf::looks_like_urdf(text)
+    RobotSpec::looks_like_robot_file(text) || crate::sim::model::urdf::looks_like_urdf(text)
 }
 
 /// A scenario from a file's text, the one loader of the command line, the window (a dropped

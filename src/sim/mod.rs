@@ -6,6 +6,7 @@ pub mod engine;
 pub mod error;
 pub mod hydro;
 pub mod limits;
+pub mod model;
 pub mod muscle;
 pub mod neural;
 pub mod robot;

@@ -114,7 +114,7 @@ pub struct Scenario {
     pub engine: EngineParams,
     /// The robot file's contents, once attached.
     #[serde(skip)]
-    pub robot_spec: Option<Box<crate::sim::robot::spec::RobotSpec>>,
+    pub robot_spec: Option<Box<crate::sim::model::spec::RobotSpec>>,
     /// Whether the attached robot file runs on the generic articulated body (decided when it
     /// is attached).
     #[serde(skip)]
@@ -201,22 +201,7 @@ pub enum ScenarioError {
     },
 }
 
-/// The built-in robot files (`assets/robots/`), by name: a scenario's `robot_file` may name one.
-pub const BUILTIN_ROBOTS: &[(&str, &str)] = &[
-    ("swimmer", include_str!("../../assets/robots/swimmer.toml")),
-    (
-        "quadruped",
-        include_str!("../../assets/robots/quadruped.toml"),
-    ),
-];
-
-/// A built-in robot file's text by name.
-pub fn builtin_robot(name: &str) -> Option<&'static str> {
-    BUILTIN_ROBOTS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, t)| *t)
-}
+pub use crate::sim::model::spec::{builtin_robot, BUILTIN_ROBOTS};
 
 /// The scenarios shipped in `assets/`, built into the binary (so the web build has them too).
 pub const BUILTIN: &[(&str, &str)] = &[
@@ -292,7 +277,7 @@ impl Scenario {
     /// was parsed is refused (its changes would be lost): attach the robot first.
     pub fn with_robot(
         self,
-        spec: crate::sim::robot::spec::RobotSpec,
+        spec: crate::sim::model::spec::RobotSpec,
     ) -> Result<Self, ScenarioError> {
         let origin = match self.origin.clone() {
             Some(o) => {
@@ -355,7 +340,7 @@ impl Scenario {
         let Some(robot_text) = builtin_robot(name) else {
             return Ok(scenario);
         };
-        let spec = crate::sim::robot::spec::RobotSpec::parse(robot_text, name).map_err(|e| {
+        let spec = crate::sim::model::spec::RobotSpec::parse(robot_text, name).map_err(|e| {
             ScenarioError::Field {
                 source_name: source_name.to_string(),
                 field: "robot_file".into(),
@@ -370,7 +355,7 @@ impl Scenario {
         text: &str,
         source_name: &str,
         overrides: &[String],
-        spec: Option<crate::sim::robot::spec::RobotSpec>,
+        spec: Option<crate::sim::model::spec::RobotSpec>,
     ) -> Result<Self, ScenarioError> {
         let syntax = |e: toml::de::Error| ScenarioError::Syntax {
             source_name: source_name.to_string(),
@@ -576,7 +561,7 @@ impl Scenario {
             }
             if self.engine.kind == EngineKind::Reduced {
                 let n = spec.links.len();
-                crate::sim::robot::compile::compile(
+                crate::sim::model::compile::compile(
                     spec,
                     &vec![1.0; n],
                     &vec![true; n],

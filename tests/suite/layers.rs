@@ -285,3 +285,38 @@ fn the_app_and_the_command_line_share_only_the_window_start() {
         wrong.join("\n")
     );
 }
+
+/// The model layer (robot files, URDF, geometry, compilation) lies below every body: it names
+/// no robot body, scenario, world or controller module (the bodies are built from it, never the
+/// other way round).
+#[test]
+fn the_model_imports_no_body_scenario_world_or_controller() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim/model");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    assert!(files.len() >= 4, "src/sim/model/ has its files");
+    let mut wrong = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("read source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for word in [
+                "sim::robot",
+                "sim::scenario",
+                "sim::world",
+                "sim::neural",
+                "crate::scenario",
+                "super::super",
+            ] {
+                if code.contains(word) {
+                    wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "the model reaches up into the bodies:\n{}",
+        wrong.join("\n")
+    );
+}

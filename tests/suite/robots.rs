@@ -4,7 +4,7 @@
 //! damage it, +1 Nm raises every joint angle, it stands, and it moves under the chaotic search;
 //! malformed files are refused with the field named.
 
-use chaoslab::sim::robot::spec::{RobotError, RobotSpec};
+use chaoslab::sim::model::spec::{RobotError, RobotSpec};
 use chaoslab::sim::world::Command;
 use chaoslab::{Scenario, World};
 
@@ -376,7 +376,7 @@ fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
 #[test]
 fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
     let swimmer = chaoslab::sim::robot::paper_robot("swimmer").expect("paper robot");
-    let urdf = chaoslab::sim::robot::urdf::export(&swimmer).expect("exports");
+    let urdf = chaoslab::sim::model::urdf::export(&swimmer).expect("exports");
     assert_eq!(urdf.matches("type=\"continuous\"").count(), 4, "{urdf}");
     assert_eq!(urdf.matches("type=\"revolute\"").count(), 4);
     assert_eq!(urdf.matches("<dynamics damping=\"0.045\"").count(), 4);

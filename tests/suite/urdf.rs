@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
+use chaoslab::sim::model::spec::{Environment, RobotSpec};
 use chaoslab::sim::robot::articulated::Articulated;
-use chaoslab::sim::robot::spec::{Environment, RobotSpec};
 
 fn load(path: &str) -> (RobotSpec, Vec<String>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -92,7 +92,7 @@ fn the_hexapod_merges_its_fixed_links_and_honours_its_inertial_frames() {
     );
     // Meshes became hulls: the hexagonal plate has 12 corners.
     match &base.shape {
-        chaoslab::sim::robot::spec::ShapeSpec::Hull { points_m, .. } => {
+        chaoslab::sim::model::spec::ShapeSpec::Hull { points_m, .. } => {
             assert_eq!(points_m.len(), 12)
         }
         other => panic!("torso is {other:?}"),
@@ -114,7 +114,7 @@ fn the_hexapod_merges_its_fixed_links_and_honours_its_inertial_frames() {
 
 #[test]
 fn the_muscle_rule_gives_the_quadruped_hip_its_table_2_muscle() {
-    use chaoslab::sim::robot::urdf::muscle_rule;
+    use chaoslab::sim::model::urdf::muscle_rule;
     let m = muscle_rule(0.15 * std::f64::consts::PI, 0.2, 0.2, 0.0);
     assert!((m.alpha_nm - 7.935).abs() < 1e-12 && (m.delta_nms - 1.156).abs() < 1e-12);
     assert!((m.beta_nm - 1.684).abs() < 1e-3, "β {}", m.beta_nm);
@@ -127,7 +127,7 @@ fn the_muscle_rule_gives_the_quadruped_hip_its_table_2_muscle() {
 fn the_quadruped_exported_as_urdf_is_current_and_loads_as_the_same_robot() {
     let text = chaoslab::scenario::builtin_robot("quadruped").expect("built-in");
     let file = RobotSpec::parse(text, "quadruped").expect("valid");
-    let urdf = chaoslab::sim::robot::urdf::export(&file).expect("exports");
+    let urdf = chaoslab::sim::model::urdf::export(&file).expect("exports");
     let committed = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/quadruped.urdf"),
     )

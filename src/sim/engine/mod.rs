@@ -7,7 +7,7 @@
 //! passive force on any link that has strips.
 //!
 //! The engine knows no robot and no scenario: the robot layer compiles a robot file into a
-//! [`Model`] ([`crate::sim::robot::compile`]); the engine only moves it. Plain `f64` arithmetic
+//! [`Model`] ([`crate::sim::model::compile`]); the engine only moves it. Plain `f64` arithmetic
 //! in a fixed order with every transcendental through `libm`, floor geometry through parry3d's
 //! support features (in f32, deterministic), so the same model and state give the same bits
 //! natively and in wasm. A step allocates nothing: [`Workspace`] holds every buffer, sized once

@@ -6,19 +6,17 @@
 //! ([`planar`], [`floating`]) that mirrors its poses into the rapier bodies.
 
 pub mod articulated;
-pub mod compile;
 pub mod floating;
 mod kin;
 pub mod linalg;
 pub mod planar;
 pub mod quadruped;
-pub mod spec;
 pub mod swimmer;
-pub mod urdf;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::sim::model::spec;
 use crate::sim::neural::{BvpForm, Controller, ControllerInputs};
 use crate::sim::scenario::{Damage, Scenario};
 use crate::sim::scene::{Load, Part, SceneBody};

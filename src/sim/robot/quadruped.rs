@@ -849,8 +849,10 @@ impl Quadruped {
 /// fore and aft) and a lower leg `lower_k` on the knee, and the panel's three handles per leg
 /// (lower leg at 50 %, hip off, knee off). `assets/robots/quadruped.toml` is this at the
 /// defaults (`chaoslab export quadruped`).
-pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
-    use super::spec::{DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
+pub fn quadruped_spec(p: &QuadrupedParams) -> crate::sim::model::spec::RobotSpec {
+    use crate::sim::model::spec::{
+        DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec,
+    };
     let half_seg = 0.5 * p.segment_length_m;
     let segment = ShapeSpec::Capsule {
         half_height_m: half_seg,
@@ -938,8 +940,11 @@ impl QuadrupedParams {
     /// splay, ranges, gravity, friction, solver iterations and muscles read from `spec`, the
     /// other settings kept. None where the file has another shape (it then runs on the generic
     /// articulated body).
-    pub fn with_body_from(&self, spec: &super::spec::RobotSpec) -> Option<QuadrupedParams> {
-        use super::spec::{Environment, ShapeSpec};
+    pub fn with_body_from(
+        &self,
+        spec: &crate::sim::model::spec::RobotSpec,
+    ) -> Option<QuadrupedParams> {
+        use crate::sim::model::spec::{Environment, ShapeSpec};
         let Environment::Ground {
             gravity_m_s2,
             friction,
@@ -980,7 +985,7 @@ impl QuadrupedParams {
             muscle: spec.muscle,
             ..self.clone()
         };
-        super::spec::body_from(spec, self, p, quadruped_spec).ok()
+        crate::sim::model::spec::body_from(spec, self, p, quadruped_spec).ok()
     }
 }
 

@@ -1108,8 +1108,8 @@ impl Swimmer {
 /// joint about z at the arm's tip with the fin spring), each arm and fin limb k, and the
 /// panel's two handles per arm (fin at 10 %, arm removed). `assets/robots/swimmer.toml` is this
 /// at the defaults (`chaoslab export swimmer`).
-pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
-    use super::spec::{
+pub fn swimmer_spec(p: &SwimmerParams) -> crate::sim::model::spec::RobotSpec {
+    use crate::sim::model::spec::{
         DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec, SpringSpec,
     };
     let h = 0.5 * p.torso_size_m;
@@ -1192,9 +1192,9 @@ impl SwimmerParams {
     /// first field where it is not, as (field, message).
     pub fn with_body_from(
         &self,
-        spec: &super::spec::RobotSpec,
+        spec: &crate::sim::model::spec::RobotSpec,
     ) -> Result<SwimmerParams, (String, String)> {
-        use super::spec::{Environment, ShapeSpec};
+        use crate::sim::model::spec::{Environment, ShapeSpec};
         let shape_note = "the planar engine takes the swimmer's tree: link 1 a box torso, then \
                           for each of 4 arms an arm box on a motor joint and a fin box on a \
                           sprung passive joint (`chaoslab export swimmer` writes one)";
@@ -1245,7 +1245,7 @@ impl SwimmerParams {
             hydro,
             ..self.clone()
         };
-        super::spec::body_from(spec, self, p, swimmer_spec)
+        crate::sim::model::spec::body_from(spec, self, p, swimmer_spec)
             .map_err(|(field, what)| (field, format!("{what}: {shape_note}")))
     }
 }

@@ -5,12 +5,12 @@
 //! pair, an Ekeberg muscle with the file's constants and the paper's sensors.
 //!
 //! Two environments: `ground` (gravity, friction, a half-space floor), compiled once into rapier
-//! by [`super::articulated::Articulated`] (the constant model; the world holds the changing
+//! by [`crate::sim::robot::articulated::Articulated`] (the constant model; the world holds the changing
 //! state) — or, for a file of the quadruped's exact shape, onto the hand-built quadruped
-//! ([`super::quadruped::QuadrupedParams::with_body_from`]) — with the quadruped's controller form
+//! ([`crate::sim::robot::quadruped::QuadrupedParams::with_body_from`]) — with the quadruped's controller form
 //! and muscle-stretch sensor (A.13); and `fluid` (the swimmer's strip drag in the plane), compiled
 //! onto the exact planar engine, which takes the swimmer's tree with the file's sizes, masses,
-//! springs and fluid ([`super::swimmer::SwimmerParams::with_body_from`]), with the swimmer's
+//! springs and fluid ([`crate::sim::robot::swimmer::SwimmerParams::with_body_from`]), with the swimmer's
 //! form and fin-angle sensor. A URDF compiles into the same spec ([`super::urdf`]).
 
 use serde::{Deserialize, Serialize};
@@ -63,9 +63,9 @@ pub enum Environment {
     },
     /// Water, motion in the horizontal plane, no gravity: each box face feels the strip drag of
     /// [`crate::sim::hydro`]. A fluid robot compiles onto the swimmer's exact planar engine
-    /// ([`super::planar`]), which takes the swimmer's tree: a box torso with four arms in its
+    /// ([`crate::sim::robot::planar`]), which takes the swimmer's tree: a box torso with four arms in its
     /// plane, each an arm box on a motor joint and a fin box on a sprung passive joint (see
-    /// [`super::swimmer::SwimmerParams::with_body_from`]); sizes, masses, ranges, springs, muscles
+    /// [`crate::sim::robot::swimmer::SwimmerParams::with_body_from`]); sizes, masses, ranges, springs, muscles
     /// and the fluid are the file's.
     Fluid {
         /// The fluid's density, drag coefficient and strips per face.
@@ -869,4 +869,24 @@ impl RobotSpec {
         }
         Ok(())
     }
+}
+
+/// The built-in robot files (`assets/robots/`), by name: a scenario's `robot_file` may name one.
+pub const BUILTIN_ROBOTS: &[(&str, &str)] = &[
+    (
+        "swimmer",
+        include_str!("../../../assets/robots/swimmer.toml"),
+    ),
+    (
+        "quadruped",
+        include_str!("../../../assets/robots/quadruped.toml"),
+    ),
+];
+
+/// A built-in robot file's text by name.
+pub fn builtin_robot(name: &str) -> Option<&'static str> {
+    BUILTIN_ROBOTS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
 }

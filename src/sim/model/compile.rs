@@ -8,7 +8,7 @@
 
 use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
 
-use super::articulated::{mass_at, placed, rpy_quat, Geom};
+use super::geometry::{mass_at, placed, rpy_quat, Geom};
 use super::spec::{Environment, RobotSpec, ShapeSpec};
 use crate::sim::engine::{
     ContactShape, EngineParams, FluidStrip, Hinge, Link, Model, PlacedShape, RootKind,

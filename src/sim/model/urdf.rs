@@ -235,18 +235,18 @@ impl Mass {
 
 /// The quadruped's hip: the reference load of the muscle rule.
 fn reference_inertia_kg_m2() -> f64 {
-    let text = crate::sim::scenario::builtin_robot("quadruped").unwrap_or_default();
+    let text = super::spec::builtin_robot("quadruped").unwrap_or_default();
     RobotSpec::parse(text, "quadruped")
         .ok()
         .and_then(|q| {
             let hip = q.link_index("upper_1")?;
-            Some(super::articulated::joint_inertia_kg_m2(&q, hip))
+            Some(super::geometry::joint_inertia_kg_m2(&q, hip))
         })
         .unwrap_or(1.0)
 }
 
 /// The muscle of a joint by the quadruped's rules. `inertia_kg_m2` is what the joint turns
-/// ([`super::articulated::joint_inertia_kg_m2`]), `reference_kg_m2` the same for the
+/// ([`super::geometry::joint_inertia_kg_m2`]), `reference_kg_m2` the same for the
 /// quadruped's hip, `support_nm` the torque the joint must hold for the robot to stand. α is
 /// the hip's scaled by the inertia ratio, or the support torque where that is more (at full
 /// activation the pair then holds twice the robot's standing share); Φ = `range_rad`, so
@@ -333,8 +333,8 @@ fn ground_robot(
     let weight_n =
         spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / subtrees.max(1) as f64;
     for (k, body) in bodies.iter().enumerate().skip(1) {
-        let inertia = super::articulated::joint_inertia_kg_m2(&spec, k);
-        let support = super::articulated::support_moment_nm(&spec, k, weight_n);
+        let inertia = super::geometry::joint_inertia_kg_m2(&spec, k);
+        let support = super::geometry::support_moment_nm(&spec, k, weight_n);
         if let Some(j) = spec.links[k].joint.as_mut().filter(|_| muscle.is_none()) {
             j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
         }
@@ -355,7 +355,7 @@ fn ground_robot(
             });
         }
     }
-    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
+    spec.body_length_m = super::geometry::rest_extent_x_m(&spec).max(0.05);
     spec.validate(source_name)?;
     Ok(UrdfImport { spec, notes })
 }
@@ -882,7 +882,7 @@ fn fluid_robot(
         };
         let mut uniform = spec.clone();
         uniform.links[k].inertia = None;
-        let fill = super::articulated::link_inertia(&uniform, k);
+        let fill = super::geometry::link_inertia(&uniform, k);
         let close = |a: &[f64], b: &[f64]| {
             let scale = b.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
             a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-6 * scale)
@@ -906,7 +906,7 @@ fn fluid_robot(
             });
         }
     }
-    spec.body_length_m = super::articulated::rest_extent_x_m(&spec).max(0.05);
+    spec.body_length_m = super::geometry::rest_extent_x_m(&spec).max(0.05);
     spec.validate(source_name)?;
     Ok(UrdfImport { spec, notes })
 }
@@ -1085,7 +1085,7 @@ fn urdf_geometry(s: &ShapeSpec, link: &str) -> Result<Vec<(String, String)>, Str
 fn export_link(out: &mut String, spec: &RobotSpec, k: usize) -> Result<(), String> {
     let (f, v3) = (num, num3);
     let l = &spec.links[k];
-    let m = super::articulated::link_inertia(spec, k);
+    let m = super::geometry::link_inertia(spec, k);
     let _ = writeln!(out, "  <link name=\"{}\">", xml(&l.name));
     let _ = writeln!(out, "    <inertial>");
     let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>", v3(m.com_m));

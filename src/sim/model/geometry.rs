@@ -1,0 +1,454 @@
+//! The geometry and mass of a robot spec, shared by everything built from it: each shape placed
+//! in its link's frame at a length fraction (the one description the one engine's contact
+//! shapes, rapier's colliders, the scene and the standing height are made from), each link's
+//! mass properties (the file's inertia, or its shapes filled uniformly; parry3d's), the links'
+//! rest poses, and the inertia, support moment and reach a motor unit's muscle rule reads.
+
+use std::f32::consts::FRAC_PI_2;
+
+use glam::{EulerRot, Quat, Vec3};
+use rapier3d::prelude::*;
+
+use super::spec::{RobotSpec, ShapeSpec};
+use crate::sim::scene::{SceneMesh, Shape};
+
+fn v3(a: [f64; 3]) -> Vec3 {
+    Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll) from (roll, pitch, yaw).
+pub(crate) fn rpy_quat(rpy: [f64; 3]) -> Quat {
+    Quat::from_euler(EulerRot::ZYX, rpy[2] as f32, rpy[1] as f32, rpy[0] as f32)
+}
+
+/// A shape's geometry, in f32.
+pub(crate) enum Geom {
+    Capsule { half_height: f32, radius: f32 },
+    Cuboid { half: Vec3 },
+    Ball { radius: f32 },
+    Cylinder { half_height: f32, radius: f32 },
+    Hull { points: Vec<Vec3> },
+}
+
+/// One shape of a link at a fraction of the link's length along its x: the one description
+/// the collider, the scene and the standing height are all made from.
+pub(crate) struct Placed {
+    pub(crate) geom: Geom,
+    /// Centre (a hull's origin) in the link's frame.
+    pub(crate) centre: Vec3,
+    /// Rotation in the link's frame.
+    pub(crate) rotation: Quat,
+    /// Whether the file gave a rotation (the collider gets one only then).
+    pub(crate) rotated: bool,
+}
+
+/// Shape `shape` of a link whose length along x is scaled by `fraction`: the centre's x scales;
+/// so does an extent lying along the link's x (a capsule's or cylinder's length, a box's side);
+/// a hull's points scale along the link's x; a ball keeps its size.
+pub(crate) fn placed(shape: &ShapeSpec, fraction: f64) -> Placed {
+    let f = fraction as f32;
+    let o = v3(shape.offset_m());
+    let rotation = rpy_quat(shape.rpy_rad());
+    let rotated = shape.rpy_rad() != [0.0; 3];
+    let centre = Vec3::new(o.x * f, o.y, o.z);
+    let along_x = |local: Vec3| (rotation * local).x.abs() > 0.7;
+    // A capsule's or cylinder's length scales where it lies along the link's x.
+    let length = |half_height_m: f64| half_height_m as f32 * if along_x(Vec3::X) { f } else { 1.0 };
+    let geom = match shape {
+        ShapeSpec::Capsule {
+            half_height_m,
+            radius_m,
+            ..
+        } => Geom::Capsule {
+            half_height: length(*half_height_m),
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Cylinder {
+            half_height_m,
+            radius_m,
+            ..
+        } => Geom::Cylinder {
+            half_height: length(*half_height_m),
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Box { half_extents_m, .. } => {
+            let h = v3(*half_extents_m);
+            let s = |axis: Vec3, v: f32| if along_x(axis) { v * f } else { v };
+            Geom::Cuboid {
+                half: Vec3::new(s(Vec3::X, h.x), s(Vec3::Y, h.y), s(Vec3::Z, h.z)),
+            }
+        }
+        ShapeSpec::Sphere { radius_m, .. } => Geom::Ball {
+            radius: *radius_m as f32,
+        },
+        ShapeSpec::Hull { points_m, .. } => Geom::Hull {
+            points: points_m
+                .iter()
+                .map(|&p| {
+                    if f == 1.0 {
+                        return v3(p);
+                    }
+                    // In the link's frame, scaled along x, and back.
+                    let mut q = o + rotation * v3(p);
+                    q.x *= f;
+                    rotation.inverse() * (q - centre)
+                })
+                .collect(),
+        },
+    };
+    Placed {
+        geom,
+        centre,
+        rotation,
+        rotated,
+    }
+}
+
+impl Placed {
+    /// The rapier shape.
+    pub(crate) fn builder(&self) -> ColliderBuilder {
+        let b = match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => ColliderBuilder::capsule_x(*half_height, *radius),
+            Geom::Cuboid { half } => ColliderBuilder::cuboid(half.x, half.y, half.z),
+            Geom::Ball { radius } => ColliderBuilder::ball(*radius),
+            // rapier's cylinders lie along y: turned onto x.
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => ColliderBuilder::cylinder(*half_height, *radius),
+            Geom::Hull { points } => {
+                ColliderBuilder::convex_hull(points).unwrap_or_else(|| ColliderBuilder::ball(0.01))
+            }
+        };
+        let turn = match self.geom {
+            Geom::Cylinder { .. } => self.rotation * Quat::from_rotation_z(-FRAC_PI_2),
+            _ => self.rotation,
+        };
+        let b = b.translation(self.centre);
+        if self.rotated || matches!(self.geom, Geom::Cylinder { .. }) {
+            b.rotation(turn.to_scaled_axis())
+        } else {
+            b
+        }
+    }
+
+    /// The volume (m³), to share a link's mass among its shapes.
+    pub(crate) fn volume(&self) -> f32 {
+        self.builder().build().shape().mass_properties(1.0).mass()
+    }
+
+    /// A hull's triangles around the centre of its bounding box (None for other shapes, or points
+    /// that span no volume).
+    pub(crate) fn hull_mesh(&self) -> Option<SceneMesh> {
+        let Geom::Hull { points } = &self.geom else {
+            return None;
+        };
+        let (vertices, faces) = rapier3d::parry::transformation::try_convex_hull(points).ok()?;
+        let lo = points.iter().fold(Vec3::INFINITY, |a, &p| a.min(p));
+        let hi = points.iter().fold(Vec3::NEG_INFINITY, |a, &p| a.max(p));
+        let mid = (hi + lo) * 0.5;
+        let soup: Vec<[f32; 3]> = faces
+            .iter()
+            .flat_map(|f| f.iter().map(|&i| (vertices[i as usize] - mid).to_array()))
+            .collect();
+        Some(soup.into())
+    }
+
+    /// The scene's shape, its centre and rotation in the link's frame (a hull: `mesh`, centred on
+    /// its bounding box).
+    pub(crate) fn scene(&self, mesh: Option<u16>) -> (Shape, Vec3, Quat) {
+        let (shape, centre) = match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => (
+                Shape::Capsule {
+                    half_height: *half_height,
+                    radius: *radius,
+                },
+                self.centre,
+            ),
+            Geom::Cuboid { half } => (
+                Shape::Cuboid {
+                    half_extents: half.to_array(),
+                },
+                self.centre,
+            ),
+            Geom::Ball { radius } => (Shape::Sphere { radius: *radius }, self.centre),
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => (
+                Shape::Cylinder {
+                    half_height: *half_height,
+                    radius: *radius,
+                },
+                self.centre,
+            ),
+            Geom::Hull { points } => {
+                let lo = points.iter().fold(Vec3::INFINITY, |a, &p| a.min(p));
+                let hi = points.iter().fold(Vec3::NEG_INFINITY, |a, &p| a.max(p));
+                let half_extents = ((hi - lo) * 0.5).to_array();
+                (
+                    match mesh {
+                        Some(mesh) => Shape::Hull { mesh, half_extents },
+                        None => Shape::Cuboid { half_extents },
+                    },
+                    self.centre + self.rotation * ((hi + lo) * 0.5),
+                )
+            }
+        };
+        (shape, centre, self.rotation)
+    }
+
+    /// The lowest z of the shape when its link is at the pose (t, r).
+    pub(crate) fn lowest_z(&self, t: Vec3, r: Quat) -> f32 {
+        let c = t + r * self.centre;
+        let rot = r * self.rotation;
+        match &self.geom {
+            Geom::Capsule {
+                half_height,
+                radius,
+            } => {
+                let a = rot * Vec3::X * *half_height;
+                (c + a).z.min((c - a).z) - radius
+            }
+            Geom::Cylinder {
+                half_height,
+                radius,
+            } => {
+                let axis = rot * Vec3::X;
+                let a = axis * *half_height;
+                let disc = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                (c + a).z.min((c - a).z) - radius * disc
+            }
+            Geom::Ball { radius } => c.z - radius,
+            Geom::Cuboid { half } => {
+                let mut low = f32::INFINITY;
+                for sx in [-1.0, 1.0] {
+                    for sy in [-1.0, 1.0] {
+                        for sz in [-1.0, 1.0] {
+                            low = low.min(
+                                (c + rot * Vec3::new(sx * half.x, sy * half.y, sz * half.z)).z,
+                            );
+                        }
+                    }
+                }
+                low
+            }
+            Geom::Hull { points } => points
+                .iter()
+                .map(|&p| (c + rot * p).z)
+                .fold(f32::INFINITY, f32::min),
+        }
+    }
+}
+
+/// A link's mass properties from its file inertia, scaled with its length `fraction` (mass and
+/// inertia by the fraction, the centre of mass along x).
+pub(crate) fn link_mass_properties(
+    spec: &RobotSpec,
+    link: usize,
+    fraction: f64,
+) -> Option<MassProperties> {
+    let l = &spec.links[link];
+    let i = l.inertia?;
+    let f = fraction as f32;
+    let c = v3(i.com_m);
+    let [ixx, iyy, izz, ixy, ixz, iyz] = i.inertia_kg_m2.map(|v| v as f32 * f);
+    let m = glam::Mat3::from_cols(
+        Vec3::new(ixx, ixy, ixz),
+        Vec3::new(ixy, iyy, iyz),
+        Vec3::new(ixz, iyz, izz),
+    );
+    Some(MassProperties::with_inertia_matrix(
+        Vec3::new(c.x * f, c.y, c.z),
+        (l.mass_kg * fraction) as f32,
+        m,
+    ))
+}
+
+/// Each link's parent index (None for the root).
+pub(crate) fn parents(spec: &RobotSpec) -> Vec<Option<usize>> {
+    spec.links
+        .iter()
+        .map(|l| l.parent.as_ref().and_then(|p| spec.link_index(p)))
+        .collect()
+}
+
+/// Each link's pose (translation, rotation) at rest: the root at the origin, joints at zero.
+pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
+    let parent_of = parents(spec);
+    let mut poses: Vec<(Vec3, Quat)> = Vec::with_capacity(spec.links.len());
+    for (i, l) in spec.links.iter().enumerate() {
+        let pose = match (parent_of[i], l.joint) {
+            (Some(p), Some(j)) => {
+                let (pt, pr) = poses[p];
+                let mut r = pr * rpy_quat(j.rpy_rad);
+                // At rest a joint sits in the middle of its range.
+                if j.centre_rad != 0.0 {
+                    r *= Quat::from_axis_angle(v3(j.axis).normalize(), j.centre_rad as f32);
+                }
+                (pt + pr * v3(j.anchor_m), r)
+            }
+            _ => (Vec3::ZERO, Quat::IDENTITY),
+        };
+        poses.push(pose);
+    }
+    poses
+}
+
+/// A link's mass properties in its own frame: the file's inertia, or its shapes filled
+/// uniformly (the mass spread by volume, as the colliders do).
+pub(crate) fn link_mass(spec: &RobotSpec, link: usize) -> MassProperties {
+    mass_at(spec, link, 1.0)
+}
+
+/// [`link_mass`] at `fraction` of the link's length (and mass), as its colliders are then.
+pub(crate) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassProperties {
+    if let Some(m) = link_mass_properties(spec, link, fraction) {
+        return m;
+    }
+    let l = &spec.links[link];
+    let filled: MassProperties = l
+        .shapes()
+        .map(|s| {
+            let c = placed(s, fraction).builder().build();
+            c.shape().mass_properties(1.0).transform_by(c.position())
+        })
+        .sum();
+    let mut m = filled;
+    m.set_mass((l.mass_kg * fraction) as f32, true);
+    m
+}
+
+/// The first link below `link` (in file order) on a sprung passive joint.
+pub(crate) fn fin_below(spec: &RobotSpec, link: usize) -> Option<usize> {
+    carried(spec, link).into_iter().find(|&i| {
+        i != link
+            && spec.links[i]
+                .joint
+                .is_some_and(|j| !j.motor && j.spring.is_some())
+    })
+}
+
+/// The links the joint of `link` carries: `link` and all links below it.
+pub(crate) fn carried(spec: &RobotSpec, link: usize) -> Vec<usize> {
+    let parent_of = parents(spec);
+    let below = |mut i: usize| loop {
+        if i == link {
+            return true;
+        }
+        match parent_of[i] {
+            Some(up) => i = up,
+            None => return false,
+        }
+    };
+    (0..spec.links.len()).filter(|&i| below(i)).collect()
+}
+
+/// The moment of inertia (kg m²) the muscles of the joint of `link` turn, at rest: the inertia
+/// of what the joint carries (the link and all below it) and of the rest of the robot, each
+/// about the joint's axis, combined as the reduced inertia I_c·I_p/(I_c + I_p) of two bodies
+/// turned against each other (a leg on a heavy torso: ≈ the leg's; a snake's first joint: ≈
+/// the head's).
+pub fn joint_inertia_kg_m2(spec: &RobotSpec, link: usize) -> f64 {
+    let poses = rest_poses(spec);
+    let Some(j) = spec.links[link].joint else {
+        return 0.0;
+    };
+    let (p, r) = poses[link];
+    let axis = r * v3(j.axis);
+    let about_axis = |i: usize| {
+        let (t, q) = poses[i];
+        let w = link_mass(spec, i).transform_by(&Pose::from_parts(t, q));
+        let arm = (w.local_com - p).cross(axis);
+        let spin = axis.dot(w.reconstruct_inertia_matrix() * axis);
+        (spin + w.mass() * arm.length_squared()) as f64
+    };
+    let carried = carried(spec, link);
+    let (mut child, mut rest) = (0.0, 0.0);
+    for i in 0..spec.links.len() {
+        if carried.contains(&i) {
+            child += about_axis(i);
+        } else {
+            rest += about_axis(i);
+        }
+    }
+    if child + rest <= 0.0 {
+        return 0.0;
+    }
+    child * rest / (child + rest)
+}
+
+/// The torque (Nm) about the joint of `link`, at rest, of the floor pushing up with
+/// `weight_n` at the lowest point of what the joint carries (the centroid of its shapes' lowest
+/// points within 1 cm of the lowest): what the joint's muscles must hold for the robot to stand.
+pub fn support_moment_nm(spec: &RobotSpec, link: usize, weight_n: f64) -> f64 {
+    let poses = rest_poses(spec);
+    let Some(j) = spec.links[link].joint else {
+        return 0.0;
+    };
+    let (p, r) = poses[link];
+    let axis = r * v3(j.axis);
+    let mut lows: Vec<Vec3> = Vec::new();
+    for i in carried(spec, link) {
+        let (t, q) = poses[i];
+        for s in spec.links[i].shapes() {
+            let c = placed(s, 1.0).builder().build();
+            let aabb = c
+                .shape()
+                .compute_aabb(&(Pose::from_parts(t, q) * *c.position()));
+            lows.push(Vec3::new(
+                0.5 * (aabb.mins.x + aabb.maxs.x),
+                0.5 * (aabb.mins.y + aabb.maxs.y),
+                aabb.mins.z,
+            ));
+        }
+    }
+    let low = lows.iter().map(|v| v.z).fold(f32::INFINITY, f32::min);
+    let feet: Vec<Vec3> = lows.into_iter().filter(|v| v.z < low + 0.01).collect();
+    if feet.is_empty() {
+        return 0.0;
+    }
+    let foot = feet.iter().copied().sum::<Vec3>() / feet.len() as f32;
+    let force = Vec3::Z * weight_n as f32;
+    ((foot - p).cross(force).dot(axis)).abs() as f64
+}
+
+/// A link's centre of mass and inertia tensor about it in its frame (the file's, or its shapes
+/// filled uniformly).
+pub fn link_inertia(spec: &RobotSpec, link: usize) -> super::spec::InertiaSpec {
+    if let Some(i) = spec.links[link].inertia {
+        return i;
+    }
+    let m = link_mass(spec, link);
+    let t = m.reconstruct_inertia_matrix();
+    let c = m.local_com;
+    super::spec::InertiaSpec {
+        com_m: [c.x as f64, c.y as f64, c.z as f64],
+        inertia_kg_m2: [
+            t.x_axis.x, t.y_axis.y, t.z_axis.z, t.y_axis.x, t.z_axis.x, t.z_axis.y,
+        ]
+        .map(|v| v as f64),
+    }
+}
+
+/// The robot's length along x at rest (m): the extent of its shapes' bounding boxes.
+pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
+    let poses = rest_poses(spec);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for (l, &(t, r)) in spec.links.iter().zip(&poses) {
+        for s in l.shapes() {
+            let c = placed(s, 1.0).builder().build();
+            let pose = Pose::from_parts(t, r) * *c.position();
+            let aabb = c.shape().compute_aabb(&pose);
+            lo = lo.min(aabb.mins.x);
+            hi = hi.max(aabb.maxs.x);
+        }
+    }
+    (hi - lo).max(0.0) as f64
+}
