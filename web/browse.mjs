@@ -29,7 +29,12 @@ const endpoint = await new Promise((resolve, reject) => {
     if (m) resolve(m[1]);
   });
   chromium.on("exit", (code) => reject(new Error(`chromium exited (${code}): ${log.slice(-2000)}`)));
-}).catch((e) => fail(String(e)));
+}).catch((e) => {
+  // The browser died before it could be driven (no page was loaded): exit 3, which
+  // web/test.sh retries once; a failure of the page itself exits 1.
+  console.error(String(e));
+  process.exit(3);
+});
 
 const ws = new WebSocket(endpoint);
 await new Promise((r, j) => { ws.onopen = r; ws.onerror = () => j(new Error("no websocket")); })

@@ -39,10 +39,19 @@ webgpu=(--enable-unsafe-webgpu --enable-unsafe-swiftshader --use-angle=swiftshad
         --enable-features=Vulkan --use-vulkan=swiftshader)
 
 browse() { # browse <url> <seconds> <shot.png|-> <backend flags...>: JSON on stdout
-  local url=$1 seconds=$2 shot=$3
+  local url=$1 seconds=$2 shot=$3 rc=0
   shift 3
   node --experimental-websocket web/browse.mjs "$url" "$seconds" "$shot" -- "${base[@]}" "$@" \
-    2>>"$out/chromium.log"
+    2>>"$out/chromium.log" || rc=$?
+  # Exit 3: chromium died before any page loaded (seen once in CI at start-up); one retry,
+  # said on stderr. A page that fails is never retried.
+  if [[ $rc == 3 ]]; then
+    echo "note: chromium exited before it could be driven; retrying once ($url)" >&2
+    rc=0
+    node --experimental-websocket web/browse.mjs "$url" "$seconds" "$shot" -- "${base[@]}" "$@" \
+      2>>"$out/chromium.log" || rc=$?
+  fi
+  return $rc
 }
 
 fail=0
