@@ -211,33 +211,43 @@ fn the_panels_and_the_renderer_know_nothing_of_the_app() {
 /// robot layer compiles robot files into its model, never the other way round).
 #[test]
 fn the_engine_imports_no_robot_scenario_or_world() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim/engine");
+    let wrong = words_in("src/sim/engine", 3, &ENGINE_BELOW);
+    assert!(
+        wrong.is_empty(),
+        "the engine reaches into the robot layer:\n{}",
+        wrong.join("\n")
+    );
+}
+
+/// What the engine's and the model's code may not name: the layers built on them.
+const ENGINE_BELOW: [&str; 5] = [
+    "sim::robot",
+    "sim::scenario",
+    "sim::world",
+    "sim::neural",
+    "super::super",
+];
+
+/// Each code line (comments dropped) of the Rust files under `dir` (relative to the crate, at
+/// least `min_files` of them) that names one of `words`, as `file:line: `word``.
+fn words_in(dir: &str, min_files: usize, words: &[&str]) -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
     let mut files = Vec::new();
     rust_files(&root, &mut files);
-    assert!(files.len() >= 3, "src/sim/engine/ has its files");
+    assert!(files.len() >= min_files, "{dir} has its files");
     let mut wrong = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).expect("read source");
         for (n, line) in text.lines().enumerate() {
             let code = line.split("//").next().unwrap_or("");
-            for word in [
-                "sim::robot",
-                "sim::scenario",
-                "sim::world",
-                "sim::neural",
-                "super::super",
-            ] {
+            for word in words {
                 if code.contains(word) {
                     wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
                 }
             }
         }
     }
-    assert!(
-        wrong.is_empty(),
-        "the engine reaches into the robot layer:\n{}",
-        wrong.join("\n")
-    );
+    wrong
 }
 
 /// The command line and the window are two front ends over the lab: the window's code names
@@ -291,29 +301,9 @@ fn the_app_and_the_command_line_share_only_the_window_start() {
 /// other way round).
 #[test]
 fn the_model_imports_no_body_scenario_world_or_controller() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim/model");
-    let mut files = Vec::new();
-    rust_files(&root, &mut files);
-    assert!(files.len() >= 4, "src/sim/model/ has its files");
-    let mut wrong = Vec::new();
-    for f in &files {
-        let text = std::fs::read_to_string(f).expect("read source");
-        for (n, line) in text.lines().enumerate() {
-            let code = line.split("//").next().unwrap_or("");
-            for word in [
-                "sim::robot",
-                "sim::scenario",
-                "sim::world",
-                "sim::neural",
-                "crate::scenario",
-                "super::super",
-            ] {
-                if code.contains(word) {
-                    wrong.push(format!("{}:{}: `{word}`", f.display(), n + 1));
-                }
-            }
-        }
-    }
+    let mut words = ENGINE_BELOW.to_vec();
+    words.push("crate::scenario");
+    let wrong = words_in("src/sim/model", 4, &words);
     assert!(
         wrong.is_empty(),
         "the model reaches up into the bodies:\n{}",
