@@ -3,8 +3,8 @@
 //! the inner loop of every experiment, sweep and the lab's fast-forward; an allocation there
 //! costs time and makes its speed depend on the allocator.
 //!
-//! The swimmer's and the quadruped's steps (both on their reduced-coordinate engines, the
-//! defaults) allocate nothing. The quadruped on rapier (`quadruped.engine = "rapier"`) allocates
+//! The swimmer's and the quadruped's steps (on the one engine, the default) allocate nothing.
+//! The quadruped on the reference engine, rapier (`engine.kind = "rapier"`), allocates
 //! 9 times per step, all inside rapier 0.36: 6 in its pipeline (narrow phase, solver) and 3 from
 //! its modified-body list, which `PhysicsPipeline::step` takes (`mem::take`) each step, so the
 //! first force written next step grows a new one (backtraces taken with this file's counter). The
@@ -113,13 +113,13 @@ fn the_step_does_not_allocate() {
         // rapier's own, see above; the 0.01 covers its rare contact-graph growth.
         (
             "quadruped",
-            &["quadruped.engine=\"rapier\""],
+            &["engine.kind=\"rapier\""],
             RAPIER_PER_STEP,
         ),
         (
             "quadruped",
             &[
-                "quadruped.engine=\"rapier\"",
+                "engine.kind=\"rapier\"",
                 "events=[{at_cycle=1.0, damage={kind=\"disable_joint\", joint=3}}]",
             ],
             RAPIER_PER_STEP,

@@ -11,7 +11,8 @@
 use crate::analysis::classify::{classify, Thresholds};
 use crate::analysis::summary::RunTracker;
 use crate::sim::error::BlowUp;
-use crate::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
+use crate::sim::engine::EngineParams;
+use crate::sim::model::swimmer::{swimmer_spec, SwimmerParams, N_ARMS};
 use crate::sim::robot::Body;
 use crate::sim::scenario::Scenario;
 use crate::sim::world::World;
@@ -65,13 +66,12 @@ pub fn prescribed_strokes_with_fin(
     cycles: usize,
     fin4_fraction: f64,
 ) -> PrescribedOutcome {
-    let mut body = Body::Swimmer(Swimmer::new(params));
+    let mut body = Body::new(&swimmer_spec(params), &EngineParams::default());
     prescribed_strokes_of(&mut body, phases, amp, cycles, fin4_fraction)
 }
 
-/// [`prescribed_strokes_with_fin`] on any four-arm swimmer body (the hand-built one, or the
-/// paper's swimmer compiled onto the one engine): the same strokes through the body's own
-/// muscles and loads ([`Body::drive_muscles`]).
+/// [`prescribed_strokes_with_fin`] on any four-arm swimmer body (on any engine setting): the
+/// same strokes through the body's own muscles and loads ([`Body::drive_muscles`]).
 pub fn prescribed_strokes_of(
     s: &mut Body,
     phases: [f64; N_ARMS],
@@ -164,8 +164,8 @@ pub struct ClosedLoopOutcome {
     pub locking_index: [f64; 2],
     /// Circular mean of the per-cycle phase difference 1–3 and 2–4 (units of π, 0…2).
     pub opposite_phase_pi: [f64; 2],
-    /// Ground robots (the quadruped, file robots): the largest excess of any joint's |θ| over
-    /// its range, over the whole run (rad, 0 if none; 0 for the swimmer).
+    /// The largest excess of any motor joint's |θ| over its range, over the whole run (rad, 0
+    /// if none).
     pub max_limit_excess_rad: f64,
     /// Steps taken.
     pub steps: u64,
@@ -205,19 +205,10 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
     for i in 0..total {
         world.step()?;
         tracker.observe(&world);
-        if let Some(q) = world.body().as_quadruped() {
-            let p = q.params();
-            for j in 0..crate::sim::robot::quadruped::N_JOINTS {
-                let limit = if j % 2 == 0 {
-                    p.hip_limit_rad
-                } else {
-                    p.knee_limit_rad
-                };
-                excess = excess.max(q.joint(j).0.abs() - limit);
-            }
-        } else if let Some(a) = world.body().as_articulated() {
-            for j in 0..a.n_units() {
-                excess = excess.max(a.joint(j).0.abs() - a.range_rad(j));
+        let body = world.body();
+        for j in 0..body.n_units() {
+            if let Some((range, _)) = body.joint_range_rad(j) {
+                excess = excess.max(body.joint(j).0.abs() - range);
             }
         }
         if i >= from {
@@ -277,9 +268,9 @@ pub struct QuadrupedPrescribed {
 /// x_l = amp·sin(ωt + phase), x_r = −x_l, through its muscles, for `cycles` cycles of
 /// T = 8.13 × 0.4 s; no neural feedback.
 pub fn prescribed_trot(scenario: &Scenario, amp: f64, cycles: usize) -> QuadrupedPrescribed {
-    use crate::sim::robot::quadruped::{N_JOINTS, N_LEGS};
+    use crate::sim::model::quadruped::{N_JOINTS, N_LEGS};
     let cycle_s = 8.13 * 0.4;
-    let mut q = Body::new(scenario);
+    let mut q = scenario.body();
     let steps_per_cycle = (cycle_s / DT_S).round() as usize;
     let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
     let leg_phase = [0.0, std::f64::consts::PI, std::f64::consts::PI, 0.0];

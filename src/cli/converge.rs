@@ -1,5 +1,6 @@
-//! `chaoslab converge`: the swimmer's solver settings against a fine reference, as a cost × error
-//! table. For each setting it runs the closed-loop probes of [`crate::analysis::convergence`]
+//! `chaoslab converge`: the one engine's numerical settings against a fine reference (the same
+//! engine at 16 sub-steps), as a cost × error table: the swimmer's probes by default, the
+//! quadruped's with `--quadruped`, any robot file's or URDF's with `--robot`. For each setting it runs the closed-loop probes of [`crate::analysis::convergence`]
 //! (bound antiphase drift at μ = 0, damaged-fin bending at μ = 0) on the given seeds and the
 //! prescribed frog-like stroke, and prints the errors against the reference setting with the
 //! steps per second each run achieved. Wall-clock timing lives here, never in the core.
@@ -11,8 +12,6 @@ use clap::Args;
 use rayon::prelude::*;
 
 use crate::analysis::convergence::{self, ClosedLoopOutcome, FROG};
-use crate::sim::robot::quadruped::QuadrupedParams;
-use crate::sim::robot::Body;
 use crate::Scenario;
 
 /// Arguments of `converge`.
@@ -24,16 +23,17 @@ pub struct ConvergeArgs {
     /// Cycles of each closed-loop probe (the last 100 are measured).
     #[arg(long, default_value_t = 300.0)]
     pub cycles: f64,
-    /// A setting to compare, as `label:key=value,key=value` over `swimmer.` keys (repeatable);
-    /// keys that start with `controller.` are taken as named (`k2:controller.update_every_steps=2`).
-    /// Without any, a built-in list: the reduced-coordinate engine at 1, 2 and 4 sub-steps, and
-    /// rapier at 1, 4 and 16 solver iterations, 1 × 4 sub-steps and multibody hinges.
+    /// A setting to compare, as `label:key=value,key=value` (repeatable): bare keys are the
+    /// one engine's (`engine.*`: `kind`, `physics_substeps`, `contact_iterations`,
+    /// `contact_tolerance_m_s`, `implicit_muscles`); keys that start with `controller.`,
+    /// `swimmer.` or `quadruped.` are taken as named (`k2:controller.update_every_steps=2`).
+    /// Without any, a built-in list: the engine at 1, 2 and 4 sub-steps, and with explicit
+    /// muscles.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
     /// The reference setting, in the same form. The default steps the controller every physics
     /// step (`controller.update_every_steps=1`); the other settings run at the scenario's own
-    /// (the swimmer's 8, the quadruped's 4) unless they name it. With `--quadruped` the default
-    /// becomes rapier at 16 sub-steps.
+    /// (the swimmer's 8, the quadruped's 4) unless they name it.
     #[arg(long, default_value = DEFAULT_REFERENCE)]
     pub reference: String,
     /// Extra overrides for every run (`--set controller.mu_zero_rule="reset"`).
@@ -43,11 +43,10 @@ pub struct ConvergeArgs {
     /// closed-loop probes. Fast; for screening joint models and sub-steps.
     #[arg(long)]
     pub prescribed_only: bool,
-    /// The quadruped instead: a prescribed trot at each `quadruped.` setting (keys in the
-    /// setting are then `quadruped.` keys), default list the reduced engine at 1 and 2 sub-steps
-    /// and rapier at 1 and 2 sub-steps, against rapier at 16. rapier's keys (`solver_iterations`,
-    /// `pgs_iterations`, `warmstart_joints`) need `engine="rapier"` in the setting, the reduced
-    /// engine's (`reduced_substeps`, `contact_*`) the reduced engine.
+    /// The quadruped instead: a prescribed trot and the closed-loop probe at each setting,
+    /// default list the engine at 1 and 2 sub-steps and the reference engine, rapier, at 16
+    /// iterations (`kind="rapier",quadruped.solver_iterations=16`), against the engine at 16
+    /// sub-steps.
     #[arg(long)]
     pub quadruped: bool,
     /// A ground robot file or URDF instead: the closed-loop probe at each engine setting
@@ -65,65 +64,30 @@ pub struct ConvergeArgs {
     pub jobs: Option<usize>,
 }
 
-/// Keys of `quadruped.` that only one engine reads.
-const RAPIER_ONLY: [&str; 3] = ["solver_iterations", "pgs_iterations", "warmstart_joints"];
-const REDUCED_ONLY: [&str; 3] = [
-    "reduced_substeps",
-    "contact_iterations",
-    "contact_tolerance_m_s",
-];
-
-/// Refuses a quadruped setting whose keys the engine it selects would ignore (the default
-/// engine is the reduced one, so `it4:solver_iterations=4` alone would silently not be rapier).
-fn check_engine_keys(label: &str, sets: &[String], params: &QuadrupedParams) -> Result<()> {
-    use crate::sim::robot::quadruped::QuadrupedEngine;
-    let named = |keys: &[&str]| {
-        sets.iter().find_map(|s| {
-            let key = s.split('=').next().unwrap_or("");
-            keys.iter()
-                .find(|k| key == format!("quadruped.{k}"))
-                .map(|k| k.to_string())
-        })
-    };
-    let (ignored, engine, other) = match params.engine {
-        QuadrupedEngine::Reduced => (named(&RAPIER_ONLY), "reduced", "rapier"),
-        QuadrupedEngine::Rapier => (named(&REDUCED_ONLY), "rapier", "reduced"),
-    };
-    match ignored {
-        Some(key) => anyhow::bail!(
-            "setting `{label}`: `{key}` applies to the {other} engine, but the setting runs the \
-             {engine} one (add engine=\"{other}\" to it)"
-        ),
-        None => Ok(()),
-    }
-}
-
 fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
-    let mut list = vec![if args.reference == DEFAULT_REFERENCE {
-        // The controller at the paper's step, as in Stages 0Q2–0Q5 (the scenario's own is 4).
-        "it16:engine=\"rapier\",solver_iterations=16,controller.update_every_steps=1".to_string()
-    } else {
-        args.reference.clone()
-    }];
+    // The controller at the paper's step in the reference, as in Stages 0Q2–0Q5 (the
+    // scenario's own is 4).
+    let mut list = vec![args.reference.clone()];
     if args.settings.is_empty() {
-        list.extend([
-            "red1:engine=\"reduced\",reduced_substeps=1".to_string(),
-            "red2:engine=\"reduced\",reduced_substeps=2".to_string(),
-            "it1:engine=\"rapier\",solver_iterations=1".to_string(),
-            "it2:engine=\"rapier\",solver_iterations=2".to_string(),
-        ]);
+        list.extend(
+            [
+                "sub1:physics_substeps=1",
+                "sub2:physics_substeps=2",
+                "rapier-it16:kind=\"rapier\",quadruped.solver_iterations=16",
+            ]
+            .map(String::from),
+        );
     } else {
         list.extend(args.settings.iter().cloned());
     }
     // Every setting is loaded and checked before anything runs.
     let mut loaded = Vec::with_capacity(list.len());
     for text in &list {
-        let setting = parse_setting_with(text, "quadruped.")?;
+        let setting = parse_setting(text)?;
         let mut sets = args.sets.clone();
         sets.extend(setting.sets.iter().cloned());
         let scenario = super::load_scenario("quadruped", Some(1), None, &sets)
             .with_context(|| format!("setting `{}`", setting.label))?;
-        check_engine_keys(&setting.label, &sets, &scenario.quadruped)?;
         loaded.push((setting.label, scenario));
     }
     println!(
@@ -168,7 +132,7 @@ fn converge_quadruped(args: &ConvergeArgs) -> Result<()> {
     let mut reference: Option<Vec<f64>> = None;
     let mut distribution = Vec::new();
     for text in &list {
-        let setting = parse_setting_with(text, "quadruped.")?;
+        let setting = parse_setting(text)?;
         let mut sets = args.sets.clone();
         sets.extend(setting.sets.iter().cloned());
         sets.extend(MU0_PROBE.map(String::from));
@@ -260,19 +224,16 @@ const MU0_PROBE: [&str; 3] = [
     "controller.learning=false",
 ];
 
-/// The swimmer's reference: the reduced-coordinate engine at 16 sub-steps of dt/16.
-/// The controller at the paper's step, as in Stage 0 (the built-in swimmer's own is 8: Stage 0S1).
+/// The paper's robots' reference: the one engine at 16 sub-steps of dt/16, the controller at
+/// the paper's step, as in Stage 0 (the built-in swimmer's own is 8: Stage 0S1; the
+/// quadruped's 4: Stage 0Q5).
 const DEFAULT_REFERENCE: &str = "sub16:physics_substeps=16,controller.update_every_steps=1";
 
 const BUILTIN: &[&str] = &[
     "sub1:physics_substeps=1",
     "sub2:physics_substeps=2",
     "sub4:physics_substeps=4",
-    "rapier-it1:engine=\"rapier\",solver_iterations=1,physics_substeps=1",
-    "rapier-it4:engine=\"rapier\",solver_iterations=4,physics_substeps=1",
-    "rapier-1x4:engine=\"rapier\",solver_iterations=1,physics_substeps=4",
-    "rapier-it16:engine=\"rapier\",solver_iterations=16,physics_substeps=1",
-    "rapier-mb-it4:engine=\"rapier\",joint_model=\"multibody\",solver_iterations=4,physics_substeps=1",
+    "explicit:implicit_muscles=false",
 ];
 
 struct Setting {
@@ -284,11 +245,14 @@ struct Setting {
 const FIN4_DAMAGED_FROM_START: &str =
     "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]";
 
+/// Parses `label:key=value,key=value`: bare keys are the engine's (`engine.`), keys of the
+/// controller and of the paper's robots' sections are taken as named.
 fn parse_setting(text: &str) -> Result<Setting> {
-    parse_setting_with(text, "swimmer.")
+    parse_setting_with(text, "engine.")
 }
 
-/// Parses `label:key=value,key=value`, each key prefixed by `prefix`.
+/// Parses `label:key=value,key=value`, each key not of the controller, the engine or the
+/// paper's robots' sections prefixed by `prefix`.
 fn parse_setting_with(text: &str, prefix: &str) -> Result<Setting> {
     let (label, keys) = text
         .split_once(':')
@@ -298,10 +262,7 @@ fn parse_setting_with(text: &str, prefix: &str) -> Result<Setting> {
         .filter(|k| !k.trim().is_empty())
         .map(|k| {
             let k = k.trim();
-            // The controller's numerical settings (`controller.update_every_steps`), the one
-            // engine's (`engine.*`, and `robot_engine` that selects it for a built-in robot)
-            // are named in full; every other key is the robot section's.
-            if ["controller.", "engine.", "robot_engine"]
+            if ["controller.", "engine.", "swimmer.", "quadruped."]
                 .iter()
                 .any(|p| k.starts_with(p))
             {
@@ -347,9 +308,9 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
         damaged.push(o);
     }
     let body = super::load_scenario("swimmer", Some(1), None, &sets)?;
-    let frog = convergence::prescribed_strokes_of(&mut Body::new(&body), FROG, 2.0, 12, 1.0);
+    let frog = convergence::prescribed_strokes_of(&mut body.body(), FROG, 2.0, 12, 1.0);
     let ba_damaged = convergence::prescribed_strokes_of(
-        &mut Body::new(&body),
+        &mut body.body(),
         convergence::BOUND_ANTIPHASE,
         2.0,
         12,
@@ -409,10 +370,6 @@ fn converge_robot(args: &ConvergeArgs, robot: &str) -> Result<()> {
     let mut sets: Vec<String> = MU0_PROBE.map(String::from).to_vec();
     sets.extend(args.sets.iter().cloned());
     let base = super::load_scenario(robot, None, Some(args.cycles), &sets)?;
-    anyhow::ensure!(
-        base.articulated || base.robot_engine == crate::sim::scenario::RobotEngine::Articulated,
-        "`{robot}` does not run on the one engine: `converge --robot` is for robot files and URDFs on it (the hand-built quadruped has `--quadruped`, the swimmer the default probe)"
-    );
     // Each setting's scenario, checked before any run.
     let scenarios: Vec<(String, Scenario)> = list
         .iter()
@@ -526,11 +483,13 @@ fn setting_scenario(base: &Scenario, label: &str, keys: &[(String, String)]) -> 
                 .with_context(|| {
                     format!("setting `{label}`: solver_iterations={value}: allowed 1 ≤ N ≤ 64")
                 })?;
-            if let Some(Environment::Ground {
-                solver_iterations, ..
-            }) = s.robot_spec.as_mut().map(|r| &mut r.environment)
-            {
-                *solver_iterations = n;
+            match s.robot_spec.as_mut().map(|r| &mut r.environment) {
+                Some(Environment::Ground {
+                    solver_iterations, ..
+                }) => *solver_iterations = n,
+                // The paper's quadruped from its parameters.
+                None => s.quadruped.solver_iterations = n,
+                Some(Environment::Fluid { .. }) => {}
             }
             continue;
         }

@@ -112,7 +112,7 @@ pub fn load_robot(spec: &str) -> Result<crate::sim::model::spec::RobotSpec> {
 
 fn export(args: &ExportArgs) -> Result<()> {
     // The paper's robots are written from their models (the shipped files are these).
-    let robot = match crate::sim::robot::paper_robot(&args.robot) {
+    let robot = match crate::sim::model::paper_robot(&args.robot) {
         Some(robot) => robot,
         None => load_robot(&args.robot)?,
     };

@@ -12,57 +12,11 @@ use thiserror::Error;
 use crate::sim::engine::{EngineKind, EngineParams};
 use crate::sim::error::ConfigError;
 use crate::sim::neural::ControllerParams;
-use crate::sim::robot::quadruped::{QuadrupedParams, N_JOINTS, N_LEGS};
-use crate::sim::robot::swimmer::{SwimmerParams, N_ARMS};
-use crate::sim::robot::RobotKind;
+use crate::sim::model::quadruped::{quadruped_spec, QuadrupedParams, N_JOINTS, N_LEGS};
+use crate::sim::model::swimmer::{swimmer_spec, SwimmerParams, N_ARMS};
+use crate::sim::robot::{Body, RobotKind};
 
-/// A damage (or repair) to the body.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Damage {
-    /// Set the fin of `arm` (1–4) to `fraction` of its length (paper: 0.1).
-    ShortenFin {
-        /// Arm number, 1–4.
-        arm: usize,
-        /// New length as a fraction of the full length, in (0, 1].
-        fraction: f64,
-    },
-    /// Remove `arm` (1–4) and its fin.
-    RemoveArm {
-        /// Arm number, 1–4.
-        arm: usize,
-    },
-    /// Re-attach a removed `arm` (1–4).
-    RestoreArm {
-        /// Arm number, 1–4.
-        arm: usize,
-    },
-    /// Quadruped: switch off both muscles of `joint` (1–8; 2·leg − 1 is a hip, 2·leg its knee).
-    DisableJoint {
-        /// Joint number, 1–8.
-        joint: usize,
-    },
-    /// Quadruped: switch a joint's muscles back on.
-    EnableJoint {
-        /// Joint number, 1–8.
-        joint: usize,
-    },
-    /// Quadruped: set lower leg `leg` (1–4) to `fraction` of its length.
-    ShortenLowerLeg {
-        /// Leg number, 1–4 (front-left, front-right, rear-left, rear-right).
-        leg: usize,
-        /// New length as a fraction of the full length, in (0, 1].
-        fraction: f64,
-    },
-    /// A robot from a file: put its damage handle `handle` (1-based, in the file's order) in
-    /// place (`active = true`) or undo it.
-    Handle {
-        /// Handle number, 1 to the file's count.
-        handle: usize,
-        /// In place (true) or undone (false).
-        active: bool,
-    },
-}
+pub use crate::sim::robot::Damage;
 
 /// A damage at a given cycle (0 = at the start).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -97,26 +51,21 @@ pub struct Scenario {
     /// The robot file: a built-in robot's name (`swimmer`, `quadruped`: `assets/robots/`) or a
     /// path relative to the scenario file's folder, read by the caller (parsing stays pure) and
     /// attached with [`Scenario::with_robot`]. Its environment sets `robot` (fluid: the swimmer's
-    /// controller form; ground: the quadruped's). A file with the swimmer's tree runs on the
-    /// exact planar engine and one with the quadruped's exact shape on the hand-built
-    /// quadruped, both with the file's sizes as the base under this scenario's `swimmer.*` /
-    /// `quadruped.*` keys; any other ground robot runs on the generic articulated body.
+    /// controller form; ground: the quadruped's). A file with the swimmer's tree (or the
+    /// quadruped's exact shape) is the paper's robot with the file's sizes as the base under
+    /// this scenario's `swimmer.*` / `quadruped.*` keys; any other robot runs as the file says.
+    /// Either way the one engine moves it ([`Scenario::engine`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot_file: Option<String>,
-    /// `articulated` runs the robot on the one engine's articulated body even where it is the
-    /// paper's swimmer or quadruped (compiled from their builders); `auto` (the default) as
-    /// above.
-    #[serde(default, skip_serializing_if = "RobotEngine::is_auto")]
-    pub robot_engine: RobotEngine,
-    /// The engine that moves a robot file on the generic articulated body (`engine.kind`:
-    /// `reduced`, the default, or `rapier`, the reference) and its settings.
+    /// The engine that moves the robot (`engine.kind`: `reduced`, the one engine and the
+    /// default, or `rapier`, the reference for ground robots) and its settings.
     #[serde(default)]
     pub engine: EngineParams,
     /// The robot file's contents, once attached.
     #[serde(skip)]
     pub robot_spec: Option<Box<crate::sim::model::spec::RobotSpec>>,
-    /// Whether the attached robot file runs on the generic articulated body (decided when it
-    /// is attached).
+    /// Whether the attached robot file runs as it is (true), or is the paper's robot whose
+    /// parameters it gave (false; decided when it is attached).
     #[serde(skip)]
     pub articulated: bool,
     /// The text and overrides this scenario was parsed from, so that a robot file attached
@@ -125,25 +74,6 @@ pub struct Scenario {
     origin: Option<Box<Origin>>,
     /// Timed damage, sorted by cycle on load.
     pub events: Vec<DamageEvent>,
-}
-
-/// Which body runs a ground robot file ([`Scenario::robot_engine`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RobotEngine {
-    /// The hand-built engine where the file has its robot's shape, else the articulated body.
-    #[default]
-    Auto,
-    /// Always the one engine's articulated body: a robot file as it is, and the paper's robots
-    /// (built in, or a file with their tree) compiled from their builders with the scenario's
-    /// `swimmer.*` / `quadruped.*` keys.
-    Articulated,
-}
-
-impl RobotEngine {
-    fn is_auto(&self) -> bool {
-        *self == RobotEngine::Auto
-    }
 }
 
 /// What a scenario was parsed from.
@@ -261,7 +191,6 @@ impl Scenario {
             swimmer: SwimmerParams::default(),
             quadruped: QuadrupedParams::default(),
             robot_file: None,
-            robot_engine: RobotEngine::Auto,
             engine: EngineParams::default(),
             robot_spec: None,
             articulated: false,
@@ -414,9 +343,14 @@ impl Scenario {
                     .map_err(|e| field_error("robot", e.to_string()))?,
             ),
         };
-        if let Some(v) = overlay.get("robot_engine") {
-            RobotEngine::deserialize(v.clone())
-                .map_err(|e| field_error("robot_engine", e.to_string()))?;
+        if let Some((key, instead)) = removed_key(&overlay) {
+            return Err(field_error(
+                &key,
+                format!(
+                    "was a setting of the hand-built engines, removed on 2026-12-22: every robot \
+                     now runs on the one engine; {instead}"
+                ),
+            ));
         }
         // A robot file's environment sets the controller form.
         let robot =
@@ -449,10 +383,8 @@ impl Scenario {
         if let Some(spec) = &spec {
             if spec.environment.is_fluid() {
                 // A file with the swimmer's tree (the quadruped's shape) becomes the paper's
-                // robot with the file's sizes under the scenario's keys: on its hand-built
-                // engine, or compiled from its builder onto the one engine
-                // (`robot_engine = "articulated"`); any other body runs from the file on the
-                // one engine.
+                // robot with the file's sizes under the scenario's keys; any other body runs as
+                // the file says.
                 match base.swimmer.with_body_from(spec) {
                     Ok(sw) => base.swimmer = sw,
                     Err(_) => articulated = true,
@@ -540,38 +472,51 @@ impl Scenario {
             q.hip_x_m <= 0.5 * q.torso_length_m,
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
-        self.check_builtin_on_engine()?;
-        self.validate_robot_file_engine()?;
+        self.validate_body()?;
         for (i, ev) in self.events.iter().enumerate() {
             self.validate_event(i, ev)?;
         }
         Ok(())
     }
 
-    /// A robot file's engine: rapier has no fluid, and the one engine must compile the file.
-    fn validate_robot_file_engine(&self) -> Result<(), ConfigError> {
-        if let (true, Some(spec)) = (self.articulated, &self.robot_spec) {
-            if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
-                return Err(ConfigError::Invalid {
-                    field: "engine.kind".into(),
-                    message: "rapier has no fluid: a fluid robot runs on the reduced engine \
-                              (engine.kind = \"reduced\")"
-                        .into(),
-                });
-            }
-            if self.engine.kind == EngineKind::Reduced {
-                let n = spec.links.len();
-                crate::sim::model::compile::compile(
-                    spec,
-                    &vec![1.0; n],
-                    &vec![true; n],
-                    &self.engine,
-                )
-                .map_err(|message| ConfigError::Invalid {
-                    field: "robot_file".into(),
-                    message: format!("{}: {message}", spec.name),
+    /// The body's engine: rapier has no fluid, and the one engine must compile the robot.
+    fn validate_body(&self) -> Result<(), ConfigError> {
+        if self.articulated && self.robot_spec.is_none() {
+            return Ok(());
+        }
+        let spec = self.body_spec();
+        if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
+            return Err(ConfigError::Invalid {
+                field: "engine.kind".into(),
+                message: "rapier has no fluid: a fluid robot runs on the reduced engine \
+                          (engine.kind = \"reduced\")"
+                    .into(),
+            });
+        }
+        if !self.articulated {
+            // The paper's robot from its parameters: the spec its builder writes must hold.
+            spec.validate(self.robot.name())
+                .map_err(|e| ConfigError::Invalid {
+                    field: self.robot.name().to_string(),
+                    message: e.to_string(),
                 })?;
-            }
+        }
+        if self.engine.kind == EngineKind::Reduced {
+            let n = spec.links.len();
+            crate::sim::model::compile::compile(
+                &spec,
+                &vec![1.0; n],
+                &vec![true; n],
+                &self.engine,
+            )
+            .map_err(|message| ConfigError::Invalid {
+                field: if self.articulated {
+                    "robot_file".into()
+                } else {
+                    self.robot.name().to_string()
+                },
+                message: format!("{}: {message}", spec.name),
+            })?;
         }
         Ok(())
     }
@@ -679,80 +624,85 @@ impl Scenario {
 }
 
 impl Scenario {
-    /// A built-in robot (or a file with its tree) on the one engine
-    /// (`robot_engine = "articulated"`) is compiled from its builder ([`crate::sim::robot::builtin_spec`]): the hand-built engines'
-    /// own settings must stay at their defaults (the one engine's are the `engine.*` keys), and
-    /// the model must compile.
-    fn check_builtin_on_engine(&self) -> Result<(), ConfigError> {
-        use crate::sim::robot::quadruped::QuadrupedEngine;
-        use crate::sim::robot::swimmer::{JointLimitMode, SwimmerEngine};
-        if self.articulated || self.robot_engine != RobotEngine::Articulated {
-            return Ok(());
+    /// The robot this scenario runs, as a spec: the attached robot file as it is, or the
+    /// paper's robot built from this scenario's `swimmer.*` / `quadruped.*` parameters
+    /// ([`swimmer_spec`], [`quadruped_spec`]; a file with their tree gave those parameters).
+    pub fn body_spec(&self) -> crate::sim::model::spec::RobotSpec {
+        match (&self.robot_spec, self.articulated) {
+            (Some(spec), true) => (**spec).clone(),
+            _ => match self.robot {
+                RobotKind::Swimmer => swimmer_spec(&self.swimmer),
+                RobotKind::Quadruped => quadruped_spec(&self.quadruped),
+            },
         }
-        let refuse = |field: &str, instead: &str| {
-            Err(ConfigError::Invalid {
-                field: field.to_string(),
-                message: format!(
-                    "a setting of the hand-built engine, which robot_engine = \"articulated\" \
-                     does not run; {instead}"
-                ),
-            })
-        };
-        let hard_only = "the one engine's joints stop hard at their range";
-        match self.robot {
-            RobotKind::Swimmer => {
-                let p = &self.swimmer;
-                if p.engine != SwimmerEngine::Reduced {
-                    return refuse("swimmer.engine", "the one engine is set by engine.kind");
-                }
-                if p.joint_limit_mode != JointLimitMode::Hard {
-                    return refuse("swimmer.joint_limit_mode", hard_only);
-                }
-                if p.physics_substeps != 1 {
-                    return refuse("swimmer.physics_substeps", "use engine.physics_substeps");
-                }
-            }
-            RobotKind::Quadruped => {
-                let (p, d) = (&self.quadruped, QuadrupedParams::default());
-                if p.engine != QuadrupedEngine::Reduced {
-                    return refuse("quadruped.engine", "the one engine is set by engine.kind");
-                }
-                if p.joint_limit_mode != JointLimitMode::Hard {
-                    return refuse("quadruped.joint_limit_mode", hard_only);
-                }
-                if p.reduced_substeps != d.reduced_substeps {
-                    return refuse("quadruped.reduced_substeps", "use engine.physics_substeps");
-                }
-                if p.contact_iterations != d.contact_iterations {
-                    return refuse(
-                        "quadruped.contact_iterations",
-                        "use engine.contact_iterations",
-                    );
-                }
-                if p.contact_tolerance_m_s != d.contact_tolerance_m_s {
-                    return refuse(
-                        "quadruped.contact_tolerance_m_s",
-                        "use engine.contact_tolerance_m_s",
-                    );
-                }
-            }
-        }
-        let spec = crate::sim::robot::builtin_spec(self);
-        if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
-            return Err(ConfigError::Invalid {
-                field: "engine.kind".into(),
-                message: "rapier has no fluid: the swimmer runs on the reduced engine \
-                          (engine.kind = \"reduced\")"
-                    .into(),
-            });
-        }
-        spec.validate(self.robot.name())
-            .map_err(|e| ConfigError::Invalid {
-                field: self.robot.name().to_string(),
-                message: e.to_string(),
-            })?;
-        Ok(())
     }
+
+    /// The scenario's robot compiled onto its engine, at rest.
+    pub fn body(&self) -> Body {
+        Body::new(&self.body_spec(), &self.engine)
+    }
+}
+
+/// The first key of `overlay` that only the removed hand-built engines read, with what to use
+/// instead.
+fn removed_key(overlay: &toml::Value) -> Option<(String, &'static str)> {
+    const ENGINE: &str = "the one engine's settings are the engine.* keys (engine.kind, \
+                          engine.physics_substeps, engine.contact_iterations, \
+                          engine.contact_tolerance_m_s)";
+    const LIMITS: &str = "the one engine's joints stop hard at their range";
+    let sections: [(&str, &[(&str, &'static str)]); 3] = [
+        ("", &[("robot_engine", "leave it out")]),
+        (
+            "swimmer",
+            &[
+                ("engine", ENGINE),
+                ("physics_substeps", ENGINE),
+                ("solver_iterations", ENGINE),
+                ("pgs_iterations", ENGINE),
+                ("stabilization_iterations", ENGINE),
+                ("warmstart_joints", ENGINE),
+                ("joint_natural_frequency_hz", ENGINE),
+                ("joint_model", ENGINE),
+                ("fin_spring_model", ENGINE),
+                ("joint_limit_mode", LIMITS),
+                ("soft_limit_stiffness_nm_per_rad", LIMITS),
+                ("soft_limit_damping_nms", LIMITS),
+            ],
+        ),
+        (
+            "quadruped",
+            &[
+                ("engine", ENGINE),
+                ("reduced_substeps", ENGINE),
+                ("contact_iterations", ENGINE),
+                ("contact_tolerance_m_s", ENGINE),
+                ("pgs_iterations", ENGINE),
+                ("warmstart_joints", ENGINE),
+                ("joint_limit_mode", LIMITS),
+                ("soft_limit_stiffness_nm_per_rad", LIMITS),
+                ("soft_limit_damping_nms", LIMITS),
+            ],
+        ),
+    ];
+    for (section, keys) in sections {
+        let table = if section.is_empty() {
+            overlay.as_table()
+        } else {
+            overlay.get(section).and_then(|v| v.as_table())
+        };
+        let Some(table) = table else { continue };
+        for (key, instead) in keys {
+            if table.contains_key(*key) {
+                let name = if section.is_empty() {
+                    key.to_string()
+                } else {
+                    format!("{section}.{key}")
+                };
+                return Some((name, instead));
+            }
+        }
+    }
+    None
 }
 
 fn damage_kind(d: &Damage) -> &'static str {

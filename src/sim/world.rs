@@ -122,7 +122,7 @@ impl World {
     /// Builds the world of a (validated) scenario: body at rest, oscillators from the seed.
     pub fn new(scenario: &Scenario) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-        let body = Body::new(scenario);
+        let body = scenario.body();
         let n_units = body.n_units();
         let controller = Controller::new(
             &scenario.controller,

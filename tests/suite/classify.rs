@@ -10,8 +10,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use chaoslab::analysis::classify::{classify, Behaviour, Thresholds};
 use chaoslab::analysis::summary::RunTracker;
-use chaoslab::sim::muscle::MuscleParams;
-use chaoslab::sim::robot::swimmer::{Swimmer, SwimmerParams, N_ARMS};
+use chaoslab::sim::engine::EngineParams;
+use chaoslab::sim::model::swimmer::{swimmer_spec, SwimmerParams, N_ARMS};
+use chaoslab::sim::robot::{Body, Damage};
 use chaoslab::sim::DT_S;
 
 const CYCLE_S: f64 = 8.13 * 0.8;
@@ -25,23 +26,27 @@ fn recorded(
     amp: [f64; N_ARMS],
     cycles: usize,
 ) -> (Behaviour, String) {
-    let mut s = Swimmer::new(&SwimmerParams::default());
-    s.set_fin_fraction(3, fin4);
-    let muscle = MuscleParams::swimmer();
+    let mut s = Body::new(
+        &swimmer_spec(&SwimmerParams::default()),
+        &EngineParams::default(),
+    );
+    if fin4 < 1.0 {
+        s.apply_damage(Damage::ShortenFin {
+            arm: 4,
+            fraction: fin4,
+        });
+    }
     let steps_per_cycle = (CYCLE_S / DT_S).round() as usize;
     let omega = std::f64::consts::TAU / (steps_per_cycle as f64 * DT_S);
     let mut tracker = RunTracker::default();
     for i in 0..steps_per_cycle * cycles {
         let t = i as f64 * DT_S;
-        let states = s.arm_states();
-        let mut torques = [0.0; N_ARMS];
-        for k in 0..N_ARMS {
+        let x: [(f64, f64); N_ARMS] = std::array::from_fn(|k| {
             let x_l = amp[k] * (omega * t + phases[k]).sin();
-            torques[k] = muscle
-                .torque(x_l, -x_l, states[k].theta_rad, states[k].theta_dot_rad_s)
-                .torque_nm;
-        }
-        s.apply_loads(&torques, &states);
+            (x_l, -x_l)
+        });
+        let mut torques = [0.0; N_ARMS];
+        s.drive_muscles(&x, &mut torques);
         s.step_physics();
         let cycle = (i + 1) as f64 / steps_per_cycle as f64;
         let theta: [f64; 4] = std::array::from_fn(|k| s.joint(k).0);

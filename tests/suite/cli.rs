@@ -181,7 +181,8 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("blow");
     // A muscle damper of 120 Nms/rad (in range: 100× the quadruped's) is far too stiff for the
-    // explicit muscle step on the swimmer's light arms at dt = 2.5 ms.
+    // explicit muscle step on the swimmer's light arms at dt = 2.5 ms (the default implicit
+    // muscles take it).
     let o = chaoslab(&[
         "run",
         "swimmer",
@@ -192,6 +193,8 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
         "400",
         "--set",
         "swimmer.muscle.delta_nms=120",
+        "--set",
+        "engine.implicit_muscles=false",
         "--out",
         out.to_str().expect("utf8"),
     ]);
@@ -366,31 +369,21 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
             "converge",
             "--prescribed-only",
             "--setting",
-            "x:solver_iterations=0",
+            "x:physics_substeps=0",
         ]),
-        &["swimmer.solver_iterations", "1 ≤ value ≤ 64"],
+        &["engine.physics_substeps", "1 ≤ value ≤ 64"],
     );
-    // A quadruped setting whose keys its engine ignores is refused before anything runs: the
-    // default engine is the reduced one, which has no rapier solver iterations, and back.
-    for (setting, needles) in [
-        (
-            "it4:solver_iterations=4",
-            ["it4", "solver_iterations", "engine=\"rapier\""],
-        ),
-        (
-            "r2:engine=\"rapier\",reduced_substeps=2",
-            ["r2", "reduced_substeps", "engine=\"reduced\""],
-        ),
-    ] {
-        let args = [
+    // A removed hand-built engine's key in a setting is refused, saying what to use instead.
+    assert_clean_error(
+        &chaoslab(&[
             "converge",
             "--quadruped",
             "--prescribed-only",
             "--setting",
-            setting,
-        ];
-        assert_clean_error(&chaoslab(&args), &needles);
-    }
+            "r2:quadruped.reduced_substeps=2",
+        ]),
+        &["r2", "quadruped.reduced_substeps", "engine.physics_substeps"],
+    );
 }
 
 #[test]

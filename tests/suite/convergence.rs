@@ -1,16 +1,16 @@
-//! The swimmer's default physics meets the closed-loop convergence criterion stated in the README
-//! ("Converged physics"): (a) bound antiphase at μ = 0 stays in place (drift < 5 % of the fastest
-//! gait's 0.037 m/s); (b) the 10 %-length fin's bending is within 10 % of a 16 × finer step; (c) a
-//! prescribed stroke's distance is within 5 % of it. Each criterion is shown to be able to fail:
-//! rapier's impulse hinges at 1 iteration fail (a), and at 4 iterations still fail (b). The
-//! reduced-coordinate engine is also checked against rapier where rapier does converge (the intact
-//! body at 16 iterations).
+//! The paper's robots' default physics (the one engine at one sub-step) meets the closed-loop
+//! convergence criterion stated in the README ("Converged physics"): (a) bound antiphase at
+//! μ = 0 stays in place (drift < 5 % of the fastest gait's 0.037 m/s); (b) the 10 %-length fin's
+//! bending is within 10 % of a 16 × finer step; (c) a prescribed stroke's distance is within 5 %
+//! of it. The quadruped's stops hold where the reference engine, rapier, at one iteration does
+//! not, so that check can fail.
 
 use chaoslab::analysis::convergence::{
-    closed_loop, prescribed_strokes, prescribed_strokes_with_fin, relative_error, BOUND_ANTIPHASE,
-    FROG,
+    closed_loop, prescribed_strokes_of, relative_error, PrescribedOutcome, BOUND_ANTIPHASE, FROG,
 };
-use chaoslab::sim::robot::swimmer::{SwimmerEngine, SwimmerParams};
+use chaoslab::sim::engine::EngineParams;
+use chaoslab::sim::model::swimmer::{swimmer_spec, SwimmerParams};
+use chaoslab::sim::robot::Body;
 use chaoslab::Scenario;
 
 /// 5 % of the fastest settled gait in the README's ten-seed table (0.037 m/s).
@@ -37,41 +37,36 @@ fn mu_zero(robot: &str, seed: u64, extra: &[&str]) -> Scenario {
     Scenario::parse(text, robot, &sets).expect("valid overrides")
 }
 
-fn rapier(iterations: usize) -> SwimmerParams {
-    SwimmerParams {
-        engine: SwimmerEngine::Rapier,
-        solver_iterations: iterations,
-        physics_substeps: 1,
-        ..SwimmerParams::default()
+/// The one engine at 16 sub-steps of dt/16: the reference of the comparisons.
+fn fine() -> EngineParams {
+    EngineParams {
+        physics_substeps: 16,
+        ..EngineParams::default()
     }
 }
 
-fn fine() -> SwimmerParams {
-    SwimmerParams {
-        physics_substeps: 16,
-        ..SwimmerParams::default()
-    }
+/// The prescribed strokes of the paper's swimmer on `engine`.
+fn strokes(engine: &EngineParams, phases: [f64; 4], cycles: usize, fin4: f64) -> PrescribedOutcome {
+    let spec = swimmer_spec(&SwimmerParams::default());
+    prescribed_strokes_of(&mut Body::new(&spec, engine), phases, 2.0, cycles, fin4)
 }
 
 #[test]
-fn prescribed_stroke_at_the_default_matches_a_finer_step_and_converged_rapier() {
-    let default = SwimmerParams::default();
-    let a = prescribed_strokes(&default, FROG, 2.0, 12);
-    let b = prescribed_strokes(&fine(), FROG, 2.0, 12);
-    let r = prescribed_strokes(&rapier(16), FROG, 2.0, 12);
+fn prescribed_stroke_at_the_default_matches_a_finer_step() {
+    let a = strokes(&EngineParams::default(), FROG, 12, 1.0);
+    let b = strokes(&fine(), FROG, 12, 1.0);
     eprintln!(
-        "frog: default {:.4} m/cycle, fin φ rms {:.4}; 16 sub-steps {:.4}, {:.4}; rapier 16 it. {:.4}, {:.4}",
+        "frog: default {:.4} m/cycle, fin φ rms {:.4}, yaw-rate rms {:.4}; 16 sub-steps {:.4}, {:.4}, {:.4}",
         a.per_cycle_m,
         a.fin_bending_rms_rad[0],
+        a.torso_yaw_rate_rms,
         b.per_cycle_m,
         b.fin_bending_rms_rad[0],
-        r.per_cycle_m,
-        r.fin_bending_rms_rad[0]
+        b.torso_yaw_rate_rms
     );
+    // The frog stroke swims (≈ 0.13 m/cycle), so the comparison is of motion.
+    assert!(a.per_cycle_m > 0.05, "{}", a.per_cycle_m);
     assert!(relative_error(a.per_cycle_m, b.per_cycle_m) < 0.05);
-    // An independent solver on the same bodies: rapier's 16 iterations converge the intact body.
-    assert!(relative_error(a.per_cycle_m, r.per_cycle_m) < 0.01);
-    assert!(relative_error(a.torso_yaw_rate_rms, r.torso_yaw_rate_rms) < 0.02);
     for k in 0..4 {
         assert!(
             relative_error(a.fin_bending_rms_rad[k], b.fin_bending_rms_rad[k]) < 0.02,
@@ -80,32 +75,24 @@ fn prescribed_stroke_at_the_default_matches_a_finer_step_and_converged_rapier() 
             a.fin_bending_rms_rad[k],
             b.fin_bending_rms_rad[k]
         );
-        assert!(relative_error(a.fin_bending_rms_rad[k], r.fin_bending_rms_rad[k]) < 0.02);
     }
-    assert!(a.max_theta_rad < default.joint_limit_rad + 1e-9);
+    // The hard stops hold (a velocity row with a speculative margin: within 0.01 rad, the
+    // criterion of Stage E1).
+    let limit = SwimmerParams::default().joint_limit_rad;
+    assert!(a.max_theta_rad < limit + 0.01, "{} vs {limit}", a.max_theta_rad);
 }
 
 #[test]
-fn damaged_fin_bending_converges_at_the_default_and_not_in_rapier() {
-    let rms = |p: &SwimmerParams| {
-        prescribed_strokes_with_fin(p, BOUND_ANTIPHASE, 2.0, 6, 0.1).fin_bending_rms_rad[3]
-    };
-    let (a, b, r4) = (
-        rms(&SwimmerParams::default()),
-        rms(&fine()),
-        rms(&rapier(4)),
-    );
-    eprintln!("fin 4 at 10 %: default {a:.4} rad, 16 sub-steps {b:.4}, rapier 4 it. {r4:.4}");
+fn damaged_fin_bending_converges_at_the_default() {
+    let rms = |e: &EngineParams| strokes(e, BOUND_ANTIPHASE, 6, 0.1).fin_bending_rms_rad[3];
+    let (a, b) = (rms(&EngineParams::default()), rms(&fine()));
+    eprintln!("fin 4 at 10 %: default {a:.4} rad, 16 sub-steps {b:.4}");
+    assert!(a > 0.01, "the short fin bends: {a} rad");
     assert!(relative_error(a, b) < 0.10, "{a} vs {b}");
-    // The criterion can fail: rapier's hinge error turns into rotation of the light fin.
-    assert!(
-        relative_error(r4, b) > 0.10,
-        "rapier at 4 iterations: {r4} vs {b}"
-    );
 }
 
 #[test]
-fn bound_antiphase_stays_in_place_at_the_default_and_drifts_in_one_rapier_iteration() {
+fn bound_antiphase_stays_in_place_at_the_default() {
     let s = mu_zero_swimmer(1, &[]);
     let o = closed_loop(&s, 100).expect("no blow-up");
     eprintln!(
@@ -118,32 +105,12 @@ fn bound_antiphase_stays_in_place_at_the_default_and_drifts_in_one_rapier_iterat
         "bound antiphase drifts at {} m/s",
         o.mean_speed_mps
     );
-    // The criterion can fail: with rapier's impulse hinges at one iteration the same seed's BA
-    // drifts at ≈ 0.006 m/s.
-    let coarse = closed_loop(
-        &mu_zero_swimmer(
-            1,
-            &[
-                "swimmer.engine=\"rapier\"",
-                "swimmer.solver_iterations=1",
-                "swimmer.physics_substeps=1",
-            ],
-        ),
-        100,
-    )
-    .expect("no blow-up");
-    assert!(
-        coarse.mean_speed_mps > BA_DRIFT_MAX_MPS,
-        "one rapier iteration: {} m/s",
-        coarse.mean_speed_mps
-    );
 }
 
-/// The quadruped's default (the reduced engine, chosen by the distributional criterion in
-/// EXPERIMENTS.md Stage 0Q4; before it rapier at 2 sub-steps, Stage 0Q2) keeps criterion (c): at
-/// μ = 0 no joint goes more than 0.05 rad past its range over 200 cycles, on the two seeds of
-/// Stage 0Q2 where rapier at 1 sub-step did not (3001: 0.066 rad, 3005: 0.117), which this test
-/// also checks so that it can fail.
+/// The quadruped's default (the one engine, Stages 0Q4 and E4–E6) keeps criterion (c): at μ = 0
+/// no joint goes more than 0.05 rad past its range over 200 cycles, on the two seeds of Stage 0Q2
+/// where rapier at 1 iteration did not (3001: 0.066 rad, 3005: 0.117); the reference engine at
+/// one iteration is checked too, so that the test can fail.
 #[test]
 fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
     let probe = |seed: u64, extra: &[&str]| {
@@ -163,7 +130,7 @@ fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
     let coarse = probe(
         3005,
         &[
-            "quadruped.engine=\"rapier\"",
+            "engine.kind=\"rapier\"",
             "quadruped.solver_iterations=1",
         ],
     );

@@ -4,6 +4,18 @@
 use chaoslab::sim::scene::Part;
 use chaoslab::{Scenario, World};
 
+/// The length fraction of the paper's swimmer's link `name` (`fin_4`).
+fn fraction(w: &World, name: &str) -> f64 {
+    let a = w.body().articulated();
+    a.link_fraction(a.spec().link_index(name).expect("the link"))
+}
+
+/// Whether the paper's swimmer's link `name` (`arm_2`) is on the robot.
+fn present(w: &World, name: &str) -> bool {
+    let a = w.body().articulated();
+    a.link_present(a.spec().link_index(name).expect("the link"))
+}
+
 fn fin_half_length(w: &World, arm: u8) -> Option<f32> {
     w.scene()
         .bodies
@@ -19,7 +31,7 @@ fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
     let full = fin_half_length(&w, 0).expect("fin 1");
     let short = fin_half_length(&w, 3).expect("fin 4");
     assert!((short / full - 0.1).abs() < 1e-6, "{short} vs {full}");
-    assert_eq!(w.body().as_swimmer().expect("swimmer").fin_fraction(3), 0.1);
+    assert_eq!(fraction(&w, "fin_4"), 0.1);
     // The short fin's tiny inertia stays stable: speeds and fin angles stay physical.
     let mut w = w;
     let (mut max_speed, mut max_phi) = (0.0f64, 0.0f64);
@@ -27,7 +39,7 @@ fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
         w.step().expect("finite");
         let (_, v) = w.body().com();
         max_speed = max_speed.max(v[0].hypot(v[1]));
-        max_phi = max_phi.max(w.body().as_swimmer().expect("swimmer").fin(3).0.abs());
+        max_phi = max_phi.max(w.body().fin_angle_rad(3).expect("fin 4").abs());
     }
     assert!(max_speed < 0.3, "COM speed {max_speed} m/s");
     assert!(max_phi < 1.6, "short fin bent {max_phi} rad");
@@ -37,7 +49,7 @@ fn damaged_fin_scenario_starts_with_a_tenth_of_fin_four() {
 fn three_armed_scenario_has_no_arm_four() {
     let text = chaoslab::scenario::builtin("swimmer-three-arms").expect("built-in");
     let w = World::new(&Scenario::parse(text, "swimmer-three-arms", &[]).expect("valid"));
-    assert!(!w.body().as_swimmer().expect("swimmer").has_arm(3));
+    assert!(!present(&w, "arm_4"));
     assert_eq!(w.scene().bodies.len(), 1 + 2 * 3);
 }
 
@@ -59,10 +71,10 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
         w.step().expect("no blow-up after damage");
         let (_, v) = w.body().com();
         max_speed = max_speed.max(v[0].hypot(v[1]));
-        if fin_cut_at.is_none() && w.body().as_swimmer().expect("swimmer").fin_fraction(3) < 1.0 {
+        if fin_cut_at.is_none() && fraction(&w, "fin_4") < 1.0 {
             fin_cut_at = Some(w.cycle());
         }
-        if arm_gone_at.is_none() && !w.body().as_swimmer().expect("swimmer").has_arm(1) {
+        if arm_gone_at.is_none() && !present(&w, "arm_2") {
             arm_gone_at = Some(w.cycle());
         }
     }
@@ -82,7 +94,7 @@ fn mid_run_damage_happens_at_its_cycle_and_the_run_goes_on() {
     w.apply(&chaoslab::sim::world::Command::Damage(
         chaoslab::scenario::Damage::RestoreArm { arm: 2 },
     ));
-    assert!(w.body().as_swimmer().expect("swimmer").has_arm(1));
+    assert!(present(&w, "arm_2"));
     for _ in 0..2000 {
         w.step().expect("no blow-up after repair");
     }

@@ -3,7 +3,7 @@
 //! a gait that moves. The 10-seed, 2000-cycle emergence figures are in the README (they take
 //! minutes, not a test's seconds).
 
-use chaoslab::sim::robot::swimmer::N_ARMS;
+use chaoslab::sim::model::swimmer::N_ARMS;
 use chaoslab::{Scenario, World};
 
 fn world(sets: &[&str]) -> World {

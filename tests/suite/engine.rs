@@ -1,64 +1,11 @@
-//! The one reduced-coordinate engine (`src/sim/engine/`) on whole robots: against the
-//! hand-built planar engine on the swimmer's tree, on swimmers of other trees under the full
-//! system, and the URDF robots' hard stops under maximal chaos.
+//! The one reduced-coordinate engine (`src/sim/engine/`) on whole robots: swimmers of other
+//! trees under the full system, the URDF robots' hard stops under maximal chaos, and the
+//! paper's robots built from their parameters with their keys and damage commands.
 
 use chaoslab::{Scenario, World};
 
 fn open(path: &str, sets: &[&str]) -> Scenario {
     crate::open_repo_file(path, sets)
-}
-
-/// The four-arm swimmer's robot file on the one engine (muscles explicit, as the planar engine
-/// has them) swims as the built-in swimmer on its hand-built planar engine: two implementations
-/// of the same planar dynamics, fluid and fin springs (they differ in how a stop is met: a
-/// velocity row here, a position projection there). Joint angles and the centre of mass stay
-/// together over two cycles.
-#[test]
-fn the_swimmer_file_on_the_one_engine_swims_as_the_planar_engine() {
-    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
-    let planar = Scenario::parse(
-        text,
-        "swimmer",
-        &[
-            "controller.update_every_steps=1".into(),
-            "controller.search=false".into(),
-        ],
-    )
-    .expect("valid");
-    let file = Scenario::parse(
-        text,
-        "swimmer",
-        &[
-            "controller.update_every_steps=1".into(),
-            "controller.search=false".into(),
-            "robot_engine=\"articulated\"".into(),
-            "engine.implicit_muscles=false".into(),
-        ],
-    )
-    .expect("valid");
-    let (mut a, mut b) = (World::new(&file), World::new(&planar));
-    assert!(a.body().as_articulated().is_some() && b.body().as_swimmer().is_some());
-    let steps = (2.0 * a.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
-    let (mut worst_angle, mut worst_com): (f64, f64) = (0.0, 0.0);
-    for _ in 0..steps {
-        a.step().expect("finite");
-        b.step().expect("finite");
-        for k in 0..4 {
-            worst_angle = worst_angle.max((a.body().joint(k).0 - b.body().joint(k).0).abs());
-        }
-        let (ca, cb) = (a.body().com().0, b.body().com().0);
-        worst_com = worst_com.max((ca[0] - cb[0]).hypot(ca[1] - cb[1]));
-    }
-    println!(
-        "over {steps} steps: joint angles within {worst_angle:e} rad, COM within {worst_com:e} m"
-    );
-    assert!(
-        worst_angle < 1e-4,
-        "joint angles differ by {worst_angle} rad"
-    );
-    assert!(worst_com < 1e-5, "centres of mass differ by {worst_com} m");
-    // The arms did stroke: the comparison is not of two bodies at rest.
-    assert!(b.body().joint(1).0.abs() + b.body().joint(2).0.abs() > 0.1);
 }
 
 /// Swimmers of three, five and six arms (robot files, no Rust of their own) swim under the full
@@ -73,7 +20,7 @@ fn swimmers_of_three_five_and_six_arms_swim_under_the_full_system() {
         let s = open(&file, &["seed=2"]);
         assert!(s.controller.search && s.controller.sam && s.controller.learning);
         let mut w = World::new(&s);
-        let a = w.body().as_articulated().expect("the one engine's body");
+        let a = w.body().articulated();
         assert!(a.in_fluid() && w.body().in_water());
         assert_eq!(w.body().n_units(), n);
         let range: Vec<f64> = (0..n).map(|k| a.range_rad(k)).collect();
@@ -130,7 +77,7 @@ fn robot_files_hold_their_stops_under_maximal_chaos() {
             &["controller.search=false", "controller.mu_fixed=0.32"],
         );
         let mut w = World::new(&s);
-        let a = w.body().as_articulated().expect("the one engine's body");
+        let a = w.body().articulated();
         let n = a.n_units();
         let range: Vec<f64> = (0..n).map(|k| a.range_rad(k)).collect();
         let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
@@ -215,22 +162,20 @@ joint = { anchor_m = [0.2, 0.0, 0.0], axis = [0.0, 1.0, 0.0], range_rad = 0.6 }
     assert!(excess < 0.01, "a joint {excess} rad past its stop");
 }
 
-/// The paper's robots compiled from their builders onto the one engine
-/// (`robot_engine = "articulated"`): the scenario's `swimmer.*` / `quadruped.*` keys shape the
-/// compiled body, the paper's damage commands act on the links they name, and the hand-built
-/// engines' own settings are refused with the key to use instead.
+/// The paper's robots compiled from their builders onto the one engine: the scenario's
+/// `swimmer.*` / `quadruped.*` keys shape the compiled body, the paper's damage commands act on
+/// the links they name, and the removed hand-built engines' settings are refused with the keys
+/// to use instead.
 #[test]
 fn the_paper_robots_compile_onto_the_one_engine_with_their_keys_and_damage() {
     let parse = |robot: &str, sets: &[&str]| {
         let text = chaoslab::scenario::builtin(robot).expect("built-in");
-        let mut all = vec!["robot_engine=\"articulated\"".to_string()];
-        all.extend(sets.iter().map(|s| s.to_string()));
+        let all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         Scenario::parse(text, robot, &all)
     };
     // A longer fin (a `swimmer.*` key) is in the compiled body: the body length grows.
     let short = World::new(&parse("swimmer", &[]).expect("valid"));
     let long = World::new(&parse("swimmer", &["swimmer.fin_length_m=0.3"]).expect("valid"));
-    assert!(short.body().as_articulated().is_some());
     assert!(
         long.body().body_length_m() > short.body().body_length_m() + 0.15,
         "{} vs {}",
@@ -299,13 +244,15 @@ fn the_paper_robots_compile_onto_the_one_engine_with_their_keys_and_damage() {
     assert!(t[6].damaged && t[6].label == "short", "{t:?}");
     assert!(!t[0].damaged && !t[4].damaged);
 
-    // The hand-built engines' own settings are refused, naming the key to use.
-    for (robot, key) in [
-        ("swimmer", "swimmer.physics_substeps=4"),
-        ("swimmer", "swimmer.joint_limit_mode=\"soft\""),
-        ("quadruped", "quadruped.reduced_substeps=2"),
+    // The removed hand-built engines' settings are refused, naming the key and what to use.
+    for (robot, key, instead) in [
+        ("swimmer", "swimmer.physics_substeps=4", "engine.physics_substeps"),
+        ("swimmer", "swimmer.joint_limit_mode=\"soft\"", "stop hard"),
+        ("quadruped", "quadruped.reduced_substeps=2", "engine.physics_substeps"),
+        ("quadruped", "robot_engine=\"articulated\"", "leave it out"),
     ] {
         let e = parse(robot, &[key]).expect_err("refused").to_string();
         assert!(e.contains(key.split('=').next().expect("a key")), "{e}");
+        assert!(e.contains(instead), "{e}");
     }
 }

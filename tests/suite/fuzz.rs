@@ -187,13 +187,13 @@ mu_threshold = 0.0001
 [swimmer]
 fin_length_m = 0.2
 joint_limit_rad = 0.785
-solver_iterations = 1
+fin_damping_nms = 0.045
 muscle = { alpha_nm = 1.076, beta_nm = 0.108, gamma = 20.0, delta_nms = 0.152, k_reflex = 0.1 }
 hydro = { density_kg_m3 = 1000.0, drag_coefficient = 1.2, samples_per_face = 4 }
 
 [quadruped]
 segment_mass_kg = 1.44
-pgs_iterations = 1
+solver_iterations = 1
 
 [[events]]
 at_cycle = 0.5

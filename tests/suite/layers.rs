@@ -310,3 +310,20 @@ fn the_model_imports_no_body_scenario_world_or_controller() {
         wrong.join("\n")
     );
 }
+
+/// The body lies below the scenario: the robot layer is handed a spec and the engine's
+/// settings, and names no scenario or world module (the scenario builds the body, never the
+/// other way round), so no import circle joins them.
+#[test]
+fn the_body_imports_no_scenario_or_world() {
+    let wrong = words_in(
+        "src/sim/robot",
+        2,
+        &["sim::scenario", "crate::scenario", "sim::world", "Scenario"],
+    );
+    assert!(
+        wrong.is_empty(),
+        "the body reaches up into the scenario:\n{}",
+        wrong.join("\n")
+    );
+}

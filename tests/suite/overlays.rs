@@ -41,9 +41,14 @@ fn trail_is_bounded_and_ends_at_the_centre_of_mass() {
 
 #[test]
 fn fluid_forces_oppose_a_uniform_drift() {
-    use chaoslab::sim::robot::swimmer::{Swimmer, SwimmerParams};
+    use chaoslab::sim::engine::EngineParams;
+    use chaoslab::sim::model::swimmer::{swimmer_spec, SwimmerParams};
+    use chaoslab::sim::robot::articulated::Articulated;
     for vx in [0.3f32, -0.3] {
-        let mut s = Swimmer::new(&SwimmerParams::default());
+        let mut s = Articulated::with_engine(
+            &swimmer_spec(&SwimmerParams::default()),
+            &EngineParams::default(),
+        );
         s.set_drift_velocity([vx as f64, 0.0]);
         let mut loads = Vec::new();
         s.loads(&[0.0; 4], &mut loads);

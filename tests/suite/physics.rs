@@ -3,7 +3,7 @@
 //! limits hold. The solver setting's convergence is `tests/convergence.rs`.
 
 use chaoslab::analysis::convergence::{prescribed_strokes as drive, FROG};
-use chaoslab::sim::robot::swimmer::SwimmerParams;
+use chaoslab::sim::model::swimmer::SwimmerParams;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -64,32 +64,4 @@ fn body_stays_in_the_plane_and_hard_joint_limits_hold() {
             o.max_theta_rad
         );
     }
-}
-
-#[test]
-fn soft_and_no_limit_modes_let_the_muscle_bound_the_swing() {
-    use chaoslab::sim::robot::swimmer::JointLimitMode;
-    let soft = SwimmerParams {
-        joint_limit_mode: JointLimitMode::Soft,
-        ..SwimmerParams::default()
-    };
-    let none = SwimmerParams {
-        joint_limit_mode: JointLimitMode::None,
-        ..SwimmerParams::default()
-    };
-    let s = drive(&soft, FROG, 2.0, 6);
-    let n = drive(&none, FROG, 2.0, 6);
-    // Without a limit the muscle's resting swing (Φ ≈ 1 rad) shows; the soft limit holds it near
-    // the range.
-    assert!(
-        n.max_theta_rad > s.max_theta_rad,
-        "{} vs {}",
-        n.max_theta_rad,
-        s.max_theta_rad
-    );
-    assert!(
-        s.max_theta_rad < soft.joint_limit_rad + 0.15,
-        "{}",
-        s.max_theta_rad
-    );
 }

@@ -2,7 +2,8 @@
 //! commands, holds its joint ranges, its muscle-stretch sensors stay in [−2, 2], and damage acts.
 
 use chaoslab::sim::muscle::MuscleParams;
-use chaoslab::sim::robot::quadruped::{Quadruped, QuadrupedParams, N_JOINTS};
+use chaoslab::sim::model::quadruped::{quadruped_spec, QuadrupedParams, N_JOINTS};
+use chaoslab::sim::robot::articulated::Articulated;
 use chaoslab::sim::DT_S;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -17,7 +18,7 @@ fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
 #[test]
 fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
     let p = QuadrupedParams::default();
-    let mut q = Quadruped::new(&p);
+    let mut q = Articulated::new(&quadruped_spec(&p));
     let muscle = MuscleParams::quadruped();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut x = [[0.0f64; 2]; N_JOINTS];
@@ -70,8 +71,7 @@ fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
         max_z < 0.6,
         "the torso rose to {max_z} m: it left the ground"
     );
-    // Abrupt full-range command steps overshoot the stops with one solver iteration; the
-    // controller's smooth outputs do far less (next test). Bound the worst case loosely here.
+    // Abrupt full-range command steps: the stops hold within the speculative margin.
     assert!(max_hip < p.hip_limit_rad + 0.15, "hip range: {max_hip}");
     assert!(max_knee < p.knee_limit_rad + 0.3, "knee range: {max_knee}");
     assert!(
@@ -97,65 +97,12 @@ fn largest_joint_angles(w: &mut chaoslab::World, cycles: f64) -> (f64, f64) {
     (hip, knee)
 }
 
-/// Max |hip| and |knee| angle over 100 cycles at maximal chaos on rapier, with `iterations`
-/// solver iterations; checks on the way that our joint angle is rapier's own and the robot stays up.
-fn chaotic_joint_ranges(iterations: usize) -> (f64, f64, chaoslab::Scenario) {
-    let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
-    let sets = [
-        "seed=3".to_string(),
-        "controller.search=false".to_string(),
-        "controller.mu_fixed=0.32".to_string(),
-        format!("quadruped.solver_iterations={iterations}"),
-        "quadruped.engine=\"rapier\"".to_string(),
-    ];
-    let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
-    let mut w = chaoslab::World::new(&s);
-    let (hip, knee) = largest_joint_angles(&mut w, 100.0);
-    let q = w.body().as_quadruped().expect("quadruped");
-    for j in 0..N_JOINTS {
-        // Our joint angle is rapier's own, up to the sign convention of the knee axis. The two
-        // read the small off-axis drift of a joint (one solver iteration) differently: seen up to
-        // 1.5e−4 rad; a sign or offset mistake would show as tenths of a radian.
-        assert!(
-            (q.joint(j).0.abs() - q.rapier_angle(j).abs()).abs() < 1e-3,
-            "joint {j}: ours {} rad, rapier's {} rad",
-            q.joint(j).0,
-            q.rapier_angle(j)
-        );
-    }
-    let up = q.uprightness();
-    eprintln!(
-        "{iterations} iteration(s): max |hip| {hip:.4} rad, max |knee| {knee:.4} rad, uprightness {up:.3}"
-    );
-    assert!(up > 0.8);
-    (hip, knee, s)
-}
-
-/// Under the controller at maximal chaos (μ = μ_c) the joint ranges hold within a stated
-/// tolerance. With a single solver iteration the hard knee stop gives way by up to ≈ 0.07 rad
-/// (seeds 1–6 measured 0.02–0.068), the hips by < 0.01; the default two iterations hold the
-/// knees within 0.015. Tolerances: hips 0.03, knees 0.08 (1 iteration) and 0.03
-/// (2 iterations), on ±0.471 and ±0.314 rad.
-#[test]
-fn joint_ranges_hold_under_the_chaotic_controller() {
-    let (hip, knee, s) = chaotic_joint_ranges(1);
-    let p = &s.quadruped;
-    assert!(hip < p.hip_limit_rad + 0.03, "hip {hip}");
-    assert!(knee < p.knee_limit_rad + 0.08, "knee {knee}");
-    let (hip2, knee2, _) = chaotic_joint_ranges(2);
-    assert!(hip2 < p.hip_limit_rad + 0.03, "hip {hip2}");
-    assert!(
-        knee2 < p.knee_limit_rad + 0.03,
-        "knee {knee2} with 2 iterations"
-    );
-}
-
 /// `steps` steps with relaxed muscles (x_l = x_r = 0: no drive, only their tonic stiffness and
 /// damping).
-fn relax(q: &mut Quadruped, steps: usize) {
+fn relax(q: &mut Articulated, steps: usize) {
     let muscle = MuscleParams::quadruped();
     for _ in 0..steps {
-        let torques = std::array::from_fn(|j| {
+        let torques: [f64; N_JOINTS] = std::array::from_fn(|j| {
             let (th, thd) = q.joint(j);
             muscle.torque(0.0, 0.0, th, thd).torque_nm
         });
@@ -166,7 +113,7 @@ fn relax(q: &mut Quadruped, steps: usize) {
 
 #[test]
 fn with_relaxed_muscles_it_comes_to_rest_on_its_feet() {
-    let mut q = Quadruped::new(&QuadrupedParams::default());
+    let mut q = Articulated::new(&quadruped_spec(&QuadrupedParams::default()));
     relax(&mut q, 4000);
     let (_, v) = q.com();
     assert!(v[0].hypot(v[1]) < 1e-3, "at rest: {v:?}");
@@ -206,61 +153,36 @@ fn disabled_muscles_give_no_torque_and_a_short_leg_is_drawn_short() {
     );
 }
 
-/// A chaotic closed-loop world on the reduced engine (`quadruped.engine = "reduced"`).
+/// A chaotic closed-loop world on the one engine.
 fn reduced_world(seed: u64, extra: &[&str]) -> chaoslab::World {
     let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
     let mut sets = vec![
         format!("seed={seed}"),
         "controller.search=false".to_string(),
         "controller.mu_fixed=0.32".to_string(),
-        "quadruped.engine=\"reduced\"".to_string(),
     ];
     sets.extend(extra.iter().map(|s| s.to_string()));
     let s = chaoslab::Scenario::parse(text, "quadruped", &sets).expect("valid");
     chaoslab::World::new(&s)
 }
 
-/// The reduced engine's hinges are exact and its stops hard: under maximal chaos the joints stay
-/// within their ranges to 0.01 rad (rapier's two sub-steps: 0.03), the robot stays up, and the
-/// rapier bodies it mirrors into read back its own joint angles and centre of mass.
+/// The one engine's hinges are exact and its stops hard: under maximal chaos the joints stay
+/// within their ranges to 0.01 rad (rapier at two iterations: 0.03), the hips swing and the
+/// robot stays up.
 #[test]
-fn reduced_engine_holds_the_ranges_and_mirrors_into_rapier() {
+fn the_one_engine_holds_the_ranges_under_maximal_chaos() {
     let mut w = reduced_world(3, &[]);
     let p = QuadrupedParams::default();
     let (hip, knee) = largest_joint_angles(&mut w, 60.0);
-    eprintln!("reduced: max |hip| {hip:.4} rad, max |knee| {knee:.4} rad");
+    eprintln!("one engine: max |hip| {hip:.4} rad, max |knee| {knee:.4} rad");
     assert!(hip < p.hip_limit_rad + 0.01, "hip {hip}");
     assert!(knee < p.knee_limit_rad + 0.01, "knee {knee}");
     assert!(hip > 0.5 * p.hip_limit_rad, "the hips should swing: {hip}");
-    let q = w.body().as_quadruped().expect("quadruped");
+    let q = w.body().articulated();
     assert!(q.uprightness() > 0.8);
-    for j in 0..N_JOINTS {
-        // rapier's knee angle has the opposite sign convention; the mirror is f32.
-        let (ours, theirs) = (q.joint(j).0, q.rapier_angle(j));
-        assert!(
-            (ours.abs() - theirs.abs()).abs() < 1e-5,
-            "joint {j}: ours {ours}, rapier's {theirs}"
-        );
-    }
-    let (c, v) = q.com();
-    let (cr, vr) = chaoslab::sim::robot::horizontal_com(&q.rapier_bodies_synced(), {
-        use chaoslab::sim::scene::Part;
-        let parts: Vec<_> = std::iter::once(Part::Torso)
-            .chain((0..4u8).flat_map(|l| [Part::Limb(l), Part::Tip(l)]))
-            .filter_map(|p| q.part_handle(p))
-            .collect();
-        parts.into_iter()
-    });
-    for k in 0..2 {
-        assert!((c[k] - cr[k]).abs() < 1e-5, "com {c:?} vs rapier's {cr:?}");
-        assert!(
-            (v[k] - vr[k]).abs() < 1e-5,
-            "com velocity {v:?} vs rapier's {vr:?}"
-        );
-    }
 }
 
-/// Same seed, same trajectory on the reduced engine; a different seed, a different one.
+/// Same seed, same trajectory on the one engine; a different seed, a different one.
 #[test]
 fn reduced_engine_is_deterministic() {
     let digest = |seed| {
@@ -276,20 +198,18 @@ fn reduced_engine_is_deterministic() {
     assert_ne!(digest(5), digest(6));
 }
 
-/// Under the reduced engine lower legs shortened to half are shorter in the dynamics too: with the
+/// Lower legs shortened to half are shorter in the dynamics too: with the
 /// muscles relaxed and both left lower legs short the robot settles tilted to the left (one short
 /// leg alone leaves a level tripod), the intact one level.
 #[test]
 fn reduced_engine_short_leg_tilts_the_body() {
     let settle = |damaged: bool| {
-        let p = QuadrupedParams {
-            engine: chaoslab::sim::robot::quadruped::QuadrupedEngine::Reduced,
-            ..QuadrupedParams::default()
-        };
-        let mut q = Quadruped::new(&p);
+        let mut q = Articulated::new(&quadruped_spec(&QuadrupedParams::default()));
         if damaged {
-            q.set_lower_fraction(0, 0.5);
-            q.set_lower_fraction(2, 0.5);
+            for leg in ["lower_1", "lower_3"] {
+                let at = q.spec().link_index(leg).expect("a lower leg");
+                q.set_link_fraction(at, 0.5);
+            }
         }
         relax(&mut q, 4000);
         let (_, v) = q.com();

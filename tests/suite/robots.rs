@@ -1,8 +1,7 @@
-//! Robot files: the quadruped's file (`assets/robots/quadruped.toml`) compiles, through the
-//! generic articulated body, into the built-in quadruped — the same bodies at the same poses
-//! and masses, the same joints (angles agree while both run the same controller) — its handles
-//! damage it, +1 Nm raises every joint angle, it stands, and it moves under the chaotic search;
-//! malformed files are refused with the field named.
+//! Robot files: the quadruped's file (`assets/robots/quadruped.toml`) gives the built-in
+//! quadruped — the same compiled body, the same trajectory — its handles damage it, +1 Nm
+//! raises every joint angle, it stands, and it moves under the chaotic search; malformed files
+//! are refused with the field named.
 
 use chaoslab::sim::model::spec::{RobotError, RobotSpec};
 use chaoslab::sim::world::Command;
@@ -21,57 +20,22 @@ fn words(w: &World) -> Vec<f32> {
 
 #[test]
 fn the_quadruped_file_builds_the_built_in_quadruped() {
-    // Like with like: the built-in body on its own reduced-coordinate engine (`floating.rs`)
-    // against the file on the one engine (`src/sim/engine/`) with the muscles explicit as there,
-    // both with the controller every 4 steps: two implementations of the same reduced dynamics
-    // (the one engine reads parry3d's shapes, the other its own spheres).
-    let reduced = chaoslab::scenario::builtin("quadruped").expect("built-in");
-    let reduced = Scenario::parse(reduced, "quadruped", &[]).expect("valid");
-    let file = chaoslab::scenario::builtin("quadruped-file").expect("built-in");
-    let file = Scenario::parse(
-        file,
-        "quadruped-file",
-        &["engine.implicit_muscles=false".into()],
-    )
-    .expect("valid");
-    assert_eq!(
-        (
-            file.controller.update_every_steps,
-            reduced.controller.update_every_steps
-        ),
-        (4, 4)
-    );
-    let (mut file, mut built_in) = (World::new(&file), World::new(&reduced));
-    assert!(
-        file.body().as_articulated().is_some(),
-        "the file robot is the generic body"
-    );
+    // The file has the paper's quadruped's shape, so it gives the quadruped's parameters: the
+    // same compiled body as the built-in, the same trajectory bit for bit.
+    let file = scenario("quadruped-file");
+    let built_in = scenario("quadruped");
+    assert!(file.robot_spec.is_some() && !file.articulated);
+    assert_eq!(file.quadruped, built_in.quadruped);
+    let (mut file, mut built_in) = (World::new(&file), World::new(&built_in));
     assert_eq!(file.body().n_units(), 8);
-    // At rest: every body's pose, to rounding (the file's anchors are decimal numbers, the
-    // built-in model computes them from trigonometry).
-    let (a, b) = (words(&file), words(&built_in));
-    assert_eq!(a.len(), b.len());
-    let worst = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0f32, f32::max);
-    assert!(worst < 1e-6, "initial poses differ by {worst}");
-    // The same controller seed: joint angles stay together over 400 steps (1 s).
-    let mut worst_angle: f64 = 0.0;
+    assert_eq!(words(&file), words(&built_in), "the same poses at rest");
     for _ in 0..400 {
         file.step().expect("finite");
         built_in.step().expect("finite");
-        for k in 0..8 {
-            worst_angle =
-                worst_angle.max((file.body().joint(k).0 - built_in.body().joint(k).0).abs());
-        }
     }
-    assert!(
-        worst_angle < 1e-3,
-        "joint angles differ by {worst_angle} rad after 1 s"
-    );
-    println!("largest joint-angle difference over 400 steps: {worst_angle:e} rad");
+    assert_eq!(file.digest(), built_in.digest());
+    // The comparison is of motion: the joints moved.
+    assert!((0..8).any(|k| file.body().joint(k).0.abs() > 1e-3));
 }
 
 /// The built-in quadruped file with `gravity_m_s2` replaced.
@@ -103,7 +67,7 @@ fn a_positive_torque_raises_every_joint_angle_of_the_file_robot() {
 #[test]
 fn the_file_robot_stands_its_handles_damage_it_and_it_moves_under_the_search() {
     let mut w = World::new(&scenario("quadruped-file"));
-    let up = |w: &World| w.body().as_articulated().expect("file robot").uprightness();
+    let up = |w: &World| w.body().articulated().uprightness();
     // 20 cycles of the chaotic search: upright throughout, and it has moved.
     let steps = (20.0 * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
     let start = w.body().com().0;
@@ -208,7 +172,7 @@ fn the_shipped_robot_files_are_the_paper_robots_models() {
     for name in ["swimmer", "quadruped"] {
         let text = chaoslab::scenario::builtin_robot(name).expect("shipped");
         let mut file = RobotSpec::parse(text, name).expect("valid");
-        let model = chaoslab::sim::robot::paper_robot(name).expect("a paper robot");
+        let model = chaoslab::sim::model::paper_robot(name).expect("a paper robot");
         (file.name, file.description) = (model.name.clone(), model.description.clone());
         assert_eq!(
             file, model,
@@ -226,10 +190,10 @@ fn the_shipped_robot_files_are_the_paper_robots_models() {
 }
 
 #[test]
-fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
-    use chaoslab::sim::robot::swimmer::{swimmer_spec, SwimmerParams};
+fn a_fluid_robot_file_of_the_swimmers_tree_is_the_swimmer_with_its_own_sizes() {
+    use chaoslab::sim::model::swimmer::{swimmer_spec, SwimmerParams};
     // A swimmer with 0.3 m fins, written as a robot file and dropped as one: the swimmer's
-    // scenario on the planar engine, bit for bit the built-in swimmer with the same fins.
+    // scenario with the file's sizes, bit for bit the built-in swimmer with the same fins.
     let long = SwimmerParams {
         fin_length_m: 0.3,
         ..SwimmerParams::default()
@@ -242,8 +206,7 @@ fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
     let s = opened.scenario;
     assert_eq!(s.robot, chaoslab::sim::robot::RobotKind::Swimmer);
     assert_eq!(s.swimmer.fin_length_m, 0.3);
-    let w = World::new(&s);
-    assert!(w.body().as_swimmer().is_some(), "the planar engine runs it");
+    assert!(!s.articulated, "the paper's swimmer from the file's parameters");
     let built_in = parse(
         chaoslab::scenario::builtin("swimmer").expect("built-in"),
         &["swimmer.fin_length_m=0.3"],
@@ -268,8 +231,8 @@ fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
         .expect_err("changed after parsing")
         .to_string();
     assert!(e.contains("attach the robot file first"), "{e}");
-    // The file's handles reach the planar engine: handle 8 removes arm 4, as the
-    // three-armed swimmer's event does.
+    // The file's handles reach the body: handle 8 removes arm 4, as the three-armed
+    // swimmer's event does.
     let by_handle = parse(
         "robot_file = \"swimmer\"\n[[events]]\nat_cycle = 0\ndamage = { kind = \"handle\", handle = 8, active = true }\n",
         &[],
@@ -287,7 +250,7 @@ fn a_fluid_robot_file_runs_on_the_planar_engine_with_its_own_sizes() {
 fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
     let good = chaoslab::scenario::builtin_robot("swimmer").expect("shipped");
     // Arm 2's shoulder moved off the torso's face: not the swimmer's tree any more, so the file
-    // runs on the one engine instead of the planar one (it was refused before there was one).
+    // runs as it is (it was refused before there was one engine).
     let moved = good.replacen(
         "anchor_m = [0.0, 0.1, 0.0]",
         "anchor_m = [0.02, 0.1, 0.0]",
@@ -302,10 +265,8 @@ fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
     .expect("valid")
     .with_robot(spec)
     .expect("fits");
-    assert!(
-        World::new(&s).body().as_articulated().is_some(),
-        "on the one engine"
-    );
+    assert!(s.articulated, "runs as the file says");
+    assert_eq!(World::new(&s).body().n_units(), 4);
     let cases: [(&str, &str, &str); 3] = [
         // A fin without its spring.
         (
@@ -357,13 +318,9 @@ fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
     let e = parse("robot = \"quadruped\"\nrobot_file = \"swimmer\"\n", &[]).expect_err("form");
     assert!(e.contains("`robot`") && e.contains("fluid"), "{e}");
     // The swimmer's file on the one engine is fine; on rapier (no fluid) it is refused.
-    parse(
-        "robot_file = \"swimmer\"\nrobot_engine = \"articulated\"\n",
-        &[],
-    )
-    .expect("the one engine has the fluid");
+    parse("robot_file = \"swimmer\"\n", &[]).expect("the one engine has the fluid");
     let e = parse(
-        "robot_file = \"swimmer\"\nrobot_engine = \"articulated\"\n[engine]\nkind = \"rapier\"\n",
+        "robot_file = \"swimmer\"\n[engine]\nkind = \"rapier\"\n",
         &[],
     )
     .expect_err("no fluid in rapier");
@@ -375,13 +332,13 @@ fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
 
 #[test]
 fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
-    let swimmer = chaoslab::sim::robot::paper_robot("swimmer").expect("paper robot");
+    let swimmer = chaoslab::sim::model::paper_robot("swimmer").expect("paper robot");
     let urdf = chaoslab::sim::model::urdf::export(&swimmer).expect("exports");
     assert_eq!(urdf.matches("type=\"continuous\"").count(), 4, "{urdf}");
     assert_eq!(urdf.matches("type=\"revolute\"").count(), 4);
     assert_eq!(urdf.matches("<dynamics damping=\"0.045\"").count(), 4);
     assert_eq!(urdf.matches("<spring joint=").count(), 4);
-    // Read back, the `<chaoslab>` element makes it a fluid robot on the planar engine: the
+    // Read back, the `<chaoslab>` element makes it a fluid robot of the swimmer's tree: the
     // built-in swimmer, bit for bit, which swims.
     let none = |_: &std::path::Path| Err::<Vec<u8>, String>("no meshes".into());
     let opened =
@@ -389,7 +346,7 @@ fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
             .expect("imports");
     let built_in = scenario("swimmer");
     let (mut a, mut b) = (World::new(&opened.scenario), World::new(&built_in));
-    assert!(a.body().as_swimmer().is_some(), "on the planar engine");
+    assert!(!opened.scenario.articulated, "the swimmer's tree");
     let steps = (20.0 * a.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
     let start = a.body().com().0;
     for _ in 0..steps {

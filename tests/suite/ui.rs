@@ -36,13 +36,8 @@ fn on_screen(rect: egui::Rect, camera: &chaoslab::render::OrbitCamera, p: [f32; 
 }
 
 fn fin4(h: &Harness<'_, LabApp>) -> f64 {
-    h.state()
-        .lab
-        .world
-        .body()
-        .as_swimmer()
-        .expect("swimmer")
-        .fin_fraction(3)
+    let a = h.state().lab.world.body().articulated();
+    a.link_fraction(a.spec().link_index("fin_4").expect("fin 4"))
 }
 
 #[test]
@@ -396,23 +391,17 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
             }));
         h.run_steps(2);
     };
-    // The quadruped's file with a heavier torso: it has the quadruped's shape, so it runs on
-    // the hand-built quadruped with the file's mass.
+    // The quadruped's file with a heavier torso: it has the quadruped's shape, so it runs as
+    // the paper's quadruped with the file's mass.
     drop(
         &mut h,
         "bot.toml",
         &robot.replacen("mass_kg = 7.6", "mass_kg = 8.5", 1),
     );
-    let torso_kg = h
-        .state()
-        .lab
-        .world
-        .body()
-        .as_quadruped()
-        .map(|q| q.params().torso_mass_kg);
+    let torso_kg = h.state().lab.world.scenario().quadruped.torso_mass_kg;
     assert_eq!(
         torso_kg,
-        Some(8.5),
+        8.5,
         "the dropped robot file runs: {:?}",
         h.state().lab.message
     );

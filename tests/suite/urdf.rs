@@ -234,14 +234,14 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
     ] {
         let mut w = World::new(&open(file));
         let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
-        let a = w.body().as_articulated().expect("generic body");
+        let a = w.body().articulated();
         let lying = a.spec().limb_count() == a.n_units() && a.spec().limb_count() > 4;
         let start = w.body().com().0;
         let (mut lowest_up, mut highest_m, mut start_m): (f64, f64, f64) = (1.0, 0.0, 0.0);
         for i in 0..steps {
             w.step().unwrap_or_else(|e| panic!("{file}: {e}"));
-            lowest_up = lowest_up.min(w.body().as_articulated().expect("generic").uprightness());
-            let root_m = w.body().as_articulated().expect("generic").root_height_m();
+            lowest_up = lowest_up.min(w.body().articulated().uprightness());
+            let root_m = w.body().articulated().root_height_m();
             if i == 0 {
                 start_m = root_m;
             }

@@ -96,10 +96,10 @@ fn derived_limits_refuse_absurd_runs() {
         ("swimmer.muscle.alpha_nm=-1", "swimmer.muscle.alpha_nm"),
         ("swimmer.muscle.delta_nms=1e308", "swimmer.muscle.delta_nms"),
         (
-            "quadruped.pgs_iterations=1000000000",
-            "quadruped.pgs_iterations",
+            "quadruped.solver_iterations=1000000000",
+            "quadruped.solver_iterations",
         ),
-        ("quadruped.pgs_iterations=0", "quadruped.pgs_iterations"),
+        ("quadruped.solver_iterations=0", "quadruped.solver_iterations"),
         (
             "quadruped.segment_mass_kg=1e-6",
             "quadruped.segment_mass_kg",

@@ -22,7 +22,6 @@ pub use tree::{
     CONTACT_MARGIN_M, ERP, LIMIT_MARGIN_RAD,
 };
 
-pub(crate) use tree::{hinge_quat, speculative_bound};
 
 #[cfg(test)]
 mod tests;

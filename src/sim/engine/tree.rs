@@ -352,6 +352,17 @@ impl Workspace {
         &self.poses
     }
 
+    /// Link `i`'s fluid drag at the present poses (the force the last step applied, for an
+    /// overlay): the force (N, world) at its centre of mass, zero for a link with no strips.
+    pub fn fluid_force_n(&self, model: &Model, i: usize) -> DVec3 {
+        match model.links.get(i) {
+            Some(l) if !l.strips.is_empty() => {
+                strip_drag(l, &self.strip_arms[i], &self.poses, i).0
+            }
+            _ => DVec3::ZERO,
+        }
+    }
+
     /// Computes the poses of `s` (after the state was set from outside).
     pub fn sync(&mut self, model: &Model, s: &State) {
         poses_into(model, s, &mut self.poses);
@@ -413,6 +424,28 @@ fn motion_subspaces(basis: &[(DVec3, DVec3)], p: &Poses, sw: &mut [DVec3], sv: &
     }
 }
 
+/// Link `i`'s fluid drag at poses `p`: the force (N, world) at its centre of mass and the
+/// torque about it (Nm, world), summed over its strips (`arms`: each strip's (centre − centre of
+/// mass) × n̂ in the link's frame). A strip moving into the fluid at normal speed v_n feels
+/// −c v_n² n̂; with a = r × n̂, v_n = v_c·n̂ + ω·a and r × F = −c v_n² a.
+fn strip_drag(l: &super::Link, arms: &[DVec3], p: &Poses, i: usize) -> (DVec3, DVec3) {
+    let rm = p.rmat[i];
+    let (v_c, w_l) = (
+        rm.transpose() * p.com_vel_m_s[i],
+        rm.transpose() * p.angvel_rad_s[i],
+    );
+    let (mut f_l, mut t_l) = (DVec3::ZERO, DVec3::ZERO);
+    for (st, a) in l.strips.iter().zip(arms) {
+        let vn = v_c.dot(st.normal) + w_l.dot(*a);
+        if vn > 0.0 {
+            let c = -st.coeff_kg_m * vn * vn;
+            f_l += st.normal * c;
+            t_l += *a * c;
+        }
+    }
+    (rm * f_l, rm * t_l)
+}
+
 /// The mass matrix (its lower triangle) and the generalised force into the workspace, for
 /// sub-step `h_s` (the implicit spring terms need it): each link's inertial, gravity, load and
 /// fluid wrench from a pass down the tree (its acceleration at zero generalised acceleration),
@@ -452,19 +485,9 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
         // The fluid's strips: drag on each strip moving into the fluid, summed in the link's
         // frame into one force at the centre of mass and a torque about it.
         if !l.strips.is_empty() {
-            // With a = r × n̂ (r from the centre of mass): v_n = v_c·n̂ + ω·a and r × F = −c v_n² a.
-            let (v_c, w_l) = (rm.transpose() * p.com_vel_m_s[i], rm.transpose() * w);
-            let (mut f_l, mut t_l) = (DVec3::ZERO, DVec3::ZERO);
-            for (st, a) in l.strips.iter().zip(&ws.strip_arms[i]) {
-                let vn = v_c.dot(st.normal) + w_l.dot(*a);
-                if vn > 0.0 {
-                    let c = -st.coeff_kg_m * vn * vn;
-                    f_l += st.normal * c;
-                    t_l += *a * c;
-                }
-            }
-            force += rm * f_l;
-            torque += rm * t_l;
+            let (f, t) = strip_drag(l, &ws.strip_arms[i], p, i);
+            force += f;
+            torque += t;
         }
         // The wrench about O, and the link's spatial inertia about O: m, h = m c and
         // I_O = I_c + m (|c|² 1 − c cᵀ), c = com − O.

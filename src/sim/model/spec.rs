@@ -4,14 +4,14 @@
 //! checks it and names the field of any mistake. Every motor joint gets a motor unit: a BVP
 //! pair, an Ekeberg muscle with the file's constants and the paper's sensors.
 //!
-//! Two environments: `ground` (gravity, friction, a half-space floor), compiled once into rapier
-//! by [`crate::sim::robot::articulated::Articulated`] (the constant model; the world holds the changing
-//! state) — or, for a file of the quadruped's exact shape, onto the hand-built quadruped
-//! ([`crate::sim::robot::quadruped::QuadrupedParams::with_body_from`]) — with the quadruped's controller form
-//! and muscle-stretch sensor (A.13); and `fluid` (the swimmer's strip drag in the plane), compiled
-//! onto the exact planar engine, which takes the swimmer's tree with the file's sizes, masses,
-//! springs and fluid ([`crate::sim::robot::swimmer::SwimmerParams::with_body_from`]), with the swimmer's
-//! form and fin-angle sensor. A URDF compiles into the same spec ([`super::urdf`]).
+//! Two environments: `ground` (gravity, friction, a half-space floor), with the quadruped's
+//! controller form and muscle-stretch sensor (A.13); and `fluid` (the swimmer's strip drag in
+//! the plane, no gravity), with the swimmer's form and fin-angle sensor (A.11–A.12). Either is
+//! compiled into the one engine's constant model ([`super::compile`]) and moved by
+//! [`crate::sim::robot::articulated::Articulated`]; a file with the paper's robot's tree gives
+//! that robot's parameters instead ([`super::swimmer::SwimmerParams::with_body_from`],
+//! [`super::quadruped::QuadrupedParams::with_body_from`]), so the scenario's keys apply to it.
+//! A URDF compiles into the same spec ([`super::urdf`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -62,11 +62,7 @@ pub enum Environment {
         fixed_root: bool,
     },
     /// Water, motion in the horizontal plane, no gravity: each box face feels the strip drag of
-    /// [`crate::sim::hydro`]. A fluid robot compiles onto the swimmer's exact planar engine
-    /// ([`crate::sim::robot::planar`]), which takes the swimmer's tree: a box torso with four arms in its
-    /// plane, each an arm box on a motor joint and a fin box on a sprung passive joint (see
-    /// [`crate::sim::robot::swimmer::SwimmerParams::with_body_from`]); sizes, masses, ranges, springs, muscles
-    /// and the fluid are the file's.
+    /// [`crate::sim::hydro`], on any tree of links (a planar root: x, y, yaw).
     Fluid {
         /// The fluid's density, drag coefficient and strips per face.
         #[serde(default)]

@@ -534,6 +534,32 @@ impl Articulated {
                 vector: (axis * t).to_array(),
             });
         }
+        // The fluid's drag on each link with strips, at its centre of mass.
+        if let Some(r) = self.reduced.as_deref() {
+            for (at, &i) in r.compiled.spec_of.iter().enumerate() {
+                if r.compiled.model.links[at].strips.is_empty() {
+                    continue;
+                }
+                out.push(Load {
+                    kind: LoadKind::FluidForce,
+                    part: self.part_of(i),
+                    origin: f32v(r.ws.poses().com_m[at]).to_array(),
+                    vector: f32v(r.ws.fluid_force_n(&r.compiled.model, at)).to_array(),
+                });
+            }
+        }
+    }
+
+    /// Puts the whole body in uniform motion at `velocity_m_s` (x, y), its joints still: the
+    /// root moves, every link with it (on the one engine; the reference engine's bodies are
+    /// left as they are).
+    pub fn set_drift_velocity(&mut self, velocity_m_s: [f64; 2]) {
+        if let Some(r) = self.reduced.as_deref_mut() {
+            r.state.base_vel_m_s = glam::DVec3::new(velocity_m_s[0], velocity_m_s[1], 0.0);
+            r.state.base_angvel_rad_s = glam::DVec3::ZERO;
+            r.state.theta_dot_rad_s.fill(0.0);
+            r.ws.sync(&r.compiled.model, &r.state);
+        }
     }
 
     /// Advances the links one step: on the reduced engine under its loads (muscles, push), else
@@ -830,6 +856,16 @@ impl Articulated {
         })
     }
 
+    /// Link `i`'s length as a fraction of the file's (1 unless a damage scaled it).
+    pub fn link_fraction(&self, i: usize) -> f64 {
+        self.scale.get(i).copied().unwrap_or(1.0)
+    }
+
+    /// Whether link `i` is on the robot (not removed with its limb).
+    pub fn link_present(&self, i: usize) -> bool {
+        self.present.get(i).copied().unwrap_or(false)
+    }
+
     /// Whether damage handle `i` (0-based) is in place.
     pub fn handle_active(&self, i: usize) -> bool {
         self.active.get(i).copied().unwrap_or(false)
@@ -1018,7 +1054,7 @@ mod tests {
     /// shown poses.
     #[test]
     fn a_non_finite_engine_coordinate_is_reported() {
-        let spec = crate::sim::robot::paper_robot("swimmer").expect("the paper's swimmer");
+        let spec = crate::sim::model::paper_robot("swimmer").expect("the paper's swimmer");
         let mut a = Articulated::new(&spec);
         a.step_physics();
         assert_eq!(a.first_non_finite(), None);

@@ -1,55 +1,78 @@
-//! The robots: bodies in rapier3d, their sensors and where muscle torques act.
+//! The robot body the world steps: one [`Body`] for every robot — a robot file, a URDF, or the
+//! paper's swimmer and quadruped built from their parameters ([`crate::sim::model::swimmer`],
+//! [`crate::sim::model::quadruped`]) — compiled into the one engine's constant model and moved
+//! by it ([`articulated`], [`crate::sim::engine`]), or by rapier3d as the reference engine.
 //!
-//! A [`Body`] hides which robot it is from the world step: it reports joint states, centre of
-//! mass and scene shapes, takes one torque per motor unit, and steps its own bodies — through
-//! rapier, or (the paper's two robots, by default) through an exact reduced-coordinate engine
-//! ([`planar`], [`floating`]) that mirrors its poses into the rapier bodies.
+//! The body hides which robot it is from the world step: it reports joint states, centre of
+//! mass and scene shapes, takes one torque per motor unit from the controller's outputs through
+//! the muscles, applies damage (a [`Damage`] command: an edit of the spec recompiled with the
+//! state carried over, or a flag in the state), and steps. It knows no scenario: the scenario
+//! layer hands it a spec and the engine's settings.
 
 pub mod articulated;
-pub mod floating;
-mod kin;
-pub mod linalg;
-pub mod planar;
-pub mod quadruped;
-pub mod swimmer;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::sim::engine::EngineParams;
+use crate::sim::model::quadruped::N_JOINTS;
 use crate::sim::model::spec;
+use crate::sim::model::swimmer::N_ARMS;
 use crate::sim::neural::{BvpForm, Controller, ControllerInputs};
-use crate::sim::scenario::{Damage, Scenario};
 use crate::sim::scene::{Load, Part, SceneBody};
 use crate::sim::DT_S;
-use quadruped::{N_JOINTS, N_LEGS};
-use swimmer::N_ARMS;
 
 /// Collision group of a ground robot's links: they touch only the floor.
 pub(crate) const ROBOT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_1;
 /// Collision group of the floor.
 pub(crate) const GROUND_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_2;
 
-/// The paper's two robots as robot files, generated from their default parameters:
-/// `swimmer` ([`swimmer::swimmer_spec`]) and `quadruped` ([`quadruped::quadruped_spec`]). The
-/// shipped `assets/robots/{swimmer,quadruped}.toml` are these (a test holds them equal).
-pub fn paper_robot(name: &str) -> Option<spec::RobotSpec> {
-    match name {
-        "swimmer" => Some(swimmer::swimmer_spec(&swimmer::SwimmerParams::default())),
-        "quadruped" => Some(quadruped::quadruped_spec(
-            &quadruped::QuadrupedParams::default(),
-        )),
-        _ => None,
-    }
-}
-
-/// The paper's robot a scenario names, as a robot spec built from its `swimmer.*` /
-/// `quadruped.*` parameters ([`swimmer::swimmer_spec`], [`quadruped::quadruped_spec`]): what the
-/// one engine runs for a built-in robot.
-pub fn builtin_spec(scenario: &Scenario) -> spec::RobotSpec {
-    match scenario.robot {
-        RobotKind::Swimmer => swimmer::swimmer_spec(&scenario.swimmer),
-        RobotKind::Quadruped => quadruped::quadruped_spec(&scenario.quadruped),
-    }
+/// A damage (or repair) to the body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Damage {
+    /// Set the fin of `arm` (1–4) to `fraction` of its length (paper: 0.1).
+    ShortenFin {
+        /// Arm number, 1–4.
+        arm: usize,
+        /// New length as a fraction of the full length, in (0, 1].
+        fraction: f64,
+    },
+    /// Remove `arm` (1–4) and its fin.
+    RemoveArm {
+        /// Arm number, 1–4.
+        arm: usize,
+    },
+    /// Re-attach a removed `arm` (1–4).
+    RestoreArm {
+        /// Arm number, 1–4.
+        arm: usize,
+    },
+    /// Quadruped: switch off both muscles of `joint` (1–8; 2·leg − 1 is a hip, 2·leg its knee).
+    DisableJoint {
+        /// Joint number, 1–8.
+        joint: usize,
+    },
+    /// Quadruped: switch a joint's muscles back on.
+    EnableJoint {
+        /// Joint number, 1–8.
+        joint: usize,
+    },
+    /// Quadruped: set lower leg `leg` (1–4) to `fraction` of its length.
+    ShortenLowerLeg {
+        /// Leg number, 1–4 (front-left, front-right, rear-left, rear-right).
+        leg: usize,
+        /// New length as a fraction of the full length, in (0, 1].
+        fraction: f64,
+    },
+    /// A robot from a file: put its damage handle `handle` (1-based, in the file's order) in
+    /// place (`active = true`) or undo it.
+    Handle {
+        /// Handle number, 1 to the file's count.
+        handle: usize,
+        /// In place (true) or undone (false).
+        active: bool,
+    },
 }
 
 /// The angle (rad, in (−π, π]) of a hinge whose relative rotation `rel` (child joint frame in
@@ -320,8 +343,8 @@ impl RobotKind {
     /// Number of motor units.
     pub fn n_units(self) -> usize {
         match self {
-            RobotKind::Swimmer => swimmer::N_ARMS,
-            RobotKind::Quadruped => quadruped::N_JOINTS,
+            RobotKind::Swimmer => N_ARMS,
+            RobotKind::Quadruped => N_JOINTS,
         }
     }
     /// Name as used in scenario files and `bench`.
@@ -339,101 +362,54 @@ impl RobotKind {
         }
     }
 }
-
-/// A robot body in its own rapier world.
-pub enum Body {
-    /// The swimmer.
-    Swimmer(swimmer::Swimmer),
-    /// The quadruped.
-    Quadruped(quadruped::Quadruped),
-    /// A robot from a file.
-    Articulated(Box<articulated::Articulated>),
-}
+/// A robot body: a robot spec compiled into the one engine (or the reference engine), with
+/// its motion, damage and sensors.
+pub struct Body(Box<articulated::Articulated>);
 
 impl Body {
-    /// Builds the body a scenario names, at rest.
-    pub fn new(scenario: &Scenario) -> Self {
-        if let Some(spec) = scenario
-            .robot_spec
-            .as_ref()
-            .filter(|_| scenario.articulated)
-        {
-            return Body::Articulated(Box::new(articulated::Articulated::with_engine(
-                spec,
-                &scenario.engine,
-            )));
-        }
-        // The paper's robots (built in, or a file with their tree) on the one engine: compiled
-        // from their builders, with the scenario's `swimmer.*` / `quadruped.*` keys.
-        if scenario.robot_engine == crate::sim::scenario::RobotEngine::Articulated {
-            return Body::Articulated(Box::new(articulated::Articulated::with_engine(
-                &builtin_spec(scenario),
-                &scenario.engine,
-            )));
-        }
-        match scenario.robot {
-            RobotKind::Swimmer => Body::Swimmer(swimmer::Swimmer::new(&scenario.swimmer)),
-            RobotKind::Quadruped => Body::Quadruped(quadruped::Quadruped::new(&scenario.quadruped)),
-        }
+    /// Compiles a (validated) robot spec onto the engine `engine` names, at rest.
+    pub fn new(spec: &spec::RobotSpec, engine: &EngineParams) -> Self {
+        Body(Box::new(articulated::Articulated::with_engine(spec, engine)))
+    }
+
+    /// The compiled body: its spec, links and engine state.
+    pub fn articulated(&self) -> &articulated::Articulated {
+        &self.0
     }
 
     /// Applies the muscle torques of prescribed oscillator outputs, `x[k] = (x_l, x_r)` for
     /// unit k, with no controller (written to `torques_nm`): the prescribed probes' path
     /// through the same muscles and loads as [`Body::control`].
     pub fn drive_muscles(&mut self, x: &[(f64, f64)], torques_nm: &mut [f64]) {
-        match self {
-            Body::Swimmer(s) => {
-                let states = s.arm_states();
-                let joints = states.map(|st| (st.theta_rad, st.theta_dot_rad_s));
-                let on: [bool; N_ARMS] = std::array::from_fn(|k| s.has_arm(k));
-                let mut torques = [0.0; N_ARMS];
-                let muscles = [s.params().muscle; N_ARMS];
-                unit_torques(&joints, &muscles, &on, |k| x[k], &mut torques, &mut []);
-                torques_nm[..N_ARMS].copy_from_slice(&torques);
-                s.apply_loads(&torques, &states);
-            }
-            Body::Quadruped(q) => {
-                let joints: [(f64, f64); N_JOINTS] = std::array::from_fn(|j| q.joint(j));
-                let on: [bool; N_JOINTS] = std::array::from_fn(|j| q.muscles_on(j));
-                let mut torques = [0.0; N_JOINTS];
-                let muscles = [q.params().muscle; N_JOINTS];
-                unit_torques(&joints, &muscles, &on, |j| x[j], &mut torques, &mut []);
-                torques_nm[..N_JOINTS].copy_from_slice(&torques);
-                q.apply_loads(&torques);
-            }
-            Body::Articulated(a) => {
-                let mut b = a.take_unit_buffers();
-                unit_torques(
-                    &b.joints,
-                    a.muscles(),
-                    &b.on,
-                    |k| x[k],
-                    torques_nm,
-                    &mut b.stiffness,
-                );
-                a.apply_muscle_loads(torques_nm, &b.stiffness);
-                a.return_unit_buffers(b);
-            }
-        }
+        let a = &mut self.0;
+        let mut b = a.take_unit_buffers();
+        unit_torques(
+            &b.joints,
+            a.muscles(),
+            &b.on,
+            |k| x[k],
+            torques_nm,
+            &mut b.stiffness,
+        );
+        a.apply_muscle_loads(torques_nm, &b.stiffness);
+        a.return_unit_buffers(b);
     }
 
     /// The swimmer form's sensor of unit `k`: its fin's bending φ (rad), for a body in water
     /// whose unit has a fin.
     pub fn fin_angle_rad(&self, k: usize) -> Option<f64> {
-        match self {
-            Body::Swimmer(s) => (k < N_ARMS).then(|| s.fin(k).0),
-            Body::Articulated(a) if a.in_fluid() && k < a.n_units() => {
-                a.fin_link(k).map(|_| a.fin_angle_rad(k))
-            }
-            _ => None,
-        }
+        let a = &self.0;
+        (a.in_fluid() && k < a.n_units())
+            .then(|| a.fin_link(k).map(|_| a.fin_angle_rad(k)))
+            .flatten()
     }
 
     /// One control step before the physics. When `timing` says the controller updates now, it
-    /// reads the body's sensors into `sensors` (one per oscillator: the swimmer's fin angle φ
-    /// and −φ; the quadruped's muscle stretch, eq. A.13) and advances `controller` with them and
-    /// the COM velocity; then it applies the muscle torques of the outputs at `timing`'s point
-    /// (written to `torques_nm`, one per motor unit; 0 for a removed arm or a disabled joint).
+    /// reads the body's sensors into `sensors` (one per oscillator: in water the fin angle φ
+    /// and −φ, eq. A.11–A.12; on the ground the muscle stretch, eq. A.13) and advances
+    /// `controller` with them and the COM velocity; then it applies the muscle torques of the
+    /// outputs at `timing`'s point (written to `torques_nm`, one per motor unit; 0 for a removed
+    /// limb or a disabled joint).
     pub fn control(
         &mut self,
         controller: &mut Controller,
@@ -441,334 +417,134 @@ impl Body {
         sensors: &mut [f64],
         torques_nm: &mut [f64],
     ) {
-        let w = timing.output_fraction;
-        match self {
-            Body::Swimmer(swimmer) => {
-                let states = swimmer.arm_states();
-                if let Some(h_s) = timing.update_dt_s {
-                    for (k, st) in states.iter().enumerate() {
-                        sensors[2 * k] = st.phi_rad;
-                        sensors[2 * k + 1] = -st.phi_rad;
-                    }
-                    let (_, v) = swimmer.com();
-                    controller.step(
-                        h_s,
-                        &ControllerInputs {
-                            sensors: &*sensors,
-                            velocity_mps: v,
-                        },
-                    );
+        let a = &mut self.0;
+        // The body's own buffers: the step allocates nothing.
+        let mut b = a.take_unit_buffers();
+        if a.in_fluid() {
+            // The swimmer form (eq. A.11–A.12): unit k senses its fin's bending, φ and −φ.
+            if let Some(h_s) = timing.update_dt_s {
+                for k in 0..a.n_units() {
+                    let phi = a.fin_angle_rad(k);
+                    sensors[2 * k] = phi;
+                    sensors[2 * k + 1] = -phi;
                 }
-                let muscle = swimmer.params().muscle;
-                let mut torques = [0.0; N_ARMS];
-                for (k, st) in states.iter().enumerate() {
-                    let (x_l, x_r) = (
-                        controller.x_out_between(2 * k, w),
-                        controller.x_out_between(2 * k + 1, w),
-                    );
-                    let out = muscle.torque(x_l, x_r, st.theta_rad, st.theta_dot_rad_s);
-                    torques[k] = if swimmer.has_arm(k) {
-                        out.torque_nm
-                    } else {
-                        0.0
-                    };
-                }
-                torques_nm.copy_from_slice(&torques);
-                swimmer.apply_loads(&torques, &states);
-            }
-            Body::Quadruped(quad) => {
-                let joints: [(f64, f64); N_JOINTS] = std::array::from_fn(|j| quad.joint(j));
-                let (_, v) = quad.com();
-                let on: [bool; N_JOINTS] = std::array::from_fn(|j| quad.muscles_on(j));
-                let muscle = quad.params().muscle;
-                stretch_control(
-                    &joints,
-                    &[muscle; N_JOINTS],
-                    &on,
-                    v,
-                    controller,
-                    timing,
-                    sensors,
-                    torques_nm,
-                    &mut [],
-                );
-                let mut torques = [0.0; N_JOINTS];
-                torques.copy_from_slice(torques_nm);
-                quad.apply_loads(&torques);
-            }
-            Body::Articulated(a) if a.in_fluid() => {
-                // The swimmer form (eq. A.11–A.12): unit k senses its fin's bending, φ and −φ.
-                let n = a.n_units();
-                if let Some(h_s) = timing.update_dt_s {
-                    for k in 0..n {
-                        let phi = a.fin_angle_rad(k);
-                        sensors[2 * k] = phi;
-                        sensors[2 * k + 1] = -phi;
-                    }
-                    let (_, v) = a.com();
-                    controller.step(
-                        h_s,
-                        &ControllerInputs {
-                            sensors: &*sensors,
-                            velocity_mps: v,
-                        },
-                    );
-                }
-                let mut b = a.take_unit_buffers();
-                muscle_outputs(
-                    &b.joints,
-                    a.muscles(),
-                    &b.on,
-                    controller,
-                    w,
-                    torques_nm,
-                    &mut b.stiffness,
-                );
-                a.apply_muscle_loads(torques_nm, &b.stiffness);
-                a.return_unit_buffers(b);
-            }
-            Body::Articulated(a) => {
-                // The body's own buffers: the step allocates nothing.
-                let mut b = a.take_unit_buffers();
                 let (_, v) = a.com();
-                stretch_control(
-                    &b.joints,
-                    a.muscles(),
-                    &b.on,
-                    v,
-                    controller,
-                    timing,
-                    sensors,
-                    torques_nm,
-                    &mut b.stiffness,
+                controller.step(
+                    h_s,
+                    &ControllerInputs {
+                        sensors: &*sensors,
+                        velocity_mps: v,
+                    },
                 );
-                a.apply_muscle_loads(torques_nm, &b.stiffness);
-                a.return_unit_buffers(b);
             }
+            muscle_outputs(
+                &b.joints,
+                a.muscles(),
+                &b.on,
+                controller,
+                timing.output_fraction,
+                torques_nm,
+                &mut b.stiffness,
+            );
+        } else {
+            let (_, v) = a.com();
+            stretch_control(
+                &b.joints,
+                a.muscles(),
+                &b.on,
+                v,
+                controller,
+                timing,
+                sensors,
+                torques_nm,
+                &mut b.stiffness,
+            );
         }
+        a.apply_muscle_loads(torques_nm, &b.stiffness);
+        a.return_unit_buffers(b);
     }
 
     /// Applies a damage (or its repair). Validation refuses damage that does not fit the robot;
     /// a UI command of the wrong kind does nothing.
     pub fn apply_damage(&mut self, d: Damage) {
-        let d = match (&*self, d) {
-            (Body::Swimmer(_) | Body::Quadruped(_), Damage::Handle { handle, active }) => {
-                match self.builtin_handle(handle, active) {
-                    Some(d) => d,
-                    None => return,
-                }
-            }
-            _ => d,
-        };
-        match (self, d) {
-            (Body::Swimmer(s), Damage::ShortenFin { arm, fraction }) => {
-                s.set_fin_fraction(arm - 1, fraction)
-            }
-            (Body::Swimmer(s), Damage::RemoveArm { arm }) => s.set_arm_present(arm - 1, false),
-            (Body::Swimmer(s), Damage::RestoreArm { arm }) => s.set_arm_present(arm - 1, true),
-            (Body::Quadruped(q), Damage::DisableJoint { joint }) => {
-                q.set_muscles_on(joint - 1, false)
-            }
-            (Body::Quadruped(q), Damage::EnableJoint { joint }) => {
-                q.set_muscles_on(joint - 1, true)
-            }
-            (Body::Quadruped(q), Damage::ShortenLowerLeg { leg, fraction }) => {
-                q.set_lower_fraction(leg - 1, fraction)
-            }
-            (Body::Articulated(a), Damage::Handle { handle, active }) if handle >= 1 => {
-                a.set_handle(handle - 1, active)
-            }
-            // The paper's damage commands on its robots compiled from their builders (their
+        let a = &mut self.0;
+        match d {
+            Damage::Handle { handle, active } if handle >= 1 => a.set_handle(handle - 1, active),
+            Damage::Handle { .. } => {}
+            // The paper's damage commands on its robots built from their parameters (their
             // links are named `fin_k`, `arm_k`, `lower_k` there).
-            (Body::Articulated(a), d) => paper_damage(a, d),
-            // Validation refuses damage that does not fit the robot; a UI command of the
-            // wrong kind does nothing.
-            _ => {}
+            d => paper_damage(a, d),
         }
     }
 
-    /// A hand-built body's damage for handle `handle` (1-based) of its robot file, in the order
-    /// [`swimmer::swimmer_spec`] and [`quadruped::quadruped_spec`] list them: per arm the fin at
-    /// 10 % and the arm removed; per leg the lower leg at 50 %, the hip off, the knee off.
-    fn builtin_handle(&self, handle: usize, active: bool) -> Option<Damage> {
-        let h = handle.checked_sub(1)?;
-        match self {
-            Body::Swimmer(_) if h < 2 * N_ARMS => {
-                let arm = h / 2 + 1;
-                Some(match (h % 2, active) {
-                    (0, on) => Damage::ShortenFin {
-                        arm,
-                        fraction: if on { 0.1 } else { 1.0 },
-                    },
-                    (_, true) => Damage::RemoveArm { arm },
-                    (_, false) => Damage::RestoreArm { arm },
-                })
-            }
-            Body::Quadruped(_) if h < 3 * N_LEGS => {
-                let leg = h / 3 + 1;
-                let joint = 2 * (leg - 1) + h % 3;
-                Some(match (h % 3, active) {
-                    (0, on) => Damage::ShortenLowerLeg {
-                        leg,
-                        fraction: if on { 0.5 } else { 1.0 },
-                    },
-                    (_, true) => Damage::DisableJoint { joint },
-                    (_, false) => Damage::EnableJoint { joint },
-                })
-            }
-            _ => None,
-        }
-    }
-
-    /// Feeds the damage state (arms present, fin and lower-leg fractions, muscles on) into a
-    /// state digest.
+    /// Feeds the damage state (limbs present, link fractions, muscles on) into a state digest.
     pub fn hash_damage(&self, h: &mut Sha256) {
-        match self {
-            Body::Swimmer(s) => {
-                for k in 0..N_ARMS {
-                    h.update([u8::from(s.has_arm(k))]);
-                    h.update(s.fin_fraction(k).to_bits().to_le_bytes());
-                }
-            }
-            Body::Quadruped(q) => {
-                for j in 0..N_JOINTS {
-                    h.update([u8::from(q.muscles_on(j))]);
-                }
-                for l in 0..N_LEGS {
-                    h.update(q.lower_fraction(l).to_bits().to_le_bytes());
-                }
-            }
-            Body::Articulated(a) => {
-                let (flags, scales) = a.damage_words();
-                h.update(&flags);
-                for f in scales {
-                    h.update(f.to_bits().to_le_bytes());
-                }
-            }
+        let (flags, scales) = self.0.damage_words();
+        h.update(&flags);
+        for f in scales {
+            h.update(f.to_bits().to_le_bytes());
         }
     }
 
     /// Number of motor units (one BVP pair and one muscle pair each).
     pub fn n_units(&self) -> usize {
-        match self {
-            Body::Swimmer(_) => swimmer::N_ARMS,
-            Body::Quadruped(_) => quadruped::N_JOINTS,
-            Body::Articulated(a) => a.n_units(),
-        }
-    }
-
-    /// The robot file's body, if it is one.
-    pub fn as_articulated(&self) -> Option<&articulated::Articulated> {
-        match self {
-            Body::Articulated(a) => Some(a),
-            _ => None,
-        }
+        self.0.n_units()
     }
 
     /// Whether the body moves in water (the scene draws water and fluid forces).
     pub fn in_water(&self) -> bool {
-        match self {
-            Body::Swimmer(_) => true,
-            Body::Quadruped(_) => false,
-            Body::Articulated(a) => a.in_fluid(),
-        }
+        self.0.in_fluid()
     }
 
     /// Whether the paper's behaviour classes (ST, STC, R, PL, VB, BA: `analysis::classify`)
-    /// describe this body's gaits: the swimmer's; the paper defines none for the quadruped.
+    /// describe this body's gaits: a four-unit swimmer's; the paper defines none for the
+    /// quadruped.
     pub fn has_behaviour_classes(&self) -> bool {
-        match self {
-            Body::Swimmer(_) => true,
-            Body::Quadruped(_) => false,
-            Body::Articulated(a) => a.in_fluid() && a.n_units() == N_ARMS,
-        }
+        self.0.in_fluid() && self.0.n_units() == N_ARMS
     }
 
     /// Limbs (the swimmer's arms, the quadruped's legs), each one row of the damage panel and one
     /// colour in the plots.
     pub fn limb_count(&self) -> usize {
-        match self {
-            Body::Swimmer(_) => swimmer::N_ARMS,
-            Body::Quadruped(_) => quadruped::N_LEGS,
-            Body::Articulated(a) => a.spec().limb_count(),
-        }
+        self.0.spec().limb_count()
     }
 
     /// Limb `k`'s name (0-based `k`, numbered from 1 as the paper does).
     pub fn limb_name(&self, k: usize) -> String {
-        match self {
-            Body::Swimmer(_) => format!("arm {}", k + 1),
-            Body::Quadruped(_) => format!("leg {}", k + 1),
-            Body::Articulated(a) if a.in_fluid() => format!("arm {}", k + 1),
-            Body::Articulated(a) if a.spec().name == "quadruped" => format!("leg {}", k + 1),
-            Body::Articulated(_) => format!("limb {}", k + 1),
+        let a = &self.0;
+        if a.in_fluid() {
+            format!("arm {}", k + 1)
+        } else if a.spec().name == "quadruped" {
+            format!("leg {}", k + 1)
+        } else {
+            format!("limb {}", k + 1)
         }
     }
 
     /// The body's damage handles as switches, limb by limb, with their state now.
     pub fn damage_toggles(&self) -> Vec<DamageToggle> {
-        let mut out = Vec::new();
-        match self {
-            Body::Swimmer(s) => {
-                for k in 0..swimmer::N_ARMS {
-                    let arm = k + 1;
-                    out.push(DamageToggle {
-                        limb: k,
-                        label: "fin 10 %".into(),
-                        damaged: s.fin_fraction(k) < 1.0,
-                        damage: Damage::ShortenFin { arm, fraction: 0.1 },
-                        repair: Damage::ShortenFin { arm, fraction: 1.0 },
-                    });
-                    out.push(DamageToggle {
-                        limb: k,
-                        label: "removed".into(),
-                        damaged: !s.has_arm(k),
-                        damage: Damage::RemoveArm { arm },
-                        repair: Damage::RestoreArm { arm },
-                    });
+        let a = &self.0;
+        a.spec()
+            .damages
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                let handle = i + 1;
+                DamageToggle {
+                    limb: a.handle_limb(i).unwrap_or(0),
+                    label: d.label().to_string(),
+                    damaged: a.handle_active(i),
+                    damage: Damage::Handle {
+                        handle,
+                        active: true,
+                    },
+                    repair: Damage::Handle {
+                        handle,
+                        active: false,
+                    },
                 }
-            }
-            Body::Quadruped(q) => {
-                for k in 0..quadruped::N_LEGS {
-                    let leg = k + 1;
-                    out.push(DamageToggle {
-                        limb: k,
-                        label: "short".into(),
-                        damaged: q.lower_fraction(k) < 1.0,
-                        damage: Damage::ShortenLowerLeg { leg, fraction: 0.5 },
-                        repair: Damage::ShortenLowerLeg { leg, fraction: 1.0 },
-                    });
-                    for (j, label) in [(2 * k, "hip off"), (2 * k + 1, "knee off")] {
-                        out.push(DamageToggle {
-                            limb: k,
-                            label: label.into(),
-                            damaged: !q.muscles_on(j),
-                            damage: Damage::DisableJoint { joint: j + 1 },
-                            repair: Damage::EnableJoint { joint: j + 1 },
-                        });
-                    }
-                }
-            }
-            Body::Articulated(a) => {
-                for (i, d) in a.spec().damages.iter().enumerate() {
-                    let handle = i + 1;
-                    out.push(DamageToggle {
-                        limb: a.handle_limb(i).unwrap_or(0),
-                        label: d.label().to_string(),
-                        damaged: a.handle_active(i),
-                        damage: Damage::Handle {
-                            handle,
-                            active: true,
-                        },
-                        repair: Damage::Handle {
-                            handle,
-                            active: false,
-                        },
-                    });
-                }
-            }
-        }
-        out
+            })
+            .collect()
     }
 
     /// What a click on `part` in the view asks for: the first switch of the clicked limb's
@@ -782,222 +558,101 @@ impl Body {
             .find(|t| t.limb == k as usize)
             .map(|t| if t.damaged { t.repair } else { t.damage })
     }
+
     /// The motor unit whose angle stands for limb `k` (0-based) in the phase plots: the
     /// swimmer's arm joint, the quadruped's hip, a file robot's first joint in the limb.
     pub fn limb_unit(&self, k: usize) -> usize {
-        match self {
-            Body::Swimmer(_) => k,
-            Body::Quadruped(_) => 2 * k,
-            Body::Articulated(a) => a.limb_first_unit(k),
-        }
+        self.0.limb_first_unit(k)
     }
 
     /// The limb (0-based) motor unit `u` belongs to.
     pub fn unit_limb(&self, u: usize) -> usize {
-        match self {
-            Body::Swimmer(_) => u,
-            Body::Quadruped(_) => u / 2,
-            Body::Articulated(a) => a.unit_limb(u),
-        }
+        self.0.unit_limb(u)
     }
 
     /// Joint angle (rad) and rate (rad/s) of motor unit `k`.
     pub fn joint(&self, k: usize) -> (f64, f64) {
-        match self {
-            Body::Swimmer(s) => s.joint(k),
-            Body::Quadruped(q) => q.joint(k),
-            Body::Articulated(a) => a.joint(k),
-        }
+        self.0.joint(k)
     }
+
     /// Motor unit `k`'s joint range ±range (rad) and how far beyond it the solver may let the
-    /// joint go (rad): the plausibility guard's bound. None where no range is enforced.
-    ///
-    /// Tolerances: a hard stop 0.25 rad (2× the largest excess measured at any setting, 0.117 rad:
-    /// the quadruped at 1 solver iteration, EXPERIMENTS.md Stage 0Q2; 0.034 at its default 2; the
-    /// swimmer's reduced engine stops exactly); a soft limit 0.5 rad plus twice the deflection at
-    /// which its spring balances the muscle's largest torque (it yields by design).
+    /// joint go (rad): the plausibility guard's bound. Every joint stops hard at its range; the
+    /// tolerance is 0.25 rad (2× the largest excess any engine setting ever measured, 0.117
+    /// rad: rapier at 1 iteration, EXPERIMENTS.md Stage 0Q2; the one engine's stops hold to
+    /// 0.001 rad, Stage E1).
     pub fn joint_range_rad(&self, k: usize) -> Option<(f64, f64)> {
-        let (mode, range, soft_nm_per_rad, alpha_nm) = match self {
-            Body::Swimmer(s) => {
-                let p = s.params();
-                let stiff = p.soft_limit_stiffness_nm_per_rad;
-                (
-                    p.joint_limit_mode,
-                    p.joint_limit_rad,
-                    stiff,
-                    p.muscle.alpha_nm,
-                )
-            }
-            Body::Quadruped(q) => {
-                let p = q.params();
-                let range = if k % 2 == 0 {
-                    p.hip_limit_rad
-                } else {
-                    p.knee_limit_rad
-                };
-                let stiff = p.soft_limit_stiffness_nm_per_rad;
-                (p.joint_limit_mode, range, stiff, p.muscle.alpha_nm)
-            }
-            // A file's joints stop hard at their ranges.
-            Body::Articulated(a) => return Some((a.range_rad(k), 0.25)),
-        };
-        match mode {
-            swimmer::JointLimitMode::Hard => Some((range, 0.25)),
-            // A soft spring yields until it balances the muscle (at most ≈ 2α at full
-            // activation): twice that deflection on top of 0.5 rad; no spring, no range.
-            swimmer::JointLimitMode::Soft if soft_nm_per_rad > 0.0 => {
-                Some((range, 0.5 + 4.0 * alpha_nm / soft_nm_per_rad))
-            }
-            swimmer::JointLimitMode::Soft | swimmer::JointLimitMode::None => None,
-        }
+        Some((self.0.range_rad(k), 0.25))
     }
+
     /// Centre of mass in the plane of travel (m) and its velocity (m/s).
     pub fn com(&self) -> ([f64; 2], [f64; 2]) {
-        match self {
-            Body::Swimmer(s) => s.com(),
-            Body::Quadruped(q) => q.com(),
-            Body::Articulated(a) => a.com(),
-        }
+        self.0.com()
     }
+
     /// Heading (rad).
     pub fn heading_rad(&self) -> f64 {
-        match self {
-            Body::Swimmer(s) => s.heading_rad(),
-            Body::Quadruped(q) => q.heading_rad(),
-            Body::Articulated(a) => a.heading_rad(),
-        }
+        self.0.heading_rad()
     }
+
     /// The length used for "body lengths per cycle" (m).
     pub fn body_length_m(&self) -> f64 {
-        match self {
-            Body::Swimmer(s) => {
-                let p = s.params();
-                p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m)
-            }
-            Body::Quadruped(q) => q.body_length_m(),
-            Body::Articulated(a) => a.spec().body_length_m,
-        }
+        self.0.spec().body_length_m
     }
+
     /// The triangle meshes of the robot's hull shapes, for the scene.
     pub fn scene_meshes(&self) -> &[crate::sim::scene::SceneMesh] {
-        match self {
-            Body::Articulated(a) => a.scene_meshes(),
-            Body::Swimmer(_) | Body::Quadruped(_) => &[],
-        }
+        self.0.scene_meshes()
     }
 
     /// Body poses and shapes for a renderer (hulls name [`Body::scene_meshes`]).
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
-        match self {
-            Body::Swimmer(s) => s.scene_bodies(out),
-            Body::Quadruped(q) => q.scene_bodies(out),
-            Body::Articulated(a) => a.scene_bodies(out),
-        }
+        self.0.scene_bodies(out)
     }
+
     /// Fluid forces and muscle torques for overlays, given the last step's muscle torques.
     pub fn loads(&self, torques_nm: &[f64], out: &mut Vec<Load>) {
-        match self {
-            Body::Swimmer(s) => s.loads(torques_nm, out),
-            Body::Quadruped(q) => q.loads(torques_nm, out),
-            Body::Articulated(a) => a.loads(torques_nm, out),
-        }
+        self.0.loads(torques_nm, out)
     }
-    /// Every body's pose and velocity, fixed order.
+
+    /// Every link's pose and velocity, fixed order.
     pub fn state_words(&self, out: &mut Vec<f32>) {
-        match self {
-            Body::Swimmer(s) => s.state_words(out),
-            Body::Quadruped(q) => q.state_words(out),
-            Body::Articulated(a) => a.state_words(out),
-        }
+        self.0.state_words(out)
     }
+
     /// The first non-finite body variable.
     pub fn first_non_finite(&self) -> Option<(String, &'static str, f64)> {
-        match self {
-            Body::Swimmer(s) => s.first_non_finite(),
-            Body::Quadruped(q) => q.first_non_finite(),
-            Body::Articulated(a) => a.first_non_finite(),
-        }
+        self.0.first_non_finite()
     }
-    /// One rapier step.
+
+    /// One physics step.
     pub fn step_physics(&mut self) {
-        match self {
-            Body::Swimmer(s) => s.step_physics(),
-            Body::Quadruped(q) => q.step_physics(),
-            Body::Articulated(a) => a.step_physics(),
-        }
+        self.0.step_physics()
     }
-    /// Pose of `part`'s body (origin, m; rotation), if the robot has it.
-    pub fn part_pose(&self, part: crate::sim::scene::Part) -> Option<(glam::Vec3, glam::Quat)> {
-        match self {
-            Body::Swimmer(s) => s.part_pose(part),
-            Body::Quadruped(q) => q.part_pose(part),
-            Body::Articulated(a) => a.part_pose(part),
-        }
+
+    /// Pose of `part`'s link (origin, m; rotation), if the robot has it.
+    pub fn part_pose(&self, part: Part) -> Option<(glam::Vec3, glam::Quat)> {
+        self.0.part_pose(part)
     }
-    /// Velocity (m/s) of world point `point_m` moving with `part`'s body.
-    pub fn velocity_at(
-        &self,
-        part: crate::sim::scene::Part,
-        point_m: glam::Vec3,
-    ) -> Option<glam::Vec3> {
-        match self {
-            Body::Swimmer(s) => s.velocity_at(part, point_m),
-            Body::Quadruped(q) => q.velocity_at(part, point_m),
-            Body::Articulated(a) => a.velocity_at(part, point_m),
-        }
+
+    /// Velocity (m/s) of world point `point_m` moving with `part`'s link.
+    pub fn velocity_at(&self, part: Part, point_m: glam::Vec3) -> Option<glam::Vec3> {
+        self.0.velocity_at(part, point_m)
     }
+
     /// Adds force `force_n` (N) at world point `point_m` on `part` to the loads of the next
     /// physics step (after [`Body::control`] has set the step's own loads).
-    pub fn add_force_at(
-        &mut self,
-        part: crate::sim::scene::Part,
-        force_n: glam::Vec3,
-        point_m: glam::Vec3,
-    ) {
-        match self {
-            Body::Swimmer(s) => s.add_force_at(part, force_n, point_m),
-            Body::Quadruped(q) => q.add_force_at(part, force_n, point_m),
-            Body::Articulated(a) => a.add_force_at(part, force_n, point_m),
-        }
+    pub fn add_force_at(&mut self, part: Part, force_n: glam::Vec3, point_m: glam::Vec3) {
+        self.0.add_force_at(part, force_n, point_m)
     }
-    /// Total mass of the robot's bodies (kg).
+
+    /// Total mass of the robot's links present (kg).
     pub fn total_mass_kg(&self) -> f32 {
-        self.rapier_bodies().iter().map(|(_, b)| b.mass()).sum()
+        self.0.physics.bodies.iter().map(|(_, b)| b.mass()).sum()
     }
-    /// The rapier bodies as they stand: their masses are always current, but under the swimmer's
-    /// and the quadruped's reduced engines their poses are those of the last damage (read
-    /// poses through [`Body::part_pose`]).
-    fn rapier_bodies(&self) -> &rapier3d::dynamics::RigidBodySet {
-        match self {
-            Body::Swimmer(s) => &s.physics.bodies,
-            Body::Quadruped(q) => &q.physics.bodies,
-            Body::Articulated(a) => &a.physics.bodies,
-        }
-    }
+
     /// The rapier body of `part`, if the robot has it.
-    pub fn part_handle(
-        &self,
-        part: crate::sim::scene::Part,
-    ) -> Option<rapier3d::dynamics::RigidBodyHandle> {
-        match self {
-            Body::Swimmer(s) => s.part_handle(part),
-            Body::Quadruped(q) => q.part_handle(part),
-            Body::Articulated(a) => a.part_handle(part),
-        }
-    }
-    /// The swimmer, if it is one.
-    pub fn as_swimmer(&self) -> Option<&swimmer::Swimmer> {
-        match self {
-            Body::Swimmer(s) => Some(s),
-            Body::Quadruped(_) | Body::Articulated(_) => None,
-        }
-    }
-    /// The quadruped, if it is one.
-    pub fn as_quadruped(&self) -> Option<&quadruped::Quadruped> {
-        match self {
-            Body::Quadruped(q) => Some(q),
-            Body::Swimmer(_) | Body::Articulated(_) => None,
-        }
+    pub fn part_handle(&self, part: Part) -> Option<rapier3d::dynamics::RigidBodyHandle> {
+        self.0.part_handle(part)
     }
 }
 
