@@ -352,50 +352,8 @@ impl Scenario {
                 ),
             ));
         }
-        // A robot file's environment sets the controller form.
-        let robot =
-            match (&spec, named) {
-                (None, named) => named.unwrap_or(RobotKind::Swimmer),
-                (Some(spec), named) => {
-                    let form = if spec.environment.is_fluid() {
-                        RobotKind::Swimmer
-                    } else {
-                        RobotKind::Quadruped
-                    };
-                    if named.is_some_and(|n| n != form) {
-                        return Err(field_error(
-                            "robot",
-                            format!(
-                            "the robot file `{}` is a {} robot: its motor units take the {} form \
-                             (leave `robot` out, or set robot = \"{}\")",
-                            spec.name,
-                            if spec.environment.is_fluid() { "fluid" } else { "ground" },
-                            form.name(),
-                            form.name()
-                        ),
-                        ));
-                    }
-                    form
-                }
-            };
-        let mut base = Self::defaults(robot);
-        let mut articulated = false;
-        if let Some(spec) = &spec {
-            if spec.environment.is_fluid() {
-                // A file with the swimmer's tree (the quadruped's shape) becomes the paper's
-                // robot with the file's sizes under the scenario's keys; any other body runs as
-                // the file says.
-                match base.swimmer.with_body_from(spec) {
-                    Ok(sw) => base.swimmer = sw,
-                    Err(_) => articulated = true,
-                }
-            } else {
-                match base.quadruped.with_body_from(spec) {
-                    Some(q) => base.quadruped = q,
-                    None => articulated = true,
-                }
-            }
-        }
+        let (mut base, articulated) = Self::base_for(spec.as_ref(), named)
+            .map_err(|message| field_error("robot", message))?;
         if let Some(stem) = std::path::Path::new(source_name)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -437,6 +395,56 @@ impl Scenario {
             error,
         })?;
         Ok(scenario)
+    }
+
+    /// The defaults a scenario's keys go over: the robot's (`named`, or the form a robot file's
+    /// environment sets: a contradicting `robot` is the error), with a file of the paper's
+    /// robot's tree giving that robot's parameters; and whether the file runs as it is (any other
+    /// body).
+    fn base_for(
+        spec: Option<&crate::sim::model::spec::RobotSpec>,
+        named: Option<RobotKind>,
+    ) -> Result<(Self, bool), String> {
+        let Some(spec) = spec else {
+            return Ok((Self::defaults(named.unwrap_or(RobotKind::Swimmer)), false));
+        };
+        let fluid = spec.environment.is_fluid();
+        let form = if fluid {
+            RobotKind::Swimmer
+        } else {
+            RobotKind::Quadruped
+        };
+        if named.is_some_and(|n| n != form) {
+            return Err(format!(
+                "the robot file `{}` is a {} robot: its motor units take the {} form \
+                 (leave `robot` out, or set robot = \"{}\")",
+                spec.name,
+                if fluid { "fluid" } else { "ground" },
+                form.name(),
+                form.name()
+            ));
+        }
+        let mut base = Self::defaults(form);
+        // A file with the swimmer's tree (the quadruped's shape) becomes the paper's robot with
+        // the file's sizes under the scenario's keys; any other body runs as the file says.
+        let articulated = if fluid {
+            match base.swimmer.with_body_from(spec) {
+                Ok(sw) => {
+                    base.swimmer = sw;
+                    false
+                }
+                Err(_) => true,
+            }
+        } else {
+            match base.quadruped.with_body_from(spec) {
+                Some(q) => {
+                    base.quadruped = q;
+                    false
+                }
+                None => true,
+            }
+        };
+        Ok((base, articulated))
     }
 
     /// Checks every range.
