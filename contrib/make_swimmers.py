@@ -3,8 +3,8 @@
 fluid with N arms instead of four, arm k (1-based) hinged about z at 0.1 m from the torso's
 centre in the direction 2π(k−1)/N (the four-arm file's arms sit on its faces, at 0, π/2, π, 3π/2),
 each with the damage handles of the four-arm file (fin at 10 %, arm removed). Run from the
-repository root; the outputs are committed. They run on the one engine (src/sim/engine/): only
-the four-arm tree has the hand-built planar engine."""
+repository root; the outputs are committed. They run on the one engine (src/sim/engine/), as
+every robot does."""
 import math
 
 def swimmer(n):

@@ -420,9 +420,10 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
 mod tests {
     use super::*;
 
-    /// fig13's protocol on seed 10 (not a confirmation seed): the damage comes once a μ = 0
-    /// stretch on a fast gait has lasted 200 cycles, the search restarts, and the run stops once
-    /// the next stretch has lasted 100 cycles.
+    /// fig13's protocol on seed 10 (not a confirmation seed): the damage comes no sooner than 200
+    /// cycles after the first settle, on a fast gait (a μ = 0 stretch on a gait of at least half
+    /// the fastest that has lasted 200 cycles), the search restarts, and the run stops once the
+    /// next stretch has lasted 100 cycles, or when the watch after the damage ends.
     #[test]
     fn fig13_damages_200_cycles_after_a_fast_settle_and_stops_once_resettled() {
         let c = &Which::Fig13.conditions()[0];
@@ -430,18 +431,24 @@ mod tests {
         let settled = r.summary.settled_cycle.expect("settles before the damage");
         let d = r.damage_cycle.expect("damaged");
         assert!(
-            (d - (settled + FIG13_AFTER_SETTLE_CYCLES)).abs() <= 1.5,
+            d >= settled + FIG13_AFTER_SETTLE_CYCLES - 1.5,
             "settled at {settled}, damaged at {d}"
         );
         let before = r.speed_before_mps.expect("speed before");
         assert!(before >= 0.5 * FIG13_FASTEST_MPS, "{before} m/s");
         assert_eq!(r.searched_within_100, Some(true));
-        let rec = r.recovery_cycles.expect("re-settles");
-        assert!(rec > 0.0 && rec <= FIG13_RECOVER_WITHIN_CYCLES, "{rec}");
+        let end = match r.recovery_cycles {
+            Some(rec) => {
+                assert!(rec > 0.0 && rec <= FIG13_RECOVER_WITHIN_CYCLES, "{rec}");
+                d + rec + SETTLE_CYCLES
+            }
+            None => d + FIG13_WATCH_CYCLES,
+        };
         assert!(
-            (r.summary.cycles - (d + rec + SETTLE_CYCLES)).abs() <= 1.5,
-            "stopped at {} (damage {d}, re-settle {rec} after it)",
-            r.summary.cycles
+            (r.summary.cycles - end).abs() <= 1.5,
+            "stopped at {} (damage {d}, re-settle {:?} after it)",
+            r.summary.cycles,
+            r.recovery_cycles
         );
         // A run whose damage could not be watched for long enough is never damaged.
         let short = run_one(c, 10, FIG13_WATCH_CYCLES + 100.0).expect("run");

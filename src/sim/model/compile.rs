@@ -8,7 +8,7 @@
 
 use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
 
-use super::geometry::{mass_at, placed, rpy_quat, Geom};
+use super::geometry::{inertia_at, placed, rpy_quat, Geom};
 use super::spec::{Environment, RobotSpec, ShapeSpec};
 use crate::sim::engine::{
     ContactShape, EngineParams, FluidStrip, Hinge, Link, Model, PlacedShape, RootKind,
@@ -195,8 +195,7 @@ pub fn compile(
             _ => return Err(format!("link `{}` has no parent or no joint", l.name)),
         };
         let fraction = scale.get(i).copied().unwrap_or(1.0);
-        let mp = mass_at(spec, i, fraction);
-        let t = mp.reconstruct_inertia_matrix();
+        let (mass_kg, com, t) = inertia_at(spec, i, fraction);
         let inertia = DMat3::from_cols(d3(t.x_axis), d3(t.y_axis), d3(t.z_axis));
         // A fluid robot has no floor to touch.
         let shapes = l
@@ -224,8 +223,8 @@ pub fn compile(
             axis,
             rest,
             hinge,
-            mass_kg: mp.mass() as f64,
-            com_m: d3(mp.local_com),
+            mass_kg: mass_kg as f64,
+            com_m: d3(com),
             inertia_kg_m2: inertia,
             shapes,
             strips,

@@ -307,22 +307,78 @@ pub(crate) fn link_mass(spec: &RobotSpec, link: usize) -> MassProperties {
     mass_at(spec, link, 1.0)
 }
 
-/// [`link_mass`] at `fraction` of the link's length (and mass), as its colliders are then.
+/// [`link_mass`] at `fraction` of the link's length (and mass), as its colliders are then: the
+/// exact tensor of [`inertia_at`], diagonalised at a scale where parry's eigen-solver is sound
+/// (it takes any eigenvector for a matrix whose entries are all below ≈ 1e−7, which a small
+/// link's inertia at unit density is).
 pub(crate) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassProperties {
-    if let Some(m) = link_mass_properties(spec, link, fraction) {
-        return m;
+    let (mass, com, inertia) = inertia_at(spec, link, fraction);
+    let trace = inertia.x_axis.x + inertia.y_axis.y + inertia.z_axis.z;
+    if !(trace > 0.0) || !trace.is_finite() {
+        return MassProperties::new(com, mass, Vec3::ZERO);
     }
-    let l = &spec.links[link];
-    let filled: MassProperties = l
-        .shapes()
-        .map(|s| {
-            let c = placed(s, fraction).builder().build();
-            c.shape().mass_properties(1.0).transform_by(c.position())
-        })
-        .sum();
-    let mut m = filled;
-    m.set_mass((l.mass_kg * fraction) as f32, true);
+    let mut m = MassProperties::with_inertia_matrix(com, 1.0, inertia * (1.0 / trace));
+    m.set_mass(trace, true);
+    m.set_mass(mass, false);
     m
+}
+
+/// A link's mass (kg), centre of mass and inertia tensor about it (kg·m², in the link's frame)
+/// at `fraction` of its length: the file's inertia (mass and tensor scaled by the fraction, the
+/// centre of mass along x), or its shapes filled uniformly (the mass spread by volume, as the
+/// colliders do), each shape's tensor turned into the link's frame and moved to the common
+/// centre of mass. Built from each shape's closed-form (or hull) mass properties computed at a
+/// density that makes its inertia of order one, then scaled to its share of the mass, so no
+/// eigen-decomposition of a tiny matrix ever decides an axis.
+pub(crate) fn inertia_at(spec: &RobotSpec, link: usize, fraction: f64) -> (f32, Vec3, glam::Mat3) {
+    let l = &spec.links[link];
+    let f = fraction as f32;
+    let mass = (l.mass_kg * fraction) as f32;
+    if let Some(i) = l.inertia {
+        let c = v3(i.com_m);
+        let [ixx, iyy, izz, ixy, ixz, iyz] = i.inertia_kg_m2.map(|v| v as f32 * f);
+        let m = glam::Mat3::from_cols(
+            Vec3::new(ixx, ixy, ixz),
+            Vec3::new(ixy, iyy, iyz),
+            Vec3::new(ixz, iyz, izz),
+        );
+        return (mass, Vec3::new(c.x * f, c.y, c.z), m);
+    }
+    let shapes: Vec<Placed> = l.shapes().map(|s| placed(s, fraction)).collect();
+    let volumes: Vec<f32> = shapes.iter().map(Placed::volume).collect();
+    let total: f32 = volumes.iter().sum();
+    // Each shape's share of the mass, its centre of mass and its tensor about that centre.
+    let parts: Vec<(f32, Vec3, glam::Mat3)> = shapes
+        .iter()
+        .zip(&volumes)
+        .map(|(p, &vol)| {
+            let share = if total > 0.0 {
+                vol / total
+            } else {
+                1.0 / shapes.len() as f32
+            };
+            let m_s = mass * share;
+            let c = p.builder().build();
+            let reach = c.shape().compute_local_aabb().half_extents().max_element();
+            let unit = 1.0 / (vol.max(1e-30) * (reach * reach).max(1e-30));
+            let mp = c.shape().mass_properties(unit).transform_by(c.position());
+            let scale = if mp.mass() > 0.0 { m_s / mp.mass() } else { 0.0 };
+            (m_s, mp.local_com, mp.reconstruct_inertia_matrix() * scale)
+        })
+        .collect();
+    let com = if mass > 0.0 {
+        parts.iter().map(|(m, c, _)| *c * *m).sum::<Vec3>() / mass
+    } else {
+        shapes.first().map_or(Vec3::ZERO, |p| p.centre)
+    };
+    let mut inertia = glam::Mat3::ZERO;
+    for (m, c, i) in parts {
+        let d = c - com;
+        let shift = glam::Mat3::from_diagonal(Vec3::splat(d.length_squared()))
+            - glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
+        inertia += i + shift * m;
+    }
+    (mass, com, inertia)
 }
 
 /// The first link below `link` (in file order) on a sprung passive joint.
@@ -425,9 +481,7 @@ pub fn link_inertia(spec: &RobotSpec, link: usize) -> super::spec::InertiaSpec {
     if let Some(i) = spec.links[link].inertia {
         return i;
     }
-    let m = link_mass(spec, link);
-    let t = m.reconstruct_inertia_matrix();
-    let c = m.local_com;
+    let (_, c, t) = inertia_at(spec, link, 1.0);
     super::spec::InertiaSpec {
         com_m: [c.x as f64, c.y as f64, c.z as f64],
         inertia_kg_m2: [
@@ -451,4 +505,68 @@ pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
         }
     }
     (hi - lo).max(0.0) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A box link's inertia is the box's on every axis, at full length and shortened: the
+    /// paper's fin at 10 % of its length (0.02 × 0.01 × 0.2 m, 37.5 g) turns about its hinge
+    /// axis z with I_zz = m(l_x² + l_y²)/12 = 1.5625e−6 kg·m², 80 times less than about x and y
+    /// (an axis taken for another would move the swimmer's short fin 80 times too slowly), and
+    /// the mass properties handed to rapier hold the same tensor.
+    #[test]
+    fn a_shortened_box_keeps_its_inertia_on_its_own_axes() {
+        let spec = crate::sim::model::paper_robot("swimmer").expect("the paper's swimmer");
+        let fin = spec.link_index("fin_4").expect("fin 4");
+        for fraction in [1.0f64, 0.5, 0.1] {
+            let (m, com, i) = inertia_at(&spec, fin, fraction);
+            let (lx, ly, lz) = (0.2 * fraction, 0.01, 0.2);
+            let mass = 0.375 * fraction;
+            let want = [
+                mass * (ly * ly + lz * lz) / 12.0,
+                mass * (lx * lx + lz * lz) / 12.0,
+                mass * (lx * lx + ly * ly) / 12.0,
+            ];
+            let got = [i.x_axis.x, i.y_axis.y, i.z_axis.z].map(f64::from);
+            for (axis, (g, w)) in got.iter().zip(want).enumerate() {
+                assert!((g / w - 1.0).abs() < 1e-5, "fraction {fraction}, axis {axis}: {g} vs {w}");
+            }
+            assert!((f64::from(m) / mass - 1.0).abs() < 1e-6);
+            assert!((f64::from(com.x) - 0.5 * lx).abs() < 1e-6);
+            let off = [i.x_axis.y, i.x_axis.z, i.y_axis.z].map(f32::abs);
+            assert!(off.iter().all(|&v| v < 1e-9), "{off:?}");
+            let r = mass_at(&spec, fin, fraction).reconstruct_inertia_matrix();
+            for (g, w) in [r.x_axis.x, r.y_axis.y, r.z_axis.z].iter().zip(want) {
+                assert!((f64::from(*g) / w - 1.0).abs() < 1e-4, "rapier's: {g} vs {w}");
+            }
+        }
+    }
+
+    /// Two shapes on one link: the tensor is each shape's about the common centre of mass
+    /// (parallel axes), with the mass shared by volume.
+    #[test]
+    fn two_shapes_combine_about_their_common_centre_of_mass() {
+        let text = crate::sim::model::spec::builtin_robot("quadruped").expect("shipped");
+        let mut spec = crate::sim::model::spec::RobotSpec::parse(text, "q.toml").expect("valid");
+        let cube = |x: f64| ShapeSpec::Box {
+            half_extents_m: [0.01; 3],
+            offset_m: [x, 0.0, 0.0],
+            rpy_rad: [0.0; 3],
+        };
+        let torso = &mut spec.links[0];
+        torso.shape = cube(-0.5);
+        torso.more_shapes = vec![cube(0.5)];
+        torso.mass_kg = 2.0;
+        let (m, com, i) = inertia_at(&spec, 0, 1.0);
+        assert_eq!(m, 2.0);
+        assert!(com.length() < 1e-6, "{com:?}");
+        // Two 1 kg cubes 0.5 m either side: about y and z 2·(1·0.5² + 1·0.02²/6).
+        let own = 0.02f32 * 0.02 / 6.0;
+        assert!((i.x_axis.x - 2.0 * own).abs() < 1e-7, "{}", i.x_axis.x);
+        for v in [i.y_axis.y, i.z_axis.z] {
+            assert!((v - 2.0 * (0.25 + own)).abs() < 1e-5, "{v}");
+        }
+    }
 }
