@@ -80,7 +80,7 @@ fn speed_between(coms: &[[f64; 2]], from: usize, to: usize, cycle_s: f64) -> f64
 /// The lab's damage-and-recovery story on one seed (README, "Does the swimmer discover
 /// swimming?"): settled on a fast gait, the fin of arm 4 is cut to 10 % (the command a click in
 /// the window queues), the performance drop starts the search, and within 120 cycles a swimming
-/// gait is settled again (seed 9 on the one engine: re-settles at cycle 350 on 0.021 m/s; on the
+/// gait is settled again (seed 9 on the one engine: re-settles at cycle 381 on 0.018 m/s; on the
 /// hand-built planar engine it was 357 on 0.018 m/s, at the paper's controller step 373 on 0.024).
 #[test]
 fn a_damaged_fin_starts_a_search_that_settles_on_a_swimming_gait_again() {
