@@ -254,21 +254,8 @@ pub(crate) fn link_mass_properties(
     link: usize,
     fraction: f64,
 ) -> Option<MassProperties> {
-    let l = &spec.links[link];
-    let i = l.inertia?;
-    let f = fraction as f32;
-    let c = v3(i.com_m);
-    let [ixx, iyy, izz, ixy, ixz, iyz] = i.inertia_kg_m2.map(|v| v as f32 * f);
-    let m = glam::Mat3::from_cols(
-        Vec3::new(ixx, ixy, ixz),
-        Vec3::new(ixy, iyy, iyz),
-        Vec3::new(ixz, iyz, izz),
-    );
-    Some(MassProperties::with_inertia_matrix(
-        Vec3::new(c.x * f, c.y, c.z),
-        (l.mass_kg * fraction) as f32,
-        m,
-    ))
+    spec.links[link].inertia?;
+    Some(mass_at(spec, link, fraction))
 }
 
 /// Each link's parent index (None for the root).
@@ -313,6 +300,11 @@ pub(crate) fn link_mass(spec: &RobotSpec, link: usize) -> MassProperties {
 /// link's inertia at unit density is).
 pub(crate) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassProperties {
     let (mass, com, inertia) = inertia_at(spec, link, fraction);
+    diagonalised(mass, com, inertia)
+}
+
+/// Mass properties of a tensor, diagonalised at the scale of its trace (see [`mass_at`]).
+fn diagonalised(mass: f32, com: Vec3, inertia: glam::Mat3) -> MassProperties {
     let trace = inertia.x_axis.x + inertia.y_axis.y + inertia.z_axis.z;
     if !(trace > 0.0) || !trace.is_finite() {
         return MassProperties::new(com, mass, Vec3::ZERO);
