@@ -25,7 +25,7 @@ pub struct BenchArgs {
     /// path `run` takes); default both built-in robots.
     #[arg(long)]
     pub robot: Option<String>,
-    /// Override scenario keys for the benchmarked worlds, e.g. `--set swimmer.solver_iterations=4`
+    /// Override scenario keys for the benchmarked worlds, e.g. `--set engine.physics_substeps=4`
     /// (each robot's scenario carries both bodies' sections, so any key applies to both runs).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
