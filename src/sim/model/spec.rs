@@ -521,7 +521,7 @@ pub(crate) fn first_difference(file: &RobotSpec, model: &RobotSpec) -> Option<(S
     walk(&value(file), &value(model), "")
 }
 
-/// The parameters of a hand-built robot whose model `spec_of` the file `spec` is: `base` itself
+/// The parameters of a paper's robot whose spec builder `spec_of` the file `spec` is: `base` itself
 /// where the file is its shape (decimals rounding apart, so a scenario naming the shipped file
 /// runs bit for bit as before), else `read` (the parameters read from the file) if the file is
 /// its shape; else the first difference, as (field, what differs).
@@ -706,8 +706,7 @@ impl RobotSpec {
             }
         }
         if self.environment.is_fluid() {
-            // What the one engine needs of a swimmer (boxes, hinges about z); the four-arm tree
-            // also fits the hand-built planar engine, any other on the one engine.
+            // What the one engine needs of a swimmer (boxes, hinges about z).
             let n = self.links.len();
             super::compile::compile(
                 self,

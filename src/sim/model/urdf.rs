@@ -26,7 +26,7 @@
 //!   reference's (`engine.kind = "rapier"`).
 //! - A `<chaoslab>` element carries what URDF cannot say: with `<fluid>` the robot is a fluid
 //!   robot (the swimmer's handles, its muscles unless `<muscle>` gives them; the four-arm
-//!   swimmer's tree runs on its hand-built planar engine, any other tree on the one engine), and
+//!   swimmer's tree is the paper's swimmer with the file's sizes, any other runs as it says), and
 //!   `<spring>` makes a continuous joint a sprung fin.
 
 use std::collections::BTreeMap;

@@ -150,8 +150,8 @@ impl Articulated {
     /// shapes and masses; the reference engine's bodies), and into the reduced engine's model
     /// unless `params` asks for rapier.
     pub fn with_engine(spec: &RobotSpec, params: &EngineParams) -> Self {
-        // A fluid robot compiles onto the planar engine ([`super::Body::new`]); here it would
-        // stand weightless on a frictionless floor.
+        // A fluid robot has no gravity and no friction: rapier's world (the reference engine's,
+        // which refuses a fluid robot) holds its bodies weightless on a frictionless floor.
         let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
             Environment::Ground {
                 gravity_m_s2,
