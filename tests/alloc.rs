@@ -111,11 +111,7 @@ fn the_step_does_not_allocate() {
             0.0,
         ),
         // rapier's own, see above; the 0.01 covers its rare contact-graph growth.
-        (
-            "quadruped",
-            &["engine.kind=\"rapier\""],
-            RAPIER_PER_STEP,
-        ),
+        ("quadruped", &["engine.kind=\"rapier\""], RAPIER_PER_STEP),
         (
             "quadruped",
             &[

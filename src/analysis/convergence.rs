@@ -10,8 +10,8 @@
 
 use crate::analysis::classify::{classify, Thresholds};
 use crate::analysis::summary::RunTracker;
-use crate::sim::error::BlowUp;
 use crate::sim::engine::EngineParams;
+use crate::sim::error::BlowUp;
 use crate::sim::model::swimmer::{swimmer_spec, SwimmerParams, N_ARMS};
 use crate::sim::robot::Body;
 use crate::sim::scenario::Scenario;

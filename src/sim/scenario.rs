@@ -11,9 +11,9 @@ use thiserror::Error;
 
 use crate::sim::engine::{EngineKind, EngineParams};
 use crate::sim::error::ConfigError;
-use crate::sim::neural::ControllerParams;
 use crate::sim::model::quadruped::{quadruped_spec, QuadrupedParams, N_JOINTS, N_LEGS};
 use crate::sim::model::swimmer::{swimmer_spec, SwimmerParams, N_ARMS};
+use crate::sim::neural::ControllerParams;
 use crate::sim::robot::{Body, RobotKind};
 
 pub use crate::sim::robot::Damage;
@@ -511,20 +511,15 @@ impl Scenario {
         }
         if self.engine.kind == EngineKind::Reduced {
             let n = spec.links.len();
-            crate::sim::model::compile::compile(
-                &spec,
-                &vec![1.0; n],
-                &vec![true; n],
-                &self.engine,
-            )
-            .map_err(|message| ConfigError::Invalid {
-                field: if self.articulated {
-                    "robot_file".into()
-                } else {
-                    self.robot.name().to_string()
-                },
-                message: format!("{}: {message}", spec.name),
-            })?;
+            crate::sim::model::compile::compile(&spec, &vec![1.0; n], &vec![true; n], &self.engine)
+                .map_err(|message| ConfigError::Invalid {
+                    field: if self.articulated {
+                        "robot_file".into()
+                    } else {
+                        self.robot.name().to_string()
+                    },
+                    message: format!("{}: {message}", spec.name),
+                })?;
         }
         Ok(())
     }

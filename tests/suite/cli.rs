@@ -382,7 +382,11 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
             "--setting",
             "r2:quadruped.reduced_substeps=2",
         ]),
-        &["r2", "quadruped.reduced_substeps", "engine.physics_substeps"],
+        &[
+            "r2",
+            "quadruped.reduced_substeps",
+            "engine.physics_substeps",
+        ],
     );
 }
 

@@ -79,7 +79,11 @@ fn prescribed_stroke_at_the_default_matches_a_finer_step() {
     // The hard stops hold (a velocity row with a speculative margin: within 0.01 rad, the
     // criterion of Stage E1).
     let limit = SwimmerParams::default().joint_limit_rad;
-    assert!(a.max_theta_rad < limit + 0.01, "{} vs {limit}", a.max_theta_rad);
+    assert!(
+        a.max_theta_rad < limit + 0.01,
+        "{} vs {limit}",
+        a.max_theta_rad
+    );
 }
 
 #[test]
@@ -129,10 +133,7 @@ fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
     }
     let coarse = probe(
         3005,
-        &[
-            "engine.kind=\"rapier\"",
-            "quadruped.solver_iterations=1",
-        ],
+        &["engine.kind=\"rapier\"", "quadruped.solver_iterations=1"],
     );
     assert!(coarse > 0.05, "seed 3005 at 1 iteration: {coarse} rad");
 }

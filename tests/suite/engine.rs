@@ -246,9 +246,17 @@ fn the_paper_robots_compile_onto_the_one_engine_with_their_keys_and_damage() {
 
     // The removed hand-built engines' settings are refused, naming the key and what to use.
     for (robot, key, instead) in [
-        ("swimmer", "swimmer.physics_substeps=4", "engine.physics_substeps"),
+        (
+            "swimmer",
+            "swimmer.physics_substeps=4",
+            "engine.physics_substeps",
+        ),
         ("swimmer", "swimmer.joint_limit_mode=\"soft\"", "stop hard"),
-        ("quadruped", "quadruped.reduced_substeps=2", "engine.physics_substeps"),
+        (
+            "quadruped",
+            "quadruped.reduced_substeps=2",
+            "engine.physics_substeps",
+        ),
         ("quadruped", "robot_engine=\"articulated\"", "leave it out"),
     ] {
         let e = parse(robot, &[key]).expect_err("refused").to_string();

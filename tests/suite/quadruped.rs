@@ -1,8 +1,8 @@
 //! Quadruped body facts: it stands on its four feet, never overturns under random muscle
 //! commands, holds its joint ranges, its muscle-stretch sensors stay in [−2, 2], and damage acts.
 
-use chaoslab::sim::muscle::MuscleParams;
 use chaoslab::sim::model::quadruped::{quadruped_spec, QuadrupedParams, N_JOINTS};
+use chaoslab::sim::muscle::MuscleParams;
 use chaoslab::sim::robot::articulated::Articulated;
 use chaoslab::sim::DT_S;
 use rand_chacha::ChaCha8Rng;

@@ -206,7 +206,10 @@ fn a_fluid_robot_file_of_the_swimmers_tree_is_the_swimmer_with_its_own_sizes() {
     let s = opened.scenario;
     assert_eq!(s.robot, chaoslab::sim::robot::RobotKind::Swimmer);
     assert_eq!(s.swimmer.fin_length_m, 0.3);
-    assert!(!s.articulated, "the paper's swimmer from the file's parameters");
+    assert!(
+        !s.articulated,
+        "the paper's swimmer from the file's parameters"
+    );
     let built_in = parse(
         chaoslab::scenario::builtin("swimmer").expect("built-in"),
         &["swimmer.fin_length_m=0.3"],

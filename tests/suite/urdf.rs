@@ -241,14 +241,14 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
             let mut s = open(file);
             s.seed = seed;
             let mut w = World::new(&s);
-            let steps =
-                (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
+            let steps = (CYCLES * w.controller().params().cycle_s() / chaoslab::sim::DT_S) as usize;
             let a = w.body().articulated();
             let lying = a.spec().limb_count() == a.n_units() && a.spec().limb_count() > 4;
             let start = w.body().com().0;
             let (mut lowest_up, mut highest_m, mut start_m): (f64, f64, f64) = (1.0, 0.0, 0.0);
             for i in 0..steps {
-                w.step().unwrap_or_else(|e| panic!("{file} seed {seed}: {e}"));
+                w.step()
+                    .unwrap_or_else(|e| panic!("{file} seed {seed}: {e}"));
                 lowest_up = lowest_up.min(w.body().articulated().uprightness());
                 let root_m = w.body().articulated().root_height_m();
                 if i == 0 {
@@ -267,7 +267,10 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
             if lying {
                 // Seed 1's bound (seed 3 lifts the rolling snake's head 0.13 m: not a bounce).
                 if seed == 1 {
-                    assert!(highest_m < 0.1, "{file} seed {seed}: the head rose {highest_m} m");
+                    assert!(
+                        highest_m < 0.1,
+                        "{file} seed {seed}: the head rose {highest_m} m"
+                    );
                 }
             } else {
                 assert!(lowest_up > 0.8, "{file} seed {seed}: tipped to {lowest_up}");
@@ -275,7 +278,10 @@ fn urdf_robots_stand_and_move_under_the_chaotic_search() {
             moves.push(moved);
         }
         moves.sort_by(f64::total_cmp);
-        assert!(moves[1] > 0.05, "{file}: moved {moves:?} m in {CYCLES} cycles");
+        assert!(
+            moves[1] > 0.05,
+            "{file}: moved {moves:?} m in {CYCLES} cycles"
+        );
     }
 }
 

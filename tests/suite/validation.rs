@@ -99,7 +99,10 @@ fn derived_limits_refuse_absurd_runs() {
             "quadruped.solver_iterations=1000000000",
             "quadruped.solver_iterations",
         ),
-        ("quadruped.solver_iterations=0", "quadruped.solver_iterations"),
+        (
+            "quadruped.solver_iterations=0",
+            "quadruped.solver_iterations",
+        ),
         (
             "quadruped.segment_mass_kg=1e-6",
             "quadruped.segment_mass_kg",

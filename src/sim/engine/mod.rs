@@ -22,7 +22,6 @@ pub use tree::{
     CONTACT_MARGIN_M, ERP, LIMIT_MARGIN_RAD,
 };
 
-
 #[cfg(test)]
 mod tests;
 

@@ -356,9 +356,7 @@ impl Workspace {
     /// overlay): the force (N, world) at its centre of mass, zero for a link with no strips.
     pub fn fluid_force_n(&self, model: &Model, i: usize) -> DVec3 {
         match model.links.get(i) {
-            Some(l) if !l.strips.is_empty() => {
-                strip_drag(l, &self.strip_arms[i], &self.poses, i).0
-            }
+            Some(l) if !l.strips.is_empty() => strip_drag(l, &self.strip_arms[i], &self.poses, i).0,
             _ => DVec3::ZERO,
         }
     }

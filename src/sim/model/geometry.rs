@@ -354,7 +354,11 @@ pub(crate) fn inertia_at(spec: &RobotSpec, link: usize, fraction: f64) -> (f32, 
             let reach = c.shape().compute_local_aabb().half_extents().max_element();
             let unit = 1.0 / (vol.max(1e-30) * (reach * reach).max(1e-30));
             let mp = c.shape().mass_properties(unit).transform_by(c.position());
-            let scale = if mp.mass() > 0.0 { m_s / mp.mass() } else { 0.0 };
+            let scale = if mp.mass() > 0.0 {
+                m_s / mp.mass()
+            } else {
+                0.0
+            };
             (m_s, mp.local_com, mp.reconstruct_inertia_matrix() * scale)
         })
         .collect();
@@ -523,7 +527,10 @@ mod tests {
             ];
             let got = [i.x_axis.x, i.y_axis.y, i.z_axis.z].map(f64::from);
             for (axis, (g, w)) in got.iter().zip(want).enumerate() {
-                assert!((g / w - 1.0).abs() < 1e-5, "fraction {fraction}, axis {axis}: {g} vs {w}");
+                assert!(
+                    (g / w - 1.0).abs() < 1e-5,
+                    "fraction {fraction}, axis {axis}: {g} vs {w}"
+                );
             }
             assert!((f64::from(m) / mass - 1.0).abs() < 1e-6);
             assert!((f64::from(com.x) - 0.5 * lx).abs() < 1e-6);
@@ -531,7 +538,10 @@ mod tests {
             assert!(off.iter().all(|&v| v < 1e-9), "{off:?}");
             let r = mass_at(&spec, fin, fraction).reconstruct_inertia_matrix();
             for (g, w) in [r.x_axis.x, r.y_axis.y, r.z_axis.z].iter().zip(want) {
-                assert!((f64::from(*g) / w - 1.0).abs() < 1e-4, "rapier's: {g} vs {w}");
+                assert!(
+                    (f64::from(*g) / w - 1.0).abs() < 1e-4,
+                    "rapier's: {g} vs {w}"
+                );
             }
         }
     }

@@ -88,9 +88,7 @@ impl Default for QuadrupedParams {
 /// (lower leg at 50 %, hip off, knee off). `assets/robots/quadruped.toml` is this at the
 /// defaults (`chaoslab export quadruped`).
 pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
-    use super::spec::{
-        DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec,
-    };
+    use super::spec::{DamageSpec, Environment, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
     let half_seg = 0.5 * p.segment_length_m;
     let segment = ShapeSpec::Capsule {
         half_height_m: half_seg,
@@ -178,10 +176,7 @@ impl QuadrupedParams {
     /// splay, ranges, gravity, friction, solver iterations and muscles read from `spec`, the
     /// scenario's `quadruped.*` keys then apply on top. None where the file has another shape
     /// (it then runs as it is).
-    pub fn with_body_from(
-        &self,
-        spec: &super::spec::RobotSpec,
-    ) -> Option<QuadrupedParams> {
+    pub fn with_body_from(&self, spec: &super::spec::RobotSpec) -> Option<QuadrupedParams> {
         use super::spec::{Environment, ShapeSpec};
         let Environment::Ground {
             gravity_m_s2,

@@ -369,7 +369,9 @@ pub struct Body(Box<articulated::Articulated>);
 impl Body {
     /// Compiles a (validated) robot spec onto the engine `engine` names, at rest.
     pub fn new(spec: &spec::RobotSpec, engine: &EngineParams) -> Self {
-        Body(Box::new(articulated::Articulated::with_engine(spec, engine)))
+        Body(Box::new(articulated::Articulated::with_engine(
+            spec, engine,
+        )))
     }
 
     /// The compiled body: its spec, links and engine state.
