@@ -162,7 +162,7 @@ impl Articulated {
             Environment::Fluid { .. } => (0.0, 0.0, 2),
         };
         let friction = friction as f32;
-        let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations, 1, false);
+        let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations);
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
         let parent_of = parents(spec);
         let poses = rest_poses(spec);

@@ -94,8 +94,9 @@ pub(crate) fn robot_groups() -> rapier3d::geometry::InteractionGroups {
     InteractionGroups::new(ROBOT_GROUP, GROUND_GROUP, InteractionTestMode::And)
 }
 
-/// A rapier world for a robot on the ground, shared by the built-in quadruped and robot files:
-/// gravity along −z, the step's dt, the solver settings, no continuous collision detection (the
+/// A rapier world for a robot on the ground (the reference engine's, and every body's rapier
+/// mirror of shapes and masses): gravity along −z, the step's dt, `solver_iterations` (one PGS
+/// pass each, no joint warm start), no continuous collision detection (the
 /// bodies move slowly), and the floor as the half-space z ≤ 0 with `friction` (a capsule–plane
 /// contact is a support-point query, several times cheaper than capsule–box, and has no edge),
 /// inserted first.
@@ -103,16 +104,14 @@ pub(crate) fn ground_world(
     gravity_m_s2: f64,
     friction: f32,
     solver_iterations: usize,
-    pgs_iterations: usize,
-    warmstart_joints: bool,
 ) -> rapier3d::pipeline::PhysicsWorld {
     use rapier3d::prelude::*;
     let mut physics = PhysicsWorld::new();
     physics.gravity = glam::Vec3::new(0.0, 0.0, -gravity_m_s2 as f32);
     physics.integration_parameters.dt = DT_S as f32;
     physics.integration_parameters.num_solver_iterations = solver_iterations.max(1);
-    physics.integration_parameters.num_internal_pgs_iterations = pgs_iterations.max(1);
-    physics.integration_parameters.warmstart_joints = warmstart_joints;
+    physics.integration_parameters.num_internal_pgs_iterations = 1;
+    physics.integration_parameters.warmstart_joints = false;
     physics.integration_parameters.max_ccd_substeps = 0;
     let ground = physics.insert_body(RigidBodyBuilder::fixed());
     physics.colliders.insert_with_parent(
@@ -311,11 +310,6 @@ pub fn pose_words(t: glam::Vec3, r: glam::Quat, v: glam::Vec3, w: glam::Vec3) ->
     [
         t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z, w.x, w.y, w.z,
     ]
-}
-
-/// The first non-finite word of a body: its name and value.
-pub fn first_non_finite_word(b: &rapier3d::dynamics::RigidBody) -> Option<(&'static str, f64)> {
-    first_non_finite_in(&body_words(b))
 }
 
 /// The first non-finite of a body's [`body_words`]: its name and value.
