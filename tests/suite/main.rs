@@ -38,3 +38,19 @@ pub fn open_repo_file(path: &str, sets: &[&str]) -> chaoslab::Scenario {
         .expect("opens")
         .scenario
 }
+
+/// Joint angle (rad) and rate (rad/s) of unit `unit` after `steps` physics steps of +1 Nm on it
+/// alone, the other units slack: the sign tests' probe.
+pub fn after_one_newton_metre(
+    body: &mut chaoslab::sim::robot::articulated::Articulated,
+    unit: usize,
+    steps: usize,
+) -> (f64, f64) {
+    let mut torques = vec![0.0; body.n_units()];
+    torques[unit] = 1.0;
+    for _ in 0..steps {
+        body.apply_loads(&torques);
+        body.step_physics();
+    }
+    body.joint(unit)
+}

@@ -50,13 +50,7 @@ fn a_positive_torque_raises_every_joint_angle_of_the_file_robot() {
     let spec = quadruped_spec("0.0");
     for k in 0..8 {
         let mut body = chaoslab::sim::robot::articulated::Articulated::new(&spec);
-        let mut torques = vec![0.0; 8];
-        torques[k] = 1.0;
-        for _ in 0..40 {
-            body.apply_loads(&torques);
-            body.step_physics();
-        }
-        let (angle, rate) = body.joint(k);
+        let (angle, rate) = crate::after_one_newton_metre(&mut body, k, 40);
         assert!(
             angle > 1e-3 && rate > 0.0,
             "unit {k}: +1 Nm gave θ = {angle}, θ̇ = {rate}"

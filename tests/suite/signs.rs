@@ -12,14 +12,8 @@ use chaoslab::sim::robot::articulated::Articulated;
 fn plus_one_newton_metre_increases_each_swimmer_joint_angle() {
     for k in 0..N_ARMS {
         let mut s = Articulated::new(&swimmer_spec(&SwimmerParams::default()));
-        let mut torques = [0.0; N_ARMS];
-        torques[k] = 1.0;
         // 15 ms: the light arm swings well inside its ±0.785 rad stop.
-        for _ in 0..6 {
-            s.apply_loads(&torques);
-            s.step_physics();
-        }
-        let (angle, rate) = s.joint(k);
+        let (angle, rate) = crate::after_one_newton_metre(&mut s, k, 6);
         assert!(
             angle > 1e-4 && rate > 0.0,
             "arm {}: +1 Nm gave θ = {angle} rad, θ' = {rate} rad/s",
@@ -51,13 +45,7 @@ fn plus_one_newton_metre_increases_each_quadruped_joint_angle() {
                     ..EngineParams::default()
                 },
             );
-            let mut torques = [0.0; N_JOINTS];
-            torques[j] = 1.0;
-            for _ in 0..40 {
-                q.apply_loads(&torques);
-                q.step_physics();
-            }
-            let (angle, rate) = q.joint(j);
+            let (angle, rate) = crate::after_one_newton_metre(&mut q, j, 40);
             assert!(
                 angle > 0.005 && rate > 0.0,
                 "{kind:?} joint {}: +1 Nm gave θ = {angle} rad, θ' = {rate} rad/s",
