@@ -50,6 +50,22 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// sequence (the product is latency-bound row by row).
 #[inline]
 pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::mat_vec(p, v, out)
+        };
+        return;
+    }
+    mat_vec_any(p, v, out);
+}
+
+/// [`mat_vec`] for any CPU: the sums [`mat_vec`] forms, in its order, whatever the instruction
+/// set compiles it (no fused multiply–add: Rust never contracts `a * b + c`).
+#[inline(always)]
+fn mat_vec_any(p: &[f64], v: &[f64], out: &mut [f64]) {
     let n = v.len();
     let body = n - n % 4;
     let mut a = 0;
@@ -91,6 +107,21 @@ pub fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
 /// `mat_vec`'s; reading each row once for both vectors halves the passes over p.
 #[inline]
 pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::mat_vec2(p, v, w, out_v, out_w)
+        };
+        return;
+    }
+    mat_vec2_any(p, v, w, out_v, out_w);
+}
+
+/// [`mat_vec2`] for any CPU (see [`mat_vec_any`]).
+#[inline(always)]
+fn mat_vec2_any(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut [f64]) {
     let n = v.len();
     let body = n - n % 4;
     let m = n.min(out_v.len()).min(out_w.len());
@@ -141,6 +172,100 @@ pub fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut 
     }
 }
 
+/// The products compiled for CPUs with AVX, chosen at run time: four lanes of f64 in one
+/// register instead of two. Each lane's partial sum takes the same products in the same order
+/// as on any other CPU, so the results are the same bits (unit-tested against [`dot`]).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+
+    /// Row `r`'s sum from its four lane sums and the tail, in [`super::dot`]'s order.
+    #[inline(always)]
+    unsafe fn fold(acc: __m256d, row: &[f64], v: &[f64], body: usize) -> f64 {
+        let mut a = [0.0f64; 4];
+        _mm256_storeu_pd(a.as_mut_ptr(), acc);
+        let mut tail = 0.0;
+        for (x, y) in row[body..].iter().zip(v[body..].iter()) {
+            tail += x * y;
+        }
+        (a[0] + a[1]) + (a[2] + a[3]) + tail
+    }
+
+    /// [`super::mat_vec`] with AVX: four rows at a time, each row's four lane sums in one register.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub unsafe fn mat_vec(p: &[f64], v: &[f64], out: &mut [f64]) {
+        let n = v.len();
+        let body = n - n % 4;
+        let m = n.min(out.len());
+        assert!(p.len() >= m * n);
+        let mut a = 0;
+        while a + 4 <= m {
+            let rows: [&[f64]; 4] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
+            let mut acc = [_mm256_setzero_pd(); 4];
+            let mut k = 0;
+            while k < body {
+                let vv = _mm256_loadu_pd(v.as_ptr().add(k));
+                for r in 0..4 {
+                    let x = _mm256_loadu_pd(rows[r].as_ptr().add(k));
+                    acc[r] = _mm256_add_pd(acc[r], _mm256_mul_pd(x, vv));
+                }
+                k += 4;
+            }
+            for r in 0..4 {
+                out[a + r] = fold(acc[r], rows[r], v, body);
+            }
+            a += 4;
+        }
+        for r in a..m {
+            out[r] = super::dot(&p[r * n..(r + 1) * n], v);
+        }
+    }
+
+    /// [`super::mat_vec2`] with AVX: four rows at a time against both vectors.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub unsafe fn mat_vec2(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut [f64]) {
+        let n = v.len();
+        let body = n - n % 4;
+        let m = n.min(out_v.len()).min(out_w.len());
+        assert!(p.len() >= m * n && w.len() >= n);
+        let mut a = 0;
+        while a + 4 <= m {
+            let rows: [&[f64]; 4] = std::array::from_fn(|r| &p[(a + r) * n..(a + r + 1) * n]);
+            let mut acc_v = [_mm256_setzero_pd(); 4];
+            let mut acc_w = [_mm256_setzero_pd(); 4];
+            let mut k = 0;
+            while k < body {
+                let vv = _mm256_loadu_pd(v.as_ptr().add(k));
+                let ww = _mm256_loadu_pd(w.as_ptr().add(k));
+                for r in 0..4 {
+                    let x = _mm256_loadu_pd(rows[r].as_ptr().add(k));
+                    acc_v[r] = _mm256_add_pd(acc_v[r], _mm256_mul_pd(x, vv));
+                    acc_w[r] = _mm256_add_pd(acc_w[r], _mm256_mul_pd(x, ww));
+                }
+                k += 4;
+            }
+            for r in 0..4 {
+                out_v[a + r] = fold(acc_v[r], rows[r], v, body);
+                out_w[a + r] = fold(acc_w[r], rows[r], w, body);
+            }
+            a += 4;
+        }
+        for r in a..m {
+            out_v[r] = super::dot(&p[r * n..(r + 1) * n], v);
+            out_w[r] = super::dot(&p[r * n..(r + 1) * n], w);
+        }
+    }
+}
+
 /// Writes the learned couplings F = g·p·v into `f_out` (`p` is row-major n×n, n = `v.len()`).
 #[inline]
 pub fn couplings(p: &[f64], v: &[f64], g: f64, f_out: &mut [f64]) {
@@ -186,6 +311,35 @@ mod tests {
             for (a, o) in out.iter().enumerate() {
                 let want = dot(&p[a * n..(a + 1) * n], &v);
                 assert_eq!(o.to_bits(), want.to_bits(), "n {n} row {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn mat_vec2_and_the_cpu_specific_products_are_bit_identical_to_the_portable_ones() {
+        // The dispatching products (AVX where this CPU has it) against the portable code the
+        // web build runs, and mat_vec2 against row dots, at sizes with and without a remainder
+        // and with fewer rows than one block (72: the hexapod's 36 oscillators).
+        for n in [1usize, 2, 3, 4, 5, 7, 8, 16, 33, 72] {
+            let p: Vec<f64> = (0..n * n)
+                .map(|i| ((i as f64) * 0.7311).sin() * 1e3f64.powf(((i % 5) as f64) - 2.0))
+                .collect();
+            let v: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.37).cos()).collect();
+            let w: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.291).sin() * 1e-3).collect();
+            let (mut a, mut b, mut c, mut d) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            mat_vec(&p, &v, &mut a);
+            mat_vec_any(&p, &v, &mut b);
+            let bits = |x: &[f64]| x.iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "mat_vec n {n}");
+            mat_vec2(&p, &v, &w, &mut a, &mut c);
+            mat_vec2_any(&p, &v, &w, &mut b, &mut d);
+            assert_eq!(bits(&a), bits(&b), "mat_vec2 (v) n {n}");
+            assert_eq!(bits(&c), bits(&d), "mat_vec2 (w) n {n}");
+            for r in 0..n {
+                let row = &p[r * n..(r + 1) * n];
+                assert_eq!(a[r].to_bits(), dot(row, &v).to_bits(), "n {n} row {r}");
+                assert_eq!(c[r].to_bits(), dot(row, &w).to_bits(), "n {n} row {r}");
             }
         }
     }
