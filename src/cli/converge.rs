@@ -465,6 +465,14 @@ fn setting_scenario(base: &Scenario, label: &str, keys: &[(String, String)]) -> 
     use crate::sim::model::spec::Environment;
     let mut s = base.clone();
     for (key, value) in keys {
+        // The forms `--setting`'s help names for every mode: `engine.k` and
+        // `controller.update_every_steps` are the bare keys.
+        let key = key.strip_prefix("engine.").unwrap_or(key);
+        let key = match key {
+            "controller.update_every_steps" => "update_every_steps",
+            "quadruped.solver_iterations" => "solver_iterations",
+            k => k,
+        };
         if key == "update_every_steps" {
             s.controller.update_every_steps = value
                 .parse::<u32>()

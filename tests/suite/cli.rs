@@ -388,6 +388,21 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
             "engine.physics_substeps",
         ],
     );
+    // `--robot` takes the keys in the forms every mode names (`controller.…`, `engine.…`):
+    // their values are checked, not their names refused as unknown.
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/robots/snake.urdf");
+    for (setting, named) in [
+        ("k:controller.update_every_steps=17", "1 ≤ k ≤ 16"),
+        ("s:engine.physics_substeps=0", "engine.physics_substeps"),
+    ] {
+        let o = chaoslab(&["converge", "--robot", urdf, "--setting", setting]);
+        assert_clean_error(&o, &[named]);
+        assert!(
+            !stderr(&o).contains("unknown key"),
+            "{setting}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]

@@ -306,7 +306,7 @@ pub(crate) fn mass_at(spec: &RobotSpec, link: usize, fraction: f64) -> MassPrope
 /// Mass properties of a tensor, diagonalised at the scale of its trace (see [`mass_at`]).
 fn diagonalised(mass: f32, com: Vec3, inertia: glam::Mat3) -> MassProperties {
     let trace = inertia.x_axis.x + inertia.y_axis.y + inertia.z_axis.z;
-    if !(trace > 0.0) || !trace.is_finite() {
+    if trace.is_nan() || trace <= 0.0 || !trace.is_finite() {
         return MassProperties::new(com, mass, Vec3::ZERO);
     }
     let mut m = MassProperties::with_inertia_matrix(com, 1.0, inertia * (1.0 / trace));

@@ -216,7 +216,6 @@ impl QuadrupedParams {
             gravity_m_s2,
             solver_iterations,
             muscle: spec.muscle,
-            ..self.clone()
         };
         super::spec::body_from(spec, self, p, quadruped_spec).ok()
     }

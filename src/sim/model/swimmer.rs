@@ -218,7 +218,6 @@ impl SwimmerParams {
             fin_damping_nms: spring.damping_nms,
             muscle: spec.muscle,
             hydro,
-            ..self.clone()
         };
         super::spec::body_from(spec, self, p, swimmer_spec)
             .map_err(|(field, what)| (field, format!("{what}: {shape_note}")))
