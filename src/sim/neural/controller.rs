@@ -332,30 +332,17 @@ impl Controller {
             let nv = self.layout.n_vars();
             let weights = [w, 2.0 * w, 2.0 * w, w];
             let all_move = self.p_moves.iter().all(|&m| m);
+            if all_move {
+                // One pass over p, the four stages added to each entry in stage order (the same
+                // sums as the loop below).
+                let r: [&[f64]; 4] = std::array::from_fn(|st| &self.r_stage[st][..]);
+                let dev: [&[f64]; 4] = std::array::from_fn(|st| &self.dev_stage[st][..]);
+                learning::add_rank_one_stages(&mut p_base[..nv * nv], nv, weights, r, dev);
+            }
             for a in 0..nv {
                 let own = 2 * (a / 2);
                 let row = &mut p_base[a * nv..(a + 1) * nv];
-                if all_move {
-                    // One pass over the row, the four stages added to each entry in stage order
-                    // (the same sums as the loop below).
-                    let ra: [f64; 4] = std::array::from_fn(|st| weights[st] * self.r_stage[st][a]);
-                    let [d0, d1, d2, d3] = &self.dev_stage;
-                    for ((((pb, x0), x1), x2), x3) in row
-                        .iter_mut()
-                        .zip(d0.iter())
-                        .zip(d1.iter())
-                        .zip(d2.iter())
-                        .zip(d3.iter())
-                    {
-                        // In a local, so the entry is stored once, not after every add.
-                        let mut e = *pb;
-                        e += ra[0] * x0;
-                        e += ra[1] * x1;
-                        e += ra[2] * x2;
-                        e += ra[3] * x3;
-                        *pb = e;
-                    }
-                } else {
+                if !all_move {
                     for (st, weight) in weights.iter().enumerate() {
                         if !self.p_moves[st] {
                             continue;

@@ -172,6 +172,59 @@ fn mat_vec2_any(p: &[f64], v: &[f64], w: &[f64], out_v: &mut [f64], out_w: &mut 
     }
 }
 
+/// p += Σ_st (w_st r_st) ⊗ dev_st for row-major nv × nv `p`, the four stages added to each entry
+/// in stage order (RK4's update of p from its stage slopes, each the outer product of a row
+/// factor and the deviations); the own blocks are the caller's to clear.
+#[inline]
+pub fn add_rank_one_stages(
+    p: &mut [f64],
+    nv: usize,
+    weights: [f64; 4],
+    r: [&[f64]; 4],
+    dev: [&[f64]; 4],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::add_rank_one_stages(p, nv, weights, r, dev)
+        };
+        return;
+    }
+    add_rank_one_stages_any(p, nv, weights, r, dev);
+}
+
+/// [`add_rank_one_stages`] for any CPU (see [`mat_vec_any`]).
+#[inline(always)]
+fn add_rank_one_stages_any(
+    p: &mut [f64],
+    nv: usize,
+    weights: [f64; 4],
+    r: [&[f64]; 4],
+    dev: [&[f64]; 4],
+) {
+    let [d0, d1, d2, d3] = dev;
+    for (a, row) in p.chunks_exact_mut(nv).enumerate() {
+        let ra: [f64; 4] = std::array::from_fn(|st| weights[st] * r[st][a]);
+        for ((((pb, x0), x1), x2), x3) in row
+            .iter_mut()
+            .zip(d0.iter())
+            .zip(d1.iter())
+            .zip(d2.iter())
+            .zip(d3.iter())
+        {
+            // In a local, so the entry is stored once, not after every add.
+            let mut e = *pb;
+            e += ra[0] * x0;
+            e += ra[1] * x1;
+            e += ra[2] * x2;
+            e += ra[3] * x3;
+            *pb = e;
+        }
+    }
+}
+
 /// The products compiled for CPUs with AVX, chosen at run time: four lanes of f64 in one
 /// register instead of two. Each lane's partial sum takes the same products in the same order
 /// as on any other CPU, so the results are the same bits (unit-tested against [`dot`]).
@@ -192,6 +245,21 @@ mod avx {
             tail += x * y;
         }
         (a[0] + a[1]) + (a[2] + a[3]) + tail
+    }
+
+    /// [`super::add_rank_one_stages`] with AVX.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub unsafe fn add_rank_one_stages(
+        p: &mut [f64],
+        nv: usize,
+        weights: [f64; 4],
+        r: [&[f64]; 4],
+        dev: [&[f64]; 4],
+    ) {
+        super::add_rank_one_stages_any(p, nv, weights, r, dev)
     }
 
     /// [`super::mat_vec`] with AVX: four rows at a time, each row's four lane sums in one register.
@@ -340,6 +408,36 @@ mod tests {
                 let row = &p[r * n..(r + 1) * n];
                 assert_eq!(a[r].to_bits(), dot(row, &v).to_bits(), "n {n} row {r}");
                 assert_eq!(c[r].to_bits(), dot(row, &w).to_bits(), "n {n} row {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_rank_one_update_of_p_is_bit_identical_on_every_cpu() {
+        for nv in [2usize, 6, 8, 72] {
+            let base: Vec<f64> = (0..nv * nv).map(|i| ((i as f64) * 0.37).sin()).collect();
+            let vec = |k: f64| {
+                (0..nv)
+                    .map(|i| ((i as f64) * k).cos() * 1e-2)
+                    .collect::<Vec<f64>>()
+            };
+            let r = [vec(0.11), vec(0.23), vec(0.31), vec(0.47)];
+            let dev = [vec(0.53), vec(0.61), vec(0.73), vec(0.89)];
+            let rs: [&[f64]; 4] = std::array::from_fn(|k| &r[k][..]);
+            let ds: [&[f64]; 4] = std::array::from_fn(|k| &dev[k][..]);
+            let w = [0.1 / 6.0, 0.2 / 6.0, 0.2 / 6.0, 0.1 / 6.0];
+            let (mut a, mut b) = (base.clone(), base.clone());
+            add_rank_one_stages(&mut a, nv, w, rs, ds);
+            add_rank_one_stages_any(&mut b, nv, w, rs, ds);
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                // Against the entry summed by hand, stage by stage.
+                let (row, col) = (i / nv, i % nv);
+                let mut e = base[i];
+                for st in 0..4 {
+                    e += (w[st] * r[st][row]) * dev[st][col];
+                }
+                assert_eq!(x.to_bits(), y.to_bits(), "nv {nv} entry {i}");
+                assert_eq!(x.to_bits(), e.to_bits(), "nv {nv} entry {i}");
             }
         }
     }
