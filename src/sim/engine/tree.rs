@@ -245,6 +245,9 @@ pub struct Workspace {
     ryd: Vec<f64>,
     free_vel: Vec<f64>,
     inv_a: Vec<f64>,
+    /// J M⁻¹ Jᵀ itself where it is positive (0 elsewhere): a row's velocity change per unit of
+    /// impulse, for the sweeps' stopping test.
+    diag_a: Vec<f64>,
     bound: Vec<f64>,
     /// Each contact's couplings J_t M⁻¹ J_nᵀ of its tangents to its normal.
     coupling: Vec<[f64; 2]>,
@@ -315,6 +318,7 @@ impl Workspace {
             coupling: vec![[0.0; 2]; POINTS_PER_SHAPE * shapes.len()],
             zeta: vec![0.0; n],
             inv_a: vec![0.0; max_rows],
+            diag_a: vec![0.0; max_rows],
             bound: vec![0.0; max_rows],
             lambda: vec![0.0; max_rows],
             contacts: Vec::with_capacity(POINTS_PER_SHAPE * shapes.len()),
@@ -841,6 +845,7 @@ fn prepare_rows(ws: &mut Workspace, nr: usize) {
         }
         ws.free_vel[r] = b;
         ws.inv_a[r] = if a > 0.0 { 1.0 / a } else { 0.0 };
+        ws.diag_a[r] = if a > 0.0 { a } else { 0.0 };
     }
     for c in 0..ws.contacts.len() {
         let r0 = ws.contacts[c].1;
@@ -977,9 +982,7 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
         let k = ws.coupling[c];
         v1 += d0 * k[0];
         v2 += d0 * k[1];
-        if inv0 > 0.0 {
-            change = (d0 / inv0).abs();
-        }
+        change = (d0 * ws.diag_a[r0]).abs();
     }
     let (l1, l2) = (ws.lambda[r0 + 1], ws.lambda[r0 + 2]);
     let mut t1 = l1 - v1 * inv1;
@@ -992,12 +995,10 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
         t2 *= k;
     }
     let (d1, d2) = (t1 - l1, t2 - l2);
-    if d1 != 0.0 && inv1 > 0.0 {
-        change = change.max((d1 / inv1).abs());
-    }
-    if d2 != 0.0 && inv2 > 0.0 {
-        change = change.max((d2 / inv2).abs());
-    }
+    // The rows' velocity changes (a multiply by J M⁻¹ Jᵀ, not a divide by its reciprocal).
+    change = change
+        .max((d1 * ws.diag_a[r0 + 1]).abs())
+        .max((d2 * ws.diag_a[r0 + 2]).abs());
     if d0 != 0.0 || d1 != 0.0 || d2 != 0.0 {
         let (e0, e1, e2) = (
             &ws.ryd[r0 * n..r0 * n + len],
@@ -1024,11 +1025,7 @@ fn project_one_sided(ws: &mut Workspace, r: usize) -> f64 {
     }
     add_row(ws, r, dl);
     ws.lambda[r] = new;
-    if ws.inv_a[r] > 0.0 {
-        (dl / ws.inv_a[r]).abs()
-    } else {
-        0.0
-    }
+    (dl * ws.diag_a[r]).abs()
 }
 
 /// Projected Gauss–Seidel on the workspace's velocities from last sub-step's impulses, contact
@@ -1037,12 +1034,25 @@ fn project_one_sided(ws: &mut Workspace, r: usize) -> f64 {
 /// impulses for the next sub-step; returns the sweeps taken and the total normal impulse.
 fn gauss_seidel(model: &Model, ws: &mut Workspace) -> (usize, f64) {
     let mu = model.friction;
+    let n = ws.n;
     for c in 0..ws.contacts.len() {
         let (key, r0) = ws.contacts[c];
         let wv = ws.warm_contact[key];
-        for d in 0..3 {
-            ws.lambda[r0 + d] = wv[d];
-            add_row(ws, r0 + d, wv[d]);
+        ws.lambda[r0..r0 + 3].copy_from_slice(&wv);
+        // The three rows' impulses into ζ in one pass over the chain, each entry's three adds
+        // in row order (as three passes would make them).
+        let chain = &ws.link_dofs[ws.row_link[r0]];
+        let len = chain.len();
+        let (e0, e1, e2) = (
+            &ws.ryd[r0 * n..r0 * n + len],
+            &ws.ryd[(r0 + 1) * n..(r0 + 1) * n + len],
+            &ws.ryd[(r0 + 2) * n..(r0 + 2) * n + len],
+        );
+        for t in 0..len {
+            let z = &mut ws.zeta[chain[t]];
+            *z += wv[0] * e0[t];
+            *z += wv[1] * e1[t];
+            *z += wv[2] * e2[t];
         }
     }
     for c in 0..ws.limits.len() {
