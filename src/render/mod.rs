@@ -548,41 +548,21 @@ impl Renderer {
         ([out, arrows], hulls)
     }
 
-    /// Draws `scene` seen by `camera` into `view` (a `width`×`height` texture of the renderer's
-    /// format), with its own depth buffer.
-    pub fn render(
+    /// The hulls' triangles with flat normals, one vertex range per hull body, in one buffer
+    /// (the meshes are small and change only when a robot is loaded or damaged), and the hull
+    /// bodies' instances; None where the scene has no hull.
+    #[allow(clippy::type_complexity)]
+    fn hull_buffers(
         &self,
-        view: &wgpu::TextureView,
-        width: u32,
-        height: u32,
         scene: &Scene,
-        camera: &OrbitCamera,
+        hulls: &[(u16, Instance)],
+    ) -> (
+        Option<(wgpu::Buffer, wgpu::Buffer)>,
+        Vec<std::ops::Range<u32>>,
     ) {
-        let ground_z = if scene.in_water { -0.5 } else { 0.0 };
-        let uniform = CameraUniform {
-            view_proj: camera
-                .view_proj(width as f32 / height as f32)
-                .to_cols_array_2d(),
-            eye: camera.eye().extend(1.0).to_array(),
-            light_dir: Vec3::new(-0.4, -0.3, -1.0)
-                .normalize()
-                .extend(0.0)
-                .to_array(),
-            env: [
-                if scene.in_water { 1.0 } else { 0.0 },
-                ground_z,
-                if scene.in_water { 0.5 } else { 1.0 },
-                12.0,
-            ],
-        };
-        self.queue
-            .write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&uniform));
-        let (instances, hulls) = self.instances(scene);
-        // The hulls' triangles with flat normals, one vertex range per hull body, in one buffer
-        // (the meshes are small and change only when a robot is loaded or damaged).
         let mut hull_vertices: Vec<mesh::Vertex> = Vec::new();
         let mut hull_ranges: Vec<std::ops::Range<u32>> = Vec::with_capacity(hulls.len());
-        for &(m, _) in &hulls {
+        for &(m, _) in hulls {
             let start = hull_vertices.len() as u32;
             if let Some(tris) = scene.meshes.get(m as usize) {
                 for t in tris.chunks_exact(3) {
@@ -613,6 +593,40 @@ impl Renderer {
                 init("hull instances", bytemuck::cast_slice(&inst)),
             )
         });
+        (hull_buffers, hull_ranges)
+    }
+
+    /// Draws `scene` seen by `camera` into `view` (a `width`×`height` texture of the renderer's
+    /// format), with its own depth buffer.
+    pub fn render(
+        &self,
+        view: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+        scene: &Scene,
+        camera: &OrbitCamera,
+    ) {
+        let ground_z = if scene.in_water { -0.5 } else { 0.0 };
+        let uniform = CameraUniform {
+            view_proj: camera
+                .view_proj(width as f32 / height as f32)
+                .to_cols_array_2d(),
+            eye: camera.eye().extend(1.0).to_array(),
+            light_dir: Vec3::new(-0.4, -0.3, -1.0)
+                .normalize()
+                .extend(0.0)
+                .to_array(),
+            env: [
+                if scene.in_water { 1.0 } else { 0.0 },
+                ground_z,
+                if scene.in_water { 0.5 } else { 1.0 },
+                12.0,
+            ],
+        };
+        self.queue
+            .write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&uniform));
+        let (instances, hulls) = self.instances(scene);
+        let (hull_buffers, hull_ranges) = self.hull_buffers(scene, &hulls);
         let buffers: Vec<Option<wgpu::Buffer>> = instances
             .iter()
             .flatten()

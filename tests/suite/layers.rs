@@ -327,3 +327,64 @@ fn the_body_imports_no_scenario_or_world() {
         wrong.join("\n")
     );
 }
+
+/// Each function of `text` longer than `limit` lines: (first line, name, lines), a function
+/// being a line that starts (after its indent) with `fn`, `pub fn`, `pub(crate) fn`, … and runs
+/// to the first line that is its indent and `}` (rustfmt's layout).
+fn long_functions(text: &str, limit: usize) -> Vec<(usize, String, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let body = line.trim_start();
+        let indent = &line[..line.len() - body.len()];
+        let rest = body
+            .strip_prefix("pub(crate) ")
+            .or_else(|| body.strip_prefix("pub(super) "))
+            .or_else(|| body.strip_prefix("pub "))
+            .unwrap_or(body);
+        let rest = rest.strip_prefix("const ").unwrap_or(rest);
+        let rest = rest.strip_prefix("unsafe ").unwrap_or(rest);
+        let Some(sig) = rest.strip_prefix("fn ") else {
+            continue;
+        };
+        let name: String = sig
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let close = format!("{indent}}}");
+        if let Some(end) = lines[i + 1..].iter().position(|l| *l == close) {
+            let len = end + 2;
+            if len > limit {
+                out.push((i + 1, name, len));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_function_is_over_150_lines() {
+    // Issue 30's bound: a function a reader can hold (`urdf::import` was 466 lines).
+    let mut files = Vec::new();
+    rust_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut files,
+    );
+    let mut long = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("readable source");
+        for (line, name, len) in long_functions(&text, 150) {
+            long.push(format!("{}:{line} `{name}` {len} lines", f.display()));
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over 150 lines:\n{}",
+        long.join("\n")
+    );
+    // The scan finds functions at all: a 3-line one is longer than 2.
+    assert_eq!(
+        long_functions("    pub fn f() {\n        1\n    }\n", 2),
+        vec![(1, "f".to_string(), 3)]
+    );
+}
