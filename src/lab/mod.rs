@@ -418,6 +418,10 @@ pub fn is_robot(text: &str) -> bool {
     RobotSpec::looks_like_robot_file(text) || crate::sim::model::urdf::looks_like_urdf(text)
 }
 
+/// The controller step (physics steps per RK4 step) of a ground robot file that runs as is
+/// (EXPERIMENTS.md, Stage E9).
+pub const GROUND_FILE_UPDATE_EVERY_STEPS: u32 = 2;
+
 /// A scenario from a file's text, the one loader of the command line, the window (a dropped
 /// file) and the page: a robot (robot file or URDF) runs in the built-in quadruped scenario
 /// (its controller form); a scenario file is parsed, and a `robot_file` path in it is read
@@ -441,11 +445,12 @@ pub fn scenario_from_text(
         let s = Scenario::parse(base, &robot.name, overrides).map_err(|e| e.to_string())?;
         let description = robot.description.clone();
         let mut scenario = s.with_robot(robot).map_err(|e| format!("{name}: {e}"))?;
-        // The controller step of a robot file on the one engine: a ground robot keeps the
-        // quadruped scenario's 4 physics steps (EXPERIMENTS.md, Stage E2: converged on the
-        // hexapod, the snake and quadruped.urdf); a fluid robot of another tree than the
-        // swimmer's takes the paper's one step (the swimmer's 8 were chosen for its own engine,
-        // Stage 0S1), unless the overrides name one.
+        // The controller step of a robot file on the one engine, unless the overrides name
+        // one: a ground robot takes 2 physics steps (EXPERIMENTS.md, Stage E9: on 36 seeds of
+        // the hexapod 4 steps missed the median criterion and 2 met it; Stages E2 and E8 had
+        // the snake and quadruped.urdf converged at 2 and 4), where the paper's quadruped keeps
+        // its scenario's 4; a fluid robot of another tree than the swimmer's takes the paper's
+        // one step (the swimmer's 8 were chosen for its own body, Stage 0S1).
         let named = overrides
             .iter()
             .any(|o| o.trim_start().starts_with("controller.update_every_steps"));
@@ -453,8 +458,12 @@ pub fn scenario_from_text(
             .robot_spec
             .as_ref()
             .is_some_and(|r| r.environment.is_fluid());
-        if scenario.articulated && !named && fluid {
-            scenario.controller.update_every_steps = 1;
+        if scenario.articulated && !named {
+            scenario.controller.update_every_steps = if fluid {
+                1
+            } else {
+                GROUND_FILE_UPDATE_EVERY_STEPS
+            };
         }
         scenario.description = description;
         scenario.robot_file = Some(name);
