@@ -223,6 +223,63 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
     }
 }
 
+/// A number that does not read is named by its place — the link or joint, the element and
+/// attribute, the text as written and its line — wherever it is, rather than by the parser's
+/// "invalid float literal".
+#[test]
+fn a_bad_number_names_its_joint_element_attribute_and_line() {
+    let no_files = |p: &Path| -> Result<Vec<u8>, String> { Err(format!("{} absent", p.display())) };
+    let open = |text: &str| {
+        chaoslab::lab::robot_from_text(text, Path::new("t.urdf"), &no_files)
+            .map(|_| ())
+            .expect_err("refused")
+    };
+    let good = one_joint(
+        r#"<joint name="knee_l" type="revolute"><parent link="a"/><child link="b"/>
+  <axis xyz="0 0 1"/>
+  <limit lower="-1.57" upper="0.5" effort="1" velocity="1"/></joint>"#,
+    );
+    chaoslab::lab::robot_from_text(&good, Path::new("t.urdf"), &no_files).expect("loads");
+    let line_of = |text: &str, needle: &str| {
+        text.lines()
+            .position(|l| l.contains(needle))
+            .expect("in the text")
+            + 1
+    };
+    for (from, to, want) in [
+        (
+            r#"lower="-1.57""#,
+            r#"lower="-1.57.""#,
+            r#"joint knee_l <limit lower>: "-1.57." is not a number"#,
+        ),
+        (
+            r#"<axis xyz="0 0 1"/>"#,
+            r#"<axis xyz="0 0"/>"#,
+            r#"joint knee_l <axis xyz>: "0 0" needs three numbers"#,
+        ),
+        (
+            r#"<mass value="0.5"/>"#,
+            r#"<mass value="NaN"/>"#,
+            r#"link b <mass value>: "NaN" is not finite"#,
+        ),
+        (
+            r#"<box size="0.2 0.2 0.2"/>"#,
+            r#"<box size="0.2 0,2 0.2"/>"#,
+            r#"link a <box size>: "0.2 0,2 0.2" is not a list of numbers"#,
+        ),
+    ] {
+        let text = good.replace(from, to);
+        assert_ne!(text, good, "{from} replaced");
+        let e = open(&text);
+        let line = line_of(&text, to);
+        assert!(e.contains(want), "{want:?} not in {e:?}");
+        assert!(
+            e.contains(&format!("line {line}")),
+            "line {line} not in {e:?}"
+        );
+    }
+}
+
 /// Every legged URDF robot stands on each of three seeds under the chaotic search (the snake,
 /// lying, keeps its head within 0.1 m of the floor on seed 1), and each moves: the median of its
 /// three net displacements over 20 cycles is above 5 cm. (One seed alone is one chaotic trajectory: `quadruped.urdf` on seed 1 moved 0.26 m and,

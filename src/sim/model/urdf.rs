@@ -60,6 +60,106 @@ pub fn looks_like_urdf(text: &str) -> bool {
         && text.contains("<robot")
 }
 
+/// The URDF attributes that hold numbers: (element, attribute, how many numbers; 0 for any).
+const NUMERIC_ATTRIBUTES: &[(&str, &str, usize)] = &[
+    ("origin", "xyz", 3),
+    ("origin", "rpy", 3),
+    ("axis", "xyz", 3),
+    ("limit", "lower", 1),
+    ("limit", "upper", 1),
+    ("limit", "effort", 1),
+    ("limit", "velocity", 1),
+    ("mass", "value", 1),
+    ("inertia", "ixx", 1),
+    ("inertia", "ixy", 1),
+    ("inertia", "ixz", 1),
+    ("inertia", "iyy", 1),
+    ("inertia", "iyz", 1),
+    ("inertia", "izz", 1),
+    ("box", "size", 3),
+    ("cylinder", "radius", 1),
+    ("cylinder", "length", 1),
+    ("capsule", "radius", 1),
+    ("capsule", "length", 1),
+    ("sphere", "radius", 1),
+    ("mesh", "scale", 3),
+    ("dynamics", "damping", 1),
+    ("dynamics", "friction", 1),
+    ("mimic", "multiplier", 1),
+    ("mimic", "offset", 1),
+    ("safety_controller", "soft_lower_limit", 1),
+    ("safety_controller", "soft_upper_limit", 1),
+    ("safety_controller", "k_position", 1),
+    ("safety_controller", "k_velocity", 1),
+    ("color", "rgba", 4),
+];
+
+/// The first number of a URDF that does not read, named by its place: the link or joint that
+/// holds it, the element and attribute, the text and the line (`joint knee_l <limit lower>:
+/// "-1.57." is not a number, line 115`); None where every number reads, or where the text is
+/// not XML that roxmltree parses (urdf-rs's own message then stands).
+fn bad_number(text: &str) -> Option<String> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(text, options).ok()?;
+    for node in doc.descendants().filter(|n| n.is_element()) {
+        let tag = node.tag_name().name();
+        for &(_, attr, count) in NUMERIC_ATTRIBUTES.iter().filter(|(t, _, _)| *t == tag) {
+            let Some(a) = node.attributes().find(|a| a.name() == attr) else {
+                continue;
+            };
+            let value = a.value();
+            let words: Vec<&str> = value.split_whitespace().collect();
+            let numbers: Vec<Option<f64>> = words.iter().map(|w| w.parse::<f64>().ok()).collect();
+            let what = if numbers.iter().any(Option::is_none) || words.is_empty() {
+                if count == 1 {
+                    "is not a number"
+                } else {
+                    "is not a list of numbers"
+                }
+            } else if numbers.iter().flatten().any(|v| !v.is_finite()) {
+                "is not finite"
+            } else if count > 1 && words.len() != count {
+                match count {
+                    3 => "needs three numbers",
+                    _ => "needs four numbers",
+                }
+            } else {
+                continue;
+            };
+            let owner = node
+                .ancestors()
+                .find(|n| n.has_tag_name("link") || n.has_tag_name("joint"))
+                .map(|n| {
+                    let name = n.attribute("name").unwrap_or("?");
+                    format!("{} {} ", n.tag_name().name(), printable(name))
+                })
+                .unwrap_or_default();
+            let line = doc.text_pos_at(a.range().start).row;
+            return Some(format!(
+                "{owner}<{tag} {attr}>: \"{}\" {what}, line {line}",
+                printable(value)
+            ));
+        }
+    }
+    None
+}
+
+/// `text` with control characters (a terminal's escape sequences) shown as escapes.
+fn printable(text: &str) -> String {
+    text.chars()
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect()
+}
+
 /// A rigid pose in f64.
 #[derive(Debug, Clone, Copy)]
 struct Frame {
@@ -758,6 +858,12 @@ pub fn import(
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<UrdfImport, RobotError> {
     let bad = |field: String, message: String| invalid(source_name, field, message);
+    if let Some(message) = bad_number(text) {
+        return Err(RobotError::Syntax {
+            source_name: source_name.to_string(),
+            message,
+        });
+    }
     let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
         source_name: source_name.to_string(),
         message: format!("not a URDF this reader understands: {e}"),
