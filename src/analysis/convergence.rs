@@ -207,8 +207,9 @@ pub fn closed_loop(scenario: &Scenario, window: usize) -> Result<ClosedLoopOutco
         tracker.observe(&world);
         let body = world.body();
         for j in 0..body.n_units() {
-            if let Some((range, _)) = body.joint_range_rad(j) {
-                excess = excess.max(body.joint(j).0.abs() - range);
+            if let Some(((lower, upper), _)) = body.joint_range_rad(j) {
+                let a = body.joint(j).0;
+                excess = excess.max(a - upper).max(lower - a);
             }
         }
         if i >= from {
@@ -278,7 +279,7 @@ pub fn prescribed_trot(scenario: &Scenario, amp: f64, cycles: usize) -> Quadrupe
     let mut excess = 0.0f64;
     let mut torques = [0.0; N_JOINTS];
     let limits: [f64; N_JOINTS] =
-        std::array::from_fn(|j| q.joint_range_rad(j).map_or(f64::INFINITY, |r| r.0));
+        std::array::from_fn(|j| q.joint_range_rad(j).map_or(f64::INFINITY, |r| r.0 .1));
     for i in 0..steps_per_cycle * cycles {
         if i % steps_per_cycle == 0 {
             coms.push(q.com().0);

@@ -501,6 +501,27 @@ impl Scenario {
                     .into(),
             });
         }
+        if self.engine.kind == EngineKind::Rapier {
+            // rapier reads a hinge's angle from the bodies' rotations, so past ±π it wraps.
+            let wide = spec.links.iter().find(|l| {
+                l.joint.is_some_and(|j| {
+                    j.stops().is_none_or(|(lo, hi)| {
+                        lo <= -std::f64::consts::PI || hi >= std::f64::consts::PI
+                    }) && j.motor
+                })
+            });
+            if let Some(l) = wide {
+                return Err(ConfigError::Invalid {
+                    field: "engine.kind".into(),
+                    message: format!(
+                        "rapier reads hinge angles within ±π: link `{}`'s joint is continuous or \
+                         its stops reach ±π; it runs on the reduced engine (engine.kind = \
+                         \"reduced\")",
+                        l.name
+                    ),
+                });
+            }
+        }
         if !self.articulated {
             // The paper's robot from its parameters: the spec its builder writes must hold.
             spec.validate(self.robot.name())

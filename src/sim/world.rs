@@ -383,13 +383,18 @@ impl World {
         };
         for k in 0..self.torques_nm.len() {
             let (angle_rad, rate_rad_s) = self.body.joint(k);
-            if let Some((range_rad, tolerance_rad)) = self.body.joint_range_rad(k) {
-                if angle_rad.abs() > range_rad + tolerance_rad {
+            if let Some(((lower, upper), tolerance_rad)) = self.body.joint_range_rad(k) {
+                if angle_rad > upper + tolerance_rad || angle_rad < lower - tolerance_rad {
+                    let range = if lower == -upper {
+                        format!("±{upper:.3}")
+                    } else {
+                        format!("[{lower:.3}, {upper:.3}]")
+                    };
                     return Err(blow(
                         format!("joint[unit {}].angle_rad", k + 1),
                         angle_rad,
                         format!(
-                            " (beyond its range ±{range_rad:.3} rad by more than the solver's \
+                            " (beyond its range {range} rad by more than the solver's \
                              tolerance {tolerance_rad} rad)"
                         ),
                     ));

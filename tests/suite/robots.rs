@@ -369,12 +369,21 @@ fn the_swimmer_exported_as_a_urdf_floats_and_swims_as_the_built_in_one() {
         opened.scenario.robot,
         chaoslab::sim::robot::RobotKind::Swimmer
     );
-    // Without the extension a URDF has no fluid and its fins no range: refused, named.
+    // Without the extension a URDF has no fluid: a ground robot whose continuous fin joints
+    // are motor joints by the import's rule (no stops, a working range of ±0.15π).
     let at = urdf.find("  <chaoslab>").expect("extension");
     let bare = format!("{}</robot>\n", &urdf[..at]);
-    let e = chaoslab::lab::robot_from_text(&bare, std::path::Path::new("bare.urdf"), &none)
-        .expect_err("continuous joints");
-    assert!(e.contains("fin_1_joint") && e.contains("continuous"), "{e}");
+    let (ground, _) =
+        chaoslab::lab::robot_from_text(&bare, std::path::Path::new("bare.urdf"), &none)
+            .expect("a ground robot");
+    assert!(!ground.environment.is_fluid());
+    let fin = ground
+        .links
+        .iter()
+        .find(|l| l.name == "fin_1")
+        .expect("fin_1");
+    let j = fin.joint.expect("joint");
+    assert!(j.continuous && j.motor && j.spring.is_none() && j.stops().is_none());
     // A spring without the fluid is refused.
     let fluid_line: String = urdf
         .lines()

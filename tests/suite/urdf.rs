@@ -191,9 +191,14 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
     chaoslab::lab::robot_from_text(&j("revolute", lim), Path::new("t.urdf"), &no_files)
         .expect("loads");
     for (text, want) in [
-        (j("continuous", ""), "`joint j1`: is continuous"),
         (j("prismatic", lim), "`joint j1`: is prismatic"),
-        (j("revolute", ""), "needs <limit lower < upper>"),
+        (
+            j(
+                "revolute",
+                r#"<limit lower="0.5" upper="-0.5" effort="1" velocity="1"/>"#,
+            ),
+            "needs <limit lower < upper>",
+        ),
         (
             j("revolute", &format!(r#"{lim}<mimic joint="j0"/>"#)),
             "`joint j1`: has <mimic>",
@@ -221,6 +226,108 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
         let e = open(&text);
         assert!(e.contains(want), "{want:?} not in {e:?}");
     }
+}
+
+/// Continuous joints, revolute joints without lower and upper, and limits that reach ±π are
+/// motor units (issue 31): the working range is ±0.15π about the zero pose (moved inside the
+/// limits where they are nearer), the limits stay the stops, and a continuous joint's angle
+/// runs past π unwrapped, with no blow-up.
+#[test]
+fn continuous_and_wide_joints_are_motor_units_with_the_documented_range() {
+    use chaoslab::sim::model::urdf::WIDE_JOINT_RANGE_RAD as PHI;
+    let no_files = |p: &Path| -> Result<Vec<u8>, String> { Err(format!("{} absent", p.display())) };
+    let joint_of = |kind: &str, limits: Option<(f64, f64)>| {
+        let lim = limits.map_or(String::new(), |(lo, hi)| {
+            format!(r#"<limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/>"#)
+        });
+        let text = one_joint(&format!(
+            r#"<joint name="j1" type="{kind}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{lim}</joint>"#
+        ));
+        let (spec, _) =
+            chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
+        (spec.links[1].joint.expect("a joint"), spec)
+    };
+    // (type, limits) → (Φ, centre, stops)
+    let cases = [
+        ("continuous", None, (PHI, 0.0, None)),
+        // A revolute joint without lower and upper (Minitaur's knees): continuous, as Bullet.
+        ("revolute", None, (PHI, 0.0, None)),
+        // A1's thigh.
+        (
+            "revolute",
+            Some((-1.05, 4.19)),
+            (PHI, 0.0, Some((-1.05, 4.19))),
+        ),
+        // Spirit 40's ±2π.
+        (
+            "revolute",
+            Some((-6.28, 6.28)),
+            (PHI, 0.0, Some((-6.28, 6.28))),
+        ),
+        // Zero outside the limits' inner band: the centre moves in to lower + Φ.
+        (
+            "revolute",
+            Some((0.5, 7.0)),
+            (PHI, 0.5 + PHI, Some((0.5, 7.0))),
+        ),
+        // Within (−π, π): the whole range, as before.
+        (
+            "revolute",
+            Some((-0.5, 3.0)),
+            (1.75, 1.25, Some((-0.5, 3.0))),
+        ),
+    ];
+    for (kind, limits, (phi, centre, stops)) in cases {
+        let (j, spec) = joint_of(kind, limits);
+        let what = format!("{kind} {limits:?}");
+        assert!(
+            (j.range_rad - phi).abs() < 1e-12,
+            "{what}: Φ {}",
+            j.range_rad
+        );
+        assert!(
+            (j.centre_rad - centre).abs() < 1e-12,
+            "{what}: centre {}",
+            j.centre_rad
+        );
+        assert_eq!(j.stops(), stops, "{what}");
+        assert_eq!(j.continuous, limits.is_none(), "{what}");
+        // Exported and read back, the joint is the same.
+        let urdf = chaoslab::sim::model::urdf::export(&spec).expect("exports");
+        let (back, _) = joint_of(kind, limits);
+        let (again, _) =
+            chaoslab::lab::robot_from_text(&urdf, Path::new("t.urdf"), &no_files).expect("reads");
+        assert_eq!(again.links[1].joint, Some(back), "{what}: round trip");
+    }
+    // Driven by a steady torque, weightless, the continuous joint turns past π and on.
+    let (_, spec) = joint_of("continuous", None);
+    let mut a = Articulated::new(&weightless(spec));
+    let mut last = 0.0;
+    for _ in 0..1200 {
+        a.apply_loads(&[0.05]);
+        a.step_physics();
+        let (angle, rate) = a.joint(0);
+        assert!(angle.is_finite() && rate.is_finite());
+        assert!(angle >= last - 1e-9, "turns one way: {angle} after {last}");
+        last = angle;
+    }
+    assert!(
+        last > 2.0 * std::f64::consts::PI,
+        "unwrapped past 2π: {last}"
+    );
+    // The reference engine, which reads angles within ±π, is refused for it by name.
+    let text = one_joint(
+        r#"<joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>"#,
+    );
+    let e = chaoslab::lab::scenario_from_text(
+        &text,
+        Path::new("t.urdf"),
+        &["engine.kind=\"rapier\"".to_string()],
+        &no_files,
+    )
+    .map(|_| ())
+    .expect_err("refused");
+    assert!(e.contains("engine.kind") && e.contains("link `b`"), "{e}");
 }
 
 /// A number that does not read is named by its place — the link or joint, the element and

@@ -174,8 +174,7 @@ pub fn compile(
                         axis_p.to_array()
                     ));
                 }
-                let stops = (j.range_rad > 0.0)
-                    .then_some((j.centre_rad - j.range_rad, j.centre_rad + j.range_rad));
+                let stops = j.stops();
                 let hinge = match (j.spring, stops) {
                     (Some(sp), _) => Hinge::Sprung {
                         rest_rad: j.centre_rad,

@@ -86,10 +86,6 @@ fn default_friction() -> f64 {
 fn default_iterations() -> usize {
     2
 }
-fn is_false(v: &bool) -> bool {
-    !*v
-}
-
 /// A link's collision and drawing shape, in the link's frame: its centre at `offset_m`, turned
 /// by `rpy_rad` (roll, pitch, yaw about x, y, z, applied as R = Rz·Ry·Rx).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -271,6 +267,15 @@ pub struct JointSpec {
     /// the plots read its angle from there. 0 unless a URDF's limits are not symmetric.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub centre_rad: f64,
+    /// The hard stops (lower, upper; rad, from the zero pose) where they are wider than
+    /// centre ± range: a joint whose travel reaches ±π or beyond (a URDF's wide limits) keeps
+    /// them as its stops while its motor unit works in centre ± range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stops_rad: Option<[f64; 2]>,
+    /// A motor joint without stops (a URDF `continuous` joint): its motor unit works in
+    /// centre ± range, its angle unwrapped.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub continuous: bool,
     /// Whether a motor unit (two oscillators, a muscle pair, their sensors) drives the joint.
     #[serde(default = "yes")]
     pub motor: bool,
@@ -306,15 +311,67 @@ impl JointSpec {
             axis,
             range_rad,
             centre_rad: 0.0,
+            stops_rad: None,
+            continuous: false,
             motor: true,
             muscle: None,
             spring: None,
+        }
+    }
+
+    /// The checks of `continuous` and `stops_rad`: (field, what is wrong).
+    fn validate_stops(&self) -> Result<(), (&'static str, String)> {
+        if self.continuous && (self.stops_rad.is_some() || !self.motor || self.spring.is_some()) {
+            return Err((
+                "joint.continuous",
+                "a continuous joint is a motor joint without stops: no stops_rad, no spring".into(),
+            ));
+        }
+        if let Some([lower, upper]) = self.stops_rad {
+            let (lo, hi) = (
+                self.centre_rad - self.range_rad,
+                self.centre_rad + self.range_rad,
+            );
+            let fits = lower.is_finite()
+                && upper.is_finite()
+                && lower <= lo
+                && hi <= upper
+                && upper - lower <= 64.0 * std::f64::consts::PI;
+            if !fits {
+                return Err((
+                    "joint.stops_rad",
+                    format!(
+                        "must be finite, within ±32π, and hold the motor's range centre ± range \
+                         = [{lo:.4}, {hi:.4}]"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The hard stops (lower, upper; rad from the zero pose): none for a continuous joint or a
+    /// passive joint without a range, else `stops_rad` or centre ± range.
+    pub fn stops(&self) -> Option<(f64, f64)> {
+        if self.continuous {
+            return None;
+        }
+        match self.stops_rad {
+            Some([lower, upper]) => Some((lower, upper)),
+            None => (self.range_rad > 0.0).then_some((
+                self.centre_rad - self.range_rad,
+                self.centre_rad + self.range_rad,
+            )),
         }
     }
 }
 
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn yes() -> bool {
@@ -839,6 +896,9 @@ impl RobotSpec {
                         f("joint.centre_rad"),
                         "|centre| + range must stay below π".into(),
                     ));
+                }
+                if let Err((field, message)) = j.validate_stops() {
+                    return Err(bad(f(field), message));
                 }
                 if let Some(m) = j.muscle {
                     let ok = [m.alpha_nm, m.beta_nm, m.gamma, m.delta_nms]

@@ -5,12 +5,15 @@
 //!
 //! The rules (a URDF has no muscles, limbs or damage handles; README "URDF robots"):
 //! - Links joined by a `fixed` joint become one rigid body (shapes and inertias merged into the
-//!   parent's frame); `revolute` joints with `<limit lower < upper>` are the motor joints.
-//!   `continuous` (unless a `<chaoslab>` spring makes it a fin), `prismatic`, `floating`,
-//!   `planar`, `spherical` and `<mimic>` are refused with the joint named; `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and
-//!   `<calibration>` are ignored, each said in a note.
+//!   parent's frame); `revolute` joints with `<limit lower < upper>` and `continuous` joints
+//!   (unless a `<chaoslab>` spring makes one a fin) are the motor joints. `prismatic`,
+//!   `floating`, `planar`, `spherical` and `<mimic>` are refused with the joint named;
+//!   `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and `<calibration>` are
+//!   ignored, each said in a note.
 //! - Every motor joint gets a motor unit by the quadruped's rules: Φ = the half-width of its
-//!   range (the middle of the range is its zero), α and δ are the quadruped's (Table 2) scaled by
+//!   range (the middle of the range is its zero) where its limits stay within (−π, π), else
+//!   (continuous, or limits reaching ±π) Φ = [`WIDE_JOINT_RANGE_RAD`] about its zero pose, the
+//!   limits kept as stops ([`motor_range`]); α and δ are the quadruped's (Table 2) scaled by
 //!   the inertia the joint turns relative to the quadruped's hip (α at least what standing
 //!   needs), γ and k_m are the quadruped's, and β = 2α/(γΦ) ([`muscle_rule`]).
 //! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame); a
@@ -145,6 +148,29 @@ fn bad_number(text: &str) -> Option<String> {
         }
     }
     None
+}
+
+/// The names of the revolute joints whose `<limit>` (or its absence) gives neither `lower` nor
+/// `upper`; empty where roxmltree cannot parse the text.
+fn revolutes_without_limits(text: &str) -> std::collections::BTreeSet<String> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let Ok(doc) = roxmltree::Document::parse_with_options(text, options) else {
+        return Default::default();
+    };
+    doc.root_element()
+        .children()
+        .filter(|n| n.has_tag_name("joint") && n.attribute("type") == Some("revolute"))
+        .filter(|j| {
+            !j.children().any(|l| {
+                l.has_tag_name("limit")
+                    && (l.attribute("lower").is_some() || l.attribute("upper").is_some())
+            })
+        })
+        .filter_map(|j| j.attribute("name").map(str::to_string))
+        .collect()
 }
 
 /// `text` with control characters (a terminal's escape sequences) shown as escapes.
@@ -492,16 +518,7 @@ fn tree(
         let field = format!("joint {}", j.name);
         use urdf_rs::JointType as T;
         match j.joint_type {
-            T::Revolute | T::Fixed => {}
-            T::Continuous if ext.springs.contains_key(&j.name) => {}
-            T::Continuous => {
-                return Err(bad(
-                    field,
-                    "is continuous: a motor unit needs a range (its muscle's Φ comes from it); \
-                     make it revolute with <limit lower upper>, or fixed"
-                        .into(),
-                ))
-            }
+            T::Revolute | T::Fixed | T::Continuous => {}
             ref other => {
                 return Err(bad(
                     field,
@@ -744,27 +761,23 @@ fn body_joint(
                     axis: clean3(axis),
                     range_rad: 0.0,
                     centre_rad: 0.0,
+                    stops_rad: None,
+                    continuous: false,
                     motor: false,
                     muscle: None,
                     spring: Some(spring),
                 })
             } else {
+                let continuous = j.joint_type == urdf_rs::JointType::Continuous;
                 let (lo, hi) = (j.limit.lower, j.limit.upper);
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                if !continuous && !(lo.is_finite() && hi.is_finite() && lo < hi) {
                     return Err(bad(
                         field,
                         format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
                     ));
                 }
-                let (range, centre) = ((hi - lo) / 2.0, (hi + lo) / 2.0);
-                if centre.abs() + range >= std::f64::consts::PI {
-                    return Err(bad(
-                        field,
-                        format!(
-                            "its limits {lo}, {hi} reach ±π: the angle must stay within (−π, π)"
-                        ),
-                    ));
-                }
+                let (range, centre, stops) = motor_range(continuous, lo, hi)
+                    .map_err(|message| bad(field.clone(), message))?;
                 let mut rpy = rpy_of(b.at.r);
                 if ext.hydro.is_some() {
                     rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
@@ -775,6 +788,8 @@ fn body_joint(
                     axis: clean3(axis),
                     range_rad: range,
                     centre_rad: centre,
+                    stops_rad: stops,
+                    continuous,
                     motor: true,
                     muscle: None,
                     spring: None,
@@ -783,6 +798,47 @@ fn body_joint(
         }
     };
     Ok(joint)
+}
+
+/// The half-width Φ (rad) of a wide or continuous motor joint's working range: the paper
+/// quadruped's hip range, 0.15π (Table 2; its muscle's Φ = 2α/(βγ)).
+pub const WIDE_JOINT_RANGE_RAD: f64 = 0.15 * std::f64::consts::PI;
+
+/// A motor joint's working range (half-width Φ, centre) and its stops beyond it, from its URDF
+/// type and limits. A joint whose limits stay within (−π, π) works over all of them (Φ half
+/// their width, about their middle: the stops are centre ± Φ). A continuous joint, or one whose
+/// limits reach ±π or beyond (A1's thigh −1.05…4.19, Spirit 40's ±2π), works over
+/// ±[`WIDE_JOINT_RANGE_RAD`] about its zero pose — the pose its maker drew, moved inside the
+/// limits where they are nearer than that — and keeps its limits (none if continuous) as stops;
+/// its angle is a generalised coordinate, unwrapped.
+fn motor_range(
+    continuous: bool,
+    lower: f64,
+    upper: f64,
+) -> Result<(f64, f64, Option<[f64; 2]>), String> {
+    let (range, centre) = ((upper - lower) / 2.0, (upper + lower) / 2.0);
+    if !continuous && centre.abs() + range < std::f64::consts::PI {
+        return Ok((range, centre, None));
+    }
+    let phi = WIDE_JOINT_RANGE_RAD;
+    if continuous {
+        return Ok((phi, 0.0, None));
+    }
+    if upper - lower > 64.0 * std::f64::consts::PI {
+        return Err(format!(
+            "its limits {lower}, {upper} span more than 32 turns: make it continuous"
+        ));
+    }
+    let phi = phi.min(range);
+    let centre = 0.0f64.clamp(lower + phi, upper - phi);
+    // The working range must stay within (−π, π) of the zero pose.
+    if centre.abs() + phi >= std::f64::consts::PI {
+        return Err(format!(
+            "its limits {lower}, {upper} put its zero pose more than π − Φ from its range: \
+             the working range must stay within (−π, π)"
+        ));
+    }
+    Ok((phi, centre, Some([lower, upper])))
 }
 
 /// Body `bi` of `bodies` as a link of the spec, named `names[bi]`.
@@ -864,7 +920,7 @@ pub fn import(
             message,
         });
     }
-    let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
+    let mut robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Syntax {
         source_name: source_name.to_string(),
         message: format!("not a URDF this reader understands: {e}"),
     })?;
@@ -876,6 +932,18 @@ pub fn import(
         ));
     }
     let mut notes = Vec::new();
+    // A revolute joint whose <limit> gives neither lower nor upper (urdf-rs reads 0, 0) has no
+    // stops, as Bullet reads it: taken as continuous.
+    let open_revolutes = revolutes_without_limits(text);
+    for j in robot.joints.iter_mut() {
+        if j.joint_type == urdf_rs::JointType::Revolute && open_revolutes.contains(&j.name) {
+            j.joint_type = urdf_rs::JointType::Continuous;
+            notes.push(format!(
+                "joint `{}`: revolute without lower and upper limits: taken as continuous",
+                printable(&j.name)
+            ));
+        }
+    }
     for tag in ["transmission", "gazebo"] {
         let n = text.matches(&format!("<{tag}")).count();
         if n > 0 {
@@ -1230,9 +1298,10 @@ fn export_joint(out: &mut String, l: &LinkSpec) {
     let (Some(p), Some(j)) = (&l.parent, l.joint) else {
         return;
     };
-    // A passive joint with no stop (a swimmer's fin hinge) is continuous; URDF has its
-    // damper, the `<chaoslab>` element its spring.
-    let free = !j.motor && j.range_rad == 0.0;
+    // A joint with no stop (a swimmer's fin hinge, a continuous motor joint) is continuous;
+    // URDF has a fin's damper, the `<chaoslab>` element its spring. A motor joint's limits are
+    // its stops (read back, a URDF's wide limits take the import's rule for the working range).
+    let free = j.stops().is_none();
     let _ = writeln!(
         out,
         "  <joint name=\"{}_joint\" type=\"{}\">",
@@ -1255,12 +1324,12 @@ fn export_joint(out: &mut String, l: &LinkSpec) {
             f(sp.damping_nms)
         );
     }
-    if !free {
+    if let Some((lower, upper)) = j.stops() {
         let _ = writeln!(
             out,
             "    <limit lower=\"{}\" upper=\"{}\" effort=\"100\" velocity=\"10\"/>",
-            f(j.centre_rad - j.range_rad),
-            f(j.centre_rad + j.range_rad)
+            f(lower),
+            f(upper)
         );
     }
     let _ = writeln!(out, "  </joint>");

@@ -220,12 +220,14 @@ impl Articulated {
                 continue;
             };
             let rel = rpy_quat(j.rpy_rad);
-            let (range, centre) = (j.range_rad as f32, j.centre_rad as f32);
-            let joint = RevoluteJointBuilder::new(v3(j.axis))
+            let centre = j.centre_rad as f32;
+            let mut joint = RevoluteJointBuilder::new(v3(j.axis))
                 .local_anchor1(v3(j.anchor_m))
                 .local_anchor2(Vec3::ZERO)
-                .contacts_enabled(false)
-                .limits([centre - range, centre + range]);
+                .contacts_enabled(false);
+            if let Some((lower, upper)) = j.stops() {
+                joint = joint.limits([lower as f32, upper as f32]);
+            }
             let mut joint: GenericJoint = joint.build().into();
             // The parent's joint frame is the link's frame at zero angle.
             joint.local_frame1.rotation = rel * joint.local_frame1.rotation;
@@ -351,6 +353,14 @@ impl Articulated {
         self.spec.links[self.units[k].link]
             .joint
             .map_or(0.0, |j| j.range_rad)
+    }
+
+    /// The hard stops of unit `k`'s joint (lower, upper; rad) from the centre its angle is read
+    /// from; None for a continuous joint.
+    pub fn stops_from_centre_rad(&self, k: usize) -> Option<(f64, f64)> {
+        let j = self.spec.links[self.units[k].link].joint?;
+        let (lower, upper) = j.stops()?;
+        Some((lower - j.centre_rad, upper - j.centre_rad))
     }
 
     /// The link unit `k`'s joint carries.

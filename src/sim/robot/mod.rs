@@ -571,13 +571,13 @@ impl Body {
         self.0.joint(k)
     }
 
-    /// Motor unit `k`'s joint range ±range (rad) and how far beyond it the solver may let the
-    /// joint go (rad): the plausibility guard's bound. Every joint stops hard at its range; the
-    /// tolerance is 0.25 rad (2× the largest excess any engine setting ever measured, 0.117
-    /// rad: rapier at 1 iteration, EXPERIMENTS.md Stage 0Q2; the one engine's stops hold to
-    /// 0.001 rad, Stage E1).
-    pub fn joint_range_rad(&self, k: usize) -> Option<(f64, f64)> {
-        Some((self.0.range_rad(k), 0.25))
+    /// Motor unit `k`'s hard stops (lower, upper; rad, from the centre its angle is read from)
+    /// and how far beyond them the solver may let the joint go (rad): the plausibility guard's
+    /// bound; None for a continuous joint. The tolerance is 0.25 rad (2× the largest excess any
+    /// engine setting ever measured, 0.117 rad: rapier at 1 iteration, EXPERIMENTS.md Stage
+    /// 0Q2; the one engine's stops hold to 0.001 rad, Stage E1).
+    pub fn joint_range_rad(&self, k: usize) -> Option<((f64, f64), f64)> {
+        Some((self.0.stops_from_centre_rad(k)?, 0.25))
     }
 
     /// Centre of mass in the plane of travel (m) and its velocity (m/s).
