@@ -258,11 +258,11 @@ fn continuous_and_wide_joints_are_motor_units_with_the_documented_range() {
             Some((-1.05, 4.19)),
             (PHI, 0.0, Some((-1.05, 4.19))),
         ),
-        // Spirit 40's ±2π.
+        // About Spirit 40's ±2π.
         (
             "revolute",
-            Some((-6.28, 6.28)),
-            (PHI, 0.0, Some((-6.28, 6.28))),
+            Some((-6.3, 6.3)),
+            (PHI, 0.0, Some((-6.3, 6.3))),
         ),
         // Zero outside the limits' inner band: the centre moves in to lower + Φ.
         (

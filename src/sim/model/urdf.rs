@@ -770,7 +770,8 @@ fn body_joint(
             } else {
                 let continuous = j.joint_type == urdf_rs::JointType::Continuous;
                 let (lo, hi) = (j.limit.lower, j.limit.upper);
-                if !continuous && !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                let limited = lo.is_finite() && hi.is_finite() && lo < hi;
+                if !(continuous || limited) {
                     return Err(bad(
                         field,
                         format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
