@@ -36,7 +36,9 @@ fn trail_is_bounded_and_ends_at_the_centre_of_mass() {
     let moved = ((scene.trail[0][0] - scene.com[0]).powi(2)
         + (scene.trail[0][1] - scene.com[1]).powi(2))
     .sqrt();
-    assert!(moved > 0.0, "the swimmer moved over 10 s");
+    // Motion, not rounding: the searching swimmer covers centimetres in 10 s (float noise on a
+    // still body would be below a micrometre).
+    assert!(moved > 0.01, "the swimmer moved {moved} m over 10 s");
 }
 
 #[test]

@@ -1,4 +1,5 @@
-//! The soak test, outside the normal suite (`cargo test --release --test suite soak -- --ignored`):
+//! The soak test, outside the normal suite (`cargo test --release --test suite soak -- --ignored`;
+//! `.ci/run` runs it after the suite):
 //! 10⁷ steps of the full swimmer (search, SAM, learning) with the resident memory sampled from
 //! `/proc/self/statm` after the first 10⁶ steps and at the end: it must stay flat within 5 %.
 
@@ -26,7 +27,15 @@ fn ten_million_steps_keep_memory_flat() {
         }
     }
     let (Some(a), Some(b)) = (after_warmup, rss_bytes()) else {
-        eprintln!("SKIPPED soak memory check: /proc/self/statm not readable on this system");
+        // Linux always has it (CI runs this test there): its absence is a failure, not a pass.
+        assert!(
+            !cfg!(target_os = "linux"),
+            "/proc/self/statm unreadable on Linux: the memory check cannot run"
+        );
+        eprintln!(
+            "SKIPPED soak memory check: /proc/self/statm not readable on this system (the check \
+             reads Linux's resident set size; run it on Linux)"
+        );
         return;
     };
     eprintln!("RSS after 1e6 steps {a} B, after 1e7 steps {b} B");
