@@ -1,6 +1,6 @@
 //! Dynamics facts of the swimmer body under prescribed muscle commands (no neural feedback):
-//! a travelling-phase gait moves it, bound antiphase does not, it stays in the plane, joint
-//! limits hold. The solver setting's convergence is `tests/convergence.rs`.
+//! a travelling-phase gait moves it, bound antiphase does not, joint limits hold; it stays in
+//! the plane by construction (a planar root and hinges about z), which is checked on the model. The solver setting's convergence is `tests/convergence.rs`.
 
 use chaoslab::analysis::convergence::{prescribed_strokes as drive, FROG};
 use chaoslab::sim::model::swimmer::SwimmerParams;
@@ -42,17 +42,41 @@ fn prescribed_gaits_move_and_bound_antiphase_does_not() {
 }
 
 #[test]
-fn body_stays_in_the_plane_and_hard_joint_limits_hold() {
+fn the_swimmer_moves_in_its_plane_by_construction() {
+    // The one engine cannot move a planar root out of its plane, so the check that means
+    // something is on the model: the root's generalised velocities are x, y and yaw, and every
+    // hinge turns about z in the world (the poses at rest).
+    use chaoslab::sim::engine::{poses, EngineParams, RootKind, State};
+    use chaoslab::sim::model::compile::compile;
+    use chaoslab::sim::model::swimmer::swimmer_spec;
+    let spec = swimmer_spec(&SwimmerParams::default());
+    let n = spec.links.len();
+    let c = compile(&spec, &vec![1.0; n], &vec![true; n], &EngineParams::default()).expect("ok");
+    assert_eq!(c.model.root, RootKind::Planar);
+    let basis = c.model.root.basis();
+    assert_eq!(basis.len(), 3);
+    for (lin, ang) in basis {
+        assert!(lin.z == 0.0 && ang.x == 0.0 && ang.y == 0.0, "{lin:?} {ang:?}");
+    }
+    let hinges = c.model.links.len() - 1;
+    let s = State::at_rest(
+        glam::DVec3::ZERO,
+        glam::DQuat::from_rotation_z(0.7),
+        vec![0.3; hinges],
+    );
+    let p = poses(&c.model, &s);
+    for (i, a) in p.axis.iter().enumerate().skip(1) {
+        assert!((a.z.abs() - 1.0).abs() < 1e-12, "link {i}'s hinge axis {a:?}");
+    }
+}
+
+#[test]
+fn hard_joint_limits_hold_under_a_strong_drive() {
     let p = SwimmerParams::default();
     let limit = p.joint_limit_rad;
     for phases in [FROG, WAVE] {
         // Strong drive pushes every arm into its stops.
         let o = drive(&p, phases, 4.0, 6);
-        assert!(
-            o.max_out_of_plane < 1e-4,
-            "left the plane: {}",
-            o.max_out_of_plane
-        );
         assert!(
             o.max_theta_rad < limit + 0.02,
             "joint limit exceeded: {} > {limit}",
