@@ -30,20 +30,32 @@ fn arms_make_full_strokes_at_mu_zero() {
     let n = steps(&w, 80.0);
     let tail = steps(&w, 3.0);
     let mut amp = [0.0f64; N_ARMS];
+    // Per unit: Σ x_l x_r, Σ x_l², Σ x_r² over the tail (oscillators 2k and 2k + 1).
+    let mut corr = [[0.0f64; 3]; N_ARMS];
     for i in 0..n {
         w.step().expect("finite");
         if i > n - tail {
             for (k, a) in amp.iter_mut().enumerate() {
                 *a = a.max(w.body().joint(k).0.abs());
             }
+            let c = w.controller();
+            for (k, s) in corr.iter_mut().enumerate() {
+                let (l, r) = (c.x_out(2 * k), c.x_out(2 * k + 1));
+                s[0] += l * r;
+                s[1] += l * l;
+                s[2] += r * r;
+            }
         }
     }
     for (k, a) in amp.iter().enumerate() {
         assert!(*a > 0.5, "arm {} strokes only ±{a:.3} rad", k + 1);
     }
-    // Within each unit l and r lock in antiphase, so their outputs' sum stays small.
-    let c = w.controller();
-    let gain = c.sam_a(0).exp();
+    // Within each unit l and r lock in antiphase: their outputs' correlation is near −1.
+    for (k, s) in corr.iter().enumerate() {
+        let r = s[0] / (s[1] * s[2]).sqrt();
+        assert!(r < -0.9, "unit {}: l and r correlate {r:.3}, not antiphase", k + 1);
+    }
+    let gain = w.controller().sam_a(0).exp();
     assert!(gain > 1.0 && gain < 30.0, "SAM gain e^A = {gain}");
 }
 
