@@ -53,7 +53,11 @@ fn arms_make_full_strokes_at_mu_zero() {
     // Within each unit l and r lock in antiphase: their outputs' correlation is near −1.
     for (k, s) in corr.iter().enumerate() {
         let r = s[0] / (s[1] * s[2]).sqrt();
-        assert!(r < -0.9, "unit {}: l and r correlate {r:.3}, not antiphase", k + 1);
+        assert!(
+            r < -0.9,
+            "unit {}: l and r correlate {r:.3}, not antiphase",
+            k + 1
+        );
     }
     let gain = w.controller().sam_a(0).exp();
     assert!(gain > 1.0 && gain < 30.0, "SAM gain e^A = {gain}");

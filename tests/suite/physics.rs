@@ -51,12 +51,21 @@ fn the_swimmer_moves_in_its_plane_by_construction() {
     use chaoslab::sim::model::swimmer::swimmer_spec;
     let spec = swimmer_spec(&SwimmerParams::default());
     let n = spec.links.len();
-    let c = compile(&spec, &vec![1.0; n], &vec![true; n], &EngineParams::default()).expect("ok");
+    let c = compile(
+        &spec,
+        &vec![1.0; n],
+        &vec![true; n],
+        &EngineParams::default(),
+    )
+    .expect("ok");
     assert_eq!(c.model.root, RootKind::Planar);
     let basis = c.model.root.basis();
     assert_eq!(basis.len(), 3);
     for (lin, ang) in basis {
-        assert!(lin.z == 0.0 && ang.x == 0.0 && ang.y == 0.0, "{lin:?} {ang:?}");
+        assert!(
+            lin.z == 0.0 && ang.x == 0.0 && ang.y == 0.0,
+            "{lin:?} {ang:?}"
+        );
     }
     let hinges = c.model.links.len() - 1;
     let s = State::at_rest(
@@ -66,7 +75,10 @@ fn the_swimmer_moves_in_its_plane_by_construction() {
     );
     let p = poses(&c.model, &s);
     for (i, a) in p.axis.iter().enumerate().skip(1) {
-        assert!((a.z.abs() - 1.0).abs() < 1e-12, "link {i}'s hinge axis {a:?}");
+        assert!(
+            (a.z.abs() - 1.0).abs() < 1e-12,
+            "link {i}'s hinge axis {a:?}"
+        );
     }
 }
 

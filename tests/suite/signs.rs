@@ -54,3 +54,83 @@ fn plus_one_newton_metre_increases_each_quadruped_joint_angle() {
         }
     }
 }
+
+/// What `World::sensors()` hands the controller (issue 35), against the formulas of SPEC §3
+/// written out here from the state the step read: the swimmer form's unit k senses its fin's
+/// bending φ and −φ (eq. A.11–A.12); the quadruped form's eq. A.13,
+/// s_{l,r} = (σ_{l,r} + 1)(1 ∓ θ/Φ) − 2 with σ_{l,r} = tanh(x_{l,r} ∓ k_m s_m),
+/// s_m = θ/Φ + sgn(θ̇/Φ)·sqrt|θ̇/Φ|, Φ = 2α/(βγ) — for the paper's robots and a robot file.
+#[test]
+fn the_controller_receives_the_sensor_values_of_spec_section_3() {
+    use chaoslab::{Scenario, World};
+    let world = |name: &str, file: Option<&str>| {
+        let sets = [
+            "controller.update_every_steps=1".to_string(),
+            "seed=5".into(),
+        ];
+        match file {
+            None => {
+                let text = chaoslab::scenario::builtin(name).expect("built-in");
+                World::new(&Scenario::parse(text, name, &sets).expect("valid"))
+            }
+            Some(path) => World::new(&crate::open_repo_file(
+                path,
+                &["controller.update_every_steps=1", "seed=5"],
+            )),
+        }
+    };
+    for (label, file) in [
+        ("swimmer", None),
+        ("quadruped", None),
+        ("swimmer-6", Some("assets/robots/swimmer-6.toml")),
+        ("snake", Some("assets/robots/snake.urdf")),
+    ] {
+        let mut w = world(label, file);
+        let n = w.body().n_units();
+        let fluid = w.body().in_water();
+        let (mut largest, mut checked) = (0.0f64, 0);
+        for step in 0..2000 {
+            // The state the next step's sensors read.
+            let body = w.body();
+            let want: Vec<f64> = (0..n)
+                .flat_map(|k| {
+                    if fluid {
+                        let phi = body.fin_angle_rad(k).expect("a fin or the joint");
+                        return [phi, -phi];
+                    }
+                    let (th, thd) = body.joint(k);
+                    let m = body.articulated().muscles()[k];
+                    let cap_phi = 2.0 * m.alpha_nm / (m.beta_nm * m.gamma);
+                    let v = thd / cap_phi;
+                    let s_m = th / cap_phi + v.signum() * v.abs().sqrt();
+                    let c = w.controller();
+                    let sigma_l = (c.x_out(2 * k) - m.k_reflex * s_m).tanh();
+                    let sigma_r = (c.x_out(2 * k + 1) + m.k_reflex * s_m).tanh();
+                    [
+                        (sigma_l + 1.0) * (1.0 - th / cap_phi) - 2.0,
+                        (sigma_r + 1.0) * (1.0 + th / cap_phi) - 2.0,
+                    ]
+                })
+                .collect();
+            w.step().expect("finite");
+            if step % 97 != 0 {
+                continue;
+            }
+            let got = w.sensors();
+            assert_eq!(got.len(), 2 * n, "{label}");
+            for (i, (g, e)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    (g - e).abs() <= 1e-12 * (1.0 + e.abs()),
+                    "{label} step {step}: sensor {i} is {g}, SPEC gives {e}"
+                );
+                largest = largest.max(e.abs());
+            }
+            checked += 1;
+        }
+        // The values checked are not all zero: the bodies move.
+        assert!(
+            checked > 10 && largest > 1e-3,
+            "{label}: largest sensor {largest}"
+        );
+    }
+}

@@ -259,11 +259,7 @@ fn continuous_and_wide_joints_are_motor_units_with_the_documented_range() {
             (PHI, 0.0, Some((-1.05, 4.19))),
         ),
         // About Spirit 40's ±2π.
-        (
-            "revolute",
-            Some((-6.3, 6.3)),
-            (PHI, 0.0, Some((-6.3, 6.3))),
-        ),
+        ("revolute", Some((-6.3, 6.3)), (PHI, 0.0, Some((-6.3, 6.3)))),
         // Zero outside the limits' inner band: the centre moves in to lower + Φ.
         (
             "revolute",
