@@ -28,10 +28,9 @@ fn ten_million_steps_keep_memory_flat() {
     }
     let (Some(a), Some(b)) = (after_warmup, rss_bytes()) else {
         // Linux always has it (CI runs this test there): its absence is a failure, not a pass.
-        assert!(
-            !cfg!(target_os = "linux"),
-            "/proc/self/statm unreadable on Linux: the memory check cannot run"
-        );
+        if cfg!(target_os = "linux") {
+            panic!("/proc/self/statm unreadable on Linux: the memory check cannot run");
+        }
         eprintln!(
             "SKIPPED soak memory check: /proc/self/statm not readable on this system (the check \
              reads Linux's resident set size; run it on Linux)"
