@@ -12,6 +12,8 @@ pub mod analysis;
 pub mod app;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod files;
 pub mod lab;
 #[cfg(feature = "gui")]
 pub mod render;

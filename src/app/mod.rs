@@ -563,7 +563,8 @@ pub fn dropped_commands(ctx: &egui::Context) -> Vec<UiCommand> {
         .iter()
         .flat_map(|f| {
             let path = f.path().to_path_buf();
-            let read = |p: &std::path::Path| std::fs::read(p).map_err(|e| e.to_string());
+            let access = crate::files::Access::for_file(&path);
+            let read = |p: &std::path::Path| access.read(p);
             let opened = f
                 .bytes()
                 .and_then(|b| String::from_utf8(b).map_err(|_| "not a UTF-8 text file".to_string()))

@@ -91,17 +91,18 @@ pub fn load_robot(spec: &str) -> Result<crate::sim::model::spec::RobotSpec> {
         return Ok(crate::sim::model::spec::RobotSpec::parse(text, spec)?);
     }
     let path = Path::new(spec);
-    let text = std::fs::read_to_string(path).with_context(|| {
+    let text = crate::files::read_named_text(path).map_err(|e| {
         let names: Vec<&str> = crate::scenario::BUILTIN_ROBOTS
             .iter()
             .map(|(n, _)| *n)
             .collect();
-        format!(
-            "`{spec}`: cannot read it (built-in robots: {})",
+        anyhow::anyhow!(
+            "`{spec}`: cannot read it: {e} (built-in robots: {})",
             names.join(", ")
         )
     })?;
-    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let access = crate::files::Access::for_file(path);
+    let read = |p: &Path| access.read(p);
     let (robot, notes) =
         crate::lab::robot_from_text(&text, path, &read).map_err(anyhow::Error::msg)?;
     for note in notes {
@@ -185,9 +186,10 @@ pub fn load_scenario(
         Scenario::parse(text, spec, &overrides)?
     } else {
         let path = Path::new(spec);
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("`{}`: cannot read it", path.display()))?;
-        let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+        let text = crate::files::read_named_text(path)
+            .map_err(|e| anyhow::anyhow!("`{}`: cannot read it: {e}", path.display()))?;
+        let access = crate::files::Access::for_file(path);
+        let read = |p: &Path| access.read(p);
         let opened = crate::lab::scenario_from_text(&text, path, &overrides, &read)
             .map_err(anyhow::Error::msg)?;
         for note in &opened.notes {

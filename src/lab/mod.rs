@@ -357,7 +357,10 @@ impl Lab {
     }
 }
 
-/// Reads a file's bytes for the loaders: the caller's file access (the lab does none).
+/// Reads a file's bytes for the loaders: the caller's file access (the lab does none;
+/// `crate::files` makes the command line's and the window's). An error that starts with
+/// `not found` says the file does not exist, so a URDF's mesh search tries its next place; any
+/// other error is a refusal, reported at once.
 pub type ReadFile<'a> = &'a dyn Fn(&std::path::Path) -> Result<Vec<u8>, String>;
 
 /// A scenario opened from a file, and what the import said on the way (URDF elements ignored).
@@ -399,6 +402,11 @@ pub fn robot_from_text(
                 for c in candidates {
                     match read(&c) {
                         Ok(bytes) => return Ok(bytes),
+                        // Found but refused (outside the folders it may read, a folder, a
+                        // device, too large): said at once, by the file's path.
+                        Err(e) if !e.starts_with("not found") && !e.contains("os error 2") => {
+                            return Err(format!("`{}`: {e}", c.display()))
+                        }
                         Err(_) => tried.push(c.display().to_string()),
                     }
                 }

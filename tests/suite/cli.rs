@@ -717,3 +717,77 @@ fn a_urdf_runs_and_exports_from_the_command_line() {
     let o = chaoslab(&["export", "quadruped", "--to", "sdf"]);
     assert_clean_error(&o, &["sdf"]);
 }
+
+/// Issue 32's file-access rule, through the binary: a scenario may name files below its folder
+/// and the folder above only, regular files only, and an error never quotes a file's lines.
+#[test]
+fn a_scenario_reads_only_the_files_the_rule_allows_and_quotes_none() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let deep = dir.path().join("a").join("b");
+    std::fs::create_dir_all(&deep).expect("folders");
+    let robot = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/robots/quadruped.toml"
+    ))
+    .expect("robot file");
+    // Two folders up: outside.
+    write(dir.path(), "far.toml", &robot);
+    let scenario = |file: &str| format!("robot_file = \"{file}\"\ncycles = 1\n");
+    let run = |name: &str, file: &str| {
+        let s = write(&deep, name, &scenario(file));
+        chaoslab(&[
+            "run",
+            &s,
+            "--quiet",
+            "--out",
+            &dir.path().join("out").display().to_string(),
+        ])
+    };
+    assert_clean_error(
+        &run("s1.toml", "../../far.toml"),
+        &["far.toml", "outside the folders"],
+    );
+    assert_clean_error(
+        &run("s2.toml", "/dev/zero"),
+        &["/dev/zero", "outside the folders"],
+    );
+    // One folder up is the ROS layout's and allowed: it runs.
+    write(&dir.path().join("a"), "near.toml", &robot);
+    let o = run("s3.toml", "../near.toml");
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A folder and a FIFO beside the scenario are refused, not read (a FIFO would block).
+    std::fs::create_dir_all(deep.join("dir.toml")).expect("folder");
+    assert_clean_error(&run("s4.toml", "dir.toml"), &["is a folder"]);
+    let fifo = deep.join("pipe.toml");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        assert_clean_error(&run("s5.toml", "pipe.toml"), &["not a regular file"]);
+    }
+    // A file that is not a robot file: its lines are never quoted, its place is.
+    write(
+        &deep,
+        "secret.toml",
+        "[default]\naws_secret_access_key = AKIASECRET123\n",
+    );
+    let o = run("s6.toml", "secret.toml");
+    assert_clean_error(&o, &["line 2"]);
+    assert!(!stderr(&o).contains("AKIASECRET123"), "{}", stderr(&o));
+    // The file named on the command line: regular files only.
+    assert_clean_error(
+        &chaoslab(&["run", "/dev/zero", "--quiet"]),
+        &["not a regular file"],
+    );
+    // A URDF's mesh may not climb out either.
+    let urdf = r#"<robot name="t">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="package://x/../../../../../../../etc/passwd"/></geometry></collision></link>
+</robot>"#;
+    let u = write(&deep, "t.urdf", urdf);
+    assert_clean_error(
+        &chaoslab(&["run", &u, "--quiet"]),
+        &["mesh", "outside the folders"],
+    );
+}

@@ -607,7 +607,21 @@ impl RobotSpec {
             .parse()
             .map_err(|e: toml::de::Error| RobotError::Syntax {
                 source_name: source_name.to_string(),
-                message: format!("not valid TOML: {}", e.to_string().trim()),
+                // The place and the reason, never the line itself: a robot file named by a
+                // shared scenario may be any file (README "Files a scenario may read").
+                message: match e.span() {
+                    Some(span) => {
+                        let before = &text[..span.start.min(text.len())];
+                        let line = before.matches('\n').count() + 1;
+                        let column =
+                            before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                        format!(
+                            "not valid TOML at line {line}, column {column}: {}",
+                            e.message().trim()
+                        )
+                    }
+                    None => format!("not valid TOML: {}", e.message().trim()),
+                },
             })?;
         let spec: RobotSpec =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
