@@ -3,6 +3,25 @@
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
+    // `println!` panics when standard output cannot be written (a full disk, `/dev/full`, a
+    // closed pipe): an output failure, not a bug, so it ends as one line and exit code 1. Every
+    // other panic keeps the default report.
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info.payload_as_str().unwrap_or("");
+        if let Some(reason) = message.strip_prefix("failed printing to stdout: ") {
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "error: cannot write to standard output: {reason}"
+            );
+            std::process::exit(1);
+        }
+        if message.starts_with("failed printing to stderr") {
+            std::process::exit(1);
+        }
+        default(info);
+    }));
     let cli = chaoslab::cli::Cli::parse();
     match chaoslab::cli::main_with(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,

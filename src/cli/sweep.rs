@@ -94,6 +94,16 @@ pub fn parse_axis(text: &str) -> Result<Axis> {
         !key.is_empty() && !key.contains(char::is_whitespace),
         "--grid `{text}`: the key before `=` must be a scenario key such as controller.mu_c"
     );
+    // The sweep sets these itself at every run, so a grid over them would be ignored.
+    let own = match key {
+        "seed" => Some("the seeds are the sweep's own: --seeds N --first-seed S"),
+        "cycles" => Some("the run length is the sweep's own: --cycles C"),
+        "robot_file" => Some("the robot is the scenario's: sweep each robot file on its own"),
+        _ => None,
+    };
+    if let Some(instead) = own {
+        anyhow::bail!("--grid `{text}`: `{key}` cannot be a grid axis ({instead})");
+    }
     let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
     let values: Vec<String> = if parts.len() == 3 {
         let bad = || {

@@ -270,6 +270,16 @@ fn sweep_refuses_bad_grids_other_settings_and_broken_arrays() {
         &["grid point", "controller.mu_c", "0.403"],
     );
     bad("controller.nonsense=1,2", &["grid point", "nonsense"]);
+    // Keys the sweep sets itself at every run would be ignored: refused, saying what to use.
+    bad("seed=1,2,3", &["`seed` cannot be a grid axis", "--seeds"]);
+    bad(
+        "cycles=10,20",
+        &["`cycles` cannot be a grid axis", "--cycles"],
+    );
+    bad(
+        "robot_file=a.toml,b.toml",
+        &["`robot_file` cannot be a grid axis"],
+    );
     refused(
         &chaoslab_env(
             &[

@@ -791,3 +791,33 @@ fn a_scenario_reads_only_the_files_the_rule_allows_and_quotes_none() {
         &["mesh", "outside the folders"],
     );
 }
+
+/// A full standard output ends a command with exit code 1 and one line, not a panic (issue 32).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_standard_output_is_one_line_and_exit_1() {
+    for args in [
+        &["export", "quadruped", "--to", "urdf"][..],
+        &["run", "swimmer", "--cycles", "1", "--out"][..],
+    ] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        if a.last().map(String::as_str) == Some("--out") {
+            a.push(dir.path().join("o").display().to_string());
+        }
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let o = Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+            .args(&a)
+            .stdout(full)
+            .output()
+            .expect("run chaoslab");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{a:?}: {e}");
+        assert!(!e.contains("panicked"), "{a:?}: {e}");
+        assert!(e.contains("cannot write to standard output"), "{a:?}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{a:?}: {e}");
+    }
+}

@@ -222,6 +222,14 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
             j("revolute", lim).replace(r#"<mass value="0.5"/>"#, r#"<mass value="0"/>"#),
             "`link b`: has no mass",
         ),
+        // Refused before any geometry is built from it (parry3d asserts on it).
+        (
+            j("revolute", lim).replace(
+                r#"<sphere radius="0.05"/>"#,
+                r#"<cylinder radius="-0.1" length="0.2"/>"#,
+            ),
+            "<cylinder radius> is -0.1",
+        ),
         ("<robot name=\"x\"><link".to_string(), "not a URDF"),
     ] {
         let e = open(&text);

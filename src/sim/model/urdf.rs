@@ -1095,6 +1095,40 @@ fn shape(
     // URDF cylinders and capsules lie along z; ours along x.
     let onto_z = f.r * DQuat::from_rotation_y(-std::f64::consts::FRAC_PI_2);
     let offset_m = clean3(f.t);
+    // Sizes before any geometry is built from them (parry3d asserts on a negative radius).
+    let positive = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("<{what}> is {v}: sizes must be finite and > 0 m"))
+        }
+    };
+    match g {
+        urdf_rs::Geometry::Box { size } if size.0.iter().any(|&v| v != 0.0) => {
+            for v in size.0 {
+                positive("box size", v)?;
+            }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            positive("cylinder radius", *radius)?;
+            positive("cylinder length", *length)?;
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            positive("capsule radius", *radius)?;
+            positive("capsule length", *length)?;
+        }
+        urdf_rs::Geometry::Sphere { radius } => positive("sphere radius", *radius)?,
+        urdf_rs::Geometry::Mesh { scale: Some(s), .. } => {
+            for v in s.0 {
+                if !(v.is_finite() && v != 0.0) {
+                    return Err(format!(
+                        "<mesh scale> has {v}: each factor must be finite and not 0"
+                    ));
+                }
+            }
+        }
+        _ => {}
+    }
     Ok(Some(match g {
         urdf_rs::Geometry::Box { size } => {
             if size.0.iter().all(|&v| v == 0.0) {
