@@ -8,7 +8,12 @@ fn main() -> std::process::ExitCode {
     // other panic keeps the default report.
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let message = info.payload_as_str().unwrap_or("");
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
         if let Some(reason) = message.strip_prefix("failed printing to stdout: ") {
             use std::io::Write as _;
             let _ = writeln!(
