@@ -105,7 +105,7 @@ fn the_file_robot_stands_its_handles_damage_it_and_it_moves_under_the_search() {
 #[test]
 fn malformed_robot_files_are_refused_with_the_field_named() {
     let good = chaoslab::scenario::builtin_robot("quadruped").expect("built-in robot");
-    let cases: [(&str, &str, &str); 6] = [
+    let cases: [(&str, &str, &str); 9] = [
         (
             "parent = \"torso\"",
             "parent = \"tail\"",
@@ -123,6 +123,14 @@ fn malformed_robot_files_are_refused_with_the_field_named() {
             "no link is named",
         ),
         ("fraction = 0.5", "fraction = 1.5", "0 < value ≤ 1"),
+        // The scenario keys' physical ranges hold for robot files too.
+        ("mass_kg = 7.6", "mass_kg = 1e-30", "allowed 1 g to 1 t"),
+        ("mass_kg = 7.6", "mass_kg = 1e6", "allowed 1 g to 1 t"),
+        (
+            "anchor_m = [0.35, 0.05, 0.0]",
+            "anchor_m = [1e30, 0.05, 0.0]",
+            "more than 10 m",
+        ),
         (
             "body_length_m = 0.9",
             "body_length_m = 0.9\nwheels = 4",

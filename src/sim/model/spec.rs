@@ -209,6 +209,68 @@ impl ShapeSpec {
     }
 }
 
+/// The physical ranges of a link, the scenario keys' own (README "Every parameter": masses 1 g
+/// to 1 t, lengths 1 mm to 10 m), for robot files and URDFs alike: its mass; each shape's
+/// sizes (a diameter, a side or a length of at least 1 mm, at most 10 m; a hull's points within
+/// 10 m of the link's frame); every offset within 10 m. (field, what is wrong).
+fn physical_ranges(l: &LinkSpec) -> Result<(), (&'static str, String)> {
+    const MASS_KG: (f64, f64) = (1e-3, 1e3);
+    const HALF_SIZE_M: (f64, f64) = (0.5e-3, 10.0);
+    const REACH_M: f64 = 10.0;
+    if !(MASS_KG.0..=MASS_KG.1).contains(&l.mass_kg) {
+        return Err(("mass_kg", format!("{} kg: allowed 1 g to 1 t", l.mass_kg)));
+    }
+    let far = |v: &[f64; 3]| v.iter().any(|x| x.abs() > REACH_M);
+    for s in l.shapes() {
+        let halves: Vec<f64> = match s {
+            ShapeSpec::Box { half_extents_m, .. } => half_extents_m.to_vec(),
+            ShapeSpec::Sphere { radius_m, .. } => vec![*radius_m],
+            ShapeSpec::Cylinder {
+                half_height_m,
+                radius_m,
+                ..
+            } => vec![*half_height_m, *radius_m],
+            ShapeSpec::Capsule { radius_m, .. } => vec![*radius_m],
+            ShapeSpec::Hull { points_m, .. } => {
+                if points_m.iter().any(far) {
+                    return Err((
+                        "shape",
+                        "a hull point lies more than 10 m from the link's frame (a mesh in \
+                         millimetres needs <mesh scale=\"0.001 0.001 0.001\">)"
+                            .into(),
+                    ));
+                }
+                Vec::new()
+            }
+        };
+        if let Some(v) = halves
+            .iter()
+            .find(|&&v| !(HALF_SIZE_M.0..=HALF_SIZE_M.1).contains(&v))
+        {
+            return Err((
+                "shape",
+                format!("a half-size of {v} m: sizes must be 1 mm to 10 m across"),
+            ));
+        }
+        if far(&s.offset_m()) {
+            return Err(("shape", "its offset is more than 10 m away".into()));
+        }
+    }
+    if l.joint.is_some_and(|j| far(&j.anchor_m)) {
+        return Err((
+            "joint.anchor_m",
+            "more than 10 m from the parent's frame".into(),
+        ));
+    }
+    if l.inertia.is_some_and(|i| far(&i.com_m)) {
+        return Err((
+            "inertia",
+            "its centre of mass is more than 10 m away".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The convex hull of `points` as rapier builds it, or None if they span no volume.
 pub(crate) fn hull_shape(points: &[[f64; 3]]) -> Option<rapier3d::geometry::SharedShape> {
     let pts: Vec<glam::Vec3> = points
@@ -809,6 +871,9 @@ impl RobotSpec {
         let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
         if !sizes_ok {
             return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
+        }
+        if let Err((field, message)) = physical_ranges(l) {
+            return Err(bad(f(field), message));
         }
         if let Some(i) = l.inertia {
             let ok = i
