@@ -421,6 +421,46 @@ pub fn robot_from_text(
         .map_err(|e| e.to_string())
 }
 
+/// Refuses, by its content and whatever its name, a text that is neither a scenario, a robot
+/// file nor a URDF: an empty file (which would otherwise be the default scenario), or XML whose
+/// root is not `<robot>` (an SDF, an MJCF), named by that root.
+fn foreign_or_empty(text: &str) -> Result<(), String> {
+    let body = text.trim_start_matches('\u{feff}');
+    let meaningful = body
+        .lines()
+        .map(str::trim)
+        .any(|l| !l.is_empty() && !l.starts_with('#'));
+    if !meaningful {
+        return Err(
+            "the file is empty (a scenario names at least one key; a robot file its \
+                    links)"
+                .into(),
+        );
+    }
+    let t = body.trim_start();
+    if t.starts_with('<') && !crate::sim::model::urdf::looks_like_urdf(text) {
+        let root = roxmltree::Document::parse_with_options(
+            text,
+            roxmltree::ParsingOptions {
+                allow_dtd: true,
+                ..Default::default()
+            },
+        )
+        .ok()
+        .map(|d| d.root_element().tag_name().name().to_string());
+        return Err(match root {
+            Some(r) => format!(
+                "an XML file whose root is <{r}>: chaoslab reads URDF (<robot>), scenario and \
+                 robot files (TOML)"
+            ),
+            None => "XML that does not parse, and not a URDF: chaoslab reads URDF (<robot>), \
+                     scenario and robot files (TOML)"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 /// Whether a text is a robot (a robot file or a URDF) rather than a scenario.
 pub fn is_robot(text: &str) -> bool {
     RobotSpec::looks_like_robot_file(text) || crate::sim::model::urdf::looks_like_urdf(text)
@@ -441,6 +481,7 @@ pub fn scenario_from_text(
     read: ReadFile,
 ) -> Result<Opened, String> {
     let name = source.display().to_string();
+    foreign_or_empty(text).map_err(|why| format!("{name}: {why}"))?;
     if is_robot(text) {
         let (robot, notes) = robot_from_text(text, source, read)?;
         // The built-in scenario of the robot's controller form: a swimmer for a fluid robot.

@@ -385,6 +385,17 @@ pub fn check(prefix: &str, value: &serde_json::Value) -> Result<(), ConfigError>
                 message: "has no range in the validation table (src/sim/limits.rs)".into(),
             });
         };
+        if v.is_nan() {
+            // serde_json holds NaN and ±inf alike as null: which one was given is lost here.
+            return Err(ConfigError::Invalid {
+                field: key,
+                message: format!(
+                    "is not a finite number (inf or NaN): allowed {} ({})",
+                    l.allowed(),
+                    l.why
+                ),
+            });
+        }
         if !l.contains(v) {
             return Err(ConfigError::OutOfRange {
                 field: key,

@@ -107,6 +107,24 @@ fn bad_input_is_named_not_panicked() {
         &chaoslab(&["run", &wrong_type, "--cycles", "1"]),
         &["wrong.toml", "controller.tau_s", "f64"],
     );
+    // Empty and foreign files are refused by their content, whatever their extension (an
+    // empty file was the default scenario); a non-finite number is called that, not NaN.
+    for (name, text, needle) in [
+        ("empty.urdf", "", "the file is empty"),
+        ("comment.toml", "# nothing\n\n", "the file is empty"),
+        (
+            "model.urdf",
+            "<?xml version=\"1.0\"?>\n<sdf version=\"1.6\"><model name=\"m\"/></sdf>\n",
+            "root is <sdf>",
+        ),
+    ] {
+        let p = write(d, name, text);
+        assert_clean_error(&chaoslab(&["run", &p, "--cycles", "1"]), &[name, needle]);
+    }
+    assert_clean_error(
+        &chaoslab(&["run", "swimmer", "--cycles", "inf"]),
+        &["cycles", "not a finite number"],
+    );
     let negative = write(d, "neg.toml", "[controller]\ntau_e_cycles = -5\n");
     assert_clean_error(
         &chaoslab(&["run", &negative, "--cycles", "1"]),
