@@ -231,6 +231,19 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
             "<cylinder radius> is -0.1",
         ),
         ("<robot name=\"x\"><link".to_string(), "not a URDF"),
+        (
+            j("revolute", lim).replace(
+                "</robot>",
+                r#"<link name="c"><inertial><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>
+</robot>"#,
+            ),
+            "`joint j1`: two joints share this name",
+        ),
+        (
+            j("revolute", lim).replace("</robot>", "<chaoslab/><chaoslab/></robot>"),
+            "appears twice",
+        ),
     ] {
         let e = open(&text);
         assert!(e.contains(want), "{want:?} not in {e:?}");

@@ -248,13 +248,19 @@ fn extension(text: &str) -> Result<Extension, (String, String)> {
     };
     let doc = roxmltree::Document::parse_with_options(text, options)
         .map_err(|e| ("robot".to_string(), format!("not well-formed XML: {e}")))?;
-    let Some(el) = doc
+    let mut found = doc
         .root_element()
         .children()
-        .find(|n| n.has_tag_name("chaoslab"))
-    else {
+        .filter(|n| n.has_tag_name("chaoslab"));
+    let Some(el) = found.next() else {
         return Ok(ext);
     };
+    if found.next().is_some() {
+        return Err((
+            "chaoslab".into(),
+            "appears twice: put everything in one <chaoslab> element".into(),
+        ));
+    }
     let num = |n: roxmltree::Node, key: &str, default: Option<f64>| {
         let tag = n.tag_name().name().to_string();
         match (n.attribute(key), default) {
@@ -964,6 +970,18 @@ pub fn import(
         .collect();
     if index.len() != robot.links.len() {
         return Err(bad("link".into(), "two links share a name".into()));
+    }
+    // Joint names become damage handles and plot labels: one name, one joint.
+    let mut joint_names = std::collections::BTreeSet::new();
+    if let Some(j) = robot
+        .joints
+        .iter()
+        .find(|j| !joint_names.insert(j.name.as_str()))
+    {
+        return Err(bad(
+            format!("joint {}", printable(&j.name)),
+            "two joints share this name".into(),
+        ));
     }
     let t = tree(&robot, &index, &ext, &mut notes, source_name)?;
     let bodies = bodies(&robot, &index, &t, source_name)?;
