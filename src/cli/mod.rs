@@ -183,7 +183,19 @@ pub fn load_scenario(
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
             format!("unknown scenario `{spec}`: built-in scenarios are {}, or give a path to a .toml scenario or robot file or a .urdf", names.join(", "))
         })?;
-        Scenario::parse(text, spec, &overrides)?
+        let s = Scenario::parse(text, spec, &overrides)?;
+        // A built-in scenario is parsed from its text, so a robot_file path set over it would
+        // be read by no one: refused rather than ignored.
+        if let Some(file) = s.robot_file.as_deref().filter(|_| s.robot_spec.is_none()) {
+            if crate::scenario::builtin_robot(file).is_none() {
+                anyhow::bail!(
+                    "`robot_file = {file:?}` cannot be set over the built-in scenario `{spec}`: \
+                     run the robot file itself (`chaoslab run {file}`) or a scenario file that \
+                     names it"
+                );
+            }
+        }
+        s
     } else {
         let path = Path::new(spec);
         let text = crate::files::read_named_text(path)

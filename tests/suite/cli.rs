@@ -125,6 +125,18 @@ fn bad_input_is_named_not_panicked() {
         &chaoslab(&["run", "swimmer", "--cycles", "inf"]),
         &["cycles", "not a finite number"],
     );
+    // A robot_file path over a built-in scenario would be read by no one: refused.
+    assert_clean_error(
+        &chaoslab(&[
+            "run",
+            "swimmer",
+            "--cycles",
+            "1",
+            "--set",
+            "robot_file=\"x.toml\"",
+        ]),
+        &["robot_file", "x.toml", "built-in scenario `swimmer`"],
+    );
     let negative = write(d, "neg.toml", "[controller]\ntau_e_cycles = -5\n");
     assert_clean_error(
         &chaoslab(&["run", &negative, "--cycles", "1"]),
