@@ -242,19 +242,32 @@ fn blow_up_stops_names_variable_and_keeps_csv() {
 
 #[test]
 fn bench_prints_one_line_per_robot() {
-    let o = chaoslab(&["bench", "--steps", "2000", "--repeats", "1"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = String::from_utf8_lossy(&o.stdout);
-    let line = text
-        .lines()
-        .find(|l| l.starts_with("swimmer "))
-        .expect("swimmer line");
-    let f: Vec<&str> = line.split_whitespace().collect();
-    assert_eq!(f[1], "steps_per_s");
-    assert!(f[2].parse::<f64>().expect("number") > 0.0);
-    assert_eq!(f[3], "physics_share");
-    let share: f64 = f[4].parse().expect("number");
-    assert!((0.0..=1.0).contains(&share));
+    // Every robot's line, in the form the side-by-side scripts read: the two built-in robots by
+    // default, a URDF robot by its file's stem.
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/robots/snake.urdf");
+    for (args, names) in [
+        (vec![], vec!["swimmer", "quadruped"]),
+        (vec!["--robot", urdf], vec!["snake"]),
+    ] {
+        let mut all = vec!["bench", "--steps", "2000", "--repeats", "1"];
+        all.extend(args);
+        let o = chaoslab(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = String::from_utf8_lossy(&o.stdout);
+        let lines: Vec<&str> = text.lines().filter(|l| l.contains("steps_per_s")).collect();
+        assert_eq!(lines.len(), names.len(), "{text}");
+        for (line, name) in lines.iter().zip(&names) {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            assert_eq!(f.len(), 5, "{line}");
+            assert_eq!(f[0], *name, "{line}");
+            assert_eq!(f[1], "steps_per_s");
+            assert!(f[2].parse::<f64>().expect("number") > 0.0, "{line}");
+            assert_eq!(f[3], "physics_share");
+            let share: f64 = f[4].parse().expect("number");
+            // Physics is part of a step, never all of it (the controller and muscles run too).
+            assert!(share > 0.0 && share < 1.0, "{line}");
+        }
+    }
 }
 
 #[test]
