@@ -160,6 +160,18 @@ fn the_quadruped_exported_as_urdf_is_current_and_loads_as_the_same_robot() {
     );
 }
 
+/// A reader of a URDF without files: every mesh is missing.
+fn no_files(p: &Path) -> Result<Vec<u8>, String> {
+    Err(format!("not found: {}", p.display()))
+}
+
+/// Why the URDF `text` (named `t.urdf`, no files beside it) is refused.
+fn refusal(text: &str) -> String {
+    chaoslab::lab::robot_from_text(text, Path::new("t.urdf"), &no_files)
+        .map(|_| ())
+        .expect_err("refused")
+}
+
 /// A URDF with one revolute joint, `joint` replacing its joint element.
 fn one_joint(joint: &str) -> String {
     format!(
@@ -175,13 +187,7 @@ fn one_joint(joint: &str) -> String {
 
 #[test]
 fn unsupported_urdf_elements_are_refused_with_the_element_named() {
-    let no_files =
-        |p: &Path| -> Result<Vec<u8>, String> { Err(format!("not found: {}", p.display())) };
-    let open = |text: &str| {
-        chaoslab::lab::robot_from_text(text, Path::new("t.urdf"), &no_files)
-            .map(|_| ())
-            .expect_err("refused")
-    };
+    let open = refusal;
     let j = |kind: &str, extra: &str| {
         one_joint(&format!(
             r#"<joint name="j1" type="{kind}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{extra}</joint>"#
@@ -257,8 +263,6 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
 #[test]
 fn continuous_and_wide_joints_are_motor_units_with_the_documented_range() {
     use chaoslab::sim::model::urdf::WIDE_JOINT_RANGE_RAD as PHI;
-    let no_files =
-        |p: &Path| -> Result<Vec<u8>, String> { Err(format!("not found: {}", p.display())) };
     let joint_of = |kind: &str, limits: Option<(f64, f64)>| {
         let lim = limits.map_or(String::new(), |(lo, hi)| {
             format!(r#"<limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/>"#)
@@ -354,13 +358,7 @@ fn continuous_and_wide_joints_are_motor_units_with_the_documented_range() {
 /// "invalid float literal".
 #[test]
 fn a_bad_number_names_its_joint_element_attribute_and_line() {
-    let no_files =
-        |p: &Path| -> Result<Vec<u8>, String> { Err(format!("not found: {}", p.display())) };
-    let open = |text: &str| {
-        chaoslab::lab::robot_from_text(text, Path::new("t.urdf"), &no_files)
-            .map(|_| ())
-            .expect_err("refused")
-    };
+    let open = refusal;
     let good = one_joint(
         r#"<joint name="knee_l" type="revolute"><parent link="a"/><child link="b"/>
   <axis xyz="0 0 1"/>
@@ -605,8 +603,6 @@ fn asymmetric_limits_start_in_the_middle_of_their_range() {
     let text = one_joint(&format!(
         r#"<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.15 0 0"/><axis xyz="0 0 1"/>{lim}</joint>"#
     ));
-    let no_files =
-        |p: &Path| -> Result<Vec<u8>, String> { Err(format!("not found: {}", p.display())) };
     let (spec, _) =
         chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
     let j = spec.links[1].joint.expect("joint");
