@@ -439,15 +439,9 @@ fn foreign_or_empty(text: &str) -> Result<(), String> {
     }
     let t = body.trim_start();
     if t.starts_with('<') && !crate::sim::model::urdf::looks_like_urdf(text) {
-        let root = roxmltree::Document::parse_with_options(
-            text,
-            roxmltree::ParsingOptions {
-                allow_dtd: true,
-                ..Default::default()
-            },
-        )
-        .ok()
-        .map(|d| d.root_element().tag_name().name().to_string());
+        let root = crate::sim::model::urdf::parse_xml(text)
+            .ok()
+            .map(|d| d.root_element().tag_name().name().to_string());
         return Err(match root {
             Some(r) => format!(
                 "an XML file whose root is <{r}>: chaoslab reads URDF (<robot>), scenario and \

@@ -951,6 +951,17 @@ fn add_row(ws: &mut Workspace, r: usize, a: f64) {
     }
 }
 
+/// A contact's three rows (normal, tangents) of a row buffer (`ry` or `ryd`: rows of stride
+/// `n` from row `r0`), each over the first `len` entries (its chain).
+#[inline(always)]
+fn contact_rows(rows: &[f64], n: usize, r0: usize, len: usize) -> (&[f64], &[f64], &[f64]) {
+    (
+        &rows[r0 * n..r0 * n + len],
+        &rows[(r0 + 1) * n..(r0 + 1) * n + len],
+        &rows[(r0 + 2) * n..(r0 + 2) * n + len],
+    )
+}
+
 /// One Gauss–Seidel update of contact `c` (rows r0: normal, r0 + 1, r0 + 2: tangents): the
 /// normal impulse moved to where its row's velocity reaches the bound (kept ≥ 0), then the
 /// friction pair, from the velocities after that change, projected on the disc |λ_t| ≤ μ λ_n.
@@ -961,11 +972,7 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
     let (n, r0) = (ws.n, ws.contacts[c].1);
     let chain = &ws.link_dofs[ws.row_link[r0]];
     let len = chain.len();
-    let (y0, y1, y2) = (
-        &ws.ry[r0 * n..r0 * n + len],
-        &ws.ry[(r0 + 1) * n..(r0 + 1) * n + len],
-        &ws.ry[(r0 + 2) * n..(r0 + 2) * n + len],
-    );
+    let (y0, y1, y2) = contact_rows(&ws.ry, n, r0, len);
     let (mut v0, mut v1, mut v2) = (ws.free_vel[r0], ws.free_vel[r0 + 1], ws.free_vel[r0 + 2]);
     for t in 0..len {
         let z = ws.zeta[chain[t]];
@@ -1000,11 +1007,7 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
         .max((d1 * ws.diag_a[r0 + 1]).abs())
         .max((d2 * ws.diag_a[r0 + 2]).abs());
     if d0 != 0.0 || d1 != 0.0 || d2 != 0.0 {
-        let (e0, e1, e2) = (
-            &ws.ryd[r0 * n..r0 * n + len],
-            &ws.ryd[(r0 + 1) * n..(r0 + 1) * n + len],
-            &ws.ryd[(r0 + 2) * n..(r0 + 2) * n + len],
-        );
+        let (e0, e1, e2) = contact_rows(&ws.ryd, n, r0, len);
         for t in 0..len {
             ws.zeta[chain[t]] += d0 * e0[t] + d1 * e1[t] + d2 * e2[t];
         }
@@ -1043,11 +1046,7 @@ fn gauss_seidel(model: &Model, ws: &mut Workspace) -> (usize, f64) {
         // in row order (as three passes would make them).
         let chain = &ws.link_dofs[ws.row_link[r0]];
         let len = chain.len();
-        let (e0, e1, e2) = (
-            &ws.ryd[r0 * n..r0 * n + len],
-            &ws.ryd[(r0 + 1) * n..(r0 + 1) * n + len],
-            &ws.ryd[(r0 + 2) * n..(r0 + 2) * n + len],
-        );
+        let (e0, e1, e2) = contact_rows(&ws.ryd, n, r0, len);
         for t in 0..len {
             let z = &mut ws.zeta[chain[t]];
             *z += wv[0] * e0[t];

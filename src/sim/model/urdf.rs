@@ -101,12 +101,7 @@ const NUMERIC_ATTRIBUTES: &[(&str, &str, usize)] = &[
 /// holds it, the element and attribute, the text and the line (`joint knee_l <limit lower>:
 /// "-1.57." is not a number, line 115`); None where every number reads, or where the text is
 /// not XML that roxmltree parses (urdf-rs's own message then stands).
-fn bad_number(text: &str) -> Option<String> {
-    let options = roxmltree::ParsingOptions {
-        allow_dtd: true,
-        ..roxmltree::ParsingOptions::default()
-    };
-    let doc = roxmltree::Document::parse_with_options(text, options).ok()?;
+fn bad_number(doc: &roxmltree::Document) -> Option<String> {
     for node in doc.descendants().filter(|n| n.is_element()) {
         let tag = node.tag_name().name();
         for &(_, attr, count) in NUMERIC_ATTRIBUTES.iter().filter(|(t, _, _)| *t == tag) {
@@ -150,16 +145,20 @@ fn bad_number(text: &str) -> Option<String> {
     None
 }
 
-/// The names of the revolute joints whose `<limit>` (or its absence) gives neither `lower` nor
-/// `upper`; empty where roxmltree cannot parse the text.
-fn revolutes_without_limits(text: &str) -> std::collections::BTreeSet<String> {
+/// A URDF's text as roxmltree reads it (a DTD allowed, as urdf-rs allows it): the one parse
+/// behind the checks urdf-rs does not make (numbers by place, limitless revolute joints, the
+/// `<chaoslab>` element) and the loader's test for foreign XML.
+pub fn parse_xml(text: &str) -> Result<roxmltree::Document<'_>, roxmltree::Error> {
     let options = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..roxmltree::ParsingOptions::default()
     };
-    let Ok(doc) = roxmltree::Document::parse_with_options(text, options) else {
-        return Default::default();
-    };
+    roxmltree::Document::parse_with_options(text, options)
+}
+
+/// The names of the revolute joints whose `<limit>` (or its absence) gives neither `lower` nor
+/// `upper`.
+fn revolutes_without_limits(doc: &roxmltree::Document) -> std::collections::BTreeSet<String> {
     doc.root_element()
         .children()
         .filter(|n| n.has_tag_name("joint") && n.attribute("type") == Some("revolute"))
@@ -235,18 +234,18 @@ struct Extension {
     springs: BTreeMap<String, super::spec::SpringSpec>,
 }
 
-fn extension(text: &str) -> Result<Extension, (String, String)> {
+fn extension(
+    text: &str,
+    parsed: &Result<roxmltree::Document, roxmltree::Error>,
+) -> Result<Extension, (String, String)> {
     let mut ext = Extension::default();
-    // Only a URDF that has the element is read a second time, so the URDFs urdf-rs accepts
-    // (with a DTD, say) load as before.
+    // Only a URDF that has the element needs roxmltree to parse it, so the URDFs urdf-rs
+    // accepts and roxmltree does not load as before.
     if !text.contains("<chaoslab") {
         return Ok(ext);
     }
-    let options = roxmltree::ParsingOptions {
-        allow_dtd: true,
-        ..roxmltree::ParsingOptions::default()
-    };
-    let doc = roxmltree::Document::parse_with_options(text, options)
+    let doc = parsed
+        .as_ref()
         .map_err(|e| ("robot".to_string(), format!("not well-formed XML: {e}")))?;
     let mut found = doc
         .root_element()
@@ -921,7 +920,10 @@ pub fn import(
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<UrdfImport, RobotError> {
     let bad = |field: String, message: String| invalid(source_name, field, message);
-    if let Some(message) = bad_number(text) {
+    // One roxmltree parse for every check below that reads the XML itself; where it fails,
+    // urdf-rs's own message (or the extension's) stands.
+    let parsed = parse_xml(text);
+    if let Some(message) = parsed.as_ref().ok().and_then(bad_number) {
         return Err(RobotError::Syntax {
             source_name: source_name.to_string(),
             message,
@@ -931,7 +933,7 @@ pub fn import(
         source_name: source_name.to_string(),
         message: format!("not a URDF this reader understands: {e}"),
     })?;
-    let ext = extension(text).map_err(|(field, message)| bad(field, message))?;
+    let ext = extension(text, &parsed).map_err(|(field, message)| bad(field, message))?;
     if ext.hydro.is_none() && !ext.springs.is_empty() {
         return Err(bad(
             "chaoslab.spring".into(),
@@ -941,7 +943,10 @@ pub fn import(
     let mut notes = Vec::new();
     // A revolute joint whose <limit> gives neither lower nor upper (urdf-rs reads 0, 0) has no
     // stops, as Bullet reads it: taken as continuous.
-    let open_revolutes = revolutes_without_limits(text);
+    let open_revolutes = parsed
+        .as_ref()
+        .map(revolutes_without_limits)
+        .unwrap_or_default();
     for j in robot.joints.iter_mut() {
         if j.joint_type == urdf_rs::JointType::Revolute && open_revolutes.contains(&j.name) {
             j.joint_type = urdf_rs::JointType::Continuous;
