@@ -162,6 +162,11 @@ impl World {
     pub fn body(&self) -> &Body {
         &self.body
     }
+    /// The robot body, to set a state directly (probes and tests, as MuJoCo's `mjData` is
+    /// writable); the window and the page change a world only through [`World::apply`].
+    pub fn body_mut(&mut self) -> &mut Body {
+        &mut self.body
+    }
     /// Steps taken.
     pub fn step_index(&self) -> u64 {
         self.step_index

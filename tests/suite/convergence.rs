@@ -137,3 +137,60 @@ fn quadruped_default_holds_its_joint_ranges_where_one_iteration_does_not() {
     );
     assert!(coarse > 0.05, "seed 3005 at 1 iteration: {coarse} rad");
 }
+
+/// Stage 0Q2's distributional criterion (a) and (b) of `x` against `reference`: the median
+/// ratio and the KS statistic with its α = 0.05 critical value.
+fn distribution_against(x: &[f64], reference: &[f64]) -> (f64, f64, f64) {
+    use chaoslab::analysis::convergence::{ks_critical_05, ks_statistic, median};
+    (
+        median(x) / median(reference),
+        ks_statistic(x, reference),
+        ks_critical_05(x.len(), reference.len()),
+    )
+}
+
+/// Rapier at 16 sub-steps with the controller every step, the quadruped's closed-loop probe
+/// (μ = 0, SAM on, search and learning off, the last 100 of 200 cycles), seeds 8201–8224 in
+/// order (m/s). Source: EXPERIMENTS.md, Stage T1b, measured once with `chaoslab converge
+/// --quadruped --seeds 8201,…,8224 --cycles 200 --reference
+/// 'rapier16:kind="rapier",quadruped.solver_iterations=16,controller.update_every_steps=1'`;
+/// a change of the controller's or the quadruped's defaults must remeasure them.
+const RAPIER_16_CLOSED_LOOP_MPS: [f64; 24] = [
+    0.0016, 0.0069, 0.0176, 0.0131, 0.0097, 0.0088, 0.0183, 0.0109, 0.0134, 0.0022, 0.0205, 0.0043,
+    0.0140, 0.0140, 0.0055, 0.0127, 0.0106, 0.0056, 0.0162, 0.0151, 0.0087, 0.0031, 0.0029, 0.0096,
+];
+
+/// EXPERIMENTS.md, Stage T1b: the quadruped's default (the one engine, the controller every 4
+/// steps) on 24 seeds never used for tuning against the independent reference above, by Stage
+/// 0Q2's criterion: (a) median speed within [0.80, 1.25] of rapier's, (b) KS ≤ 0.392, (c) no
+/// joint 0.05 rad past its range on any seed. Per seed the gaits differ (chaos); the
+/// distribution is the claim.
+#[test]
+fn quadruped_closed_loop_matches_rapier_at_16_substeps_as_a_distribution() {
+    let seeds: Vec<u64> = (8201..=8224).collect();
+    let probe = |seeds: &[u64]| {
+        seeds
+            .iter()
+            .map(|&seed| {
+                let o = closed_loop(&mu_zero("quadruped", seed, &["cycles=200"]), 100)
+                    .expect("no blow-up");
+                (o.mean_speed_mps, o.max_limit_excess_rad)
+            })
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = seeds.split_at(12);
+    let outs: Vec<(f64, f64)> = std::thread::scope(|scope| {
+        let second = scope.spawn(|| probe(b));
+        let mut first = probe(a);
+        first.extend(second.join().expect("the probes ran"));
+        first
+    });
+    let speeds: Vec<f64> = outs.iter().map(|o| o.0).collect();
+    let excess = outs.iter().map(|o| o.1).fold(0.0, f64::max);
+    let (ratio, d, critical) = distribution_against(&speeds, &RAPIER_16_CLOSED_LOOP_MPS);
+    eprintln!("default: {speeds:.4?}\nmedian ratio {ratio:.3}, KS {d:.3} (critical {critical:.3})");
+    assert!((critical - 0.392).abs() < 1e-3, "24 against 24");
+    assert!((0.80..=1.25).contains(&ratio), "(a) median ratio {ratio}");
+    assert!(d <= critical, "(b) KS {d} > {critical}");
+    assert!(excess <= 0.05, "(c) {excess} rad past a stop");
+}

@@ -149,3 +149,73 @@ fn a_push_pulls_the_robot_toward_its_target_and_stops_when_released() {
         );
     }
 }
+
+/// The push's law as the README states it: "a spring-damper — 20 N/m per kg of robot,
+/// critically damped on the robot's mass, at most 5 N per kg". Checked on the force the world
+/// applies (drawn as the push's load): from rest a point 10 cm from its target is pulled with
+/// 2 N/kg and the robot's centre of mass takes 2 m/s²; later, with the point moving, the force
+/// is k·(target − point) − 2√(k m)·v at the point; a target 1 m away gives the 5 N/kg cap.
+#[test]
+fn the_push_force_follows_its_spring_law_and_its_cap() {
+    use chaoslab::sim::scene::LoadKind;
+    use chaoslab::sim::world::{Command, Push};
+    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
+    let s = Scenario::parse(text, "swimmer", &["controller.search=false".into()]).expect("valid");
+    let pushed = |w: &World| {
+        w.scene()
+            .loads
+            .iter()
+            .find(|l| l.kind == LoadKind::Push)
+            .map(|l| (glam::Vec3::from(l.origin), glam::Vec3::from(l.vector)))
+            .expect("the push is drawn")
+    };
+    let torso = |w: &World| w.body().part_pose(Part::Torso).expect("torso").0;
+    for offset_m in [0.1f32, 1.0] {
+        let mut w = World::new(&s);
+        let m = w.body().total_mass_kg();
+        let grab = torso(&w);
+        let target = grab + glam::Vec3::new(offset_m, 0.0, 0.0);
+        w.apply(&Command::Push(Some(Push {
+            part: Part::Torso,
+            grab_m: grab.to_array(),
+            target_m: target.to_array(),
+        })));
+        w.step().expect("finite");
+        let (_, f) = pushed(&w);
+        let want = if offset_m == 0.1 { 2.0 * m } else { 5.0 * m };
+        assert!(
+            (f.x - want).abs() < 1e-3 * want && f.y.abs() < 1e-4 && f.z.abs() < 1e-4,
+            "{offset_m} m from the target: {f} N on {m} kg, not {want} N along x"
+        );
+        if offset_m == 0.1 {
+            let v = w.body().com().1;
+            let a = v[0] / chaoslab::sim::DT_S;
+            assert!((a - 2.0).abs() < 0.05, "the COM takes {a} m/s², not 2");
+        }
+        // Half a second on: the point moves, and the damping term acts.
+        for _ in 0..200 {
+            w.step().expect("finite");
+        }
+        // The grabbed point now, and its velocity, from the torso's pose (the torso is grabbed
+        // at its centre, so the point is its origin).
+        let (point, _) = w.body().part_pose(Part::Torso).expect("torso");
+        let v = w
+            .body()
+            .velocity_at(Part::Torso, point)
+            .expect("torso velocity");
+        assert!(v.length() > 0.01, "the point moves: {v} m/s");
+        w.step().expect("finite");
+        let (at, f) = pushed(&w);
+        assert!((at - point).length() < 1e-5, "pulled at {at}, not {point}");
+        let k = 20.0 * m;
+        let c = 2.0 * (k * m).sqrt();
+        let mut law = k * (target - at) - c * v;
+        if law.length() > 5.0 * m {
+            law = law.normalize() * 5.0 * m;
+        }
+        assert!(
+            (f - law).length() < 1e-3 * law.length().max(1.0),
+            "{offset_m} m: force {f} N, the law gives {law} N"
+        );
+    }
+}

@@ -1,7 +1,6 @@
 //! The controller coupled to the swimmer: at μ = 0 the arms make full antagonistic strokes (the
-//! sensor-sign trap of FINDINGS), and with search, SAM and learning on a seed discovers and keeps
-//! a gait that moves. The 10-seed, 2000-cycle emergence figures are in the README (they take
-//! minutes, not a test's seconds).
+//! sensor-sign trap of FINDINGS), and with search, SAM and learning on most of ten seeds fixed in
+//! advance discover a fast gait, and recover one after a fin is cut (EXPERIMENTS.md, Stage T1a).
 
 use chaoslab::sim::model::swimmer::N_ARMS;
 use chaoslab::{Scenario, World};
@@ -63,79 +62,91 @@ fn arms_make_full_strokes_at_mu_zero() {
     assert!(gain > 1.0 && gain < 30.0, "SAM gain e^A = {gain}");
 }
 
+/// EXPERIMENTS.md, Stage T1a (declared before any run of it): Fig. 13's protocol on ten seeds
+/// never used before, 8101–8110, at the shipped default, through `chaoslab experiment fig13
+/// --cycles 1400`. A run settles on a fast gait when μ stays 0 for 200 cycles at a mean speed
+/// over the last 100 of them ≥ 0.5 × 0.0434 m/s (half the fastest gait of the README's ten-seed
+/// table); fin 4 is then cut to 10 % — the `Damage` command a click queues — and the run is
+/// watched 600 cycles. The counts are the README's claims, held as declared:
+/// (E) ≥ 6 of 10 settle on a fast gait (README: 8 of 10);
+/// (S) every damaged run but at most one restarts the search within 100 cycles (README: 9 of 9);
+/// (R) ≥ 3 of 10 re-settle within 500 cycles of the damage (README: 5 of 9; Stage E7: 28 of
+/// 45), at a median speed over their last 100 cycles ≥ 0.0099 m/s (half the damaged body's
+/// straight swim at μ = 0, 0.0199 m/s, Stage E7).
 #[test]
-fn search_with_learning_settles_on_a_moving_gait() {
-    // Seed 9 of the README table: settles at cycle 42 on a 0.041 m/s gait. (Seed 2, used before
-    // the physics was converged, does not settle within 500 cycles at the new default.)
-    let mut w = world(&["seed=9"]);
-    let cycle_s = w.controller().params().cycle_s();
-    let mut tracker = chaoslab::analysis::summary::RunTracker::default();
-    // Run until the settled gait has been watched for its 100 cycles, or 500 cycles at most.
-    while w.cycle() < 500.0 && tracker.settled_speed(cycle_s).is_none() {
-        w.step().expect("finite");
-        tracker.record(w.cycle(), w.controller().mu_eff() == 0.0, w.body().com().0);
+fn most_seeds_discover_a_fast_gait_and_recover_from_a_cut_fin() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_chaoslab"))
+        .args([
+            "experiment",
+            "fig13",
+            "--runs",
+            "10",
+            "--first-seed",
+            "8101",
+            "--cycles",
+            "1400",
+            "--no-figures",
+            "--out",
+        ])
+        .arg(out.path())
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.path().join("runs.jsonl")).expect("runs.jsonl");
+    let runs: Vec<chaoslab::cli::batch::RunRecord> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a record"))
+        .collect();
+    assert_eq!(runs.len(), 10);
+    for r in &runs {
+        eprintln!(
+            "seed {}: damaged at {:?}, searched {:?}, re-settled after {:?} cycles, before {:?} / last 100 {:?} m/s",
+            r.summary.seed,
+            r.damage_cycle,
+            r.searched_within_100,
+            r.recovery_cycles,
+            r.speed_before_mps,
+            r.speed_after_mps
+        );
     }
-    let settled = tracker
-        .settled_cycle()
-        .expect("seed 9 settles within 500 cycles");
-    let speed = tracker
-        .settled_speed(cycle_s)
-        .expect("settled gait measured");
-    eprintln!("settled at cycle {settled:.0}, {speed:.4} m/s");
-    assert!(speed > 0.01, "the settled gait moves: {speed} m/s");
-}
-
-/// Mean COM speed over cycles `from..to` from the positions at whole cycles (m/s).
-fn speed_between(coms: &[[f64; 2]], from: usize, to: usize, cycle_s: f64) -> f64 {
-    let d: f64 = (from..to)
-        .map(|c| (coms[c + 1][0] - coms[c][0]).hypot(coms[c + 1][1] - coms[c][1]))
-        .sum();
-    d / ((to - from) as f64 * cycle_s)
-}
-
-/// The lab's damage-and-recovery story on one seed (README, "Does the swimmer discover
-/// swimming?"): settled on a fast gait, the fin of arm 4 is cut to 10 % (the command a click in
-/// the window queues), the performance drop starts the search, and within 120 cycles a swimming
-/// gait is settled again (seed 9 on the one engine: re-settles at cycle 381 on 0.018 m/s; on the
-/// hand-built planar engine it was 357 on 0.018 m/s, at the paper's controller step 373 on 0.024).
-#[test]
-fn a_damaged_fin_starts_a_search_that_settles_on_a_swimming_gait_again() {
-    let mut w = world(&[
-        "seed=9",
-        "events=[{at_cycle=300.0, damage={kind=\"shorten_fin\", arm=4, fraction=0.1}}]",
-    ]);
-    let cycle_s = w.controller().params().cycle_s();
-    let per_cycle = steps(&w, 1.0);
-    let mut coms = vec![w.body().com().0];
-    // Cycles (whole) at which μ was above its threshold at least once.
-    let mut searching = vec![false; 521];
-    for i in 0..steps(&w, 520.0) {
-        w.step().expect("no blow-up");
-        let c = (w.cycle() as usize).min(520);
-        searching[c] |= w.controller().mu_eff() > 0.0;
-        if (i + 1) % per_cycle == 0 {
-            coms.push(w.body().com().0);
-        }
+    let damaged: Vec<_> = runs.iter().filter(|r| r.damage_cycle.is_some()).collect();
+    assert!(
+        damaged.len() >= 6,
+        "(E) {} of 10 settled on a fast gait",
+        damaged.len()
+    );
+    for r in &damaged {
+        let before = r.speed_before_mps.expect("measured before the damage");
+        assert!(
+            before >= 0.5 * 0.0434,
+            "seed {}: {before} m/s",
+            r.summary.seed
+        );
     }
-    let before = speed_between(&coms, 200, 300, cycle_s);
+    let searched = damaged
+        .iter()
+        .filter(|r| r.searched_within_100 == Some(true))
+        .count();
     assert!(
-        !searching[200..300].iter().any(|&s| s),
-        "settled before the damage"
+        searched + 1 >= damaged.len(),
+        "(S) {searched} of {} damaged runs searched within 100 cycles",
+        damaged.len()
     );
-    // ≥ 0.5 × the fastest settled gait of the README's ten seeds (0.043 m/s).
-    assert!(before > 0.022, "the settled gait is fast: {before} m/s");
-    let started = searching[300..310].iter().position(|&s| s);
+    let mut after: Vec<f64> = damaged
+        .iter()
+        .filter(|r| r.recovery_cycles.is_some_and(|c| c <= 500.0))
+        .map(|r| r.speed_after_mps.expect("measured after the damage"))
+        .collect();
     assert!(
-        started.is_some(),
-        "the damage starts a search within 10 cycles"
+        after.len() >= 3,
+        "(R) {} of 10 re-settled within 500 cycles",
+        after.len()
     );
-    // The first 100-cycle stretch without search after the damage starts by cycle 420.
-    let resettled = (301..=420)
-        .find(|&c| !searching[c..c + 100].iter().any(|&s| s))
-        .expect("settled again within 120 cycles of the damage");
-    let after = speed_between(&coms, resettled, resettled + 99, cycle_s);
-    eprintln!("settled again at cycle {resettled}, {after:.4} m/s");
-    // More than half the damaged body's straight swim at μ = 0 (0.0197 m/s, Fig. 11's μ = 0 arm
-    // in EXPERIMENTS.md), five times the bound on bound antiphase's drift (0.0019 m/s).
-    assert!(after > 0.0099, "and swims again: {after} m/s");
+    after.sort_by(f64::total_cmp);
+    let median = chaoslab::analysis::convergence::median(&after);
+    assert!(
+        median >= 0.0099,
+        "(R) re-settled gaits swim at a median {median} m/s"
+    );
 }

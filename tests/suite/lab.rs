@@ -59,6 +59,73 @@ fn the_driver_keeps_a_set_speed_with_the_clock_it_is_given() {
     assert!(took > 0 && took < 10_000, "a budgeted frame: {took} steps");
 }
 
+/// README, "Stepping": "a frame is credited with at most 0.25 s, so 1× keeps pace with the clock
+/// even at 8 fps". The numbers are the README's, not the code's constants.
+#[test]
+fn a_slow_frame_is_credited_with_at_most_a_quarter_second() {
+    let mut lab = Lab::new(&swimmer());
+    let mut still = || 0.0;
+    // 8 fps for 10 s of wall time: 10 s simulated, to the step.
+    for _ in 0..80 {
+        lab.advance(0.125, &mut still);
+    }
+    assert_eq!(lab.world.step_index(), (10.0 / DT_S).round() as u64);
+    // A 3 s stall is credited with 0.25 s, not made up later.
+    let before = lab.world.step_index();
+    lab.advance(3.0, &mut still);
+    assert_eq!(
+        lab.world.step_index() - before,
+        (0.25 / DT_S).round() as u64
+    );
+    let before = lab.world.step_index();
+    lab.advance(0.1, &mut still);
+    assert_eq!(
+        lab.world.step_index() - before,
+        (0.1 / DT_S).round() as u64,
+        "no backlog from the stall"
+    );
+    // At 4× the credit is 0.25 s of wall time, 1 s simulated.
+    lab.apply(LabCommand::SetSpeed(Some(4.0)));
+    let before = lab.world.step_index();
+    lab.advance(2.0, &mut still);
+    assert_eq!(lab.world.step_index() - before, (1.0 / DT_S).round() as u64);
+}
+
+/// README, "Stepping": at "max" the simulation gets four times the frame's drawing time (a 0.8
+/// share), between 25 and 100 ms. A fake clock charges each step 20 µs of wall time; frames are
+/// drawn in 1, 15 and 100 ms; the driver sees only the frame times and the clock.
+#[test]
+fn at_max_speed_the_simulation_takes_four_times_the_drawing_time() {
+    let mut lab = Lab::new(&swimmer());
+    lab.apply(LabCommand::SetSpeed(None));
+    // The driver reads the clock every 64 steps: each read advances it by 64 steps' cost.
+    let tick_s = 64.0 * 20e-6;
+    let mut t = 0.0;
+    let mut clock = move || {
+        t += tick_s;
+        t
+    };
+    for (draw_s, want_sim_s) in [(0.015, 0.060), (0.001, 0.025), (0.100, 0.100)] {
+        for _ in 0..60 {
+            // A frame's wall time: its drawing plus the last frame's simulating.
+            let frame_s = draw_s + lab.driver.sim_s;
+            lab.advance(frame_s, &mut clock);
+        }
+        let sim_s = lab.driver.sim_s;
+        assert!(
+            (sim_s - want_sim_s).abs() <= 2.0 * tick_s,
+            "drawing {draw_s} s: simulated for {sim_s} s of the frame, not {want_sim_s}"
+        );
+    }
+    // The 15 ms frame's share, the README's 0.8.
+    for _ in 0..60 {
+        let frame_s = 0.015 + lab.driver.sim_s;
+        lab.advance(frame_s, &mut clock);
+    }
+    let share = lab.driver.sim_s / (lab.driver.sim_s + 0.015);
+    assert!((share - 0.8).abs() < 0.01, "share {share}");
+}
+
 #[test]
 fn commands_mark_refuse_and_restart() {
     let mut lab = Lab::new(&swimmer());

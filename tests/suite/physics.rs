@@ -1,6 +1,8 @@
 //! Dynamics facts of the swimmer body under prescribed muscle commands (no neural feedback):
 //! a travelling-phase gait moves it, bound antiphase does not, joint limits hold; it stays in
-//! the plane by construction (a planar root and hinges about z), which is checked on the model. The solver setting's convergence is `tests/convergence.rs`.
+//! the plane by construction (a planar root and hinges about z), which is checked on the model.
+//! The plausibility guard stops a body faster than the README's 20 m/s. The solver setting's
+//! convergence is `tests/convergence.rs`.
 
 use chaoslab::analysis::convergence::{prescribed_strokes as drive, FROG};
 use chaoslab::sim::model::swimmer::SwimmerParams;
@@ -99,5 +101,28 @@ fn hard_joint_limits_hold_under_a_strong_drive() {
             "the drive should reach the stop: {}",
             o.max_theta_rad
         );
+    }
+}
+
+/// README, "Running headless": a blow-up includes "the centre of mass faster than 20 m/s". The
+/// quadruped set sliding along the floor at 21 m/s (friction takes ≈ 0.025 m/s per step) stops
+/// in that step, named; at 19 m/s it runs on. The number is the README's.
+#[test]
+fn the_guard_stops_a_centre_of_mass_faster_than_20_m_s() {
+    let text = chaoslab::scenario::builtin("quadruped").expect("built-in");
+    let s = chaoslab::Scenario::parse(text, "quadruped", &[]).expect("valid");
+    for (speed, trips) in [(19.0, false), (21.0, true), (-21.0, true)] {
+        let mut w = chaoslab::World::new(&s);
+        w.body_mut().set_drift_velocity([speed, 0.0]);
+        let r = w.step();
+        assert_eq!(r.is_err(), trips, "{speed} m/s: {r:?}");
+        if let Err(e) = r {
+            let m = e.to_string();
+            assert!(
+                e.variable == "com.speed_mps" && m.contains("faster than 20 m/s"),
+                "{m}"
+            );
+            assert!((e.value - speed.abs()).abs() < 0.5, "{m}");
+        }
     }
 }

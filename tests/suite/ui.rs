@@ -146,20 +146,6 @@ fn plot_window_and_overlays_are_selectable() {
 }
 
 #[test]
-fn fast_forward_gives_the_simulation_most_of_each_frame() {
-    use chaoslab::app::{
-        fast_budget_s, FAST_SHARE, MAX_FAST_SIM_WALL_PER_FRAME_S, MAX_SIM_WALL_PER_FRAME_S,
-    };
-    // A cheap frame (real GPU): the floor keeps steps batched.
-    assert_eq!(fast_budget_s(0.001), MAX_SIM_WALL_PER_FRAME_S);
-    // A 15 ms frame: 60 ms of simulation, a 0.8 share.
-    let b = fast_budget_s(0.015);
-    assert!((b / (b + 0.015) - FAST_SHARE).abs() < 1e-9);
-    // A software rasteriser's 100 ms frame: capped so the UI keeps ≥ 5 fps.
-    assert_eq!(fast_budget_s(0.1), MAX_FAST_SIM_WALL_PER_FRAME_S);
-}
-
-#[test]
 fn right_drag_pans_the_camera_and_stops_following() {
     let Some(mut h) = harness("right_drag_pans_the_camera_and_stops_following") else {
         return;

@@ -549,19 +549,23 @@ fn a_removed_limb_leaves_the_robot_and_comes_back_at_rest_on_its_parent() {
     assert!(e.contains("is the root"), "{e}");
 }
 
+/// Nested removals on the snake: `limb 2 off` takes seg_3 and everything below it, `limb 3 off`
+/// seg_4 and below. Removed in either order, the same bodies go and the state is the same bit
+/// for bit; restored in either order, the bodies each step shows are those of the handles still
+/// on, and all four orders end in one state with every joint below back at rest.
 #[test]
 fn nested_limb_removals_compose_in_any_order() {
     use chaoslab::scenario::Damage;
     use chaoslab::sim::world::Command;
     let (spec, _) = load("assets/robots/snake.urdf");
-    let mut s = chaoslab::Scenario::parse(
+    let s = chaoslab::Scenario::parse(
         chaoslab::scenario::builtin("quadruped").expect("built-in"),
         "snake",
         &[],
     )
-    .expect("valid");
-    s = s.with_robot(spec).expect("fits");
-    let mut w = chaoslab::World::new(&s);
+    .expect("valid")
+    .with_robot(spec)
+    .expect("fits");
     // Handles 8.. are `limb k off` (after the seven joints'): limb 2 from seg_3, limb 3 from seg_4.
     let set = |w: &mut chaoslab::World, limb: usize, active: bool| {
         w.apply(&Command::Damage(Damage::Handle {
@@ -569,32 +573,78 @@ fn nested_limb_removals_compose_in_any_order() {
             active,
         }))
     };
-    let drawn = |w: &chaoslab::World| w.scene().bodies.len();
-    let run = |w: &mut chaoslab::World| {
-        for _ in 0..400 {
+    let parts = |w: &chaoslab::World| {
+        w.scene()
+            .bodies
+            .iter()
+            .map(|b| format!("{:?}", b.part))
+            .collect::<Vec<_>>()
+    };
+    let run = |w: &mut chaoslab::World, n: usize| {
+        for _ in 0..n {
             w.step().expect("finite");
         }
     };
-    run(&mut w);
+    let whole = parts(&chaoslab::World::new(&s));
+    assert_eq!(whole.len(), 8, "eight segments");
+    // Which segments are drawn with limb 2 / limb 3 off: seg_1, seg_2 (and seg_3).
+    let drawn = |two_off: bool, three_off: bool| match (two_off, three_off) {
+        (true, _) => whole[..2].to_vec(),
+        (false, true) => whole[..3].to_vec(),
+        (false, false) => whole.clone(),
+    };
+    let (mut removed, mut restored) = (Vec::new(), Vec::new());
+    for order in [[2, 3], [3, 2]] {
+        let mut w = chaoslab::World::new(&s);
+        run(&mut w, 400);
+        set(&mut w, order[0], true);
+        assert_eq!(parts(&w), drawn(order[0] == 2, order[0] == 3), "{order:?}");
+        set(&mut w, order[1], true);
+        assert_eq!(parts(&w), drawn(true, true), "{order:?}");
+        removed.push(w.digest());
+        // Both restore orders from here.
+        for back in [[2, 3], [3, 2]] {
+            let mut w = chaoslab::World::new(&s);
+            run(&mut w, 400);
+            set(&mut w, order[0], true);
+            set(&mut w, order[1], true);
+            run(&mut w, 100);
+            set(&mut w, back[0], false);
+            assert_eq!(
+                parts(&w),
+                drawn(back[0] == 3, back[0] == 2),
+                "removed {order:?}, restoring {back:?}"
+            );
+            set(&mut w, back[1], false);
+            assert_eq!(parts(&w), whole, "removed {order:?}, restored {back:?}");
+            // Every joint from seg_2 on (units 2–7) is back at rest.
+            for u in 1..7 {
+                let a = w.body().joint(u).0;
+                assert!(a.abs() < 1e-4, "{order:?}/{back:?}: unit {} at {a}", u + 1);
+            }
+            restored.push(w.digest());
+            run(&mut w, 400);
+        }
+    }
+    assert_eq!(removed[0], removed[1], "the removal order changes nothing");
+    assert!(
+        restored.iter().all(|d| d == &restored[0]),
+        "the removal and restore orders change nothing"
+    );
+    // Restored with steps between (100 with both off, 40 with limb 3 still off: its joint 2's
+    // muscles, sized for the six segments it carried, turn seg_3 alone, and their explicit
+    // damping is unstable at dt = 2.5 ms within about 0.6 s, README "URDF robots"), it runs on.
+    let mut w = chaoslab::World::new(&s);
+    run(&mut w, 400);
     set(&mut w, 2, true);
-    assert_eq!(drawn(&w), 2, "seg_3 and below are gone");
-    run(&mut w);
+    run(&mut w, 100);
     set(&mut w, 3, true);
     set(&mut w, 2, false);
-    assert_eq!(
-        drawn(&w),
-        3,
-        "seg_3 is back; seg_4 and below stay off under limb 3's handle"
-    );
-    // Only a few steps here: joint 2's muscles, sized for the six segments it carried, now turn
-    // seg_3 alone, and their explicit damping is unstable at dt = 2.5 ms within about 0.6 s
-    // (README "URDF robots"); the guard then stops the run by name.
-    for _ in 0..100 {
-        w.step().expect("finite");
-    }
+    assert_eq!(parts(&w), drawn(false, true));
+    run(&mut w, 40);
     set(&mut w, 3, false);
-    assert_eq!(drawn(&w), 8);
-    run(&mut w);
+    assert_eq!(parts(&w), whole);
+    run(&mut w, 400);
 }
 
 #[test]

@@ -373,6 +373,12 @@ impl Body {
         &self.0
     }
 
+    /// Puts the whole body in uniform motion at `velocity_m_s` (x, y), its joints still (on the
+    /// one engine; see [`articulated::Articulated::set_drift_velocity`]).
+    pub fn set_drift_velocity(&mut self, velocity_m_s: [f64; 2]) {
+        self.0.set_drift_velocity(velocity_m_s);
+    }
+
     /// Applies the muscle torques of prescribed oscillator outputs, `x[k] = (x_l, x_r)` for
     /// unit k, with no controller (written to `torques_nm`): the prescribed probes' path
     /// through the same muscles and loads as [`Body::control`].
