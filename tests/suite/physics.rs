@@ -126,3 +126,86 @@ fn the_guard_stops_a_centre_of_mass_faster_than_20_m_s() {
         }
     }
 }
+
+/// An independent reference for the fluid on the one engine: a body coasting along its axis
+/// under quadratic drag has a closed form. A torso (0.2 m cube, 1.6 kg) with one arm straight
+/// ahead (0.15 × 0.075 × 0.075 m, 0.34 kg) set moving at v₀ along x feels the drag of its leading
+/// faces, F = −½ρC_d·A·v², and by symmetry no torque about the arm's hinge: moving +x the torso's
+/// and the arm's end face (A = 0.04 + 0.005625 m²), moving −x the torso's alone (the arm's inner
+/// face abuts the torso at the hinge and is not wetted). So m dv/dt = −K v² and
+/// v(t) = v₀ / (1 + (K/m) |v₀| t). The engine's speed after 1 s must be
+/// within 1 % of it at the default step and closer at 16 sub-steps (the error is the step's).
+#[test]
+fn a_body_coasting_in_water_slows_as_quadratic_drag_predicts() {
+    use chaoslab::sim::engine::EngineParams;
+    use chaoslab::sim::model::spec::RobotSpec;
+    use chaoslab::sim::robot::articulated::Articulated;
+    let text = r#"
+name = "coaster"
+body_length_m = 0.35
+[environment]
+kind = "fluid"
+[environment.hydro]
+density_kg_m3 = 1000.0
+drag_coefficient = 1.2
+samples_per_face = 4
+[[link]]
+name = "torso"
+mass_kg = 1.6
+[link.shape]
+kind = "box"
+half_extents_m = [0.1, 0.1, 0.1]
+offset_m = [0.0, 0.0, 0.0]
+[[link]]
+name = "arm"
+parent = "torso"
+mass_kg = 0.34
+limb = 1
+[link.shape]
+kind = "box"
+half_extents_m = [0.075, 0.0375, 0.0375]
+offset_m = [0.075, 0.0, 0.0]
+[link.joint]
+anchor_m = [0.1, 0.0, 0.0]
+axis = [0.0, 0.0, 1.0]
+range_rad = 0.785
+motor = true
+"#;
+    let spec = RobotSpec::parse(text, "coaster.toml").expect("a valid robot file");
+    let (rho, c_d, m) = (1000.0, 1.2, 1.6 + 0.34);
+    let coast = |substeps, v0: f64| {
+        let engine = EngineParams {
+            physics_substeps: substeps,
+            ..EngineParams::default()
+        };
+        let mut a = Articulated::with_engine(&spec, &engine);
+        a.set_drift_velocity([v0, 0.0]);
+        let steps = (1.0 / chaoslab::sim::DT_S).round() as usize;
+        for _ in 0..steps {
+            a.apply_loads(&[0.0]);
+            a.step_physics();
+        }
+        let (_, v) = a.com();
+        assert!(v[1].abs() < 1e-6, "no sideways motion: {}", v[1]);
+        assert!(
+            a.joint(0).0.abs() < 1e-6,
+            "the arm stays straight: {}",
+            a.joint(0).0
+        );
+        v[0]
+    };
+    for v0 in [0.2f64, -0.2] {
+        let area_m2 = if v0 > 0.0 {
+            0.2 * 0.2 + 0.075 * 0.075
+        } else {
+            0.2 * 0.2
+        };
+        let k = 0.5 * rho * c_d * area_m2;
+        let exact = v0 / (1.0 + k / m * v0.abs() * 1.0);
+        let (coarse, fine) = (coast(1, v0), coast(16, v0));
+        let (e1, e16) = ((coarse / exact - 1.0).abs(), (fine / exact - 1.0).abs());
+        eprintln!("v0 {v0}: exact {exact:.6}, default {coarse:.6} ({e1:.2e}), 16 sub-steps {fine:.6} ({e16:.2e})");
+        assert!(e1 < 0.01, "default: {coarse} m/s against {exact}");
+        assert!(e16 < e1, "16 sub-steps are closer: {e16} against {e1}");
+    }
+}
