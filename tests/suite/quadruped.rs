@@ -1,5 +1,6 @@
 //! Quadruped body facts: it stands on its four feet, never overturns under random muscle
-//! commands, holds its joint ranges, its muscle-stretch sensors stay in [−2, 2], and damage acts.
+//! commands, holds its joint ranges, and damage acts. (The sensors the controller receives are
+//! checked with known numbers in `signs.rs`.)
 
 use chaoslab::sim::model::quadruped::{quadruped_spec, QuadrupedParams, N_JOINTS};
 use chaoslab::sim::muscle::MuscleParams;
@@ -37,14 +38,6 @@ fn stands_and_never_overturns_under_random_commands_for_200_cycles() {
             let (th, thd) = q.joint(j);
             let out = muscle.torque(x[j][0], x[j][1], th, thd);
             *t = out.torque_nm;
-            let s_l = (out.sigma_l + 1.0) * (1.0 - th / muscle.phi_rad()) - 2.0;
-            let s_r = (out.sigma_r + 1.0) * (1.0 + th / muscle.phi_rad()) - 2.0;
-            // In [−2, 2] while |θ| ≤ Φ; beyond it (a joint stop overshooting) by at most 2·(|θ|/Φ − 1).
-            let bound = 2.0 + 2.0 * (th.abs() / muscle.phi_rad() - 1.0).max(0.0) + 1e-9;
-            assert!(
-                s_l.abs() <= bound && s_r.abs() <= bound,
-                "sensor out of range: {s_l}, {s_r} at θ = {th}"
-            );
             if j % 2 == 0 {
                 max_hip = max_hip.max(th.abs());
             } else {
