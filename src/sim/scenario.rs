@@ -487,20 +487,12 @@ impl Scenario {
         Ok(())
     }
 
-    /// The body's engine: rapier has no fluid, and the one engine must compile the robot.
+    /// The body's engine: the one engine must compile the robot, and rapier read its hinges.
     fn validate_body(&self) -> Result<(), ConfigError> {
         if self.articulated && self.robot_spec.is_none() {
             return Ok(());
         }
         let spec = self.body_spec();
-        if spec.environment.is_fluid() && self.engine.kind == EngineKind::Rapier {
-            return Err(ConfigError::Invalid {
-                field: "engine.kind".into(),
-                message: "rapier has no fluid: a fluid robot runs on the reduced engine \
-                          (engine.kind = \"reduced\")"
-                    .into(),
-            });
-        }
         if self.engine.kind == EngineKind::Rapier {
             // rapier reads a hinge's angle from the bodies' rotations, so past ±π it wraps.
             let wide = spec.links.iter().find(|l| {

@@ -64,7 +64,7 @@ fn contact_shape(shape: &rapier3d::geometry::SharedShape) -> Option<ContactShape
 /// faces (normals in the plane of motion) but a face whose centre sits on the link's joint (it
 /// abuts the parent: the swimmer's arm and fin at their hinges), cut into the fluid's strips
 /// ([`box_strips`]). A fluid robot's shapes are boxes turned about z only (checked).
-fn strips(
+pub(crate) fn strips(
     spec: &RobotSpec,
     i: usize,
     fraction: f64,

@@ -11,7 +11,7 @@ use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 
 use crate::sim::engine::{self, EngineKind, EngineParams, Loads, State, Workspace};
-use crate::sim::model::compile::{compile, Compiled};
+use crate::sim::model::compile::{compile, strips, Compiled};
 use crate::sim::model::geometry::{
     carried, fin_below, link_mass_properties, parents, placed, rest_poses, rpy_quat, Placed,
 };
@@ -19,6 +19,7 @@ use crate::sim::model::spec::{DamageSpec, Environment, RobotSpec};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, SceneMesh};
 
+use super::rapier_fluid::{self, RapierFluid, SprungHinge};
 use super::robot_groups;
 
 /// An engine vector in f32.
@@ -79,6 +80,8 @@ pub struct Articulated {
     fins: Vec<Option<usize>>,
     /// The reduced-coordinate engine that moves the links (None: rapier moves them).
     reduced: Option<Box<Reduced>>,
+    /// A fluid robot on rapier: its loads ([`super::rapier_fluid`]).
+    fluid: Option<Box<RapierFluid>>,
     params: EngineParams,
     /// The step's per-unit buffers ([`Articulated::take_unit_buffers`]).
     unit_buffers: UnitBuffers,
@@ -113,6 +116,12 @@ struct Reduced {
 /// spreads over the shapes by volume, or, where the file gives the link's inertia, sits in the
 /// body (see [`link_mass_properties`]) and the shapes weigh nothing.
 fn colliders(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> Vec<ColliderBuilder> {
+    // A fluid robot's links touch nothing (no floor in water).
+    let groups = if spec.environment.is_fluid() {
+        InteractionGroups::none()
+    } else {
+        robot_groups()
+    };
     let l = &spec.links[link];
     let shapes: Vec<Placed> = l.shapes().map(|s| placed(s, fraction)).collect();
     let mass = (l.mass_kg * fraction) as f32;
@@ -134,7 +143,7 @@ fn colliders(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> Vec
             } else {
                 b.mass(mass * v / total)
             };
-            b.friction(friction).collision_groups(robot_groups())
+            b.friction(friction).collision_groups(groups)
         })
         .collect()
 }
@@ -163,6 +172,13 @@ impl Articulated {
         };
         let friction = friction as f32;
         let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations);
+        let in_fluid_on_rapier = spec.environment.is_fluid() && params.kind == EngineKind::Rapier;
+        if in_fluid_on_rapier {
+            // The reference engine in water: n rapier steps of dt/n, one iteration each.
+            let n = params.physics_substeps.max(1);
+            physics.integration_parameters.dt = (crate::sim::DT_S / n as f64) as f32;
+            physics.integration_parameters.num_solver_iterations = 1;
+        }
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
         let parent_of = parents(spec);
         let poses = rest_poses(spec);
@@ -267,6 +283,7 @@ impl Articulated {
             limb_units: Vec::new(),
             fins: Vec::new(),
             reduced: None,
+            fluid: None,
             params: *params,
             unit_buffers: UnitBuffers {
                 joints: vec![(0.0, 0.0); n_units],
@@ -277,6 +294,26 @@ impl Articulated {
         out.fins = out.units.iter().map(|u| fin_below(spec, u.link)).collect();
         if params.kind == EngineKind::Reduced {
             out.recompile();
+        } else if in_fluid_on_rapier {
+            out.fluid = Some(Box::new(RapierFluid {
+                substeps: params.physics_substeps.max(1),
+                strips: (0..spec.links.len()).map(|i| out.link_strips(i)).collect(),
+                springs: spec
+                    .links
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(link, l)| {
+                        let j = l.joint.filter(|j| !j.motor)?;
+                        Some(SprungHinge {
+                            link,
+                            spring: j.spring?,
+                            centre_rad: j.centre_rad,
+                        })
+                    })
+                    .collect(),
+                muscle: vec![[0.0; 5]; n_units],
+                held: Vec::new(),
+            }));
         }
         out.unit_limbs = out
             .units
@@ -385,19 +422,38 @@ impl Articulated {
                 r.state.theta_dot_rad_s[at - 1],
             );
         }
+        match self.rapier_hinge(u.link) {
+            Some((angle, rate, _)) => (angle - u.centre_rad as f64, rate),
+            None => (0.0, 0.0),
+        }
+    }
+
+    /// Link `i`'s hinge on rapier: its angle (rad, within ±π), rate (rad/s) and world axis,
+    /// read from the two bodies' rotations in the joint's frames.
+    fn rapier_hinge(&self, i: usize) -> Option<(f64, f64, Vec3)> {
+        let handle = self.joints.get(i).copied().flatten()?;
+        let joint = self.physics.impulse_joints.get(handle)?;
         let (b1, b2) = (
-            &self.physics.bodies[u.parent],
-            &self.physics.bodies[u.child],
+            &self.physics.bodies[joint.body1()],
+            &self.physics.bodies[joint.body2()],
         );
-        let Some(data) = self.physics.impulse_joints.get(u.handle).map(|j| j.data) else {
-            return (0.0, 0.0);
-        };
+        let data = joint.data;
         let r1 = *b1.rotation() * data.local_frame1.rotation;
         let r2 = *b2.rotation() * data.local_frame2.rotation;
-        let rel = r1.inverse() * r2;
-        let angle = super::hinge_angle_rad(rel);
-        let rate = (b2.angvel() - b1.angvel()).dot(r1 * Vec3::X);
-        ((angle - u.centre_rad) as f64, rate as f64)
+        let angle = super::hinge_angle_rad(r1.inverse() * r2);
+        let axis = r1 * Vec3::X;
+        let rate = (b2.angvel() - b1.angvel()).dot(axis);
+        Some((angle as f64, rate as f64, axis))
+    }
+
+    /// Link `i`'s fluid strips at its present length (none on the ground).
+    fn link_strips(&self, i: usize) -> Vec<engine::FluidStrip> {
+        match &self.spec.environment {
+            Environment::Fluid { hydro } => {
+                strips(&self.spec, i, self.scale[i], hydro).unwrap_or_default()
+            }
+            Environment::Ground { .. } => Vec::new(),
+        }
     }
 
     /// Every unit's (angle, rate) ([`Articulated::joint`]), whether its muscles act, and a
@@ -440,14 +496,15 @@ impl Articulated {
         let Some(fin) = self.fin_link(k) else {
             return self.joint(k).0;
         };
+        let centre = self.spec.links[fin].joint.map_or(0.0, |j| j.centre_rad);
         let Some(r) = &self.reduced else {
-            return 0.0;
+            return match (self.present[fin], self.rapier_hinge(fin)) {
+                (true, Some((angle, _, _))) => angle - centre,
+                _ => 0.0,
+            };
         };
         match r.compiled.link_of[fin].filter(|&at| at > 0) {
-            Some(at) => {
-                let centre = self.spec.links[fin].joint.map_or(0.0, |j| j.centre_rad);
-                r.state.theta_rad[at - 1] - centre
-            }
+            Some(at) => r.state.theta_rad[at - 1] - centre,
             None => 0.0,
         }
     }
@@ -499,6 +556,26 @@ impl Articulated {
                 } else {
                     self.muscles[k].delta_nms
                 };
+            }
+            return;
+        }
+        if self.fluid.is_some() {
+            // Water on rapier: each unit's torque linearised about now, applied per sub-step.
+            let implicit = self.params.implicit_muscles && !stiffness_nm_per_rad.is_empty();
+            for k in 0..self.units.len() {
+                let (theta, theta_dot) = self.joint(k);
+                let acts = self.unit_acts(k);
+                let m = [
+                    if acts { torques_nm.get(k).copied().unwrap_or(0.0) } else { 0.0 },
+                    if acts && implicit { stiffness_nm_per_rad.get(k).copied().unwrap_or(0.0) } else { 0.0 },
+                    if acts && implicit { self.muscles[k].delta_nms } else { 0.0 },
+                    theta,
+                    theta_dot,
+                ];
+                if let Some(f) = self.fluid.as_deref_mut() {
+                    f.muscle[k] = m;
+                    f.held.clear();
+                }
             }
             return;
         }
@@ -576,7 +653,11 @@ impl Articulated {
     /// the rapier world.
     pub fn step_physics(&mut self) {
         let Some(r) = self.reduced.as_deref_mut() else {
-            self.physics.step();
+            if self.fluid.is_some() {
+                self.rapier_fluid_step();
+            } else {
+                self.physics.step();
+            }
             return;
         };
         if r.singular {
@@ -594,6 +675,58 @@ impl Articulated {
         {
             r.singular = true;
         }
+    }
+
+    /// One step of dt of a fluid robot on rapier: `substeps` rapier steps, the muscles, springs,
+    /// drag and held forces evaluated before each ([`super::rapier_fluid`]).
+    fn rapier_fluid_step(&mut self) {
+        let Some(f) = self.fluid.take() else {
+            return;
+        };
+        for _ in 0..f.substeps {
+            for (_, b) in self.physics.bodies.iter_mut() {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+            for k in 0..self.units.len() {
+                if !self.unit_acts(k) {
+                    continue;
+                }
+                let (theta, theta_dot) = self.joint(k);
+                let tau = rapier_fluid::muscle_torque_nm(&f.muscle[k], theta, theta_dot);
+                let t = self.axis_world(k) * tau as f32;
+                let u = self.units[k];
+                self.physics.bodies[u.child].add_torque(t, false);
+                self.physics.bodies[u.parent].add_torque(-t, false);
+            }
+            for s in &f.springs {
+                let Some((angle, rate, axis)) = self.rapier_hinge(s.link) else {
+                    continue;
+                };
+                let Some(joint) = self.joints[s.link].and_then(|h| self.physics.impulse_joints.get(h))
+                else {
+                    continue;
+                };
+                if !self.present[s.link] {
+                    continue;
+                }
+                let (parent, child) = (joint.body1(), joint.body2());
+                let tau = rapier_fluid::spring_torque_nm(&s.spring, angle - s.centre_rad, rate);
+                let t = axis * tau as f32;
+                self.physics.bodies[child].add_torque(t, false);
+                self.physics.bodies[parent].add_torque(-t, false);
+            }
+            for (i, strips) in f.strips.iter().enumerate() {
+                if self.present[i] && !strips.is_empty() {
+                    rapier_fluid::add_strip_drag(&mut self.physics.bodies[self.bodies[i]], strips);
+                }
+            }
+            for &(b, force, point) in &f.held {
+                self.physics.bodies[b].add_force_at_point(force, point, false);
+            }
+            self.physics.step();
+        }
+        self.fluid = Some(f);
     }
 
     /// Writes the reduced engine's poses and velocities into the rapier bodies.
@@ -749,6 +882,10 @@ impl Articulated {
             let (f, x) = (d(force_n), d(point_m));
             r.loads.force_n[at] += f;
             r.loads.torque_nm[at] += (x - r.ws.poses().com_m[at]).cross(f);
+            return;
+        }
+        if let Some(f) = self.fluid.as_deref_mut() {
+            f.held.push((self.bodies[i], force_n, point_m));
             return;
         }
         self.physics.bodies[self.bodies[i]].add_force_at_point(force_n, point_m, true);
@@ -954,6 +1091,12 @@ impl Articulated {
         let (bodies, cols) = (&mut self.physics.bodies, &self.physics.colliders);
         bodies[body].recompute_mass_properties_from_colliders(cols);
         self.remesh(at);
+        if self.fluid.is_some() {
+            let strips = self.link_strips(at);
+            if let Some(f) = self.fluid.as_deref_mut() {
+                f.strips[at] = strips;
+            }
+        }
         if !self.present[at] {
             self.update_presence();
         }

@@ -10,6 +10,7 @@
 //! layer hands it a spec and the engine's settings.
 
 pub mod articulated;
+mod rapier_fluid;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};

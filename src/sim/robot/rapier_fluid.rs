@@ -1,0 +1,103 @@
+//! The reference engine in water: a fluid robot moved by rapier instead of the one engine, so
+//! that the swimmer's physics has an independent solver to be checked against (issue 35). The
+//! bodies are held in the plane (z, and rotation about x and y, locked on every link: a fluid
+//! robot's hinges turn about z) and touch nothing. Each step of dt is cut into
+//! `engine.physics_substeps` rapier steps of dt/n, and before each the loads are evaluated
+//! afresh from rapier's state: the same quasi-steady strip drag as the one engine's (the same
+//! strips, compiled by [`crate::sim::model::compile`]), each sprung passive hinge's
+//! k·φ + k₃·φ³ + c·φ̇, and each muscle's torque linearised about the step's start, τ₀ − K(θ − θ₀)
+//! − δ(θ̇ − θ̇₀) (what the one engine integrates implicitly; constant where the muscles are
+//! explicit); a push's force is held over the step.
+
+use glam::Vec3;
+use rapier3d::prelude::*;
+
+use crate::sim::engine::FluidStrip;
+use crate::sim::model::spec::SpringSpec;
+
+/// A sprung passive hinge (a fin's joint).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SprungHinge {
+    /// Its link.
+    pub link: usize,
+    /// The spring.
+    pub spring: SpringSpec,
+    /// The spring's rest angle (rad, the joint's centre).
+    pub centre_rad: f64,
+}
+
+/// The fluid loads' state on rapier.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct RapierFluid {
+    /// Rapier steps per step of dt.
+    pub substeps: usize,
+    /// Each link's strips (link frame) at its present length.
+    pub strips: Vec<Vec<FluidStrip>>,
+    /// The sprung passive hinges.
+    pub springs: Vec<SprungHinge>,
+    /// Per unit, from the step's muscle loads: torque τ₀ (Nm), stiffness K (Nm/rad), damping
+    /// δ (Nms/rad), and the joint's angle θ₀ and rate θ̇₀ when they were set.
+    pub muscle: Vec<[f64; 5]>,
+    /// Forces held over the step (a push): body, force (N), world point (m).
+    pub held: Vec<(RigidBodyHandle, Vec3, Vec3)>,
+}
+
+/// Adds the strip drag of `strips` on `body` (still water): a strip whose centre moves into the
+/// fluid, v_n = v·n̂ > 0, feels −coeff·v_n²·n̂ at its centre.
+pub(crate) fn add_strip_drag(body: &mut RigidBody, strips: &[FluidStrip]) {
+    let (t, r) = (body.translation(), *body.rotation());
+    for s in strips {
+        let p = t + r * Vec3::new(s.centre_m.x as f32, s.centre_m.y as f32, s.centre_m.z as f32);
+        let n = r * Vec3::new(s.normal.x as f32, s.normal.y as f32, s.normal.z as f32);
+        let v_n = body.velocity_at_point(p).dot(n);
+        if v_n > 0.0 {
+            body.add_force_at_point(-(s.coeff_kg_m as f32) * v_n * v_n * n, p, false);
+        }
+    }
+}
+
+/// The torque of a sprung hinge at angle `phi_rad` from its rest and rate `phi_dot_rad_s` (Nm).
+pub(crate) fn spring_torque_nm(s: &SpringSpec, phi_rad: f64, phi_dot_rad_s: f64) -> f64 {
+    -(s.stiffness_nm_per_rad * phi_rad
+        + s.cubic_nm_per_rad3 * phi_rad * phi_rad * phi_rad
+        + s.damping_nms * phi_dot_rad_s)
+}
+
+/// A muscle's torque at (θ, θ̇) from its linearisation `[τ₀, K, δ, θ₀, θ̇₀]` (Nm).
+pub(crate) fn muscle_torque_nm(m: &[f64; 5], theta_rad: f64, theta_dot_rad_s: f64) -> f64 {
+    m[0] - m[1] * (theta_rad - m[3]) - m[2] * (theta_dot_rad_s - m[4])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spring_and_the_muscle_linearisation_have_the_signs_of_a_restoring_load() {
+        let s = SpringSpec {
+            stiffness_nm_per_rad: 0.1,
+            cubic_nm_per_rad3: 1.0,
+            damping_nms: 0.05,
+        };
+        assert!((spring_torque_nm(&s, 0.5, 0.0) - -(0.05 + 0.125)).abs() < 1e-12);
+        assert!((spring_torque_nm(&s, 0.0, 2.0) - -0.1).abs() < 1e-12);
+        let m = [0.3, 2.0, 0.1, 0.2, 1.0];
+        assert_eq!(muscle_torque_nm(&m, 0.2, 1.0), 0.3);
+        assert!((muscle_torque_nm(&m, 0.3, 1.0) - 0.1).abs() < 1e-12);
+        assert!((muscle_torque_nm(&m, 0.2, 2.0) - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn only_a_leading_strip_feels_drag() {
+        let mut set = RigidBodySet::new();
+        let h = set.insert(RigidBodyBuilder::dynamic().linvel(Vec3::new(2.0, 0.0, 0.0)));
+        let strip = |nx: f64| FluidStrip {
+            centre_m: glam::DVec3::new(0.1 * nx, 0.0, 0.0),
+            normal: glam::DVec3::new(nx, 0.0, 0.0),
+            coeff_kg_m: 3.0,
+        };
+        add_strip_drag(&mut set[h], &[strip(1.0), strip(-1.0)]);
+        let f = set[h].user_force();
+        assert!((f.x - -12.0).abs() < 1e-5 && f.y == 0.0, "{f}");
+    }
+}
