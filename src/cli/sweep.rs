@@ -396,14 +396,18 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         &args.sets,
     )?;
     let cycles = base.cycles;
-    let points = points(&axes, &args.sets);
-    let total = (points.len() as u64).saturating_mul(args.seeds);
+    // The grid's size from its axes, before any point is built (three axes of 1000 values
+    // would be 10⁹ points).
+    let n_points = axes
+        .iter()
+        .fold(1u64, |n, a| n.saturating_mul(a.values.len() as u64));
+    let total = n_points.saturating_mul(args.seeds);
     anyhow::ensure!(
         total <= MAX_SWEEP_RUNS,
-        "{} points × {} seeds = {total} runs: at most {MAX_SWEEP_RUNS} in one sweep",
-        points.len(),
+        "{n_points} points × {} seeds = {total} runs: at most {MAX_SWEEP_RUNS} in one sweep",
         args.seeds
     );
+    let points = points(&axes, &args.sets);
     let last = args
         .first_seed
         .checked_add(args.seeds - 1)

@@ -481,6 +481,15 @@ impl Scenario {
             "0 ≤ hip_x_m ≤ torso_length_m / 2",
         )?;
         self.validate_body()?;
+        if self.events.len() > MAX_EVENTS {
+            return Err(ConfigError::Invalid {
+                field: "events".into(),
+                message: format!(
+                    "{} events; at most {MAX_EVENTS} (a damage schedule, not a stream)",
+                    self.events.len()
+                ),
+            });
+        }
         for (i, ev) in self.events.iter().enumerate() {
             self.validate_event(i, ev)?;
         }
@@ -736,6 +745,8 @@ fn damage_kind(d: &Damage) -> &'static str {
 /// The most dotted parts a key can have (`swimmer.hydro.drag_coefficient` has 3); deeper keys are
 /// refused before they are built into nested tables.
 pub const MAX_KEY_PARTS: usize = 6;
+/// Most damage events one scenario may schedule (each is checked and applied in order).
+pub const MAX_EVENTS: usize = 10_000;
 
 /// "line L, column C" of byte `offset` in `text` (both 1-based).
 fn position(text: &str, offset: usize) -> String {

@@ -296,6 +296,26 @@ fn sweep_refuses_bad_grids_other_settings_and_broken_arrays() {
         ),
         &["both in --set and --grid"],
     );
+    // Three axes of 1000 values: 10⁹ points, refused from the axes' sizes at once (the grid was
+    // once built in memory first, and the process aborted at 4.7 GB before the check).
+    refused(
+        &chaoslab_env(
+            &[
+                "sweep",
+                "swimmer",
+                "--grid",
+                "controller.mu_c=0.01:0.3:1000",
+                "--grid",
+                "controller.tau_e_cycles=1:10:1000",
+                "--grid",
+                "controller.tau_h_cycles=1:10:1000",
+                "--out",
+                &o,
+            ],
+            &[],
+        ),
+        &["1000000000 points", "at most 1000000"],
+    );
     assert!(!out.exists(), "nothing written for a refused sweep");
     ok(&sweep(&out, &[], &[]));
     // The same folder with another grid is refused, the difference named.

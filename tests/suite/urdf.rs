@@ -682,3 +682,109 @@ fn asymmetric_limits_start_in_the_middle_of_their_range() {
         .expect_err("refused");
     assert!(e.contains("no body has this tensor"), "{e}");
 }
+
+/// Issue 32's sizes: every size a URDF controls is capped before it is built, at the limit and
+/// past it — nesting, links, shapes per link, a mesh's vertices — and so are a robot file's
+/// shapes and hull points.
+#[test]
+fn every_size_a_urdf_controls_is_capped_before_it_is_built() {
+    use chaoslab::sim::model::spec::{MAX_HULL_POINTS, MAX_SHAPES_PER_LINK};
+    use chaoslab::sim::model::urdf::{MAX_MESH_VERTICES, MAX_URDF_LINKS, MAX_XML_DEPTH};
+    let good = one_joint(
+        r#"<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+    );
+    chaoslab::lab::robot_from_text(&good, Path::new("t.urdf"), &no_files).expect("loads");
+    // Nesting: 200 000 deep (once 45 s and a stack overflow) and one past the cap.
+    for depth in [200_000, MAX_XML_DEPTH] {
+        let deep = good.replace(
+            "</robot>",
+            &("<x>".repeat(depth) + &"</x>".repeat(depth) + "</robot>"),
+        );
+        let e = refusal(&deep);
+        assert!(
+            e.contains("deep") && e.contains(&format!("at most {MAX_XML_DEPTH}")),
+            "{e}"
+        );
+    }
+    // Links (the file has two): up to the cap the extra empty links are read (and refused later,
+    // as links without a joint); one more is refused by the cap.
+    let links = |n: usize| {
+        let extra: String = (0..n).map(|i| format!("<link name=\"e{i}\"/>")).collect();
+        good.replace("</robot>", &(extra + "</robot>"))
+    };
+    let e = refusal(&links(MAX_URDF_LINKS - 2));
+    assert!(!e.contains("links; at most"), "{e}");
+    let e = refusal(&links(MAX_URDF_LINKS - 1));
+    assert!(
+        e.contains(&format!(
+            "{} links; at most {MAX_URDF_LINKS}",
+            MAX_URDF_LINKS + 1
+        )),
+        "{e}"
+    );
+    // Shapes on one link: at the cap it loads; past it (50 000 once asked for 8 GiB) refused.
+    let shapes = |n: usize| {
+        let c = r#"<collision><geometry><sphere radius="0.01"/></geometry></collision>"#.repeat(n);
+        good.replacen("<collision>", &(c + "<collision>"), 1)
+    };
+    chaoslab::lab::robot_from_text(
+        &shapes(MAX_SHAPES_PER_LINK - 1),
+        Path::new("t.urdf"),
+        &no_files,
+    )
+    .expect("the cap's worth of shapes loads");
+    for n in [MAX_SHAPES_PER_LINK, 50_000] {
+        let e = refusal(&shapes(n));
+        assert!(
+            e.contains("link a") && e.contains("<collision> elements; at most"),
+            "{e}"
+        );
+    }
+    // A mesh of more vertices than the cap (binary STL: every triangle lists its three).
+    let triangles = MAX_MESH_VERTICES / 3 + 1;
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&(triangles as u32).to_le_bytes());
+    for t in 0..triangles {
+        stl.extend_from_slice(&[0u8; 12]);
+        for v in 0..3 {
+            for k in 0..3 {
+                let x = ((t * 3 + v + k) % 97) as f32 * 1e-3;
+                stl.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        stl.extend_from_slice(&[0u8; 2]);
+    }
+    let meshed = good.replacen(
+        r#"<sphere radius="0.05"/>"#,
+        r#"<mesh filename="big.stl"/>"#,
+        1,
+    );
+    let e = chaoslab::lab::robot_from_text(&meshed, Path::new("t.urdf"), &|_| Ok(stl.clone()))
+        .map(|_| ())
+        .expect_err("refused");
+    assert!(
+        e.contains("big.stl") && e.contains(&format!("at most {MAX_MESH_VERTICES}")),
+        "{e}"
+    );
+    // A robot file's hull of more points than the cap.
+    let spec = chaoslab::sim::model::paper_robot("quadruped").expect("paper robot");
+    let mut toml = toml::to_string(&spec).expect("serialises");
+    let points: Vec<String> = (0..=MAX_HULL_POINTS)
+        .map(|i| {
+            format!(
+                "[{}, {}, {}]",
+                (i % 7) as f64 * 0.01,
+                (i % 11) as f64 * 0.01,
+                (i % 13) as f64 * 0.01
+            )
+        })
+        .collect();
+    toml.push_str(&format!(
+        "\n[[link]]\nname = \"blob\"\nparent = \"torso\"\nmass_kg = 0.1\n[link.shape]\nkind = \"hull\"\npoints_m = [{}]\n[link.joint]\nanchor_m = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nrange_rad = 0.5\n",
+        points.join(", ")
+    ));
+    let e = RobotSpec::parse(&toml, "blob.toml")
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains(&format!("at most {MAX_HULL_POINTS}")), "{e}");
+}

@@ -113,6 +113,19 @@ fn derived_limits_refuse_absurd_runs() {
     }
     let e = parse(&["swimmer.muscle.gamma=nan"]).expect_err("nan");
     assert!(e.contains("swimmer.muscle.gamma"), "{e}");
+    // A damage schedule is capped: at the cap it parses, one more is refused.
+    let events = |n: usize| {
+        let one =
+            "{ at_cycle = 1.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.5 } }";
+        format!("events=[{}]", vec![one; n].join(", "))
+    };
+    let max = chaoslab::scenario::MAX_EVENTS;
+    parse(&["cycles=3", &events(max)]).expect("the cap's worth of events");
+    let e = parse(&["cycles=3", &events(max + 1)]).expect_err("too many events");
+    assert!(
+        e.contains("events") && e.contains(&format!("at most {max}")),
+        "{e}"
+    );
 }
 
 #[test]

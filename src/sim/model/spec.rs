@@ -661,6 +661,12 @@ pub(crate) fn body_from<P: Clone>(
 
 /// The most links a robot file may have.
 pub const MAX_LINKS: usize = 64;
+/// Most shapes on one link, and most `<collision>` or `<visual>` elements on one URDF link
+/// (real robots have a few): 50 000 once asked for 8 GiB, since merging fixed links grows with
+/// the square of the count.
+pub const MAX_SHAPES_PER_LINK: usize = 256;
+/// Most points one hull shape may list (a mesh's hull has hundreds to a few thousand).
+pub const MAX_HULL_POINTS: usize = 100_000;
 
 impl RobotSpec {
     /// Parses and checks a robot file's text (`source_name` names it in errors).
@@ -867,6 +873,27 @@ impl RobotSpec {
         }
         if !pos(l.mass_kg) {
             return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
+        }
+        let n_shapes = l.shapes().count();
+        if n_shapes > MAX_SHAPES_PER_LINK {
+            return Err(bad(
+                f("shape"),
+                format!("{n_shapes} shapes; at most {MAX_SHAPES_PER_LINK} on one link"),
+            ));
+        }
+        let most_points = l
+            .shapes()
+            .map(|s| match s {
+                ShapeSpec::Hull { points_m, .. } => points_m.len(),
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0);
+        if most_points > MAX_HULL_POINTS {
+            return Err(bad(
+                f("shape"),
+                format!("a hull of {most_points} points; at most {MAX_HULL_POINTS}"),
+            ));
         }
         let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
         if !sizes_ok {

@@ -63,6 +63,121 @@ pub fn looks_like_urdf(text: &str) -> bool {
         && text.contains("<robot")
 }
 
+/// Deepest element nesting a URDF may have (a URDF is about five deep: robot, link, collision,
+/// geometry, box): deeper is refused before any parser recurses into it (200 000 nested
+/// elements once overflowed the stack after 45 s).
+pub const MAX_XML_DEPTH: usize = 32;
+/// Most XML elements a URDF may hold (a legged robot's has a few hundred to a few thousand).
+pub const MAX_XML_ELEMENTS: usize = 200_000;
+/// Most `<link>`s before fixed joints are merged (at most [`super::spec::MAX_LINKS`] moving
+/// bodies remain after; 10 000 links on fixed joints once took minutes).
+pub const MAX_URDF_LINKS: usize = 1024;
+/// Most vertices one mesh file may give (before repeated ones are dropped): a 64 MiB binary STL
+/// holds ≈ 4 million.
+pub const MAX_MESH_VERTICES: usize = 1_000_000;
+
+/// The element nesting depth and element count of `text`, read by a linear scan of its tags
+/// (comments, CDATA, declarations and quoted attribute values skipped), so that a file no
+/// parser should recurse into is refused first. Not a parser: it only bounds what one would see.
+pub fn xml_depth_and_elements(text: &str) -> (usize, usize) {
+    let b = text.as_bytes();
+    let (mut depth, mut deepest, mut elements, mut i) = (0usize, 0usize, 0usize, 0usize);
+    let skip_to = |from: usize, end: &str| {
+        text[from..]
+            .find(end)
+            .map_or(b.len(), |k| from + k + end.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &text[i..];
+        if rest.starts_with("<!--") {
+            i = skip_to(i, "-->");
+        } else if rest.starts_with("<![CDATA[") {
+            i = skip_to(i, "]]>");
+        } else if rest.starts_with("<?") {
+            i = skip_to(i, "?>");
+        } else if rest.starts_with("<!") {
+            i = skip_to(i, ">");
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(i, ">");
+        } else {
+            // An opening tag: to its `>` outside quotes; `/>` closes it at once.
+            let mut k = i + 1;
+            let mut quote = None;
+            while k < b.len() {
+                match (quote, b[k]) {
+                    (None, b'"' | b'\'') => quote = Some(b[k]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                k += 1;
+            }
+            elements += 1;
+            if !(k > i + 1 && b[k - 1] == b'/') {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            i = k + 1;
+        }
+    }
+    (deepest, elements)
+}
+
+/// The URDF text's nesting and element count against the caps above, before any parser reads
+/// it.
+fn check_text_size(text: &str) -> Result<(), (String, String)> {
+    let (depth, elements) = xml_depth_and_elements(text);
+    if depth > MAX_XML_DEPTH {
+        return Err((
+            "robot".into(),
+            format!("elements nest {depth} deep; at most {MAX_XML_DEPTH}"),
+        ));
+    }
+    if elements > MAX_XML_ELEMENTS {
+        return Err((
+            "robot".into(),
+            format!("{elements} XML elements; at most {MAX_XML_ELEMENTS}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The parsed URDF's links and each link's shapes against the caps above.
+fn check_doc_size(doc: &roxmltree::Document) -> Result<(), (String, String)> {
+    let links: Vec<_> = doc
+        .root_element()
+        .children()
+        .filter(|n| n.has_tag_name("link"))
+        .collect();
+    if links.len() > MAX_URDF_LINKS {
+        return Err((
+            "link".into(),
+            format!("{} links; at most {MAX_URDF_LINKS}", links.len()),
+        ));
+    }
+    for l in links {
+        for tag in ["collision", "visual"] {
+            let n = l.children().filter(|c| c.has_tag_name(tag)).count();
+            if n > super::spec::MAX_SHAPES_PER_LINK {
+                let name = printable(l.attribute("name").unwrap_or("?"));
+                return Err((
+                    format!("link {name}"),
+                    format!(
+                        "{n} <{tag}> elements; at most {}",
+                        super::spec::MAX_SHAPES_PER_LINK
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The URDF attributes that hold numbers: (element, attribute, how many numbers; 0 for any).
 const NUMERIC_ATTRIBUTES: &[(&str, &str, usize)] = &[
     ("origin", "xyz", 3),
@@ -922,7 +1037,11 @@ pub fn import(
     let bad = |field: String, message: String| invalid(source_name, field, message);
     // One roxmltree parse for every check below that reads the XML itself; where it fails,
     // urdf-rs's own message (or the extension's) stands.
+    check_text_size(text).map_err(|(field, message)| bad(field, message))?;
     let parsed = parse_xml(text);
+    if let Ok(doc) = &parsed {
+        check_doc_size(doc).map_err(|(field, message)| bad(field, message))?;
+    }
     if let Some(message) = parsed.as_ref().ok().and_then(bad_number) {
         return Err(RobotError::Syntax {
             source_name: source_name.to_string(),
@@ -1190,6 +1309,12 @@ fn shape(
                     ))
                 })
                 .map_err(|e| format!("mesh `{filename}`: {e}"))?;
+            let n_vertices: usize = scene.meshes.iter().map(|m| m.vertices.len()).sum();
+            if n_vertices > MAX_MESH_VERTICES {
+                return Err(format!(
+                    "mesh `{filename}`: {n_vertices} vertices; at most {MAX_MESH_VERTICES}"
+                ));
+            }
             let mut points: Vec<[f64; 3]> = scene
                 .meshes
                 .iter()
