@@ -361,7 +361,26 @@ pub fn select_task(
             "SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: run the batch as `sbatch --array=0-N …`",
         )?;
         let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
+        let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1);
+        anyhow::ensure!(
+            step >= 1,
+            "SLURM_ARRAY_TASK_STEP=0: an array's step is at least 1"
+        );
+        anyhow::ensure!(
+            (1..=MAX_TASKS).contains(&count),
+            "SLURM_ARRAY_TASK_COUNT={count}: an array has 1 to {MAX_TASKS} tasks"
+        );
+        if let Some(max) = num("SLURM_ARRAY_TASK_MAX")? {
+            let spanned = max
+                .checked_sub(min)
+                .map(|span| span / step + 1)
+                .filter(|_| (max - min) % step == 0);
+            anyhow::ensure!(
+                spanned == Some(count),
+                "SLURM_ARRAY_TASK_COUNT={count} disagrees with SLURM_ARRAY_TASK_MIN={min}, \
+                 _MAX={max}, _STEP={step}: the variables do not describe one array"
+            );
+        }
         let dense = id >= min && (id - min) % step == 0 && (id - min) / step < count;
         anyhow::ensure!(
             dense,
@@ -654,6 +673,53 @@ mod tests {
         ] {
             assert!(bad.is_err());
         }
+    }
+
+    #[test]
+    fn inconsistent_slurm_array_variables_are_refused_by_name() {
+        let refused = |vars: &[(&str, &str)], needle: &str| {
+            let e = select_task(None, None, env_of(vars)).expect_err("refused");
+            assert!(e.to_string().contains(needle), "{e}");
+        };
+        refused(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+                ("SLURM_ARRAY_TASK_STEP", "0"),
+            ],
+            "SLURM_ARRAY_TASK_STEP=0",
+        );
+        refused(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "5"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_MAX", "3"),
+            ],
+            "disagrees with SLURM_ARRAY_TASK_MIN=0, _MAX=3",
+        );
+        refused(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_COUNT", "0"),
+            ],
+            "SLURM_ARRAY_TASK_COUNT=0",
+        );
+        // Consistent variables, MAX included, select the task.
+        let (task, _) = select_task(
+            None,
+            None,
+            env_of(&[
+                ("SLURM_ARRAY_TASK_ID", "14"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "10"),
+                ("SLURM_ARRAY_TASK_MAX", "14"),
+                ("SLURM_ARRAY_TASK_STEP", "2"),
+            ]),
+        )
+        .expect("valid")
+        .expect("a task");
+        assert_eq!((task.index, task.count), (2, 3));
     }
 }
 
