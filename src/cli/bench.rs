@@ -13,7 +13,7 @@ use crate::sim::robot::RobotKind;
 use crate::World;
 
 /// Arguments of `bench`.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct BenchArgs {
     /// Steps per repeat.
     #[arg(long, default_value_t = 40_000)]
@@ -26,7 +26,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub robot: Option<String>,
     /// Override scenario keys for the benchmarked worlds, e.g. `--set engine.physics_substeps=4`
-    /// (each robot's scenario carries both bodies' sections, so any key applies to both runs).
+    /// (with both built-in robots, a `swimmer.*` key goes to the swimmer's run only and a
+    /// `quadruped.*` key to the quadruped's; every other key to both).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Also count instructions per step: runs this binary's bench twice under `perf stat` (or
@@ -132,6 +133,24 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             .collect(),
     };
     for robot in &robots {
+        // The other paper robot's keys would be refused (they shape a body this run has not).
+        let sets: Vec<String> = args
+            .sets
+            .iter()
+            .filter(|s| {
+                let other = match robot.as_str() {
+                    "swimmer" => "quadruped.",
+                    "quadruped" => "swimmer.",
+                    _ => return true,
+                };
+                args.robot.is_some() || !s.trim_start().starts_with(other)
+            })
+            .cloned()
+            .collect();
+        let args = &BenchArgs {
+            sets,
+            ..args.clone()
+        };
         let scenario = super::load_scenario(robot, Some(1), None, &args.sets)?;
         let mut world = World::new(&scenario);
         for _ in 0..2_000 {

@@ -1,6 +1,7 @@
 //! Quasi-steady hydrodynamics for bodies moving in a plane (SPEC §4 marks the model a [choice]).
 //!
-//! rapier has no fluid. Each box face whose normal lies in the plane of motion is split into
+//! rapier has no fluid of its own (the reference engine in water applies these strips to its
+//! bodies: `robot::rapier_fluid`). Each box face whose normal lies in the plane of motion is split into
 //! `samples_per_face` strips along its in-plane edge; a strip whose centre moves *into* the fluid
 //! (v_n = v·n̂ > 0) feels a pressure drag F = −½ρ·C_d·A_strip·v_n²·n̂ at the strip centre. Only
 //! leading faces are loaded, so a plate moving broadside feels ½ρC_dAv² once, not twice.

@@ -383,6 +383,9 @@ impl Scenario {
         scenario
             .events
             .sort_by(|a, b| a.at_cycle.total_cmp(&b.at_cycle));
+        if let Some((key, message)) = unused_robot_key(&scenario, &base, articulated) {
+            return Err(field_error(&key, message));
+        }
         scenario.robot_spec = spec.map(Box::new);
         scenario.articulated = articulated;
         scenario.origin = Some(Box::new(Origin {
@@ -665,6 +668,55 @@ impl Scenario {
     /// The scenario's robot compiled onto its engine, at rest.
     pub fn body(&self) -> Body {
         Body::new(&self.body_spec(), &self.engine)
+    }
+}
+
+/// The first `swimmer.*` or `quadruped.*` key that `scenario` sets away from `base` (its
+/// defaults) where no body reads it: the other paper robot's keys, or either robot's for a
+/// robot file that runs as it is. Such a key would be silently ignored, so it is refused.
+fn unused_robot_key(
+    scenario: &Scenario,
+    base: &Scenario,
+    articulated: bool,
+) -> Option<(String, String)> {
+    let sections: &[&str] = match (articulated, scenario.robot) {
+        (true, _) => &["swimmer", "quadruped"],
+        (false, RobotKind::Swimmer) => &["quadruped"],
+        (false, RobotKind::Quadruped) => &["swimmer"],
+    };
+    for &section in sections {
+        let value = |s: &Scenario| match section {
+            "swimmer" => serde_json::to_value(&s.swimmer).ok(),
+            _ => serde_json::to_value(&s.quadruped).ok(),
+        };
+        let (Some(now), Some(default)) = (value(scenario), value(base)) else {
+            continue;
+        };
+        if let Some(key) = first_difference(&now, &default, section) {
+            let runs = if articulated {
+                "this scenario runs a robot file as the file says: change the file instead".into()
+            } else {
+                format!("this scenario runs the {}", scenario.robot.name())
+            };
+            return Some((
+                key,
+                format!("shapes the paper's {section}, and {runs} (the key would be ignored)"),
+            ));
+        }
+    }
+    None
+}
+
+/// The dotted path of the first leaf where `a` and `b` differ (`prefix.key.sub`).
+fn first_difference(a: &serde_json::Value, b: &serde_json::Value, prefix: &str) -> Option<String> {
+    match (a, b) {
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            x.iter().find_map(|(k, v)| match y.get(k) {
+                Some(w) => first_difference(v, w, &format!("{prefix}.{k}")),
+                None => Some(format!("{prefix}.{k}")),
+            })
+        }
+        _ => (a != b).then(|| prefix.to_string()),
     }
 }
 

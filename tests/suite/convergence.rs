@@ -194,3 +194,37 @@ fn quadruped_closed_loop_matches_rapier_at_16_substeps_as_a_distribution() {
     assert!(d <= critical, "(b) KS {d} > {critical}");
     assert!(excess <= 0.05, "(c) {excess} rad past a stop");
 }
+
+/// The independent engine in water: rapier at 16 sub-steps of dt/16 (`engine.kind = "rapier"`).
+fn rapier_16() -> EngineParams {
+    EngineParams {
+        kind: chaoslab::sim::engine::EngineKind::Rapier,
+        physics_substeps: 16,
+        ..EngineParams::default()
+    }
+}
+
+/// EXPERIMENTS.md, Stage T2: the swimmer's default (the one engine) against the independent
+/// reference, rapier at 16 sub-steps with the same strips, fin springs and muscles: the frog
+/// stroke's distance per cycle within 5 % and the 10 %-length fin's bending in the
+/// bound-antiphase stroke within 10 % (Stage 0's criteria (c) and (b)). Rapier's bodies are not
+/// locked to the plane; they stay in it because every load is in it.
+#[test]
+fn swimmer_prescribed_strokes_match_rapier_at_16_substeps() {
+    let (a, r) = (
+        strokes(&EngineParams::default(), FROG, 12, 1.0),
+        strokes(&rapier_16(), FROG, 12, 1.0),
+    );
+    eprintln!(
+        "frog: default {:.4} m/cycle, rapier 16 {:.4}; rapier out of plane {:.2e}",
+        a.per_cycle_m, r.per_cycle_m, r.max_out_of_plane
+    );
+    assert!(r.per_cycle_m > 0.05, "rapier swims: {}", r.per_cycle_m);
+    assert!(relative_error(a.per_cycle_m, r.per_cycle_m) < 0.05);
+    assert!(r.max_out_of_plane < 1e-3, "{}", r.max_out_of_plane);
+    let rms = |e: &EngineParams| strokes(e, BOUND_ANTIPHASE, 6, 0.1).fin_bending_rms_rad[3];
+    let (a, r) = (rms(&EngineParams::default()), rms(&rapier_16()));
+    eprintln!("fin 4 at 10 %: default {a:.4} rad, rapier 16 {r:.4}");
+    assert!(r > 0.01, "the short fin bends on rapier: {r} rad");
+    assert!(relative_error(a, r) < 0.10, "{a} vs {r}");
+}

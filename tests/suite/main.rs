@@ -29,14 +29,23 @@ mod validation;
 /// A robot file, URDF or scenario (`path` relative to the repository, or absolute) opened as the
 /// loaders open it, under the overrides `sets`.
 pub fn open_repo_file(path: &str, sets: &[&str]) -> chaoslab::Scenario {
+    try_open_repo_file(path, sets).expect("opens")
+}
+
+/// Why [`open_repo_file`] refuses `path` with `sets`.
+pub fn open_repo_file_err(path: &str, sets: &[&str]) -> String {
+    try_open_repo_file(path, sets)
+        .map(|_| ())
+        .expect_err("refused")
+}
+
+fn try_open_repo_file(path: &str, sets: &[&str]) -> Result<chaoslab::Scenario, String> {
     use std::path::Path;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
     let text = std::fs::read_to_string(&path).expect("readable");
     let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    chaoslab::lab::scenario_from_text(&text, &path, &sets, &read)
-        .expect("opens")
-        .scenario
+    chaoslab::lab::scenario_from_text(&text, &path, &sets, &read).map(|o| o.scenario)
 }
 
 /// Joint angle (rad) and rate (rad/s) of unit `unit` after `steps` physics steps of +1 Nm on it

@@ -322,17 +322,14 @@ fn a_fluid_robot_file_the_engines_cannot_take_is_refused_with_the_link_named() {
     // A file's environment sets the controller form: a swimmer is not a quadruped.
     let e = parse("robot = \"quadruped\"\nrobot_file = \"swimmer\"\n", &[]).expect_err("form");
     assert!(e.contains("`robot`") && e.contains("fluid"), "{e}");
-    // The swimmer's file on the one engine is fine; on rapier (no fluid) it is refused.
+    // The swimmer's file runs on the one engine and on the reference engine, rapier, which
+    // takes the fluid too.
     parse("robot_file = \"swimmer\"\n", &[]).expect("the one engine has the fluid");
-    let e = parse(
+    parse(
         "robot_file = \"swimmer\"\n[engine]\nkind = \"rapier\"\n",
         &[],
     )
-    .expect_err("no fluid in rapier");
-    assert!(
-        e.contains("engine.kind") && e.contains("rapier has no fluid"),
-        "{e}"
-    );
+    .expect("rapier has the fluid");
 }
 
 #[test]

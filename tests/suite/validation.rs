@@ -141,3 +141,44 @@ fn readme_parameter_reference_is_the_table() {
         "README's parameter reference is stale: regenerate it with `chaoslab scenarios --reference`"
     );
 }
+
+/// Issue 32: a key no body reads is refused, not ignored — the other paper robot's keys, and
+/// either robot's on a robot file that runs as its file says; the robot's own keys act.
+#[test]
+fn keys_of_a_body_the_scenario_does_not_run_are_refused() {
+    let parse_as = |name: &str, sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scenario::parse(builtin(name).expect("built-in"), name, &sets).map_err(|e| e.to_string())
+    };
+    let e = parse_as("quadruped", &["swimmer.torso_mass_kg=5"]).expect_err("swimmer key");
+    assert!(
+        e.contains("swimmer.torso_mass_kg") && e.contains("runs the quadruped"),
+        "{e}"
+    );
+    let e = parse_as("swimmer", &["quadruped.segment_mass_kg=2"]).expect_err("quadruped key");
+    assert!(
+        e.contains("quadruped.segment_mass_kg") && e.contains("runs the swimmer"),
+        "{e}"
+    );
+    // Each robot's own keys act.
+    let s = parse_as("swimmer", &["swimmer.torso_mass_kg=5"]).expect("its own key");
+    assert_eq!(s.swimmer.torso_mass_kg, 5.0);
+    let q = parse_as("quadruped", &["quadruped.segment_mass_kg=2"]).expect("its own key");
+    assert_eq!(q.quadruped.segment_mass_kg, 2.0);
+    // A value equal to the default changes nothing and is not refused.
+    let default = chaoslab::sim::model::swimmer::SwimmerParams::default().torso_mass_kg;
+    parse_as(
+        "quadruped",
+        &[&format!("swimmer.torso_mass_kg={default:?}")],
+    )
+    .expect("the default value");
+    // A URDF robot runs as its file says: neither robot's keys reach it.
+    let e = crate::open_repo_file_err(
+        "assets/robots/snake.urdf",
+        &["quadruped.segment_mass_kg=0.5"],
+    );
+    assert!(
+        e.contains("quadruped.segment_mass_kg") && e.contains("change the file instead"),
+        "{e}"
+    );
+}

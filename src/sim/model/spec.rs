@@ -209,6 +209,31 @@ impl ShapeSpec {
     }
 }
 
+/// A link's shapes and its hulls' points against [`MAX_SHAPES_PER_LINK`] and
+/// [`MAX_HULL_POINTS`] (checked before any hull is built).
+fn shape_counts(l: &LinkSpec) -> Result<(), String> {
+    let n_shapes = l.shapes().count();
+    if n_shapes > MAX_SHAPES_PER_LINK {
+        return Err(format!(
+            "{n_shapes} shapes; at most {MAX_SHAPES_PER_LINK} on one link"
+        ));
+    }
+    let most_points = l
+        .shapes()
+        .map(|s| match s {
+            ShapeSpec::Hull { points_m, .. } => points_m.len(),
+            _ => 0,
+        })
+        .max()
+        .unwrap_or(0);
+    if most_points > MAX_HULL_POINTS {
+        return Err(format!(
+            "a hull of {most_points} points; at most {MAX_HULL_POINTS}"
+        ));
+    }
+    Ok(())
+}
+
 /// The physical ranges of a link, the scenario keys' own (README "Every parameter": masses 1 g
 /// to 1 t, lengths 1 mm to 10 m), for robot files and URDFs alike: its mass; each shape's
 /// sizes (a diameter, a side or a length of at least 1 mm, at most 10 m; a hull's points within
@@ -874,29 +899,8 @@ impl RobotSpec {
         if !pos(l.mass_kg) {
             return Err(bad(f("mass_kg"), "must be a mass > 0 kg".into()));
         }
-        let n_shapes = l.shapes().count();
-        if n_shapes > MAX_SHAPES_PER_LINK {
-            return Err(bad(
-                f("shape"),
-                format!("{n_shapes} shapes; at most {MAX_SHAPES_PER_LINK} on one link"),
-            ));
-        }
-        let most_points = l
-            .shapes()
-            .map(|s| match s {
-                ShapeSpec::Hull { points_m, .. } => points_m.len(),
-                _ => 0,
-            })
-            .max()
-            .unwrap_or(0);
-        if most_points > MAX_HULL_POINTS {
-            return Err(bad(
-                f("shape"),
-                format!("a hull of {most_points} points; at most {MAX_HULL_POINTS}"),
-            ));
-        }
-        let sizes_ok = l.shapes().all(ShapeSpec::sizes_ok);
-        if !sizes_ok {
+        shape_counts(l).map_err(|message| bad(f("shape"), message))?;
+        if !l.shapes().all(ShapeSpec::sizes_ok) {
             return Err(bad(f("shape"), "sizes must be finite and > 0 m".into()));
         }
         if let Err((field, message)) = physical_ranges(l) {

@@ -19,7 +19,7 @@ use crate::sim::model::spec::{DamageSpec, Environment, RobotSpec};
 use crate::sim::muscle::MuscleParams;
 use crate::sim::scene::{Load, LoadKind, Part, SceneBody, SceneMesh};
 
-use super::rapier_fluid::{self, RapierFluid, SprungHinge};
+use super::rapier_fluid::{self, RapierFluid};
 use super::robot_groups;
 
 /// An engine vector in f32.
@@ -148,6 +148,28 @@ fn colliders(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> Vec
         .collect()
 }
 
+/// The rapier world of `spec` on `params`, and its links' friction. A fluid robot has no
+/// gravity and no friction: its bodies are weightless and touch nothing; on the reference engine
+/// they swim in it (`rapier_fluid`), n rapier steps of dt/n with one iteration each.
+fn rapier_world(spec: &RobotSpec, params: &EngineParams) -> (PhysicsWorld, f32) {
+    let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
+        Environment::Ground {
+            gravity_m_s2,
+            friction,
+            solver_iterations,
+            ..
+        } => (gravity_m_s2, friction, solver_iterations),
+        Environment::Fluid { .. } => (0.0, 0.0, 2),
+    };
+    let mut physics = super::ground_world(gravity_m_s2, friction as f32, solver_iterations);
+    if spec.environment.is_fluid() && params.kind == EngineKind::Rapier {
+        let n = params.physics_substeps.max(1);
+        physics.integration_parameters.dt = (crate::sim::DT_S / n as f64) as f32;
+        physics.integration_parameters.num_solver_iterations = 1;
+    }
+    (physics, friction as f32)
+}
+
 impl Articulated {
     /// Compiles a (validated) robot file, standing at the origin, joints at the middle of their
     /// range, on the default engine (the reduced one).
@@ -159,26 +181,8 @@ impl Articulated {
     /// shapes and masses; the reference engine's bodies), and into the reduced engine's model
     /// unless `params` asks for rapier.
     pub fn with_engine(spec: &RobotSpec, params: &EngineParams) -> Self {
-        // A fluid robot has no gravity and no friction: rapier's world (the reference engine's,
-        // which refuses a fluid robot) holds its bodies weightless on a frictionless floor.
-        let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
-            Environment::Ground {
-                gravity_m_s2,
-                friction,
-                solver_iterations,
-                ..
-            } => (gravity_m_s2, friction, solver_iterations),
-            Environment::Fluid { .. } => (0.0, 0.0, 2),
-        };
-        let friction = friction as f32;
-        let mut physics = super::ground_world(gravity_m_s2, friction, solver_iterations);
+        let (mut physics, friction) = rapier_world(spec, params);
         let in_fluid_on_rapier = spec.environment.is_fluid() && params.kind == EngineKind::Rapier;
-        if in_fluid_on_rapier {
-            // The reference engine in water: n rapier steps of dt/n, one iteration each.
-            let n = params.physics_substeps.max(1);
-            physics.integration_parameters.dt = (crate::sim::DT_S / n as f64) as f32;
-            physics.integration_parameters.num_solver_iterations = 1;
-        }
         // Poses with the root at the origin, then lifted so the lowest point touches z = 0.
         let parent_of = parents(spec);
         let poses = rest_poses(spec);
@@ -295,25 +299,11 @@ impl Articulated {
         if params.kind == EngineKind::Reduced {
             out.recompile();
         } else if in_fluid_on_rapier {
-            out.fluid = Some(Box::new(RapierFluid {
-                substeps: params.physics_substeps.max(1),
-                strips: (0..spec.links.len()).map(|i| out.link_strips(i)).collect(),
-                springs: spec
-                    .links
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(link, l)| {
-                        let j = l.joint.filter(|j| !j.motor)?;
-                        Some(SprungHinge {
-                            link,
-                            spring: j.spring?,
-                            centre_rad: j.centre_rad,
-                        })
-                    })
-                    .collect(),
-                muscle: vec![[0.0; 5]; n_units],
-                held: Vec::new(),
-            }));
+            out.fluid = Some(Box::new(RapierFluid::new(
+                spec,
+                params.physics_substeps,
+                n_units,
+            )));
         }
         out.unit_limbs = out
             .units
@@ -566,9 +556,21 @@ impl Articulated {
                 let (theta, theta_dot) = self.joint(k);
                 let acts = self.unit_acts(k);
                 let m = [
-                    if acts { torques_nm.get(k).copied().unwrap_or(0.0) } else { 0.0 },
-                    if acts && implicit { stiffness_nm_per_rad.get(k).copied().unwrap_or(0.0) } else { 0.0 },
-                    if acts && implicit { self.muscles[k].delta_nms } else { 0.0 },
+                    if acts {
+                        torques_nm.get(k).copied().unwrap_or(0.0)
+                    } else {
+                        0.0
+                    },
+                    if acts && implicit {
+                        stiffness_nm_per_rad.get(k).copied().unwrap_or(0.0)
+                    } else {
+                        0.0
+                    },
+                    if acts && implicit {
+                        self.muscles[k].delta_nms
+                    } else {
+                        0.0
+                    },
                     theta,
                     theta_dot,
                 ];
@@ -703,7 +705,8 @@ impl Articulated {
                 let Some((angle, rate, axis)) = self.rapier_hinge(s.link) else {
                     continue;
                 };
-                let Some(joint) = self.joints[s.link].and_then(|h| self.physics.impulse_joints.get(h))
+                let Some(joint) =
+                    self.joints[s.link].and_then(|h| self.physics.impulse_joints.get(h))
                 else {
                     continue;
                 };

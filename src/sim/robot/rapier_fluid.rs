@@ -13,7 +13,8 @@ use glam::Vec3;
 use rapier3d::prelude::*;
 
 use crate::sim::engine::FluidStrip;
-use crate::sim::model::spec::SpringSpec;
+use crate::sim::model::compile::strips;
+use crate::sim::model::spec::{Environment, RobotSpec, SpringSpec};
 
 /// A sprung passive hinge (a fin's joint).
 #[derive(Debug, Clone, Copy)]
@@ -42,12 +43,49 @@ pub(crate) struct RapierFluid {
     pub held: Vec<(RigidBodyHandle, Vec3, Vec3)>,
 }
 
+impl RapierFluid {
+    /// The loads' state of fluid robot `spec` (every link at full length) with `substeps`
+    /// rapier steps per step and `n_units` motor units.
+    pub(crate) fn new(spec: &RobotSpec, substeps: usize, n_units: usize) -> Self {
+        let strips = match &spec.environment {
+            Environment::Fluid { hydro } => (0..spec.links.len())
+                .map(|i| strips(spec, i, 1.0, hydro).unwrap_or_default())
+                .collect(),
+            Environment::Ground { .. } => vec![Vec::new(); spec.links.len()],
+        };
+        let springs = spec
+            .links
+            .iter()
+            .enumerate()
+            .filter_map(|(link, l)| {
+                let j = l.joint.filter(|j| !j.motor)?;
+                Some(SprungHinge {
+                    link,
+                    spring: j.spring?,
+                    centre_rad: j.centre_rad,
+                })
+            })
+            .collect();
+        Self {
+            substeps: substeps.max(1),
+            strips,
+            springs,
+            muscle: vec![[0.0; 5]; n_units],
+            held: Vec::new(),
+        }
+    }
+}
+
 /// Adds the strip drag of `strips` on `body` (still water): a strip whose centre moves into the
 /// fluid, v_n = v·n̂ > 0, feels −coeff·v_n²·n̂ at its centre.
 pub(crate) fn add_strip_drag(body: &mut RigidBody, strips: &[FluidStrip]) {
     let (t, r) = (body.translation(), *body.rotation());
     for s in strips {
-        let p = t + r * Vec3::new(s.centre_m.x as f32, s.centre_m.y as f32, s.centre_m.z as f32);
+        let p = t + r * Vec3::new(
+            s.centre_m.x as f32,
+            s.centre_m.y as f32,
+            s.centre_m.z as f32,
+        );
         let n = r * Vec3::new(s.normal.x as f32, s.normal.y as f32, s.normal.z as f32);
         let v_n = body.velocity_at_point(p).dot(n);
         if v_n > 0.0 {
