@@ -31,7 +31,20 @@ fn main() -> std::process::ExitCode {
     match chaoslab::cli::main_with(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // A name or line from a file may carry a terminal's escape sequences: shown as
+            // escapes, never sent to the terminal (issue 32). Line breaks stay.
+            let text = format!("{e:#}");
+            let shown: String = text
+                .chars()
+                .flat_map(|c| {
+                    if c.is_control() && c != '\n' {
+                        c.escape_default().collect::<Vec<_>>()
+                    } else {
+                        vec![c]
+                    }
+                })
+                .collect();
+            eprintln!("error: {shown}");
             std::process::ExitCode::FAILURE
         }
     }

@@ -864,3 +864,30 @@ fn a_full_standard_output_is_one_line_and_exit_1() {
         assert_eq!(e.trim().lines().count(), 1, "{a:?}: {e}");
     }
 }
+
+/// Issue 32: a file's text in an error (a TOML line, a name) reaches the terminal with its
+/// control characters escaped: an escape sequence in a shared file cannot drive the terminal.
+#[test]
+fn escape_sequences_from_a_file_are_shown_escaped() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for text in [
+        "name = \"x\u{1b}[31mred\"\n",
+        "cycles = 3\n[controller]\nmu_c\u{1b}[2J = 0.3\n",
+    ] {
+        let f = write(dir.path(), "esc.toml", text);
+        let o = chaoslab(&[
+            "run",
+            &f,
+            "--quiet",
+            "--out",
+            &dir.path().join("o").display().to_string(),
+        ]);
+        assert!(!o.status.success());
+        assert!(
+            !o.stderr.contains(&0x1b),
+            "a raw escape reached stderr: {:?}",
+            stderr(&o)
+        );
+        assert!(stderr(&o).contains("\\u{1b}"), "{}", stderr(&o));
+    }
+}

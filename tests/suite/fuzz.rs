@@ -1,6 +1,7 @@
 //! The fuzz suite: mutated scenario files and `--set` lines are either refused with one message
 //! or run, never a panic, a hang or a write outside the output folder (proptest, a fixed case
-//! count and seed so a failure reproduces); and a batch killed at random points, with its last
+//! count and seed so a failure reproduces); so are mutated robot files and URDFs, their meshes
+//! swapped for devices, FIFOs, folders, link loops and paths out of their folder; and a batch killed at random points, with its last
 //! record torn in half as a kill inside a write would leave it, resumes to every run exactly once,
 //! the same records as an uninterrupted batch.
 
@@ -444,4 +445,126 @@ fn a_batch_killed_at_random_points_resumes_to_every_run_exactly_once() {
         want,
         "every run exactly once, as in the uninterrupted batch"
     );
+}
+
+/// Structure-aware edits of a robot file or URDF: the text edits above, and a mesh's or file's
+/// name swapped for a hostile one (a device, a FIFO, a folder, a symbolic-link loop, a path out
+/// of the robot's folders, a missing file).
+#[derive(Debug, Clone)]
+enum RobotEdit {
+    Text(Edit),
+    Mesh(usize, usize),
+}
+
+/// The names a hostile file might give a mesh (relative ones resolve in the fuzz folder).
+const HOSTILE_MESHES: [&str; 8] = [
+    "/dev/zero",
+    "/dev/urandom",
+    "fifo.stl",
+    "meshes",
+    "loop.stl",
+    "package://../../../../../../etc/passwd",
+    "file:///etc/hostname",
+    "missing.stl",
+];
+
+fn robot_edit() -> impl Strategy<Value = RobotEdit> {
+    prop_oneof![
+        3 => edit().prop_map(RobotEdit::Text),
+        1 => (any::<usize>(), 0..HOSTILE_MESHES.len()).prop_map(|(i, m)| RobotEdit::Mesh(i, m)),
+    ]
+}
+
+fn apply_robot(text: &str, edits: &[RobotEdit]) -> String {
+    let mut t = text.to_string();
+    for e in edits {
+        match e {
+            RobotEdit::Text(e) => t = apply(&t, std::slice::from_ref(e)),
+            RobotEdit::Mesh(i, m) => {
+                let at: Vec<usize> = t
+                    .match_indices("filename=\"")
+                    .map(|(k, _)| k + 10)
+                    .collect();
+                if let Some(&a) = at.get(i % at.len().max(1)) {
+                    let b = t[a..].find('"').map_or(t.len(), |n| a + n);
+                    t = format!("{}{}{}", &t[..a], HOSTILE_MESHES[*m], &t[b..]);
+                }
+            }
+        }
+    }
+    t
+}
+
+/// Issue 32: mutated robot files and URDFs (the shipped ones, meshes included, in a folder
+/// with a FIFO and a symbolic-link loop beside them) are refused with one message or load and
+/// step, never a panic or a hang (each case has 30 s), read through the command line's file
+/// rule (`files::Access`).
+#[test]
+fn mutated_robot_files_and_urdfs_are_refused_or_load_never_a_panic_or_hang() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots");
+    let robots = dir.path().join("robots");
+    std::fs::create_dir_all(robots.join("meshes")).expect("mkdir");
+    for f in ["hexapod_foot.obj", "hexapod_head.dae", "hexapod_torso.stl"] {
+        std::fs::copy(repo.join("meshes").join(f), robots.join("meshes").join(f)).expect("copy");
+    }
+    let fifo = std::process::Command::new("mkfifo")
+        .arg(robots.join("fifo.stl"))
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(fifo, "mkfifo (coreutils) makes the FIFO case");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink("loop.stl", robots.join("loop.stl")).expect("symlink loop");
+    for name in [
+        "hexapod.urdf",
+        "snake.urdf",
+        "swimmer-3.toml",
+        "quadruped.toml",
+    ] {
+        let text = std::fs::read_to_string(repo.join(name)).expect("readable");
+        let path = robots.join(name);
+        let strategy = proptest::collection::vec(robot_edit(), 1..4);
+        let loaded = std::cell::Cell::new(0usize);
+        runner(48)
+            .run(&strategy, |edits| {
+                let t = apply_robot(&text, &edits);
+                let (tx, rx) = std::sync::mpsc::channel();
+                let (t2, p2) = (t.clone(), path.clone());
+                std::thread::spawn(move || {
+                    let access = chaoslab::files::Access::for_file(&p2);
+                    let read = |p: &Path| access.read(p);
+                    let r = std::panic::catch_unwind(|| {
+                        let loaded = chaoslab::lab::scenario_from_text(&t2, &p2, &[], &read);
+                        loaded.map(|o| {
+                            let mut w = World::new(&o.scenario);
+                            for _ in 0..20 {
+                                if w.step().is_err() {
+                                    break;
+                                }
+                            }
+                        })
+                    });
+                    let _ = tx.send(r.map(|r| r.map_err(|e| e.to_string())));
+                });
+                match rx.recv_timeout(Duration::from_secs(30)) {
+                    Err(_) => Err(TestCaseError::fail(format!("{name}: a hang on {edits:?}"))),
+                    Ok(Err(_)) => Err(TestCaseError::fail(format!("{name}: a panic on {edits:?}"))),
+                    Ok(Ok(Ok(()))) => {
+                        loaded.set(loaded.get() + 1);
+                        Ok(())
+                    }
+                    Ok(Ok(Err(e))) => {
+                        prop_assert!(!e.trim().is_empty() && e.lines().count() <= 3, "{e}");
+                        prop_assert!(
+                            !e.contains("root:x:0:0"),
+                            "a refused file's text was quoted: {e}"
+                        );
+                        Ok(())
+                    }
+                }
+            })
+            .expect("refused or loaded, never a panic or a hang");
+        // The generator's own check: some mutations still load (the load path is fuzzed too).
+        assert!(loaded.get() > 0, "{name}: no mutation loaded");
+    }
 }
