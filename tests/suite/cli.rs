@@ -842,6 +842,19 @@ fn a_full_standard_output_is_one_line_and_exit_1() {
     for args in [
         &["export", "quadruped", "--to", "urdf"][..],
         &["run", "swimmer", "--cycles", "1", "--out"][..],
+        &["scenarios"][..],
+        &["bench", "--steps", "200", "--repeats", "1"][..],
+        &[
+            "experiment",
+            "table1",
+            "--runs",
+            "1",
+            "--cycles",
+            "2",
+            "--no-figures",
+            "--quiet",
+            "--out",
+        ][..],
     ] {
         let dir = tempfile::tempdir().expect("tempdir");
         let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
