@@ -46,7 +46,9 @@ pub struct EngineParams {
     /// Which dynamics move the links.
     pub kind: EngineKind,
     /// Sub-steps of the reduced engine per 2.5 ms physics step. [choice] 1, chosen by the
-    /// closed-loop convergence test of EXPERIMENTS.md (Stage E1).
+    /// closed-loop convergence test of EXPERIMENTS.md (Stage E1). On rapier (the reference
+    /// engine) a fluid robot takes this many rapier steps of dt/n, its loads evaluated before
+    /// each (`robot::rapier_fluid`); a ground robot on rapier uses its `solver_iterations`.
     pub physics_substeps: usize,
     /// Gauss–Seidel sweeps at most per sub-step for the contacts and stops (it stops earlier
     /// once converged). [choice] 50, as the quadruped's reduced engine.
