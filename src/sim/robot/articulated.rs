@@ -552,6 +552,9 @@ impl Articulated {
         if self.fluid.is_some() {
             // Water on rapier: each unit's torque linearised about now, applied per sub-step.
             let implicit = self.params.implicit_muscles && !stiffness_nm_per_rad.is_empty();
+            if let Some(f) = self.fluid.as_deref_mut() {
+                f.held.clear();
+            }
             for k in 0..self.units.len() {
                 let (theta, theta_dot) = self.joint(k);
                 let acts = self.unit_acts(k);
@@ -576,7 +579,6 @@ impl Articulated {
                 ];
                 if let Some(f) = self.fluid.as_deref_mut() {
                     f.muscle[k] = m;
-                    f.held.clear();
                 }
             }
             return;
