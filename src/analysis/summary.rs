@@ -363,11 +363,11 @@ impl RunTracker {
         RunSummary {
             scenario: scenario.to_string(),
             seed,
-            cycles: self.last_cycle,
+            cycles: tidy_cycles(self.last_cycle),
             steps: self.steps,
-            settled_cycle: self.settled_cycle,
+            settled_cycle: self.settled_cycle.map(tidy_cycles),
             settled_speed_mps: self.settled_speed(cycle_s),
-            hold_cycles: self.hold_cycles(cycle_s).map(|h| h.0),
+            hold_cycles: self.hold_cycles(cycle_s).map(|h| tidy_cycles(h.0)),
             hold_censored: self.hold_cycles(cycle_s).is_some_and(|h| h.1),
             mean_speed_last100: speed,
             net_speed_last100: self.net_speed_last(100, cycle_s),
@@ -378,7 +378,7 @@ impl RunTracker {
             } else {
                 self.mu_zero_steps as f64 / self.steps as f64
             },
-            longest_mu_zero_cycles: self.longest_mu_zero_cycles(),
+            longest_mu_zero_cycles: tidy_cycles(self.longest_mu_zero_cycles()),
             final_e,
             final_e_d,
             digest,
@@ -395,9 +395,30 @@ impl RunTracker {
     }
 }
 
+/// A count of cycles as a record shows it: rounded to a millionth of a cycle, so 300 cycles of
+/// 0.0025 s steps read `300.0`, not the `299.99999999999994` that summing the steps gives.
+fn tidy_cycles(cycles: f64) -> f64 {
+    (cycles * 1e6).round() / 1e6
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cycle_counts_are_recorded_whole_where_they_are_whole() {
+        // 300 cycles summed from 0.0025 s steps (the summary.json).
+        let mut t = 0.0f64;
+        for _ in 0..780_480 {
+            t += 0.0025;
+        }
+        let cycles = t / 6.504;
+        assert_ne!(cycles, 300.0, "the sum is not exact: {cycles}");
+        assert_eq!(tidy_cycles(cycles), 300.0);
+        // A count that is not whole keeps its digits.
+        assert_eq!(tidy_cycles(3.999_846), 3.999_846);
+        assert_eq!(tidy_cycles(10.0), 10.0);
+    }
 
     #[test]
     fn settles_only_after_100_zero_cycles_and_speed_uses_whole_cycles() {

@@ -556,6 +556,8 @@ pub fn shortcut_commands(ctx: &egui::Context, app: &LabApp) -> Vec<UiCommand> {
 
 /// Files dropped on the window this frame as commands: a robot file or a scenario file opens from
 /// its start; one that cannot be read or loaded becomes a message naming the file and the field.
+/// The file and what it names are read under [`crate::files`]' rules, like a file named on the
+/// command line.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn dropped_commands(ctx: &egui::Context) -> Vec<UiCommand> {
     let files = ctx.input(|i| i.raw.dropped_files.clone());
@@ -565,9 +567,9 @@ pub fn dropped_commands(ctx: &egui::Context) -> Vec<UiCommand> {
             let path = f.path().to_path_buf();
             let access = crate::files::Access::for_file(&path);
             let read = |p: &std::path::Path| access.read(p);
-            let opened = f
-                .bytes()
-                .and_then(|b| String::from_utf8(b).map_err(|_| "not a UTF-8 text file".to_string()))
+            // Read under the file rule (a regular file of bounded size), not by egui's
+            // unbounded `bytes()`: a dropped `/dev/zero` or FIFO must not hang the window.
+            let opened = crate::files::read_named_text(&path)
                 .map_err(|e| format!("`{}`: {e}", path.display()))
                 .and_then(|text| crate::lab::scenario_from_text(&text, &path, &[], &read));
             opened_commands(opened, &path.display().to_string())

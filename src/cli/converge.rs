@@ -674,6 +674,9 @@ pub struct ProbeArgs {
     /// Also run each condition with the fin of arm 4 at 10 % from the start.
     #[arg(long)]
     pub damaged: bool,
+    /// Run only the damaged condition (fin 4 at 10 % from the start), not the intact one.
+    #[arg(long, conflicts_with = "damaged")]
+    pub damaged_only: bool,
     /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
     /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
     /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
@@ -706,7 +709,8 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
         sets.extend(args.sets.iter().cloned());
         sets.extend(setting.sets.iter().cloned());
         for damaged in [false, true] {
-            if damaged && !args.damaged {
+            if (damaged && !(args.damaged || args.damaged_only)) || (!damaged && args.damaged_only)
+            {
                 continue;
             }
             let mut sets = sets.clone();
@@ -737,7 +741,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
     for ((label, damaged, seed, _), r) in jobs.iter().zip(&results) {
         match r {
             Ok(o) => println!(
-                "| {label} | {} | {seed} | {} | {:.4} | {} | {} | {:.3}, {:.3} | {:.3} | {:.2}, {:.2} |",
+                "| {label} | {} | {seed} | {} | {:.4} | {} | {} | {:.4}, {:.4} | {:.3} | {:.2}, {:.2} |",
                 if *damaged { "10 %" } else { "full" },
                 o.behaviour,
                 o.mean_speed_mps,

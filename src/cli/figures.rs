@@ -1,8 +1,9 @@
 //! PNG figures of `chaoslab experiment`, in the manner of the paper's: visit-ratio bars of the
 //! behaviour classes per condition (Figs. 6, 11), sorted exploration times (Fig. 10), sorted
 //! hold times (Fig. 15), phase-difference traces of one run from the analytic signal (Figs. 11,
-//! 13) and speed traces (Figs. 13, 15). Drawn with plotters into an RGB buffer, text through
-//! ab_glyph with egui's bundled Ubuntu-Light font (no system fonts needed), written by `png`.
+//! 13) and speed traces (Figs. 13, 15). Drawn with plotters into an RGB buffer, text laid out
+//! by [`super::figure_backend`] with egui's bundled Ubuntu-Light font (no system fonts needed),
+//! written by `png`.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -10,6 +11,7 @@ use std::sync::OnceLock;
 use anyhow::{Context, Result};
 use plotters::prelude::*;
 
+use super::figure_backend::FigureBackend;
 use crate::analysis::classify::Behaviour;
 
 /// Figure size in pixels.
@@ -47,15 +49,12 @@ fn colour(list: &[RGBColor], i: usize) -> RGBColor {
 }
 
 /// Draws into a fresh white RGB buffer and writes it to `path` as PNG.
-fn draw_png(
-    path: &Path,
-    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<()>,
-) -> Result<()> {
+fn draw_png(path: &Path, draw: impl FnOnce(&Area<'_>) -> Result<()>) -> Result<()> {
     font_ready()?;
     let (w, h) = FIG_SIZE_PX;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        let root = FigureBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         draw(&root)?;
         root.present()
             .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
@@ -73,10 +72,10 @@ fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow::anyhow!("figure: {e}")
 }
 
-type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
+type Area<'b> = DrawingArea<FigureBackend<'b>, plotters::coord::Shift>;
 type Chart<'a, 'b> = ChartContext<
     'a,
-    BitMapBackend<'b>,
+    FigureBackend<'b>,
     plotters::coord::cartesian::Cartesian2d<
         plotters::coord::types::RangedCoordf64,
         plotters::coord::types::RangedCoordf64,
@@ -146,11 +145,21 @@ fn mark_damage<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, cycle: f64, top: f64) -> R
 /// [`Behaviour::ALL`] order), the share of its runs in each class.
 pub fn behaviour_bars(path: &Path, title: &str, conditions: &[(String, [usize; 7])]) -> Result<()> {
     draw_png(path, |root| {
-        let mut chart = new_chart(root, title, -0.5f64..6.5f64, 0f64..1.05f64, 56)?;
+        // Headroom above the tallest possible bar (a share of 1) for the legend's rows, so it
+        // never covers a bar.
+        let top = 1.08 + 0.09 * conditions.len().max(1) as f64;
+        let mut chart = new_chart(root, title, -0.5f64..6.5f64, 0f64..top, 56)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(7)
+            .y_label_formatter(&|y| {
+                if *y <= 1.0 + 1e-9 {
+                    format!("{y:.1}")
+                } else {
+                    String::new()
+                }
+            })
             .x_label_formatter(&|x| {
                 let i = x.round();
                 if (x - i).abs() < 1e-6 && (0.0..7.0).contains(&i) {
@@ -414,6 +423,8 @@ pub fn heat_map(
     let scale = |v: f64| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
     draw_png(path, |root| {
         root.fill(&WHITE).map_err(plot_err)?;
+        let (root, bar) = root.split_horizontally(FIG_SIZE_PX.0 - COLOUR_BAR_PX);
+        let root = &root;
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, 22))
             .margin(16)
@@ -488,7 +499,154 @@ pub fn heat_map(
             centred(&BLACK, 16),
         ))
         .map_err(plot_err)?;
+        if lo <= hi {
+            colour_bar(&bar, (y1, y0), (lo, hi), digits)?;
+        }
         Ok(())
+    })
+}
+
+/// Width of a heat map's colour bar column (bar, ticks and labels), pixels.
+const COLOUR_BAR_PX: u32 = 120;
+
+/// A heat map's colour bar in `area` between the pixel rows `top` and `bottom` (those of the
+/// map's cells): viridis from `range.0` (bottom) to `range.1` (top), with the two ends and the
+/// middle labelled with `digits` decimals; one value (every cell equal) is one swatch.
+fn colour_bar(
+    area: &Area<'_>,
+    (top, bottom): (i32, i32),
+    range: (f64, f64),
+    digits: usize,
+) -> Result<()> {
+    let (lo, hi) = range;
+    let (x0, x1) = (12, 36);
+    let label = |v: f64, y: i32| -> Result<()> {
+        area.draw(&PathElement::new(vec![(x1, y), (x1 + 5, y)], BLACK))
+            .map_err(plot_err)?;
+        area.draw(&Text::new(
+            format!("{v:.digits$}"),
+            (x1 + 9, y),
+            TextStyle::from((FONT, 15).into_font()).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Left,
+                plotters::style::text_anchor::VPos::Center,
+            )),
+        ))
+        .map_err(plot_err)
+    };
+    if hi > lo {
+        let rows = (bottom - top).max(1);
+        for r in 0..rows {
+            let t = 1.0 - (f64::from(r) + 0.5) / f64::from(rows);
+            area.draw(&Rectangle::new(
+                [(x0, top + r), (x1, top + r + 1)],
+                viridis(t).filled(),
+            ))
+            .map_err(plot_err)?;
+        }
+        area.draw(&Rectangle::new([(x0, top), (x1, bottom)], BLACK))
+            .map_err(plot_err)?;
+        label(hi, top)?;
+        label(0.5 * (lo + hi), (top + bottom) / 2)?;
+        label(lo, bottom)?;
+    } else {
+        let mid = (top + bottom) / 2;
+        area.draw(&Rectangle::new(
+            [(x0, mid - 12), (x1, mid + 12)],
+            viridis(0.5).filled(),
+        ))
+        .map_err(plot_err)?;
+        label(lo, mid)?;
+    }
+    Ok(())
+}
+
+/// A one-key sweep's figure: the median of a quantity at each value of the key with its 95 %
+/// interval as whiskers (`None`: no value there, left out). The key's values are placed by
+/// their numbers when every one is a number, else evenly in their order.
+pub fn line_chart(
+    path: &Path,
+    title: &str,
+    key: &str,
+    values: &[String],
+    points: &[Option<(f64, f64, f64)>],
+    y_desc: &str,
+) -> Result<()> {
+    let numbers: Option<Vec<f64>> = values
+        .iter()
+        .map(|v| v.trim().parse::<f64>().ok())
+        .collect();
+    let numbers = numbers.filter(|n| n.iter().all(|v| v.is_finite()));
+    let xs: Vec<f64> = numbers
+        .clone()
+        .unwrap_or_else(|| (0..values.len()).map(|i| i as f64).collect());
+    let (xlo, xhi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let pad = if xhi > xlo { 0.05 * (xhi - xlo) } else { 0.5 };
+    let present: Vec<(f64, (f64, f64, f64))> = xs
+        .iter()
+        .zip(points)
+        .filter_map(|(&x, p)| p.map(|p| (x, p)))
+        .collect();
+    let (ylo, yhi) = present
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, p)| {
+            (a.min(p.1).min(p.0), b.max(p.2).max(p.0))
+        });
+    let (ylo, yhi) = if present.is_empty() {
+        (0.0, 1.0)
+    } else if yhi > ylo {
+        (ylo.min(0.0), yhi + 0.1 * (yhi - ylo.min(0.0)))
+    } else {
+        (ylo.min(0.0), ylo.abs().max(1e-3) * 1.5)
+    };
+    draw_png(path, |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = new_chart(root, title, (xlo - pad)..(xhi + pad), ylo..yhi, 80)?;
+        let categorical = numbers.is_none();
+        let formatter = |x: &f64| -> String {
+            if categorical {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < values.len() {
+                    values[i as usize].clone()
+                } else {
+                    String::new()
+                }
+            } else {
+                // As many decimals as a tenth of the range needs (no float noise).
+                let step = ((xhi - xlo).abs() / 10.0).max(1e-12);
+                let d = (-step.log10()).ceil().clamp(0.0, 12.0) as usize;
+                format!("{x:.d$}")
+            }
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(key)
+            .y_desc(y_desc)
+            .x_label_formatter(&formatter)
+            .label_style((FONT, 16));
+        if categorical {
+            mesh.x_labels(values.len().max(2));
+        }
+        mesh.draw().map_err(plot_err)?;
+        let c = colour(&CONDITION_COLOURS, 0);
+        chart
+            .draw_series(LineSeries::new(
+                present.iter().map(|(x, p)| (*x, p.0)),
+                c.stroke_width(2),
+            ))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(
+                present
+                    .iter()
+                    .map(|(x, p)| ErrorBar::new_vertical(*x, p.1, p.0, p.2, c.filled(), 10)),
+            )
+            .map_err(plot_err)?
+            .label("median, 95 % interval")
+            .legend(line_swatch(c));
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 

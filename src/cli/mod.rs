@@ -5,6 +5,7 @@ pub mod batch;
 pub mod bench;
 pub mod converge;
 pub mod experiment;
+pub mod figure_backend;
 pub mod figures;
 pub mod run;
 #[cfg(feature = "gui")]
@@ -300,4 +301,29 @@ pub use crate::lab::folder_name;
 /// Default output folder of a run.
 pub fn default_out_dir(s: &Scenario) -> PathBuf {
     PathBuf::from("out").join(format!("{}-seed{}", folder_name(&s.name), s.seed))
+}
+
+/// The cycles the batch measures look back over: the behaviour class, the settle test (μ = 0
+/// for this long) and the last-window speeds.
+pub const MEASURED_CYCLES: f64 = 100.0;
+
+/// A warning for a batch whose runs are shorter than [`MEASURED_CYCLES`] (every run then reads
+/// "unsettled" and its speeds cover fewer cycles than the report's headers say), or `None`.
+pub fn short_run_warning(cycles: f64) -> Option<String> {
+    (cycles < MEASURED_CYCLES).then(|| {
+        format!(
+            "warning: runs of {cycles} cycles are shorter than the {MEASURED_CYCLES} cycles the \
+             behaviour class, the settle test and the last-100-cycle speeds look back over: every \
+             run reads \"unsettled\" and the speeds cover the whole run; give --cycles ≥ \
+             {MEASURED_CYCLES}"
+        )
+    })
+}
+
+/// `report` with `warning` as a bold paragraph under its title (its first line).
+pub fn after_title(report: &str, warning: &str) -> String {
+    match report.split_once("\n\n") {
+        Some((title, rest)) => format!("{title}\n\n**{warning}**\n\n{rest}"),
+        None => format!("**{warning}**\n\n{report}"),
+    }
 }

@@ -396,6 +396,10 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         &args.sets,
     )?;
     let cycles = base.cycles;
+    let warning = super::short_run_warning(cycles);
+    if let Some(w) = &warning {
+        eprintln!("{w}");
+    }
     // The grid's size from its axes, before any point is built (three axes of 1000 values
     // would be 10⁹ points).
     let n_points = axes
@@ -465,7 +469,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let csv_path = out_dir.join("runs.csv");
     std::fs::write(&csv_path, sweep_csv(&axes, &points, &records))
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    let text = report(
+    let mut text = report(
         &args.scenario,
         &axes,
         &points,
@@ -474,15 +478,82 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         &args.sets,
         (args.first_seed, last),
     );
+    if let Some(w) = &warning {
+        text = super::after_title(&text, w);
+    }
     let report_path = out_dir.join("report.md");
     std::fs::write(&report_path, &text)
         .with_context(|| format!("cannot write `{}`", report_path.display()))?;
     print!("{text}");
-    if !args.no_figures && axes.len() == 2 {
-        let figs = heat_maps(&axes, &stats, &out_dir)?;
-        println!("\nHeat maps in {}: {}", out_dir.display(), figs.join(", "));
+    if !args.no_figures {
+        match axes.len() {
+            1 => {
+                let figs = line_charts(&axes[0], &stats, &out_dir)?;
+                println!("\nFigures in {}: {}", out_dir.display(), figs.join(", "));
+            }
+            2 => {
+                let figs = heat_maps(&axes, &stats, &out_dir)?;
+                println!("\nHeat maps in {}: {}", out_dir.display(), figs.join(", "));
+            }
+            n => println!(
+                "\nNo figures: a sweep over {n} keys has no chart here (one key draws lines, \
+                 two draw heat maps); the table above and runs.csv hold every point."
+            ),
+        }
     }
     Ok(())
+}
+
+/// The figures of a one-key grid: settled share, median settle cycle and median speed against
+/// the key's values, each with its 95 % interval.
+fn line_charts(
+    axis: &Axis,
+    stats: &[PointStats],
+    out_dir: &std::path::Path,
+) -> Result<Vec<String>> {
+    type Line<'a> = (&'a str, &'a str, &'a str, Vec<Option<(f64, f64, f64)>>);
+    let settled = stats
+        .iter()
+        .map(|s| {
+            (s.runs > 0).then(|| {
+                let (lo, hi) = wilson(s.settled, s.runs);
+                (s.settled as f64 / s.runs as f64, lo, hi)
+            })
+        })
+        .collect();
+    let lines: [Line; 3] = [
+        (
+            "line_settled.png",
+            "share of runs settled",
+            "share (Wilson 95 %)",
+            settled,
+        ),
+        (
+            "line_settle_cycle.png",
+            "median settle cycle",
+            "cycle",
+            stats.iter().map(|s| s.settle_cycle).collect(),
+        ),
+        (
+            "line_speed.png",
+            "median speed, last 100 cycles",
+            "speed (m/s)",
+            stats.iter().map(|s| s.speed_mps).collect(),
+        ),
+    ];
+    let mut written = Vec::new();
+    for (file, title, y_desc, points) in lines {
+        super::figures::line_chart(
+            &out_dir.join(file),
+            title,
+            &axis.key,
+            &axis.values,
+            &points,
+            y_desc,
+        )?;
+        written.push(file.to_string());
+    }
+    Ok(written)
 }
 
 /// The heat maps of a two-key grid: settled share, median settle cycle, median speed.

@@ -244,6 +244,104 @@ fn sweep_two_key_grid_writes_heat_maps() {
         .filter(|c| c.iter().max().unwrap_or(&0) - c.iter().min().unwrap_or(&0) > 60)
         .count();
     assert!(strong >= 2, "coloured cells: {strong} saturated colours");
+    // A colour bar beside the map: viridis from its top (the largest value, yellow) to its
+    // bottom (the smallest, dark purple), in the column right of the cells.
+    let (w, h) = png_size(&out.join("heat_speed.png"));
+    let px = |x: u32, y: u32| {
+        let i = ((y * w + x) * 3) as usize;
+        [buf[i], buf[i + 1], buf[i + 2]]
+    };
+    let x = w - 120 + 24;
+    let bar: Vec<(u32, [u8; 3])> = (0..h)
+        .map(|y| (y, px(x, y)))
+        .filter(|(_, c)| c[0].abs_diff(c[2]) > 40 || c[1].abs_diff(c[2]) > 40)
+        .collect();
+    assert!(
+        bar.len() > 200,
+        "a colour bar of {} coloured rows",
+        bar.len()
+    );
+    let (top, bottom) = (bar[0].1, bar[bar.len() - 1].1);
+    assert!(
+        top[0] > 200 && top[1] > 180 && top[2] < 90,
+        "yellow at the top: {top:?}"
+    );
+    assert!(
+        bottom[0] < 110 && bottom[1] < 40 && bottom[2] > 60,
+        "purple at the bottom: {bottom:?}"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+    assert!(
+        report.contains("shorter than the 100 cycles"),
+        "a 4-cycle sweep warns in its report: {report}"
+    );
+}
+
+#[test]
+fn sweep_one_key_grid_draws_lines_and_three_keys_say_why_none() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("lines").display().to_string();
+    let o = chaoslab_env(
+        &[
+            "sweep",
+            "swimmer",
+            "--grid",
+            "controller.mu_c=0.2,0.3,0.35",
+            "--seeds",
+            "2",
+            "--cycles",
+            "4",
+            "--quiet",
+            "--out",
+            &out,
+        ],
+        &[],
+    );
+    let said = ok(&o);
+    let warned = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(warned.contains("shorter than the 100 cycles"), "{warned}");
+    for n in [
+        "line_settled.png",
+        "line_settle_cycle.png",
+        "line_speed.png",
+    ] {
+        assert!(said.contains(n), "{said}");
+        assert_eq!(png_size(&Path::new(&out).join(n)), (960, 540), "{n}");
+    }
+    // The speed line is drawn in the first condition colour (31, 119, 180).
+    let file = std::fs::File::open(Path::new(&out).join("line_speed.png")).expect("png");
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .expect("png");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    reader.next_frame(&mut buf).expect("frame");
+    let blue = buf
+        .chunks(3)
+        .filter(|p| p[0].abs_diff(31) < 20 && p[1].abs_diff(119) < 20 && p[2].abs_diff(180) < 20)
+        .count();
+    assert!(blue > 300, "the median line and whiskers: {blue} pixels");
+    let out3 = dir.path().join("three").display().to_string();
+    let said = ok(&chaoslab_env(
+        &[
+            "sweep",
+            "swimmer",
+            "--grid",
+            "controller.mu_c=0.2,0.3",
+            "--grid",
+            "controller.tau_e_cycles=2",
+            "--grid",
+            "controller.tau_h_cycles=5",
+            "--seeds",
+            "1",
+            "--cycles",
+            "4",
+            "--quiet",
+            "--out",
+            &out3,
+        ],
+        &[],
+    ));
+    assert!(said.contains("No figures: a sweep over 3 keys"), "{said}");
 }
 
 #[test]

@@ -44,7 +44,7 @@ fn run_writes_series_and_summary() {
         "--seed",
         "3",
         "--cycles",
-        "4",
+        "10",
         "--quiet",
         "--out",
         out.to_str().expect("utf8"),
@@ -64,6 +64,10 @@ fn run_writes_series_and_summary() {
         assert!(summary.get(key).is_some(), "summary lacks {key}");
     }
     assert_eq!(summary["seed"], 3);
+    // 10 cycles of 6.504 s in 0.0025 s steps are 26 016 steps: recorded as 10, not
+    // 10.000000000000002.
+    assert_eq!(summary["steps"], 26_016);
+    assert_eq!(summary["cycles"].as_f64(), Some(10.0), "{summary}");
     let csv = std::fs::read_to_string(out.join("series.csv")).expect("csv");
     let header = csv.lines().next().expect("header");
     for col in [
@@ -84,9 +88,9 @@ fn run_writes_series_and_summary() {
     ] {
         assert!(header.split(',').any(|c| c == col), "csv lacks {col}");
     }
-    // 4 cycles × 6.5 s × 2 Hz ≈ 52 rows plus the initial one.
+    // 10 cycles × 6.5 s × 2 Hz ≈ 130 rows plus the initial one.
     let rows = csv.lines().count() - 1;
-    assert!((50..=56).contains(&rows), "{rows} rows");
+    assert!((128..=134).contains(&rows), "{rows} rows");
 }
 
 #[test]
@@ -306,7 +310,12 @@ fn experiment_fig15_resumes_without_repeating_runs() {
         assert!(report.contains(c), "{c} missing");
     }
     // The traces re-simulate seed 1 of each condition: the same runs as the records.
-    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("re-simulated"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("shorter than the 100 cycles"),
+        "{}",
+        stderr(&o)
+    );
     // Figures: sorted hold times, one speed trace per condition, a phase trace per condition.
     let mut figs = vec!["hold_times.png".to_string(), "speed.png".to_string()];
     figs.extend(
@@ -468,6 +477,17 @@ fn experiment_resume_sets_a_cut_record_aside_and_redoes_its_run() {
     };
     let o = run();
     assert!(o.status.success(), "{}", stderr(&o));
+    // Two cycles are shorter than the classifier's window: said on stderr and in the report.
+    assert!(
+        stderr(&o).contains("shorter than the 100 cycles"),
+        "{}",
+        stderr(&o)
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    assert!(
+        report.starts_with("# Experiment table1\n\n**warning: runs of 2 cycles"),
+        "{report}"
+    );
     let jsonl = out.join("runs.jsonl");
     let csv_first = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
     let whole = std::fs::read_to_string(&jsonl).expect("runs.jsonl");
@@ -855,6 +875,18 @@ fn a_full_standard_output_is_one_line_and_exit_1() {
             "--quiet",
             "--out",
         ][..],
+        &[
+            "sweep",
+            "swimmer",
+            "--grid",
+            "controller.mu_c=0.2,0.3",
+            "--seeds",
+            "1",
+            "--cycles",
+            "2",
+            "--quiet",
+            "--out",
+        ][..],
     ] {
         let dir = tempfile::tempdir().expect("tempdir");
         let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
@@ -874,7 +906,9 @@ fn a_full_standard_output_is_one_line_and_exit_1() {
         assert_eq!(o.status.code(), Some(1), "{a:?}: {e}");
         assert!(!e.contains("panicked"), "{a:?}: {e}");
         assert!(e.contains("cannot write to standard output"), "{a:?}: {e}");
-        assert_eq!(e.trim().lines().count(), 1, "{a:?}: {e}");
+        // One line of error (the short runs' warning aside).
+        let lines = e.trim().lines().filter(|l| !l.starts_with("warning:"));
+        assert_eq!(lines.count(), 1, "{a:?}: {e}");
     }
 }
 

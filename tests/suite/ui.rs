@@ -346,11 +346,11 @@ fn ctrl_drag_on_the_torso_pushes_it_through_the_command_queue() {
     assert_eq!(h.state().lab.world.pushing(), None, "released");
 }
 
-/// A file dropped on the window, as the integration hands it over.
+/// A file dropped on the window, as the integration hands it over: a path. The window reads it
+/// under the file rule, never through egui's unbounded `bytes()`, so this one refuses to read.
 #[derive(Debug)]
 struct Dropped {
     path: std::path::PathBuf,
-    bytes: Vec<u8>,
 }
 
 impl egui::DroppedFile for Dropped {
@@ -358,7 +358,7 @@ impl egui::DroppedFile for Dropped {
         &self.path
     }
     fn bytes(&self) -> Result<Vec<u8>, String> {
-        Ok(self.bytes.clone())
+        panic!("the window read a dropped file without the file rule")
     }
 }
 
@@ -368,21 +368,26 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
         return;
     };
     let robot = chaoslab::scenario::builtin_robot("quadruped").expect("built-in robot");
-    let drop = |h: &mut Harness<'static, LabApp>, name: &str, text: &str| {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let drop = |h: &mut Harness<'static, LabApp>, path: std::path::PathBuf| {
         h.input_mut()
             .dropped_files
-            .push(std::sync::Arc::new(Dropped {
-                path: std::path::PathBuf::from(name),
-                bytes: text.as_bytes().to_vec(),
-            }));
+            .push(std::sync::Arc::new(Dropped { path }));
         h.run_steps(2);
+    };
+    let write = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).expect("write robot file");
+        path
     };
     // The quadruped's file with a heavier torso: it has the quadruped's shape, so it runs as
     // the paper's quadruped with the file's mass.
     drop(
         &mut h,
-        "bot.toml",
-        &robot.replacen("mass_kg = 7.6", "mass_kg = 8.5", 1),
+        write(
+            "bot.toml",
+            &robot.replacen("mass_kg = 7.6", "mass_kg = 8.5", 1),
+        ),
     );
     let torso_kg = h.state().lab.world.scenario().quadruped.torso_mass_kg;
     assert_eq!(
@@ -391,9 +396,10 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
         "the dropped robot file runs: {:?}",
         h.state().lab.message
     );
-    assert_eq!(
-        h.state().lab.world.scenario().robot_file.as_deref(),
-        Some("bot.toml")
+    let running = h.state().lab.world.scenario().robot_file.clone();
+    assert!(
+        running.as_deref().is_some_and(|f| f.ends_with("bot.toml")),
+        "{running:?}"
     );
     assert_eq!(
         h.state().lab.world.step_index(),
@@ -404,8 +410,10 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
     assert_eq!(h.get_all_by_label("knee off").count(), 4, "one per leg");
     drop(
         &mut h,
-        "broken.toml",
-        &robot.replacen("mass_kg = 7.6", "mass_kg = 0.0", 1),
+        write(
+            "broken.toml",
+            &robot.replacen("mass_kg = 7.6", "mass_kg = 0.0", 1),
+        ),
     );
     let msg = h.state().lab.message.clone().unwrap_or_default();
     assert!(
@@ -413,8 +421,19 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
         "a bad file is named with its field: {msg}"
     );
     assert_eq!(
-        h.state().lab.world.scenario().robot_file.as_deref(),
-        Some("bot.toml"),
+        h.state().lab.world.scenario().robot_file,
+        running,
         "the robot running stays"
     );
+    // A device dropped on the window is refused by the file rule at once (egui's own read of
+    // `/dev/zero` would never end).
+    if std::path::Path::new("/dev/zero").exists() {
+        drop(&mut h, std::path::PathBuf::from("/dev/zero"));
+        let msg = h.state().lab.message.clone().unwrap_or_default();
+        assert!(
+            msg.contains("/dev/zero") && msg.contains("not a regular file"),
+            "{msg}"
+        );
+        assert_eq!(h.state().lab.world.scenario().robot_file, running);
+    }
 }

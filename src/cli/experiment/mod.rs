@@ -354,6 +354,10 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         "--cycles {cycles} is out of range: allowed > 0"
     );
     super::thread_pool(args.batch.jobs)?;
+    let warning = super::short_run_warning(cycles);
+    if let Some(w) = &warning {
+        eprintln!("{w}");
+    }
     // Every condition's scenario must load before anything is written.
     for c in which.conditions_with(&args.sets) {
         super::load_scenario(
@@ -404,7 +408,10 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let csv_path = out_dir.join("runs.csv");
     std::fs::write(&csv_path, csv(&records))
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    let report = report(which, &records, cycles);
+    let mut report = report(which, &records, cycles);
+    if let Some(w) = &warning {
+        report = super::after_title(&report, w);
+    }
     let report_path = out_dir.join("report.md");
     std::fs::write(&report_path, &report)
         .with_context(|| format!("cannot write `{}`", report_path.display()))?;
