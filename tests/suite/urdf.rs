@@ -228,6 +228,19 @@ fn unsupported_urdf_elements_are_refused_with_the_element_named() {
             j("revolute", lim).replace(r#"<mass value="0.5"/>"#, r#"<mass value="0"/>"#),
             "`link b`: has no mass",
         ),
+        // The physical ranges of the scenario keys: a 1 kg link of 1e-30 kg m² (a radius of
+        // gyration of 1e-15 m), 1e30 m away.
+        (
+            j("revolute", lim).replace(
+                r#"<mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01""#,
+                r#"<mass value="1"/><inertia ixx="1e-30" iyy="1e-30" izz="1e-30""#,
+            ),
+            "radius of gyration",
+        ),
+        (
+            j("revolute", &format!(r#"{lim}<origin xyz="1e30 0 0"/>"#)),
+            "more than 10 m",
+        ),
         // Refused before any geometry is built from it (parry3d asserts on it).
         (
             j("revolute", lim).replace(

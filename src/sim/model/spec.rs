@@ -237,7 +237,8 @@ fn shape_counts(l: &LinkSpec) -> Result<(), String> {
 /// The physical ranges of a link, the scenario keys' own (README "Every parameter": masses 1 g
 /// to 1 t, lengths 1 mm to 10 m), for robot files and URDFs alike: its mass; each shape's
 /// sizes (a diameter, a side or a length of at least 1 mm, at most 10 m; a hull's points within
-/// 10 m of the link's frame); every offset within 10 m. (field, what is wrong).
+/// 10 m of the link's frame); every offset within 10 m; each principal moment of an
+/// `<inertial>` a radius of gyration of 0.1 mm to 10 m. (field, what is wrong).
 fn physical_ranges(l: &LinkSpec) -> Result<(), (&'static str, String)> {
     const MASS_KG: (f64, f64) = (1e-3, 1e3);
     const HALF_SIZE_M: (f64, f64) = (0.5e-3, 10.0);
@@ -293,7 +294,42 @@ fn physical_ranges(l: &LinkSpec) -> Result<(), (&'static str, String)> {
             "its centre of mass is more than 10 m away".into(),
         ));
     }
+    if let Some(i) = l
+        .inertia
+        .filter(|i| i.inertia_kg_m2.iter().all(|v| v.is_finite()))
+    {
+        // Each principal moment as a radius of gyration √(I/m): a body 1 mm to 10 m across
+        // (the shapes' own range) has one of 0.1 mm to 10 m.
+        let p = principal_moments(&i.inertia_kg_m2);
+        let r = |moment: f32| (f64::from(moment) / l.mass_kg).max(0.0).sqrt();
+        if let Some(m) = p
+            .into_iter()
+            .find(|&m| m > 0.0 && !(1e-4..=10.0).contains(&r(m)))
+        {
+            return Err((
+                "inertia",
+                format!(
+                    "a principal moment of {m:e} kg m² on {} kg is a radius of gyration of                      {:e} m: allowed 0.1 mm to 10 m",
+                    l.mass_kg,
+                    r(m)
+                ),
+            ));
+        }
+    }
     Ok(())
+}
+
+/// The principal moments of an inertia tensor (ixx, iyy, izz, ixy, ixz, iyz), kg m².
+fn principal_moments(t: &[f64; 6]) -> [f32; 3] {
+    let [ixx, iyy, izz, ixy, ixz, iyz] = t.map(|v| v as f32);
+    let m = glam::Mat3::from_cols(
+        glam::Vec3::new(ixx, ixy, ixz),
+        glam::Vec3::new(ixy, iyy, iyz),
+        glam::Vec3::new(ixz, iyz, izz),
+    );
+    rapier3d::dynamics::MassProperties::with_inertia_matrix(glam::Vec3::ZERO, 1.0, m)
+        .principal_inertia()
+        .to_array()
 }
 
 /// The convex hull of `points` as rapier builds it, or None if they span no volume.
@@ -309,15 +345,7 @@ pub(crate) fn hull_shape(points: &[[f64; 3]]) -> Option<rapier3d::geometry::Shar
 /// Whether an inertia tensor (ixx, iyy, izz, ixy, ixz, iyz) is one a body can have: principal
 /// moments > 0, each at most the sum of the other two (to 0.1 % for rounding).
 fn physical_inertia(t: &[f64; 6]) -> bool {
-    let [ixx, iyy, izz, ixy, ixz, iyz] = t.map(|v| v as f32);
-    let m = glam::Mat3::from_cols(
-        glam::Vec3::new(ixx, ixy, ixz),
-        glam::Vec3::new(ixy, iyy, iyz),
-        glam::Vec3::new(ixz, iyz, izz),
-    );
-    let p = rapier3d::dynamics::MassProperties::with_inertia_matrix(glam::Vec3::ZERO, 1.0, m)
-        .principal_inertia();
-    let (a, b, c) = (p.x, p.y, p.z);
+    let [a, b, c] = principal_moments(t);
     let slack = 1e-3 * (a + b + c);
     a > 0.0 && b > 0.0 && c > 0.0 && a <= b + c + slack && b <= a + c + slack && c <= a + b + slack
 }
