@@ -30,6 +30,9 @@ pub const MAX_FRAME_CREDIT_S: f64 = 0.25;
 pub const MAX_STEPS_PER_FRAME: u64 = 40_000;
 /// Share of wall time the simulation aims for at "as fast as possible".
 pub const FAST_SHARE: f64 = 0.8;
+/// Time constant of the shown rates (fps, steps/s, real-time factor), in wall seconds: after a
+/// change of speed they are within 2 % of the new rate in 4 × this (1 s).
+pub const RATE_TAU_S: f64 = 0.25;
 /// Cycles the live behaviour label looks back over.
 pub const LABEL_WINDOW_CYCLES: usize = 20;
 /// Sensors whose A(t), B(t) the history keeps (the quadruped has 16).
@@ -76,6 +79,9 @@ pub struct Driver {
     pub steps_per_s: f64,
     /// Measured real-time factor.
     pub real_time_factor: f64,
+    /// The next frame's steps/s and real-time factor are taken as they are, not smoothed
+    /// (after a change of speed or a pause: the old rate says nothing of the new one).
+    pub rates_restart: bool,
     /// Measured frames per second.
     pub fps: f64,
     /// Wall time of the last frame not spent simulating: drawing, UI, plots (s, smoothed).
@@ -119,6 +125,7 @@ impl Default for Driver {
             debt_s: 0.0,
             steps_per_s: 0.0,
             real_time_factor: 0.0,
+            rates_restart: true,
             fps: 0.0,
             draw_s: 0.0,
             sim_s: 0.0,
@@ -258,8 +265,15 @@ impl Lab {
     /// Advances the simulation for one frame of `wall_dt_s` seconds. `clock_s` reads a wall
     /// clock (seconds from any origin): stepping stops once the frame's budget is spent.
     pub fn advance(&mut self, wall_dt_s: f64, clock_s: &mut dyn FnMut() -> f64) {
+        // The rates' smoothing weight for this frame: a time constant of RATE_TAU_S of wall
+        // time, so they settle within a second at any frame rate.
+        let w = if wall_dt_s > 0.0 {
+            1.0 - (-wall_dt_s / RATE_TAU_S).exp()
+        } else {
+            0.0
+        };
         if wall_dt_s > 0.0 {
-            self.driver.fps = 0.9 * self.driver.fps + 0.1 / wall_dt_s;
+            self.driver.fps += w * (1.0 / wall_dt_s - self.driver.fps);
             let draw = (wall_dt_s - self.driver.sim_s).max(0.0);
             self.driver.draw_s = if self.driver.draw_s == 0.0 {
                 draw
@@ -269,7 +283,10 @@ impl Lab {
         }
         self.driver.sim_s = 0.0;
         if self.driver.paused {
+            // Nothing is simulated while paused, and the rates say so at once.
             self.driver.debt_s = 0.0;
+            self.driver.steps_per_s = 0.0;
+            self.driver.real_time_factor = 0.0;
             return;
         }
         let dt = crate::sim::DT_S;
@@ -312,7 +329,9 @@ impl Lab {
         }
         if wall_dt_s > 0.0 {
             let rate = done as f64 / wall_dt_s;
-            self.driver.steps_per_s = 0.9 * self.driver.steps_per_s + 0.1 * rate;
+            let w = if self.driver.rates_restart { 1.0 } else { w };
+            self.driver.rates_restart = false;
+            self.driver.steps_per_s += w * (rate - self.driver.steps_per_s);
             self.driver.real_time_factor = self.driver.steps_per_s * dt;
         }
     }
@@ -336,12 +355,18 @@ impl Lab {
                 }
                 self.world.apply(&c);
             }
-            LabCommand::TogglePause => self.driver.paused = !self.driver.paused,
+            LabCommand::TogglePause => {
+                self.driver.paused = !self.driver.paused;
+                self.driver.rates_restart = true;
+            }
             LabCommand::Step => match self.world.step() {
                 Ok(()) => self.track(),
                 Err(e) => self.message = Some(e.to_string()),
             },
-            LabCommand::SetSpeed(s) => self.driver.speed = s,
+            LabCommand::SetSpeed(s) => {
+                self.driver.speed = s;
+                self.driver.rates_restart = true;
+            }
             LabCommand::Reset(seed) => {
                 let mut scenario = self.scenario().clone();
                 scenario.seed = seed;

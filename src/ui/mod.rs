@@ -3,7 +3,7 @@
 //! the commands in one place). `ui` knows nothing of the app.
 
 use eframe::egui;
-use egui_plot::{Legend, Line, Plot, VLine};
+use egui_plot::{Line, Plot, VLine};
 
 use crate::lab::{Lab, Sample, LABEL_WINDOW_CYCLES, MAX_SENSORS};
 use crate::render::{OrbitCamera, Overlays};
@@ -171,11 +171,20 @@ fn status_ui(ui: &mut egui::Ui, lab: &Lab) {
     let w = &lab.world;
     let c = w.controller();
     ui.heading("chaoslab");
-    ui.label(format!("t = {:.1} s, cycle {:.1}", w.time_s(), w.cycle()));
     ui.label(format!(
-        "{:.0} fps, {:.0} steps/s, {:.1}× real time",
-        lab.driver.fps, lab.driver.steps_per_s, lab.driver.real_time_factor
+        "t = {:.1} s, cycle {:.1}, step {}",
+        w.time_s(),
+        w.cycle(),
+        w.step_index()
     ));
+    ui.label(if lab.driver.paused {
+        format!("{:.0} fps, paused: 0 steps/s", lab.driver.fps)
+    } else {
+        format!(
+            "{:.0} fps, {:.0} steps/s, {:.1}× real time",
+            lab.driver.fps, lab.driver.steps_per_s, lab.driver.real_time_factor
+        )
+    });
     ui.label(format!(
         "per frame: draw {:.1} ms, simulate {:.1} ms",
         1e3 * lab.driver.draw_s,
@@ -390,12 +399,141 @@ fn window_label(w: Option<f64>) -> String {
     w.map_or("all".to_string(), |c| format!("{c:.0} cycles"))
 }
 
-/// The plots: E and E_d, μ and η, phase differences of limbs 1–2, 1–3, 1–4 (Hilbert), the joint
-/// angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of cycles, each
-/// damage marked. Returns the window the user picked, if changed.
+/// Colours of the plots' own lines (limbs use [`ARM_COLOURS`]); the marks' are none of them.
+const E_COLOUR: egui::Color32 = egui::Color32::from_rgb(120, 200, 255);
+const E_D_COLOUR: egui::Color32 = egui::Color32::from_rgb(255, 190, 80);
+const MU_COLOUR: egui::Color32 = egui::Color32::from_rgb(255, 120, 200);
+const ETA_COLOUR: egui::Color32 = egui::Color32::from_rgb(150, 230, 150);
+/// A damage mark: white, dashed.
+pub const DAMAGE_MARK_COLOUR: egui::Color32 = egui::Color32::WHITE;
+/// A push mark: grey, dotted.
+pub const PUSH_MARK_COLOUR: egui::Color32 = egui::Color32::from_rgb(150, 150, 150);
+
+/// egui_plot's smallest grid spacing in points (its default), which relates a [`GridInput`]'s
+/// `base_step_size` to the axis' pixels.
+const GRID_SPACING_MIN_PX: f32 = 8.0;
+
+/// The smallest of 1, 2, 5 × 10ᵏ that is at least `want` (> 0).
+pub fn nice_step(want: f64) -> f64 {
+    let p = 10f64.powf(want.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s >= want * (1.0 - 1e-9))
+        .unwrap_or(10.0 * p)
+}
+
+/// The largest of 1, 2, 5 × 10ᵏ that is at most `most` (> 0).
+fn nice_floor(most: f64) -> f64 {
+    let p = 10f64.powf(most.log10().floor());
+    [10.0, 5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s <= most * (1.0 + 1e-9))
+        .unwrap_or(p)
+}
+
+/// Grid marks for an axis: labelled marks at the largest 1–2–5 step that gives at least three
+/// labels across the axis, unless labels would then stand closer than `label_px` points (a very
+/// short axis: then the smallest step that keeps them apart); at least `min_step` apart (1 for
+/// a log axis: whole decades); unlabelled minor marks at a fifth of the step between.
+pub fn axis_marks(
+    input: egui_plot::GridInput,
+    label_px: f64,
+    min_step: f64,
+) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(hi > lo) || !(input.base_step_size > 0.0) || !lo.is_finite() || !hi.is_finite() {
+        return Vec::new();
+    }
+    let per_px = input.base_step_size / f64::from(GRID_SPACING_MIN_PX);
+    let three = nice_floor((hi - lo) / 3.0);
+    let apart = nice_step(label_px * per_px);
+    let step = three.max(apart).max(min_step);
+    let minor = step / 5.0;
+    let first = (lo / minor).ceil() as i64;
+    let last = (hi / minor).floor() as i64;
+    if last - first > 2000 {
+        return Vec::new();
+    }
+    (first..=last)
+        .map(|k| egui_plot::GridMark {
+            value: k as f64 * minor,
+            step_size: if k % 5 == 0 { step } else { minor },
+        })
+        .collect()
+}
+
+/// Least points between tick labels (egui_plot fades labels in over `.._SPACING`): x labels
+/// are wide, y labels one line high.
+const X_LABEL_PX: f64 = 50.0;
+const Y_LABEL_PX: f64 = 18.0;
+const X_LABEL_SPACING: std::ops::RangeInclusive<f32> = 40.0..=50.0;
+const Y_LABEL_SPACING: std::ops::RangeInclusive<f32> = 14.0..=18.0;
+
+/// A tick label with as many decimals as the mark's step needs.
+fn tick_label(mark: egui_plot::GridMark) -> String {
+    let d = (-mark.step_size.log10()).ceil().clamp(0.0, 8.0) as usize;
+    let v = if mark.value.abs() < 1e-9 * mark.step_size {
+        0.0
+    } else {
+        mark.value
+    };
+    format!("{v:.d$}")
+}
+
+/// A y tick formatter of the plots.
+type YFormat<'a> = Box<dyn Fn(egui_plot::GridMark, &std::ops::RangeInclusive<f64>) -> String + 'a>;
+
+/// A plot of the panel: cycles on x, `y_unit` on y, each axis with at least three labels
+/// ([`axis_marks`]), tick labels from `y_format` (default: the value), no legend inside (the
+/// title row above names the lines).
+fn panel_plot<'a>(id: &str, height: f32, y_unit: &str, y_format: Option<YFormat<'a>>) -> Plot<'a> {
+    let y_axis = egui_plot::AxisHints::new_y()
+        .label(y_unit.to_string())
+        .label_spacing(Y_LABEL_SPACING)
+        .min_thickness(40.0);
+    let y_axis = match y_format {
+        Some(f) => y_axis.formatter(f),
+        None => y_axis.formatter(|m, _| tick_label(m)),
+    };
+    Plot::new(id)
+        .height(height)
+        .grid_spacing(egui::Rangef::new(GRID_SPACING_MIN_PX, 300.0))
+        .x_grid_spacer(|g| axis_marks(g, X_LABEL_PX, 0.0))
+        .y_grid_spacer(|g| axis_marks(g, Y_LABEL_PX, 0.0))
+        .custom_x_axes(vec![egui_plot::AxisHints::new_x()
+            .label("cycle")
+            .label_spacing(X_LABEL_SPACING)
+            .formatter(|m, _| tick_label(m))])
+        .custom_y_axes(vec![y_axis])
+}
+
+/// A plot's title row: its lines' names in their colours (the legend, kept off the data).
+fn title_row(ui: &mut egui::Ui, parts: &[(String, Option<egui::Color32>)]) {
+    ui.horizontal(|ui| {
+        ui.spacing_mut().item_spacing.x = 6.0;
+        for (text, colour) in parts {
+            match colour {
+                Some(c) => ui.colored_label(*c, egui::RichText::new(text).strong()),
+                None => ui.label(text),
+            };
+        }
+    });
+}
+
+/// μ and η are drawn as log₁₀ of this floor or more (μ spans decades down to 0).
+pub const LOG_FLOOR: f64 = 1e-6;
+
+/// The plots: E and E_d, μ and η (log scale), phase differences of limb 1 to the others
+/// (Hilbert; points, so a difference near 0 ≡ 2 drawn as points at both edges makes no band),
+/// the joint angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of
+/// cycles, each damage and push marked (hover a mark for what it was). Returns the window the
+/// user picked, if changed.
 pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
     let mut out = Vec::new();
-    ui.horizontal(|ui| {
+    let n_limbs = plot_limbs(lab);
+    ui.horizontal_wrapped(|ui| {
         ui.label("plot window");
         for w in PLOT_WINDOWS {
             if ui
@@ -406,30 +544,82 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
             }
         }
         ui.label(format!("({} samples kept)", lab.history.len()));
+        ui.separator();
+        ui.label("limbs");
+        for k in 0..n_limbs {
+            ui.colored_label(
+                arm_colour(k),
+                egui::RichText::new(format!("{}", k + 1)).strong(),
+            );
+        }
+        ui.separator();
+        ui.colored_label(DAMAGE_MARK_COLOUR, "damage (dashed)");
+        ui.colored_label(PUSH_MARK_COLOUR, "push (dotted)");
     });
     let end = lab.history.back().map_or(0.0, |s| s.cycle);
     let start = state.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
-    // Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be seen, and drawing
-    // them is most of a frame's cost on a software rasteriser.
-    let in_window = lab.history.iter().filter(|s| s.cycle >= start).count();
+    // The window's samples by index (the history is in time order): a frame costs the same at
+    // any history length. Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be
+    // seen, and drawing them is most of a frame's cost on a software rasteriser.
+    let first = lab.history.partition_point(|s| s.cycle < start);
+    let in_window = lab.history.len() - first;
     let stride = in_window.div_ceil(MAX_PLOT_POINTS).max(1);
     let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<[f64; 2]> {
-        lab.history
-            .iter()
-            .filter(|s| s.cycle >= start)
+        (first..lab.history.len())
             .step_by(stride)
-            .map(|s| [s.cycle, f(s)])
+            .map(|i| {
+                let s = &lab.history[i];
+                [s.cycle, f(s)]
+            })
             .collect()
     };
-    // Two plots per column fill the panel exactly, so the panel keeps the height the user gave it.
+    let log = |v: f64| v.max(LOG_FLOOR).log10();
+    // Two plots per column with their title rows fill the panel exactly, so the panel keeps
+    // the height the user gave it.
     let spacing = ui.spacing().item_spacing.y;
-    let height = ((ui.available_height() - spacing) / 2.0).floor().max(60.0);
+    let title_h = ui.text_style_height(&egui::TextStyle::Body) + spacing;
+    let height = ((ui.available_height() - 3.0 * spacing - 2.0 * title_h) / 2.0)
+        .floor()
+        .max(60.0);
     let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
-        for &m in &lab.damage_marks {
-            plot_ui.vline(VLine::new("damage", m).color(egui::Color32::LIGHT_RED));
-        }
-        for &m in &lab.push_marks {
-            plot_ui.vline(VLine::new("push", m).color(egui::Color32::from_rgb(255, 140, 25)));
+        let kinds = [
+            (
+                &lab.damage_marks,
+                "damage",
+                DAMAGE_MARK_COLOUR,
+                egui_plot::LineStyle::dashed_loose(),
+            ),
+            (
+                &lab.push_marks,
+                "push",
+                PUSH_MARK_COLOUR,
+                egui_plot::LineStyle::dotted_dense(),
+            ),
+        ];
+        let pointer = plot_ui.pointer_coordinate();
+        for (list, name, colour, style) in kinds {
+            for &m in list.iter() {
+                plot_ui.vline(VLine::new(name, m).color(colour).style(style).width(1.5));
+                // Hovered (within 5 points): say what the mark is.
+                if let Some(p) = pointer {
+                    let dx = (plot_ui
+                        .screen_from_plot(egui_plot::PlotPoint::new(m, p.y))
+                        .x
+                        - plot_ui.screen_from_plot(p).x)
+                        .abs();
+                    if dx < 5.0 {
+                        plot_ui.text(
+                            egui_plot::Text::new(
+                                "mark",
+                                egui_plot::PlotPoint::new(m, p.y),
+                                format!("{name} at cycle {m:.1}"),
+                            )
+                            .color(colour)
+                            .anchor(egui::Align2::LEFT_BOTTOM),
+                        );
+                    }
+                }
+            }
         }
     };
     let n_sensors = lab.world.controller().n_osc().min(MAX_SENSORS);
@@ -437,42 +627,95 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
     let body = lab.world.body();
     let sensor_limb = |i: usize| body.unit_limb(i / 2);
     ui.columns(3, |cols| {
-        Plot::new("performance")
-            .height(height)
-            .legend(Legend::default())
+        title_row(
+            &mut cols[0],
+            &[
+                ("E".into(), Some(E_COLOUR)),
+                ("E_d".into(), Some(E_D_COLOUR)),
+                ("performance (m/s)".into(), None),
+            ],
+        );
+        panel_plot("performance", height, "m/s", None).show(&mut cols[0], |p| {
+            p.line(Line::new("E", pts(&|s| s.e)).color(E_COLOUR));
+            p.line(Line::new("E_d", pts(&|s| s.e_d)).color(E_D_COLOUR));
+            marks(p);
+        });
+        title_row(
+            &mut cols[0],
+            &[
+                ("μ".into(), Some(MU_COLOUR)),
+                ("η".into(), Some(ETA_COLOUR)),
+                ("log scale (below 1e-6 drawn at 1e-6)".into(), None),
+            ],
+        );
+        let decade: YFormat = Box::new(|m, _| {
+            if (m.value - m.value.round()).abs() < 1e-9 {
+                format!("1e{}", m.value.round() as i64)
+            } else {
+                String::new()
+            }
+        });
+        panel_plot("mu_eta", height, "log10", Some(decade))
+            .y_grid_spacer(|g| axis_marks(g, Y_LABEL_PX, 1.0))
             .show(&mut cols[0], |p| {
-                p.line(Line::new("E (m/s)", pts(&|s| s.e)));
-                p.line(Line::new("E_d (m/s)", pts(&|s| s.e_d)));
-                marks(p);
-            });
-        Plot::new("mu_eta")
-            .height(height)
-            .legend(Legend::default())
-            .show(&mut cols[0], |p| {
-                p.line(Line::new("μ", pts(&|s| s.mu)));
-                p.line(Line::new("η × 0.1", pts(&|s| 0.1 * s.eta)));
+                p.line(Line::new("μ", pts(&|s| log(s.mu))).color(MU_COLOUR));
+                p.line(Line::new("η", pts(&|s| log(s.eta))).color(ETA_COLOUR));
                 marks(p);
             });
         // Phase differences from the analytic signal of each limb's angle over the window,
         // recomputed only when the window has moved on by a hundredth of its length.
         let phase_lines = state.phase_lines(lab, start, end, stride);
-        Plot::new("phases")
-            .height(height)
-            .legend(Legend::default())
+        let phase_title = if phase_lines.iter().all(|l| l.is_empty()) {
+            "phase of limb 1 − limb k (π), in limb k's colour: from 2 cycles of history"
+        } else {
+            "phase of limb 1 − limb k (π), in limb k's colour"
+        };
+        title_row(&mut cols[1], &[(phase_title.into(), None)]);
+        panel_plot("phases", height, "π", None)
+            .include_y(0.0)
+            .include_y(2.0)
             .show(&mut cols[1], |p| {
                 for (k, pts) in phase_lines.iter().enumerate() {
-                    p.line(
-                        Line::new(format!("phase 1–{} (π)", k + 2), pts.clone())
-                            .color(arm_colour(k + 1)),
+                    p.points(
+                        egui_plot::Points::new(format!("1–{}", k + 2), pts.clone())
+                            .color(arm_colour(k + 1))
+                            .radius(1.2),
                     );
                 }
                 marks(p);
             });
-        Plot::new("joints")
-            .height(height)
-            .legend(Legend::default())
+        title_row(
+            &mut cols[1],
+            &[(
+                "θ of each limb about its own line (grid 0.5 rad)".into(),
+                None,
+            )],
+        );
+        let limb_lines: YFormat = Box::new(|m, _| {
+            let k = m.value / 2.0;
+            if m.step_size >= 2.0 && (k - k.round()).abs() < 1e-9 && k >= -0.5 {
+                format!("limb {}", k.round() as i64 + 1)
+            } else {
+                String::new()
+            }
+        });
+        panel_plot("joints", height, "rad", Some(limb_lines))
+            .y_grid_spacer(|g| {
+                let (lo, hi) = g.bounds;
+                let first = (2.0 * lo).ceil() as i64;
+                let last = (2.0 * hi).floor() as i64;
+                if last - first > 400 {
+                    return Vec::new();
+                }
+                (first..=last)
+                    .map(|k| egui_plot::GridMark {
+                        value: 0.5 * k as f64,
+                        step_size: if k % 4 == 0 { 2.0 } else { 0.5 },
+                    })
+                    .collect()
+            })
             .show(&mut cols[1], |p| {
-                for k in 0..plot_limbs(lab) {
+                for k in 0..n_limbs {
                     p.line(
                         Line::new(
                             format!("θ limb {}", k + 1),
@@ -483,30 +726,100 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
                 }
                 marks(p);
             });
-        // Lines of one limb's sensors share a name, so the legend has one entry per limb.
         type Param = fn(&Sample, usize) -> f64;
         let params: [(&str, &str, Param); 2] = [
             ("sam_a", "A", |s, i| s.sam_a[i]),
             ("sam_b", "B", |s, i| s.sam_b[i]),
         ];
         for (id, name, value) in params {
-            Plot::new(id)
-                .height(height)
-                .legend(Legend::default())
-                .show(&mut cols[2], |p| {
-                    for i in 0..n_sensors {
-                        let limb = sensor_limb(i);
-                        p.line(
-                            Line::new(
-                                format!("SAM {name}, limb {}", limb + 1),
-                                pts(&|s| value(s, i)),
-                            )
-                            .color(arm_colour(limb)),
-                        );
-                    }
-                    marks(p);
-                });
+            title_row(
+                &mut cols[2],
+                &[(
+                    format!("SAM {name}(t) of every sensor, in its limb's colour"),
+                    None,
+                )],
+            );
+            panel_plot(id, height, name, None).show(&mut cols[2], |p| {
+                for i in 0..n_sensors {
+                    let limb = sensor_limb(i);
+                    p.line(
+                        Line::new(
+                            format!("SAM {name}, limb {}", limb + 1),
+                            pts(&|s| value(s, i)),
+                        )
+                        .color(arm_colour(limb)),
+                    );
+                }
+                marks(p);
+            });
         }
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The labelled marks [`axis_marks`] gives an axis of `px` points over `bounds`.
+    fn labelled(bounds: (f64, f64), px: f64, label_px: f64, min_step: f64) -> Vec<f64> {
+        let input = egui_plot::GridInput {
+            bounds,
+            base_step_size: (bounds.1 - bounds.0) / px * f64::from(GRID_SPACING_MIN_PX),
+        };
+        let marks = axis_marks(input, label_px, min_step);
+        let top = marks.iter().map(|m| m.step_size).fold(0.0, f64::max);
+        marks
+            .iter()
+            .filter(|m| m.step_size == top)
+            .map(|m| m.value)
+            .collect()
+    }
+
+    #[test]
+    fn every_plot_axis_carries_at_least_three_labels_kept_apart() {
+        // The window's plots: y axes of 110–160 points, x axes of 260–420; the ranges the
+        // issue found with one label or none (E near 0.04 m/s, A 1.9–2.7, a 4–10 cycle x).
+        for (bounds, px, label_px) in [
+            ((0.0, 0.043), 110.0, Y_LABEL_PX),
+            ((1.9, 2.7), 110.0, Y_LABEL_PX),
+            ((-0.45, 0.45), 160.0, Y_LABEL_PX),
+            ((-1e-4, 3e-4), 110.0, Y_LABEL_PX),
+            ((4.0, 10.0), 260.0, X_LABEL_PX),
+            ((0.0, 2.1), 260.0, X_LABEL_PX),
+            ((100.0, 300.0), 420.0, X_LABEL_PX),
+            ((12_000.0, 13_000.0), 260.0, X_LABEL_PX),
+        ] {
+            let v = labelled(bounds, px, label_px, 0.0);
+            assert!(v.len() >= 3, "{bounds:?} over {px} points: {v:?}");
+            let gap_px = (v[1] - v[0]) / (bounds.1 - bounds.0) * px;
+            assert!(
+                gap_px >= label_px - 1e-6,
+                "{bounds:?}: labels {gap_px} points apart"
+            );
+            assert!(v.iter().all(|x| (bounds.0..=bounds.1).contains(x)));
+            // 1–2–5 steps: the labels read as round numbers.
+            let step = v[1] - v[0];
+            let m = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|n| (m - n).abs() < 1e-6),
+                "{bounds:?}: step {step}"
+            );
+        }
+        // The log axis of μ and η: whole decades only.
+        let v = labelled((-6.2, 0.1), 110.0, Y_LABEL_PX, 1.0);
+        assert!(
+            v.len() >= 3 && v.iter().all(|x| (x - x.round()).abs() < 1e-9),
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_of_their_step() {
+        let mark = |value, step_size| egui_plot::GridMark { value, step_size };
+        assert_eq!(tick_label(mark(0.02, 0.01)), "0.02");
+        assert_eq!(tick_label(mark(250.0, 50.0)), "250");
+        assert_eq!(tick_label(mark(-0.4, 0.2)), "-0.4");
+        assert_eq!(tick_label(mark(1e-17, 0.2)), "0.0");
+    }
 }

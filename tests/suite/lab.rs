@@ -59,6 +59,47 @@ fn the_driver_keeps_a_set_speed_with_the_clock_it_is_given() {
     assert!(took > 0 && took < 10_000, "a budgeted frame: {took} steps");
 }
 
+/// Issue 34: the shown rates are honest. Paused, 0 steps/s at once; after a change of speed the
+/// real-time factor reads the new speed (within 3 %) from the first frame and one wall second
+/// later, at 10 fps.
+#[test]
+fn the_shown_rates_settle_within_a_second_and_read_zero_when_paused() {
+    let mut lab = Lab::new(&swimmer());
+    let mut still = || 0.0;
+    for _ in 0..10 {
+        lab.advance(0.1, &mut still);
+    }
+    let rtf = lab.driver.real_time_factor;
+    assert!((rtf - 1.0).abs() < 0.03, "1× after 1 s: {rtf}");
+    lab.apply(LabCommand::SetSpeed(Some(10.0)));
+    for _ in 0..10 {
+        lab.advance(0.1, &mut still);
+    }
+    let rtf = lab.driver.real_time_factor;
+    assert!((rtf - 10.0).abs() < 0.3, "10× after 1 s: {rtf}");
+    lab.apply(LabCommand::SetSpeed(Some(1.0)));
+    for _ in 0..10 {
+        lab.advance(0.1, &mut still);
+    }
+    let rtf = lab.driver.real_time_factor;
+    assert!((rtf - 1.0).abs() < 0.03, "back to 1× after 1 s: {rtf}");
+    // As fast as possible, then 1× again: the first frame at 1× already reads 1×, not a
+    // fading memory of the fast rate.
+    lab.apply(LabCommand::SetSpeed(None));
+    lab.advance(0.1, &mut still);
+    lab.apply(LabCommand::SetSpeed(Some(1.0)));
+    lab.advance(0.1, &mut still);
+    let rtf = lab.driver.real_time_factor;
+    assert!(
+        (rtf - 1.0).abs() < 0.03,
+        "the first frame back at 1×: {rtf}"
+    );
+    lab.apply(LabCommand::TogglePause);
+    lab.advance(0.1, &mut still);
+    assert_eq!(lab.driver.steps_per_s, 0.0, "paused");
+    assert_eq!(lab.driver.real_time_factor, 0.0, "paused");
+}
+
 /// README, "Stepping": "a frame is credited with at most 0.25 s, so 1× keeps pace with the clock
 /// even at 8 fps". The numbers are the README's, not the code's constants.
 #[test]
