@@ -47,6 +47,9 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Wall seconds a status message stays before it is cleared.
+pub const MESSAGE_SHOW_S: f64 = 10.0;
+
 /// The lab application state.
 pub struct LabApp {
     /// The world, its driver, history, marks and tracker (no GUI in it).
@@ -77,6 +80,10 @@ pub struct LabApp {
     screenshots: u32,
     /// Where screenshots go (default `out/screenshots`).
     pub screenshot_dir: std::path::PathBuf,
+    /// How long a status message stays (wall seconds; README "The window").
+    pub message_show_s: f64,
+    /// The message shown and since when.
+    message_since: Option<(String, Instant)>,
     /// A window image the integration has delivered and `save_screenshot` has not yet saved.
     screenshot_slot: std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>,
 }
@@ -107,6 +114,8 @@ impl LabApp {
             shown: None,
             grab: None,
             view_scale: 1.0,
+            message_show_s: MESSAGE_SHOW_S,
+            message_since: None,
             screenshots: 0,
             screenshot_dir: std::path::Path::new("out").join("screenshots"),
             screenshot_slot: Default::default(),
@@ -240,8 +249,23 @@ impl LabApp {
         ctx.request_repaint();
     }
 
-    /// The damage (or repair) a click on `part` asks for: a fin or lower leg toggles between
-    /// shortened and whole.
+    /// Clears the status message once it has been shown for [`Self::message_show_s`]; a new
+    /// message starts its own time.
+    fn expire_message(&mut self, now: Instant) {
+        match (&self.lab.message, &self.message_since) {
+            (Some(m), Some((seen, since))) if seen == m => {
+                if now.duration_since(*since).as_secs_f64() >= self.message_show_s {
+                    self.lab.message = None;
+                    self.message_since = None;
+                }
+            }
+            (Some(m), _) => self.message_since = Some((m.clone(), now)),
+            (None, _) => self.message_since = None,
+        }
+    }
+
+    /// The damage (or repair) a click on `part` asks for: the switch of the part's limb that
+    /// the body maps it to (a fin or lower leg toggles between shortened and whole).
     pub fn click_damage(&self, part: Part) -> Option<Damage> {
         self.lab.world.body().click_damage(part)
     }
@@ -260,6 +284,29 @@ impl LabApp {
             hover = pick::pick(shown_scene, o, d);
         }
         out.push(UiCommand::SetHover(hover));
+        // Say what a click on the hovered part would do (the damage switch it toggles).
+        if let Some(d) = hover.and_then(|p| self.click_damage(p)) {
+            let body = self.lab.world.body();
+            let what = body
+                .damage_toggles()
+                .iter()
+                .find(|t| t.damage == d || t.repair == d)
+                .map(|t| {
+                    format!(
+                        "click: {} of {} — {}",
+                        t.label,
+                        body.limb_name(t.limb),
+                        if t.damage == d {
+                            "damage it"
+                        } else {
+                            "undo the damage"
+                        }
+                    )
+                });
+            if let Some(what) = what {
+                response.clone().on_hover_text(what);
+            }
+        }
         if response.clicked() {
             if let Some(damage) = hover.and_then(|p| self.click_damage(p)) {
                 out.push(UiCommand::Sim(Command::Damage(damage)));
@@ -483,6 +530,7 @@ impl eframe::App for LabApp {
             });
         }
         self.apply(commands);
+        self.expire_message(now);
         if let Some(last) = self.perf_log {
             if now.duration_since(last).as_secs_f64() >= 1.0 {
                 let d = &self.lab.driver;

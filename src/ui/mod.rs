@@ -204,9 +204,10 @@ fn status_ui(ui: &mut egui::Ui, lab: &Lab) {
             b.label()
         ));
     }
-    if let Some(m) = &lab.message {
-        ui.colored_label(egui::Color32::LIGHT_RED, m);
-    }
+    // One row, always there (empty without a message), so the panel never moves; a long
+    // message is cut to the row and shown whole on hover.
+    let m = lab.message.as_deref().unwrap_or(" ");
+    ui.add(egui::Label::new(egui::RichText::new(m).color(egui::Color32::LIGHT_RED)).truncate());
 }
 
 /// Pause and step, keys and screenshot, speed, and what the view shows.
@@ -275,15 +276,15 @@ fn run_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState, out: &mut Vec<UiCommand
             .checkbox(&mut o.joint_torques, "muscle torques")
             .changed();
     });
-    if o.fluid_forces || o.joint_torques {
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut o.arrow_scale, 0.1..=10.0)
-                    .logarithmic(true)
-                    .text("arrow scale"),
-            )
-            .changed();
-    }
+    // Always there (greyed without arrows), so the rows below never move.
+    changed |= ui
+        .add_enabled(
+            o.fluid_forces || o.joint_torques,
+            egui::Slider::new(&mut o.arrow_scale, 0.1..=10.0)
+                .logarithmic(true)
+                .text("arrow scale"),
+        )
+        .changed();
     if changed {
         out.push(UiCommand::SetOverlays(o));
     }
@@ -355,11 +356,13 @@ fn controller_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
         )
         .changed();
     changed |= ui.checkbox(&mut p.search, "chaotic search").changed();
-    if !p.search {
-        changed |= ui
-            .add(egui::Slider::new(&mut p.mu_fixed, 0.0..=mu_max).text("fixed μ"))
-            .changed();
-    }
+    // Always there (greyed while the search sets μ), so the rows below never move.
+    changed |= ui
+        .add_enabled(
+            !p.search,
+            egui::Slider::new(&mut p.mu_fixed, 0.0..=mu_max).text("fixed μ"),
+        )
+        .changed();
     changed |= ui.checkbox(&mut p.sam, "sensor adaptation (SAM)").changed();
     changed |= ui
         .checkbox(&mut p.learning, "oscillator learning")
@@ -375,20 +378,36 @@ fn controller_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
 /// One row of damage switches per limb.
 fn damage_ui(ui: &mut egui::Ui, lab: &Lab, out: &mut Vec<UiCommand>) {
     let w = &lab.world;
-    ui.label("damage (or click a fin / lower leg in the view)");
+    ui.label("damage (or click a part in the view: hovering it says what a click does)");
     let body = w.body();
     let toggles = body.damage_toggles();
     for limb in 0..body.limb_count() {
         ui.horizontal(|ui| {
-            ui.colored_label(arm_colour(limb), body.limb_name(limb));
+            ui.colored_label(arm_colour(limb), short(&body.limb_name(limb), 12))
+                .on_hover_text(body.limb_name(limb).to_string());
             for t in toggles.iter().filter(|t| t.limb == limb) {
                 let mut damaged = t.damaged;
-                if ui.checkbox(&mut damaged, t.label.as_str()).changed() {
+                if ui
+                    .checkbox(&mut damaged, short(&t.label, 14))
+                    .on_hover_text(t.label.as_str())
+                    .changed()
+                {
                     let d = if damaged { t.damage } else { t.repair };
                     out.push(UiCommand::Sim(Command::Damage(d)));
                 }
             }
         });
+    }
+}
+
+/// `text` cut to `n` characters with an ellipsis (long link names would widen the panel).
+fn short(text: &str, n: usize) -> String {
+    if text.chars().count() <= n {
+        text.to_string()
+    } else {
+        let mut s: String = text.chars().take(n.saturating_sub(1)).collect();
+        s.push('…');
+        s
     }
 }
 

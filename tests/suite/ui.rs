@@ -437,3 +437,39 @@ fn dropping_a_robot_file_loads_it_and_a_bad_one_says_why() {
         assert_eq!(h.state().lab.world.scenario().robot_file, running);
     }
 }
+
+/// Issue 34: the panel never jumps — a status message, unticking chaotic search and ticking an
+/// arrow overlay leave every control below where it was — and a message goes after its time.
+#[test]
+fn the_panel_keeps_its_layout_and_messages_expire() {
+    let Some(mut h) = harness("the_panel_keeps_its_layout_and_messages_expire") else {
+        return;
+    };
+    let y = |h: &Harness<'static, LabApp>, label: &str| h.get_by_label(label).rect().min.y;
+    let before = (y(&h, "new seed"), y(&h, "reset E_d"));
+    h.state_mut().lab.message = Some(
+        "a long message about a file that could not be opened, long enough to wrap twice or \
+         three times in the panel if it were allowed to wrap at all, which it is not"
+            .to_string(),
+    );
+    h.run_steps(2);
+    h.get_by_label("chaotic search").click();
+    h.run_steps(2);
+    h.get_by_label("muscle torques").click();
+    h.run_steps(2);
+    assert!(
+        !h.state().lab.world.controller().params().search,
+        "search unticked"
+    );
+    assert!(h.state().ui_state.overlays.joint_torques, "torques ticked");
+    let after = (y(&h, "new seed"), y(&h, "reset E_d"));
+    assert_eq!(before, after, "controls stayed put");
+    // The message goes once it has been shown for its time (shortened here).
+    h.state_mut().message_show_s = 0.2;
+    h.run_steps(1);
+    assert!(h.state().lab.message.is_some());
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    h.run_steps(1);
+    assert_eq!(h.state().lab.message, None, "expired");
+    assert_eq!((y(&h, "new seed"), y(&h, "reset E_d")), before);
+}
