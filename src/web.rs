@@ -33,6 +33,7 @@ fn set_hidden(id: &str, hidden: bool) {
 /// Shows `message` in the page's error box (and the console).
 pub fn show_error(message: &str) {
     web_sys::console::error_1(&message.into());
+    set_text("status", "stopped: see the message above");
     set_hidden("loading", true);
     set_text("error", message);
     set_hidden("error", false);
@@ -222,7 +223,9 @@ pub fn start() {
             .start(
                 canvas,
                 eframe::WebOptions::default(),
-                Box::new(move |_cc| {
+                Box::new(move |cc| {
+                    // The window's dark theme, not the browser's preference.
+                    cc.egui_ctx.set_theme(eframe::egui::Theme::Dark);
                     let mut app = LabApp::new(scenario);
                     app.lab.driver.speed = speed;
                     Ok(Box::new(WebLab {

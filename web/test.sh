@@ -72,6 +72,13 @@ if ! grep -q 'unknown scenario `dolphin`' "$out/bad-link.json"; then
   fail=1
 fi
 
+# A speed that is no number says so, and the status line stops saying "starting".
+browse "http://127.0.0.1:$port/?scenario=swimmer&speed=banana" 3 - "${webgl[@]}" >"$out/bad-speed.json" || true
+if ! grep -q 'is not a number' "$out/bad-speed.json" || ! grep -q '"status": "stopped' "$out/bad-speed.json"; then
+  echo "FAIL: ?speed=banana does not say it is no number, or the status still starts (see $out/bad-speed.json)" >&2
+  fail=1
+fi
+
 # A robot file chosen in the page's file input opens in the lab (the status line names it).
 FILE_INPUT="$PWD/assets/robots/quadruped.toml" browse "http://127.0.0.1:$port/?scenario=swimmer&speed=10" 10 - \
   "${webgl[@]}" >"$out/file-input.json" || true

@@ -501,7 +501,10 @@ impl eframe::App for LabApp {
             .resizable(true)
             .default_size(270.0)
             .show(ui, |ui| {
-                commands.extend(crate::ui::controls_ui(ui, &self.lab, &self.ui_state));
+                // Scrolls when the window is shorter than the panel (the page at 1280×713).
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    commands.extend(crate::ui::controls_ui(ui, &self.lab, &self.ui_state));
+                });
             });
         parts.panel_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
@@ -681,6 +684,8 @@ pub fn run_window(start: LabStart) -> anyhow::Result<()> {
             let software = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
                 rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu
             });
+            // The window's theme, the same on every system and in the page.
+            cc.egui_ctx.set_theme(egui::Theme::Dark);
             let mut app = LabApp::new(start.scenario);
             if software {
                 // On a software rasteriser (llvmpipe), measured: egui's anti-aliasing feathering

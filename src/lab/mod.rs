@@ -154,8 +154,11 @@ pub fn parse_speed(text: &str) -> Result<Option<f64>, String> {
     }
     match t.parse::<f64>() {
         Ok(v) if (0.01..=1000.0).contains(&v) => Ok(Some(v)),
-        _ => Err(format!(
+        Ok(_) => Err(format!(
             "speed `{text}` is out of range: give simulated seconds per wall second in 0.01–1000, or `max`"
+        )),
+        Err(_) => Err(format!(
+            "speed `{text}` is not a number: give simulated seconds per wall second in 0.01–1000, or `max`"
         )),
     }
 }

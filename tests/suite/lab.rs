@@ -203,3 +203,16 @@ fn commands_mark_refuse_and_restart() {
     assert!(lab.apply(LabCommand::Load(Box::new(q))));
     assert_eq!(lab.world.body().limb_name(0), "leg 1");
 }
+
+/// Issue 34: a speed that is no number says so (the page's `?speed=banana`), one out of range
+/// says that.
+#[test]
+fn a_bad_speed_says_which_way_it_is_bad() {
+    use chaoslab::lab::parse_speed;
+    assert_eq!(parse_speed("max"), Ok(None));
+    assert_eq!(parse_speed(" 2.5 "), Ok(Some(2.5)));
+    let e = parse_speed("banana").expect_err("no number");
+    assert!(e.contains("not a number") && e.contains("banana"), "{e}");
+    let e = parse_speed("5000").expect_err("too fast");
+    assert!(e.contains("out of range"), "{e}");
+}
