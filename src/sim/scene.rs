@@ -99,6 +99,12 @@ pub const ARM_COLOURS: [[f32; 4]; 8] = [
     [0.55, 0.50, 0.30, 1.0],
 ];
 
+/// The colour a damaged part is drawn in: its own mixed 70 % toward a mid grey.
+pub fn damaged_colour(c: [f32; 4]) -> [f32; 4] {
+    let mix = |v: f32| 0.3 * v + 0.7 * 0.42;
+    [mix(c[0]), mix(c[1]), mix(c[2]), c[3]]
+}
+
 impl Part {
     /// Base colour of a part.
     pub fn colour(self) -> [f32; 4] {

@@ -219,3 +219,56 @@ fn the_push_force_follows_its_spring_law_and_its_cap() {
         );
     }
 }
+
+/// Issue 34: a damage in place shows in 3D — the shortened fin, and a joint whose muscles are
+/// off (which changes no shape), are drawn greyed; every other part keeps its colour, and the
+/// repair gives the colours back.
+#[test]
+fn a_damaged_part_is_drawn_greyed() {
+    let colours = |w: &World| -> Vec<(Part, [f32; 4])> {
+        w.scene()
+            .bodies
+            .iter()
+            .map(|b| (b.part, b.colour))
+            .collect()
+    };
+    let grey = |c: [f32; 4]| {
+        let m = (c[0] + c[1] + c[2]) / 3.0;
+        c[..3].iter().map(|v| (v - m).abs()).fold(0.0f32, f32::max)
+    };
+    for (scenario, label) in [("swimmer", "fin 10 %"), ("quadruped", "knee off")] {
+        let text = chaoslab::scenario::builtin(scenario).expect("built-in");
+        let mut w = World::new(&Scenario::parse(text, scenario, &[]).expect("valid"));
+        let before = colours(&w);
+        let t = w
+            .body()
+            .damage_toggles()
+            .into_iter()
+            .find(|t| t.label == label)
+            .expect("the switch");
+        w.apply(&chaoslab::sim::world::Command::Damage(t.damage));
+        let after = colours(&w);
+        assert_eq!(before.len(), after.len());
+        let changed: Vec<_> = before
+            .iter()
+            .zip(&after)
+            .filter(|(a, b)| a.1 != b.1)
+            .collect();
+        assert!(
+            !changed.is_empty(),
+            "{scenario}: the damaged part is drawn differently"
+        );
+        for ((part, a), (_, b)) in &changed {
+            assert!(
+                grey(*b) < 0.5 * grey(*a),
+                "{scenario} {part:?}: greyed {a:?} → {b:?}"
+            );
+        }
+        assert!(
+            changed.len() <= 2,
+            "{scenario}: only the damaged link: {changed:?}"
+        );
+        w.apply(&chaoslab::sim::world::Command::Damage(t.repair));
+        assert_eq!(colours(&w), before, "{scenario}: repaired, coloured again");
+    }
+}
