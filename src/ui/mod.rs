@@ -462,7 +462,8 @@ pub fn axis_marks(
     min_step: f64,
 ) -> Vec<egui_plot::GridMark> {
     let (lo, hi) = input.bounds;
-    if !(hi > lo) || !(input.base_step_size > 0.0) || !lo.is_finite() || !hi.is_finite() {
+    let usable = hi > lo && input.base_step_size > 0.0 && lo.is_finite() && hi.is_finite();
+    if !usable {
         return Vec::new();
     }
     let per_px = input.base_step_size / f64::from(GRID_SPACING_MIN_PX);
@@ -541,17 +542,10 @@ fn title_row(ui: &mut egui::Ui, parts: &[(String, Option<egui::Color32>)]) {
     });
 }
 
-/// μ and η are drawn as log₁₀ of this floor or more (μ spans decades down to 0).
-pub const LOG_FLOOR: f64 = 1e-6;
-
-/// The plots: E and E_d, μ and η (log scale), phase differences of limb 1 to the others
-/// (Hilbert; points, so a difference near 0 ≡ 2 drawn as points at both edges makes no band),
-/// the joint angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of
-/// cycles, each damage and push marked (hover a mark for what it was). Returns the window the
-/// user picked, if changed.
-pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
+/// The plots' header row: the window picker, the samples kept, the limbs' colours and the
+/// marks' legend.
+fn plots_header(ui: &mut egui::Ui, lab: &Lab, state: &UiState, n_limbs: usize) -> Vec<UiCommand> {
     let mut out = Vec::new();
-    let n_limbs = plot_limbs(lab);
     ui.horizontal_wrapped(|ui| {
         ui.label("plot window");
         for w in PLOT_WINDOWS {
@@ -575,6 +569,99 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
         ui.colored_label(DAMAGE_MARK_COLOUR, "damage (dashed)");
         ui.colored_label(PUSH_MARK_COLOUR, "push (dotted)");
     });
+    out
+}
+
+/// Each damage and push as a vertical line in its mark's colour and style; the one under the
+/// pointer (within 5 points) says what it is and when.
+fn draw_marks(plot_ui: &mut egui_plot::PlotUi<'_>, lab: &Lab) {
+    let kinds = [
+        (
+            &lab.damage_marks,
+            "damage",
+            DAMAGE_MARK_COLOUR,
+            egui_plot::LineStyle::dashed_loose(),
+        ),
+        (
+            &lab.push_marks,
+            "push",
+            PUSH_MARK_COLOUR,
+            egui_plot::LineStyle::dotted_dense(),
+        ),
+    ];
+    let pointer = plot_ui.pointer_coordinate();
+    for (list, name, colour, style) in kinds {
+        for &m in list.iter() {
+            plot_ui.vline(VLine::new(name, m).color(colour).style(style).width(1.5));
+            // Hovered (within 5 points): say what the mark is.
+            if let Some(p) = pointer {
+                let dx = (plot_ui
+                    .screen_from_plot(egui_plot::PlotPoint::new(m, p.y))
+                    .x
+                    - plot_ui.screen_from_plot(p).x)
+                    .abs();
+                if dx < 5.0 {
+                    plot_ui.text(
+                        egui_plot::Text::new(
+                            "mark",
+                            egui_plot::PlotPoint::new(m, p.y),
+                            format!("{name} at cycle {m:.1}"),
+                        )
+                        .color(colour)
+                        .anchor(egui::Align2::LEFT_BOTTOM),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A log axis' label: `1eN` at whole decades, nothing between.
+fn decade_label(m: egui_plot::GridMark, _: &std::ops::RangeInclusive<f64>) -> String {
+    if (m.value - m.value.round()).abs() < 1e-9 {
+        format!("1e{}", m.value.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
+/// The θ plot's labels: `limb k` on each limb's line (θ = 0 drawn at 2(k − 1)).
+fn limb_line_label(m: egui_plot::GridMark, _: &std::ops::RangeInclusive<f64>) -> String {
+    let k = m.value / 2.0;
+    if m.step_size >= 2.0 && (k - k.round()).abs() < 1e-9 && k >= -0.5 {
+        format!("limb {}", k.round() as i64 + 1)
+    } else {
+        String::new()
+    }
+}
+
+/// The θ plot's grid: every 0.5 rad, the limbs' lines (every 2 rad) the labelled ones.
+fn limb_marks(g: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = g.bounds;
+    let first = (2.0 * lo).ceil() as i64;
+    let last = (2.0 * hi).floor() as i64;
+    if last - first > 400 {
+        return Vec::new();
+    }
+    (first..=last)
+        .map(|k| egui_plot::GridMark {
+            value: 0.5 * k as f64,
+            step_size: if k % 4 == 0 { 2.0 } else { 0.5 },
+        })
+        .collect()
+}
+
+/// μ and η are drawn as log₁₀ of this floor or more (μ spans decades down to 0).
+pub const LOG_FLOOR: f64 = 1e-6;
+
+/// The plots: E and E_d, μ and η (log scale), phase differences of limb 1 to the others
+/// (Hilbert; points, so a difference near 0 ≡ 2 drawn as points at both edges makes no band),
+/// the joint angles, and the SAM parameters A(t), B(t) per sensor, over a selectable window of
+/// cycles, each damage and push marked (hover a mark for what it was). Returns the window the
+/// user picked, if changed.
+pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand> {
+    let n_limbs = plot_limbs(lab);
+    let out = plots_header(ui, lab, state, n_limbs);
     let end = lab.history.back().map_or(0.0, |s| s.cycle);
     let start = state.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
     // The window's samples by index (the history is in time order): a frame costs the same at
@@ -600,47 +687,7 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
     let height = ((ui.available_height() - 3.0 * spacing - 2.0 * title_h) / 2.0)
         .floor()
         .max(60.0);
-    let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| {
-        let kinds = [
-            (
-                &lab.damage_marks,
-                "damage",
-                DAMAGE_MARK_COLOUR,
-                egui_plot::LineStyle::dashed_loose(),
-            ),
-            (
-                &lab.push_marks,
-                "push",
-                PUSH_MARK_COLOUR,
-                egui_plot::LineStyle::dotted_dense(),
-            ),
-        ];
-        let pointer = plot_ui.pointer_coordinate();
-        for (list, name, colour, style) in kinds {
-            for &m in list.iter() {
-                plot_ui.vline(VLine::new(name, m).color(colour).style(style).width(1.5));
-                // Hovered (within 5 points): say what the mark is.
-                if let Some(p) = pointer {
-                    let dx = (plot_ui
-                        .screen_from_plot(egui_plot::PlotPoint::new(m, p.y))
-                        .x
-                        - plot_ui.screen_from_plot(p).x)
-                        .abs();
-                    if dx < 5.0 {
-                        plot_ui.text(
-                            egui_plot::Text::new(
-                                "mark",
-                                egui_plot::PlotPoint::new(m, p.y),
-                                format!("{name} at cycle {m:.1}"),
-                            )
-                            .color(colour)
-                            .anchor(egui::Align2::LEFT_BOTTOM),
-                        );
-                    }
-                }
-            }
-        }
-    };
+    let marks = |plot_ui: &mut egui_plot::PlotUi<'_>| draw_marks(plot_ui, lab);
     let n_sensors = lab.world.controller().n_osc().min(MAX_SENSORS);
     // Sensor i belongs to unit i / 2, and that unit to a limb.
     let body = lab.world.body();
@@ -667,13 +714,7 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
                 ("log scale (below 1e-6 drawn at 1e-6)".into(), None),
             ],
         );
-        let decade: YFormat = Box::new(|m, _| {
-            if (m.value - m.value.round()).abs() < 1e-9 {
-                format!("1e{}", m.value.round() as i64)
-            } else {
-                String::new()
-            }
-        });
+        let decade: YFormat = Box::new(decade_label);
         panel_plot("mu_eta", height, "log10", Some(decade))
             .y_grid_spacer(|g| axis_marks(g, Y_LABEL_PX, 1.0))
             .show(&mut cols[0], |p| {
@@ -710,29 +751,9 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
                 None,
             )],
         );
-        let limb_lines: YFormat = Box::new(|m, _| {
-            let k = m.value / 2.0;
-            if m.step_size >= 2.0 && (k - k.round()).abs() < 1e-9 && k >= -0.5 {
-                format!("limb {}", k.round() as i64 + 1)
-            } else {
-                String::new()
-            }
-        });
+        let limb_lines: YFormat = Box::new(limb_line_label);
         panel_plot("joints", height, "rad", Some(limb_lines))
-            .y_grid_spacer(|g| {
-                let (lo, hi) = g.bounds;
-                let first = (2.0 * lo).ceil() as i64;
-                let last = (2.0 * hi).floor() as i64;
-                if last - first > 400 {
-                    return Vec::new();
-                }
-                (first..=last)
-                    .map(|k| egui_plot::GridMark {
-                        value: 0.5 * k as f64,
-                        step_size: if k % 4 == 0 { 2.0 } else { 0.5 },
-                    })
-                    .collect()
-            })
+            .y_grid_spacer(limb_marks)
             .show(&mut cols[1], |p| {
                 for k in 0..n_limbs {
                     p.line(
