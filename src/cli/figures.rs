@@ -616,7 +616,7 @@ pub fn line_chart(
                 }
             } else {
                 // As many decimals as a tenth of the range needs (no float noise).
-                let step = ((xhi - xlo).abs() / 10.0).max(1e-12);
+                let step = (((xhi - xlo).abs() + 2.0 * pad) / 10.0).max(1e-12);
                 let d = (-step.log10()).ceil().clamp(0.0, 12.0) as usize;
                 format!("{x:.d$}")
             }

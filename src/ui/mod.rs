@@ -605,7 +605,11 @@ fn draw_marks(plot_ui: &mut egui_plot::PlotUi<'_>, lab: &Lab) {
                         egui_plot::Text::new(
                             "mark",
                             egui_plot::PlotPoint::new(m, p.y),
-                            format!("{name} at cycle {m:.1}"),
+                            if name == "push" {
+                            format!("push at cycle {m:.1}: the shove counts in E, so the search may calm")
+                        } else {
+                            format!("{name} at cycle {m:.1}")
+                        },
                         )
                         .color(colour)
                         .anchor(egui::Align2::LEFT_BOTTOM),

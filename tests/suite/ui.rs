@@ -464,11 +464,13 @@ fn the_panel_keeps_its_layout_and_messages_expire() {
     assert!(h.state().ui_state.overlays.joint_torques, "torques ticked");
     let after = (y(&h, "new seed"), y(&h, "reset E_d"));
     assert_eq!(before, after, "controls stayed put");
-    // The message goes once it has been shown for its time (shortened here).
-    h.state_mut().message_show_s = 0.2;
+    // The message goes once it has been shown for its time (shortened here to 1 s; a new
+    // message starts its own time).
+    h.state_mut().message_show_s = 1.0;
+    h.state_mut().lab.message = Some("a new message".to_string());
     h.run_steps(1);
-    assert!(h.state().lab.message.is_some());
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(h.state().lab.message.is_some(), "shown");
+    std::thread::sleep(std::time::Duration::from_millis(1100));
     h.run_steps(1);
     assert_eq!(h.state().lab.message, None, "expired");
     assert_eq!((y(&h, "new seed"), y(&h, "reset E_d")), before);

@@ -801,3 +801,36 @@ fn every_size_a_urdf_controls_is_capped_before_it_is_built() {
         .to_string();
     assert!(e.contains(&format!("at most {MAX_HULL_POINTS}")), "{e}");
 }
+
+/// Issue 34: a click on a URDF robot's distal link (the hexapod's tibia) toggles that link's own
+/// switch (its joint's muscles), not the limb's first one (the hip); the paper's swimmer still
+/// gets its fin's.
+#[test]
+fn a_click_on_the_tibia_switches_the_tibia() {
+    let w = chaoslab::World::new(&open("assets/robots/hexapod.urdf"));
+    let body = w.body();
+    let toggles = body.damage_toggles();
+    let d = body
+        .click_damage(chaoslab::sim::scene::Part::Tip(0))
+        .expect("a tibia has a switch");
+    let t = toggles
+        .iter()
+        .find(|t| t.damage == d)
+        .expect("one of the panel's switches");
+    assert_eq!(t.label, "tibia_fl_joint off", "{toggles:?}");
+    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
+    let w = chaoslab::World::new(&chaoslab::Scenario::parse(text, "swimmer", &[]).expect("ok"));
+    let d = w
+        .body()
+        .click_damage(chaoslab::sim::scene::Part::Tip(3))
+        .expect("fin 4");
+    let t = w
+        .body()
+        .damage_toggles()
+        .into_iter()
+        .find(|t| t.damage == d);
+    assert_eq!(
+        t.map(|t| (t.limb, t.label)),
+        Some((3, "fin 10 %".to_string()))
+    );
+}

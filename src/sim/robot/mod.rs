@@ -550,15 +550,23 @@ impl Body {
             .collect()
     }
 
-    /// What a click on `part` in the view asks for: the first switch of the clicked limb's
-    /// distal part (a fin, a lower leg) flipped; nothing for the torso or an upper limb.
+    /// What a click on `part` in the view asks for: a switch of the clicked distal part (a fin,
+    /// a lower leg, a tibia) flipped — the first switch on a link drawn as that part, else the
+    /// first of its limb; nothing for the torso or an upper limb.
     pub fn click_damage(&self, part: Part) -> Option<Damage> {
         let Part::Tip(k) = part else {
             return None;
         };
-        self.damage_toggles()
-            .into_iter()
-            .find(|t| t.limb == k as usize)
+        let a = &self.0;
+        let toggles = self.damage_toggles();
+        let on_the_part = a.spec().damages.iter().position(|d| {
+            a.spec()
+                .link_index(d.link())
+                .is_some_and(|i| a.part_of(i) == part)
+        });
+        on_the_part
+            .and_then(|h| toggles.get(h).cloned())
+            .or_else(|| toggles.into_iter().find(|t| t.limb == k as usize))
             .map(|t| if t.damaged { t.repair } else { t.damage })
     }
 
