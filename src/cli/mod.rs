@@ -305,7 +305,7 @@ pub fn default_out_dir(s: &Scenario) -> PathBuf {
 
 /// The cycles the batch measures look back over: the behaviour class, the settle test (μ = 0
 /// for this long) and the last-window speeds.
-pub const MEASURED_CYCLES: f64 = 100.0;
+pub const MEASURED_CYCLES: f64 = crate::analysis::summary::SETTLE_CYCLES;
 
 /// A warning for a batch whose runs are shorter than [`MEASURED_CYCLES`] (every run then reads
 /// "unsettled" and its speeds cover fewer cycles than the report's headers say), or `None`.

@@ -937,35 +937,37 @@ impl Articulated {
         (self.link_pose(0).1 * Vec3::Z).z as f64
     }
 
-    /// Whether link `i` carries a damage switch that is in place (shortened, or its joint's
-    /// muscles off): the view draws it greyed.
-    pub fn link_damaged(&self, i: usize) -> bool {
-        self.spec.damages.iter().enumerate().any(|(h, d)| {
-            self.handle_active(h)
-                && match d {
-                    DamageSpec::ScaleLink { link, .. } | DamageSpec::DisableJoint { link, .. } => {
-                        self.spec.link_index(link) == Some(i)
-                    }
-                    DamageSpec::RemoveLimb { .. } => false,
-                }
-        })
+    /// Per link, whether it carries a damage switch that is in place (shortened, or its
+    /// joint's muscles off): the view draws it greyed.
+    pub fn links_damaged(&self) -> Vec<bool> {
+        let mut damaged = vec![false; self.spec.links.len()];
+        for (h, d) in self.spec.damages.iter().enumerate() {
+            let link = match d {
+                DamageSpec::ScaleLink { link, .. } | DamageSpec::DisableJoint { link, .. } => link,
+                DamageSpec::RemoveLimb { .. } => continue,
+            };
+            if let Some(i) = self.spec.link_index(link).filter(|_| self.handle_active(h)) {
+                damaged[i] = true;
+            }
+        }
+        damaged
     }
 
-    /// Body poses and shapes for a renderer; a damaged link ([`Self::link_damaged`]) in its
+    /// Body poses and shapes for a renderer; a damaged link ([`Self::links_damaged`]) in its
     /// colour mixed 70 % toward grey, so a switch in place shows in 3D.
     pub fn scene_bodies(&self, out: &mut Vec<SceneBody>) {
+        let damaged = self.links_damaged();
         for (i, l) in self.spec.links.iter().enumerate() {
             if !self.present[i] {
                 continue;
             }
             let pose = self.link_pose(i);
             let mesh = &self.mesh_of[i];
-            let damaged = self.link_damaged(i);
             for (k, s) in l.shapes().enumerate() {
                 let (shape, centre, rotation) = placed(s, self.scale[i]).scene(mesh[k]);
                 let mut b = SceneBody::from_pose(pose, self.part_of(i), shape, centre);
                 b.rotation = (pose.1 * rotation).to_array();
-                if damaged {
+                if damaged[i] {
                     b.colour = crate::sim::scene::damaged_colour(b.colour);
                 }
                 out.push(b);
