@@ -58,13 +58,17 @@ pub struct OrbitCamera {
 }
 
 impl OrbitCamera {
-    /// A view that frames the robot of `scene`, centred on its centre of mass.
+    /// A view that frames the robot of `scene`, centred on its centre of mass: 2.2 m (water)
+    /// or 2.6 m (ground) away, or farther for a robot larger than about a metre across (three
+    /// times the reach of its farthest part from the centre of mass, which the field of view
+    /// holds with room to move).
     pub fn framing(scene: &Scene) -> Self {
+        let base = if scene.in_water { 2.2 } else { 2.6 };
         Self {
             target: scene.com,
             yaw_rad: -0.9,
             pitch_rad: if scene.in_water { 0.95 } else { 0.5 },
-            distance_m: if scene.in_water { 2.2 } else { 2.6 },
+            distance_m: base.max(3.0 * scene.reach_m()),
             fov_rad: 0.8,
         }
     }

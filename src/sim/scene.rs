@@ -70,6 +70,36 @@ impl Shape {
             Shape::Hull { half_extents, .. } => half_extents[0],
         }
     }
+
+    /// The radius of a ball about its centre that holds it (m).
+    pub fn bounding_radius(&self) -> f32 {
+        let norm = |h: [f32; 3]| (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        match *self {
+            Shape::Cuboid { half_extents } | Shape::Hull { half_extents, .. } => norm(half_extents),
+            Shape::Capsule {
+                half_height,
+                radius,
+            } => half_height + radius,
+            Shape::Sphere { radius } => radius,
+            Shape::Cylinder {
+                half_height,
+                radius,
+            } => (half_height * half_height + radius * radius).sqrt(),
+        }
+    }
+}
+
+impl Scene {
+    /// The radius of a ball about the centre of mass that holds every body (m).
+    pub fn reach_m(&self) -> f32 {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let d = [0, 1, 2].map(|k| b.translation[k] - self.com[k]);
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() + b.shape.bounding_radius()
+            })
+            .fold(0.0, f32::max)
+    }
 }
 
 /// One body of the scene.

@@ -336,7 +336,18 @@ pub(crate) fn inertia_at(spec: &RobotSpec, link: usize, fraction: f64) -> (f32, 
         );
         return (mass, Vec3::new(c.x * f, c.y, c.z), m);
     }
-    let shapes: Vec<Placed> = l.shapes().map(|s| placed(s, fraction)).collect();
+    let (com, inertia) = uniform_fill(l.shapes(), mass, fraction);
+    (mass, com, inertia)
+}
+
+/// `shapes` filled uniformly to `mass` (kg): their centre of mass and the tensor about it, in
+/// the link's frame (x scaled by `fraction`, as [`inertia_at`] takes it).
+pub(crate) fn uniform_fill<'a>(
+    shapes: impl Iterator<Item = &'a ShapeSpec>,
+    mass: f32,
+    fraction: f64,
+) -> (Vec3, glam::Mat3) {
+    let shapes: Vec<Placed> = shapes.map(|s| placed(s, fraction)).collect();
     let volumes: Vec<f32> = shapes.iter().map(Placed::volume).collect();
     let total: f32 = volumes.iter().sum();
     // Each shape's share of the mass, its centre of mass and its tensor about that centre.
@@ -374,7 +385,7 @@ pub(crate) fn inertia_at(spec: &RobotSpec, link: usize, fraction: f64) -> (f32, 
             - glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
         inertia += i + shift * m;
     }
-    (mass, com, inertia)
+    (com, inertia)
 }
 
 /// The first link below `link` (in file order) on a sprung passive joint.

@@ -344,7 +344,7 @@ pub(crate) fn hull_shape(points: &[[f64; 3]]) -> Option<rapier3d::geometry::Shar
 
 /// Whether an inertia tensor (ixx, iyy, izz, ixy, ixz, iyz) is one a body can have: principal
 /// moments > 0, each at most the sum of the other two (to 0.1 % for rounding).
-fn physical_inertia(t: &[f64; 6]) -> bool {
+pub(crate) fn physical_inertia(t: &[f64; 6]) -> bool {
     let [a, b, c] = principal_moments(t);
     let slack = 1e-3 * (a + b + c);
     a > 0.0 && b > 0.0 && c > 0.0 && a <= b + c + slack && b <= a + c + slack && c <= a + b + slack

@@ -216,7 +216,9 @@ const NUMERIC_ATTRIBUTES: &[(&str, &str, usize)] = &[
 /// holds it, the element and attribute, the text and the line (`joint knee_l <limit lower>:
 /// "-1.57." is not a number, line 115`); None where every number reads, or where the text is
 /// not XML that roxmltree parses (urdf-rs's own message then stands).
-fn bad_number(doc: &roxmltree::Document) -> Option<String> {
+fn bad_number(doc: &roxmltree::Document, text: &str) -> Option<String> {
+    let skipped = text.len() - doc.input_text().len();
+    let lines_before = text[..skipped].matches('\n').count() as u32;
     for node in doc.descendants().filter(|n| n.is_element()) {
         let tag = node.tag_name().name();
         for &(_, attr, count) in NUMERIC_ATTRIBUTES.iter().filter(|(t, _, _)| *t == tag) {
@@ -250,7 +252,7 @@ fn bad_number(doc: &roxmltree::Document) -> Option<String> {
                     format!("{} {} ", n.tag_name().name(), printable(name))
                 })
                 .unwrap_or_default();
-            let line = doc.text_pos_at(a.range().start).row;
+            let line = doc.text_pos_at(a.range().start).row + lines_before;
             return Some(format!(
                 "{owner}<{tag} {attr}>: \"{}\" {what}, line {line}",
                 printable(value)
@@ -260,7 +262,8 @@ fn bad_number(doc: &roxmltree::Document) -> Option<String> {
     None
 }
 
-/// A URDF's text as roxmltree reads it (a DTD allowed, as urdf-rs allows it): the one parse
+/// A URDF's text as roxmltree reads it (a DTD allowed, as urdf-rs allows it; blank lines before
+/// the `<?xml?>` declaration skipped, as urdf-rs and Bullet skip them): the one parse
 /// behind the checks urdf-rs does not make (numbers by place, limitless revolute joints, the
 /// `<chaoslab>` element) and the loader's test for foreign XML.
 pub fn parse_xml(text: &str) -> Result<roxmltree::Document<'_>, roxmltree::Error> {
@@ -268,7 +271,7 @@ pub fn parse_xml(text: &str) -> Result<roxmltree::Document<'_>, roxmltree::Error
         allow_dtd: true,
         ..roxmltree::ParsingOptions::default()
     };
-    roxmltree::Document::parse_with_options(text, options)
+    roxmltree::Document::parse_with_options(text.trim_start(), options)
 }
 
 /// The names of the revolute joints whose `<limit>` (or its absence) gives neither `lower` nor
@@ -347,6 +350,8 @@ struct Extension {
     hydro: Option<crate::sim::hydro::HydroParams>,
     muscle: Option<MuscleParams>,
     springs: BTreeMap<String, super::spec::SpringSpec>,
+    /// The hinges a spherical joint became ([`split_spherical`]).
+    spherical_hinges: std::collections::BTreeSet<String>,
 }
 
 fn extension(
@@ -789,6 +794,7 @@ fn shapes_and_mass(
     b: &Body,
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     source_name: &str,
+    notes: &mut Vec<String>,
 ) -> Result<(Vec<ShapeSpec>, Mass), RobotError> {
     let bad = |field: String, message: String| invalid(source_name, field, message);
     let mut shapes = Vec::new();
@@ -807,6 +813,7 @@ fn shapes_and_mass(
                 .map(|c| (&c.origin, &c.geometry))
                 .collect()
         };
+        let first_shape = shapes.len();
         for (origin, g) in geometry {
             if let Some(s) = shape(g, f.then(Frame::of(origin)), meshes)
                 .map_err(|e| bad(format!("link {}", l.name), e))?
@@ -830,12 +837,33 @@ fn shapes_and_mass(
                 DVec3::new(t.ixz, t.iyz, t.izz),
             );
             let r = DMat3::from_quat(fi.r);
+            let mut i = r * local * r.transpose();
+            let tensor = [t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz];
+            let finite = tensor.iter().all(|v| v.is_finite());
+            if finite && !super::spec::physical_inertia(&tensor) && shapes.len() > first_shape {
+                // As Bullet does by default: a tensor no body can have (all zeros, say) gives way
+                // to the link's shapes filled uniformly to its mass, about its centre of mass.
+                let (_, fill) = super::geometry::uniform_fill(
+                    shapes[first_shape..].iter(),
+                    inertial.mass.value as f32,
+                    1.0,
+                );
+                i = DMat3::from_cols_array(&fill.to_cols_array().map(f64::from));
+                notes.push(format!(
+                    "link `{}`: its <inertia> is no body's tensor (ixx {} iyy {} izz {}): \
+                     taken from its shapes filled uniformly to its mass",
+                    printable(&l.name),
+                    t.ixx,
+                    t.iyy,
+                    t.izz
+                ));
+            }
             mass = Mass::combine(
                 mass,
                 Mass {
                     m: inertial.mass.value,
                     c: fi.t,
-                    i: r * local * r.transpose(),
+                    i,
                 },
             );
         }
@@ -897,8 +925,12 @@ fn body_joint(
                         format!("a revolute joint needs <limit lower < upper> (has {lo}, {hi})"),
                     ));
                 }
-                let (range, centre, stops) = motor_range(continuous, lo, hi)
-                    .map_err(|message| bad(field.clone(), message))?;
+                let (range, centre, stops) = if ext.spherical_hinges.contains(&j.name) {
+                    (WIDE_JOINT_RANGE_RAD, 0.0, Some([lo, hi]))
+                } else {
+                    motor_range(continuous, lo, hi)
+                        .map_err(|message| bad(field.clone(), message))?
+                };
                 let mut rpy = rpy_of(b.at.r);
                 if ext.hydro.is_some() {
                     rpy.iter_mut().for_each(|a| *a = wrap_pi(*a));
@@ -919,6 +951,106 @@ fn body_joint(
         }
     };
     Ok(joint)
+}
+
+/// A spherical joint's hinges stop at ± this (rad): 0.45π keeps the middle hinge 0.05π from
+/// the pose where the first and last axes line up (a gimbal lock: the three hinges would lose a
+/// direction, and the engine's mass matrix its rank).
+pub const SPHERICAL_STOP_RAD: f64 = 0.45 * std::f64::consts::PI;
+
+/// Each spherical joint `J` (parent `P`, child `C`) as three hinges in series, the documented
+/// order: `J_x` about the joint frame's x (P to a new link `C_x`), then `J_y` about y (to `C_y`),
+/// then `J_z` about z (to `C`), so that C's frame is the joint frame times Rx·Ry·Rz — the zero
+/// pose is the file's. The two new links are joint frames: a 5 mm ball at the joint of a
+/// thousandth of C's mass (at least 1 g). Each hinge is a motor unit working over
+/// ±[`WIDE_JOINT_RANGE_RAD`] with stops at ±[`SPHERICAL_STOP_RAD`]. Returns the hinges' names.
+fn split_spherical(
+    robot: &mut urdf_rs::Robot,
+    notes: &mut Vec<String>,
+) -> std::collections::BTreeSet<String> {
+    let mut hinges = std::collections::BTreeSet::new();
+    let spherical: Vec<usize> = (0..robot.joints.len())
+        .filter(|&i| robot.joints[i].joint_type == urdf_rs::JointType::Spherical)
+        .collect();
+    for ji in spherical {
+        let j = robot.joints[ji].clone();
+        let child_mass = robot
+            .links
+            .iter()
+            .find(|l| l.name == j.child.link)
+            .map_or(1.0, |l| l.inertial.mass.value);
+        let m = (1e-3 * child_mass).max(1e-3);
+        let r = 0.005;
+        let ball = urdf_rs::Geometry::Sphere { radius: r };
+        let frame_link = |name: String| urdf_rs::Link {
+            name,
+            inertial: urdf_rs::Inertial {
+                origin: urdf_rs::Pose::default(),
+                mass: urdf_rs::Mass { value: m },
+                inertia: urdf_rs::Inertia {
+                    ixx: 0.4 * m * r * r,
+                    iyy: 0.4 * m * r * r,
+                    izz: 0.4 * m * r * r,
+                    ..urdf_rs::Inertia::default()
+                },
+            },
+            visual: Vec::new(),
+            collision: vec![urdf_rs::Collision {
+                name: None,
+                origin: urdf_rs::Pose::default(),
+                geometry: ball.clone(),
+            }],
+        };
+        let cx = format!("{}_x", j.child.link);
+        let cy = format!("{}_y", j.child.link);
+        robot.links.push(frame_link(cx.clone()));
+        robot.links.push(frame_link(cy.clone()));
+        let hinge = |suffix: &str, parent: &str, child: &str, axis: [f64; 3], origin| {
+            let mut h = j.clone();
+            h.name = format!("{}_{suffix}", j.name);
+            h.joint_type = urdf_rs::JointType::Revolute;
+            h.origin = origin;
+            h.parent = urdf_rs::LinkName {
+                link: parent.to_string(),
+            };
+            h.child = urdf_rs::LinkName {
+                link: child.to_string(),
+            };
+            h.axis = urdf_rs::Axis {
+                xyz: urdf_rs::Vec3(axis),
+            };
+            h.limit = urdf_rs::JointLimit {
+                lower: -SPHERICAL_STOP_RAD,
+                upper: SPHERICAL_STOP_RAD,
+                ..j.limit.clone()
+            };
+            h
+        };
+        let jx = hinge("x", &j.parent.link, &cx, [1.0, 0.0, 0.0], j.origin.clone());
+        let jy = hinge("y", &cx, &cy, [0.0, 1.0, 0.0], urdf_rs::Pose::default());
+        let jz = hinge(
+            "z",
+            &cy,
+            &j.child.link,
+            [0.0, 0.0, 1.0],
+            urdf_rs::Pose::default(),
+        );
+        notes.push(format!(
+            "joint `{}`: spherical, taken as three hinges `{}`, `{}`, `{}` (about the joint's x, \
+             y, z)",
+            printable(&j.name),
+            printable(&jx.name),
+            printable(&jy.name),
+            printable(&jz.name)
+        ));
+        for h in [&jx, &jy, &jz] {
+            hinges.insert(h.name.clone());
+        }
+        robot.joints[ji] = jx;
+        robot.joints.push(jy);
+        robot.joints.push(jz);
+    }
+    hinges
 }
 
 /// The half-width Φ (rad) of a wide or continuous motor joint's working range: the paper
@@ -971,11 +1103,12 @@ fn body_link(
     ext: &Extension,
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     source_name: &str,
+    notes: &mut Vec<String>,
 ) -> Result<LinkSpec, RobotError> {
     let bad = |field: String, message: String| invalid(source_name, field, message);
     let b = &bodies[bi];
     let name = names[bi].clone();
-    let (shapes, mass) = shapes_and_mass(robot, b, meshes, source_name)?;
+    let (shapes, mass) = shapes_and_mass(robot, b, meshes, source_name, notes)?;
     let merged: Vec<&str> = b
         .members
         .iter()
@@ -1042,7 +1175,7 @@ pub fn import(
     if let Ok(doc) = &parsed {
         check_doc_size(doc).map_err(|(field, message)| bad(field, message))?;
     }
-    if let Some(message) = parsed.as_ref().ok().and_then(bad_number) {
+    if let Some(message) = parsed.as_ref().ok().and_then(|d| bad_number(d, text)) {
         return Err(RobotError::Syntax {
             source_name: source_name.to_string(),
             message,
@@ -1052,7 +1185,7 @@ pub fn import(
         source_name: source_name.to_string(),
         message: format!("not a URDF this reader understands: {e}"),
     })?;
-    let ext = extension(text, &parsed).map_err(|(field, message)| bad(field, message))?;
+    let mut ext = extension(text, &parsed).map_err(|(field, message)| bad(field, message))?;
     if ext.hydro.is_none() && !ext.springs.is_empty() {
         return Err(bad(
             "chaoslab.spring".into(),
@@ -1075,6 +1208,7 @@ pub fn import(
             ));
         }
     }
+    ext.spherical_hinges = split_spherical(&mut robot, &mut notes);
     for tag in ["transmission", "gazebo"] {
         let n = text.matches(&format!("<{tag}")).count();
         if n > 0 {
@@ -1125,7 +1259,18 @@ pub fn import(
     };
     let names: Vec<String> = bodies.iter().map(named).collect();
     let mut links = (0..bodies.len())
-        .map(|bi| body_link(&robot, &bodies, &names, bi, &ext, meshes, source_name))
+        .map(|bi| {
+            body_link(
+                &robot,
+                &bodies,
+                &names,
+                bi,
+                &ext,
+                meshes,
+                source_name,
+                &mut notes,
+            )
+        })
         .collect::<Result<Vec<LinkSpec>, RobotError>>()?;
     if links.len() < 2 {
         return Err(bad(
