@@ -7,6 +7,7 @@ pub mod converge;
 pub mod experiment;
 pub mod figure_backend;
 pub mod figures;
+pub mod gallery;
 pub mod run;
 #[cfg(feature = "gui")]
 pub mod snapshot;
@@ -55,6 +56,9 @@ pub enum Command {
     /// Write a robot (a robot file, a URDF, or a built-in robot's name) as a robot file (TOML:
     /// what a URDF compiles to, muscles and damage handles included) or as a URDF.
     Export(ExportArgs),
+    /// Load every URDF of a folder, check it stands, run the full system on declared seeds, and
+    /// write a table of what each robot did (gallery.md, gallery.json) and a snapshot of each.
+    Gallery(gallery::GalleryArgs),
     /// List the built-in scenarios.
     Scenarios {
         /// Print the parameter reference instead: every numeric key with its range, unit, reason
@@ -262,6 +266,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
             })
         }
         Some(Command::Export(args)) => export(&args),
+        Some(Command::Gallery(args)) => gallery::gallery(&args),
         Some(Command::Scenarios { reference }) => {
             if reference {
                 print!("{}", crate::scenario::parameter_reference());

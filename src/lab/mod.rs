@@ -442,11 +442,38 @@ pub fn robot_from_text(
             Err(format!("not found (looked at {})", tried.join(", ")))
         };
         let import = urdf::import(text, &name, &mesh).map_err(|e| e.to_string())?;
-        return Ok((import.spec, import.notes));
+        let mut notes = import.notes;
+        notes.extend(stance_note(&import.spec));
+        return Ok((import.spec, notes));
     }
-    RobotSpec::parse(text, &name)
-        .map(|r| (r, Vec::new()))
-        .map_err(|e| e.to_string())
+    let spec = RobotSpec::parse(text, &name).map_err(|e| e.to_string())?;
+    let notes = stance_note(&spec).into_iter().collect();
+    Ok((spec, notes))
+}
+
+/// What to say of a ground robot whose zero pose cannot stand (its centre of mass outside its
+/// support polygon on the floor, [`crate::sim::model::geometry::stance`]): it will tip over
+/// before its controller can act. None for a robot that stands, a fluid robot, or a fixed root.
+pub fn stance_note(spec: &RobotSpec) -> Option<String> {
+    use crate::sim::model::spec::Environment;
+    if !matches!(
+        spec.environment,
+        Environment::Ground {
+            fixed_root: false,
+            ..
+        }
+    ) {
+        return None;
+    }
+    let s = crate::sim::model::geometry::stance(spec);
+    (s.margin_m < 0.0).then(|| {
+        format!(
+            "its zero pose cannot stand: the centre of mass lies {:.3} m outside what it \
+             touches the floor with ({} contact points); it tips over at the start",
+            -s.margin_m,
+            s.contacts_m.len()
+        )
+    })
 }
 
 /// Refuses, by its content and whatever its name, a text that is neither a scenario, a robot
@@ -492,6 +519,42 @@ pub fn is_robot(text: &str) -> bool {
 /// (EXPERIMENTS.md, Stage E9).
 pub const GROUND_FILE_UPDATE_EVERY_STEPS: u32 = 2;
 
+/// E_d's floor for a ground robot file that runs as is, in its body lengths per oscillator
+/// cycle: a body length in 1000 cycles, a third of the half body length in 300 cycles that
+/// counts as moving (issue 31), so any gait that counts as moving can settle (E ≥ E_d) while a
+/// robot that stands still keeps E/E_d < 1 and searches (the floor's role, eq. 3.10 having
+/// none). The paper's robots keep their 0.005 m/s: 0.036 (swimmer) and 0.018 (quadruped) body
+/// lengths per cycle, which a slow body (the three-legged URDF of issue 31 at 0.014) never
+/// reaches.
+pub const FILE_E_D_FLOOR_BL_PER_CYCLE: f64 = 0.001;
+
+/// E_d(0) for a ground robot file that runs as is, in body lengths per cycle: the paper
+/// quadruped's 0.05 m/s (0.18 body lengths per cycle) rounded, above what a robot reaches at
+/// first so that the search starts.
+pub const FILE_E_D_INITIAL_BL_PER_CYCLE: f64 = 0.2;
+
+/// Sets a ground robot file's E_d floor and E_d(0) from its size and cycle
+/// ([`FILE_E_D_FLOOR_BL_PER_CYCLE`], [`FILE_E_D_INITIAL_BL_PER_CYCLE`]), each unless `overrides`
+/// name it.
+fn body_relative_evaluation(scenario: &mut Scenario, overrides: &[String]) {
+    let Some(robot) = scenario.robot_spec.as_ref() else {
+        return;
+    };
+    if robot.environment.is_fluid() {
+        return;
+    }
+    let named = |key: &str| overrides.iter().any(|o| o.trim_start().starts_with(key));
+    let body_lengths_per_cycle_mps = robot.body_length_m / scenario.controller.cycle_s();
+    if !named("controller.e_d_floor_mps") {
+        scenario.controller.e_d_floor_mps =
+            FILE_E_D_FLOOR_BL_PER_CYCLE * body_lengths_per_cycle_mps;
+    }
+    if !named("controller.e_d_initial_mps") {
+        scenario.controller.e_d_initial_mps =
+            FILE_E_D_INITIAL_BL_PER_CYCLE * body_lengths_per_cycle_mps;
+    }
+}
+
 /// A scenario from a file's text, the one loader of the command line, the window (a dropped
 /// file) and the page: a robot (robot file or URDF) runs in the built-in quadruped scenario
 /// (its controller form); a scenario file is parsed, and a `robot_file` path in it is read
@@ -535,6 +598,9 @@ pub fn scenario_from_text(
             } else {
                 GROUND_FILE_UPDATE_EVERY_STEPS
             };
+        }
+        if scenario.articulated {
+            body_relative_evaluation(&mut scenario, overrides);
         }
         scenario.description = description;
         scenario.robot_file = Some(name);

@@ -63,7 +63,7 @@ impl OrbitCamera {
     /// times the reach of its farthest part from the centre of mass, which the field of view
     /// holds with room to move).
     pub fn framing(scene: &Scene) -> Self {
-        let base = if scene.in_water { 2.2 } else { 2.6 };
+        let base: f32 = if scene.in_water { 2.2 } else { 2.6 };
         Self {
             target: scene.com,
             yaw_rad: -0.9,

@@ -498,6 +498,134 @@ pub fn link_inertia(spec: &RobotSpec, link: usize) -> super::spec::InertiaSpec {
     }
 }
 
+/// How a robot stands in its zero pose on a flat floor: where it touches and where its weight
+/// falls.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stance {
+    /// The points (x, y; m) where its shapes touch the floor: within 1 mm of the lowest.
+    pub contacts_m: Vec<[f64; 2]>,
+    /// Its centre of mass over the floor (x, y; m).
+    pub com_m: [f64; 2],
+    /// How far the centre of mass lies inside the support polygon (the contacts' convex hull;
+    /// m): negative outside it, or where the contacts span no area (a point, a line): such a
+    /// pose tips over.
+    pub margin_m: f64,
+}
+
+/// The stance of `spec` in its zero pose (joints at rest, the lowest point on the floor): its
+/// shapes' floor contacts (each shape's extreme points toward the floor and 0.05 rad around it,
+/// so a flat face gives its corners) and its centre of mass.
+pub fn stance(spec: &RobotSpec) -> Stance {
+    let poses = rest_poses(spec);
+    let mut points: Vec<Vec3> = Vec::new();
+    let (mut mass, mut moment) = (0.0f64, Vec3::ZERO);
+    for (k, (l, &(t, r))) in spec.links.iter().zip(&poses).enumerate() {
+        let mp = link_mass(spec, k);
+        mass += mp.mass() as f64;
+        moment += (t + r * mp.local_com) * mp.mass();
+        for sh in l.shapes() {
+            let c = placed(sh, 1.0).builder().build();
+            let pose = Pose::from_parts(t, r) * *c.position();
+            let Some(support) = c.shape().as_support_map() else {
+                continue;
+            };
+            points.push(support.support_point(&pose, -Vec3::Z));
+            for k in 0..8 {
+                let a = k as f32 * std::f32::consts::FRAC_PI_4;
+                let d = Vec3::new(0.05 * a.cos(), 0.05 * a.sin(), -1.0).normalize();
+                points.push(support.support_point(&pose, d));
+            }
+        }
+    }
+    let low = points.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
+    let contacts: Vec<[f64; 2]> = points
+        .iter()
+        .filter(|p| p.z <= low + 1e-3)
+        .map(|p| [p.x as f64, p.y as f64])
+        .collect();
+    let com = if mass > 0.0 {
+        moment / mass as f32
+    } else {
+        Vec3::ZERO
+    };
+    let com_m = [com.x as f64, com.y as f64];
+    Stance {
+        margin_m: polygon_margin(&contacts, com_m),
+        contacts_m: contacts,
+        com_m,
+    }
+}
+
+/// How far `p` lies inside the convex hull of `points` (m; negative outside, and for a hull of
+/// no area minus the distance to it).
+fn polygon_margin(points: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let hull = convex_hull_2d(points);
+    let dist_to_segment = |a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        let s = if len2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        ((p[0] - a[0] - s * dx).powi(2) + (p[1] - a[1] - s * dy).powi(2)).sqrt()
+    };
+    match hull.len() {
+        0 => f64::NEG_INFINITY,
+        1 => -dist_to_segment(hull[0], hull[0]),
+        2 => -dist_to_segment(hull[0], hull[1]),
+        n => {
+            // Counter-clockwise: inside where every edge has p on its left.
+            let mut inside = true;
+            let mut nearest = f64::INFINITY;
+            for i in 0..n {
+                let (a, b) = (hull[i], hull[(i + 1) % n]);
+                let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+                inside &= cross >= 0.0;
+                nearest = nearest.min(dist_to_segment(a, b));
+            }
+            if inside {
+                nearest
+            } else {
+                -nearest
+            }
+        }
+    }
+}
+
+/// The convex hull of `points`, counter-clockwise, without collinear points (Andrew's
+/// monotone chain); points closer than 0.1 mm count as one.
+fn convex_hull_2d(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut pts: Vec<[f64; 2]> = points.to_vec();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-4 && (a[1] - b[1]).abs() < 1e-4);
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &q in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 1e-12
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
 /// The robot's length along x at rest (m): the extent of its shapes' bounding boxes.
 pub fn rest_extent_x_m(spec: &RobotSpec) -> f64 {
     let poses = rest_poses(spec);

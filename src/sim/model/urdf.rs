@@ -1103,12 +1103,12 @@ fn body_link(
     ext: &Extension,
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     source_name: &str,
-    notes: &mut Vec<String>,
-) -> Result<LinkSpec, RobotError> {
+) -> Result<(LinkSpec, Vec<String>), RobotError> {
+    let mut notes = Vec::new();
     let bad = |field: String, message: String| invalid(source_name, field, message);
     let b = &bodies[bi];
     let name = names[bi].clone();
-    let (shapes, mass) = shapes_and_mass(robot, b, meshes, source_name, notes)?;
+    let (shapes, mass) = shapes_and_mass(robot, b, meshes, source_name, &mut notes)?;
     let merged: Vec<&str> = b
         .members
         .iter()
@@ -1143,7 +1143,7 @@ fn body_link(
     let first = shapes
         .next()
         .ok_or_else(|| bad(what.clone(), "no shape".into()))?;
-    Ok(LinkSpec {
+    let link = LinkSpec {
         name,
         parent: b.parent.map(|p| names[p].clone()),
         mass_kg: mass.m,
@@ -1157,7 +1157,8 @@ fn body_link(
         }),
         limb: None,
         joint,
-    })
+    };
+    Ok((link, notes))
 }
 
 /// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
@@ -1258,20 +1259,12 @@ pub fn import(
             .clone()
     };
     let names: Vec<String> = bodies.iter().map(named).collect();
-    let mut links = (0..bodies.len())
-        .map(|bi| {
-            body_link(
-                &robot,
-                &bodies,
-                &names,
-                bi,
-                &ext,
-                meshes,
-                source_name,
-                &mut notes,
-            )
-        })
-        .collect::<Result<Vec<LinkSpec>, RobotError>>()?;
+    let mut links = Vec::with_capacity(bodies.len());
+    for bi in 0..bodies.len() {
+        let (link, link_notes) = body_link(&robot, &bodies, &names, bi, &ext, meshes, source_name)?;
+        links.push(link);
+        notes.extend(link_notes);
+    }
     if links.len() < 2 {
         return Err(bad(
             "joint".into(),
