@@ -227,7 +227,9 @@ fn entry(
     let opened = match open(path, args.cycles) {
         Ok(o) => o,
         Err(why) => {
-            e.refused = Some(why);
+            // Named as the table names it, not by the folder's path on this machine.
+            let full = path.display().to_string();
+            e.refused = Some(why.replace(&full, shown));
             return Ok(e);
         }
     };

@@ -524,8 +524,8 @@ pub const GROUND_FILE_UPDATE_EVERY_STEPS: u32 = 2;
 /// counts as moving (issue 31), so any gait that counts as moving can settle (E ≥ E_d) while a
 /// robot that stands still keeps E/E_d < 1 and searches (the floor's role, eq. 3.10 having
 /// none). The paper's robots keep their 0.005 m/s: 0.036 (swimmer) and 0.018 (quadruped) body
-/// lengths per cycle, which a slow body (the three-legged URDF of issue 31 at 0.014) never
-/// reaches.
+/// lengths per cycle, which a slow body (the three-legged URDF of issue 31, 0.0005–0.0013 m/s)
+/// never reaches.
 pub const FILE_E_D_FLOOR_BL_PER_CYCLE: f64 = 0.001;
 
 /// E_d(0) for a ground robot file that runs as is, in body lengths per cycle: the paper

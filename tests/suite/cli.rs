@@ -938,3 +938,68 @@ fn escape_sequences_from_a_file_are_shown_escaped() {
         assert!(stderr(&o).contains("\\u{1b}"), "{}", stderr(&o));
     }
 }
+
+/// `chaoslab gallery` reads every URDF under a folder (its meshes beside it), runs each on the
+/// declared seeds, and writes one table row per robot: a robot that loads with its motor units
+/// and its runs, a refused one with the refusal's reason; the JSON holds the same.
+#[test]
+fn gallery_writes_a_row_per_urdf_refusals_included() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let robots = dir.path().join("robots");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/robots");
+    std::fs::create_dir_all(robots.join("ballquad/meshes")).expect("mkdir");
+    std::fs::create_dir_all(robots.join("slider")).expect("mkdir");
+    for f in ["ballquad.urdf", "meshes/foot.obj"] {
+        std::fs::copy(repo.join(f), robots.join("ballquad").join(f)).expect("copy");
+    }
+    let slider = std::fs::read_to_string(repo.join("ballquad.urdf"))
+        .expect("read")
+        .replace(
+            r#"name="tail" type="continuous""#,
+            r#"name="tail" type="prismatic""#,
+        );
+    write(&robots.join("slider"), "slider.urdf", &slider);
+    let out = dir.path().join("out");
+    let o = chaoslab(&[
+        "gallery",
+        robots.to_str().expect("utf8"),
+        "--seeds",
+        "5,6",
+        "--cycles",
+        "2",
+        "--jobs",
+        "1",
+        "--no-snapshots",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(out.join("gallery.md")).expect("gallery.md");
+    let row = |file: &str| {
+        md.lines()
+            .find(|l| l.contains(file))
+            .unwrap_or_else(|| panic!("no row for {file} in {md}"))
+            .to_string()
+    };
+    let ok = row("ballquad/ballquad.urdf");
+    assert!(
+        ok.starts_with("| ballquad |") && ok.contains("| 17 |"),
+        "{ok}"
+    );
+    assert!(ok.contains("yes: CoM"), "stands: {ok}");
+    let refused = row("slider/slider.urdf");
+    assert!(
+        refused.contains("refused") && refused.contains("prismatic"),
+        "{refused}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("gallery.json")).expect("json"))
+            .expect("parses");
+    let entries = json.as_array().expect("a list");
+    assert_eq!(entries.len(), 2);
+    let runs = entries[0]["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 2, "one per seed");
+    assert_eq!(runs[0]["summary"]["seed"], 5);
+    assert_eq!(runs[1]["summary"]["seed"], 6);
+    assert!(runs[0]["summary"]["error"].is_null(), "{}", runs[0]);
+}

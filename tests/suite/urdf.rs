@@ -685,15 +685,20 @@ fn asymmetric_limits_start_in_the_middle_of_their_range() {
         "it stays there unloaded: {}",
         body.joint(0).0
     );
-    // A tensor no body can have is refused.
+    // A tensor no body can have gives way to the link's shapes filled to its mass, said in a
+    // note (an_impossible_inertia_is_taken_from_the_shapes).
     let bad = text.replace(
         r#"<mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01""#,
         r#"<mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.05""#,
     );
-    let e = chaoslab::lab::robot_from_text(&bad, Path::new("t.urdf"), &no_files)
-        .map(|_| ())
-        .expect_err("refused");
-    assert!(e.contains("no body has this tensor"), "{e}");
+    let (_, notes) =
+        chaoslab::lab::robot_from_text(&bad, Path::new("t.urdf"), &no_files).expect("loads");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("link `b`: its <inertia> is no body's tensor")),
+        "{notes:?}"
+    );
 }
 
 /// Issue 32's sizes: every size a URDF controls is capped before it is built, at the limit and
@@ -833,4 +838,270 @@ fn a_click_on_the_tibia_switches_the_tibia() {
         t.map(|t| (t.limb, t.label)),
         Some((3, "fin 10 %".to_string()))
     );
+}
+
+/// A spherical joint is three hinges in series about the joint frame's x, y and z (issue 31,
+/// the documented order), the two new links being small joint frames: each hinge a motor unit
+/// working over ±0.15π with stops at ±0.45π, and the zero pose the file's.
+#[test]
+fn a_spherical_joint_is_three_hinges_x_y_z() {
+    use chaoslab::sim::model::urdf::{SPHERICAL_STOP_RAD, WIDE_JOINT_RANGE_RAD};
+    let (spec, notes) = load("tests/robots/ballquad.urdf");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("`hip_fl`: spherical, taken as three hinges `hip_fl_x`")),
+        "{notes:?}"
+    );
+    let motor = spec
+        .links
+        .iter()
+        .filter(|l| l.joint.is_some_and(|j| j.motor))
+        .count();
+    assert_eq!(motor, 4 * 3 + 4 + 1, "four ball hips, four knees, the tail");
+    for leg in ["fl", "fr", "hl", "hr"] {
+        let chain = [
+            (
+                format!("thigh_{leg}_x"),
+                "torso".to_string(),
+                [1.0, 0.0, 0.0],
+            ),
+            (
+                format!("thigh_{leg}_y"),
+                format!("thigh_{leg}_x"),
+                [0.0, 1.0, 0.0],
+            ),
+            (
+                format!("thigh_{leg}"),
+                format!("thigh_{leg}_y"),
+                [0.0, 0.0, 1.0],
+            ),
+        ];
+        for (link, parent, axis) in chain {
+            let l = &spec.links[spec.link_index(&link).expect("the hinge's link")];
+            assert_eq!(l.parent.as_deref(), Some(parent.as_str()), "{link}");
+            let j = l.joint.expect("a joint");
+            assert_eq!(j.axis, axis, "{link}");
+            assert!((j.range_rad - WIDE_JOINT_RANGE_RAD).abs() < 1e-12, "{link}");
+            assert_eq!(j.centre_rad, 0.0, "{link}: the file's zero pose");
+            assert_eq!(
+                j.stops(),
+                Some((-SPHERICAL_STOP_RAD, SPHERICAL_STOP_RAD)),
+                "{link}"
+            );
+            if !link.ends_with("_x") && !link.ends_with("_y") {
+                assert!(l.mass_kg > 0.3, "{link}: the thigh keeps its mass");
+            } else {
+                assert!(l.mass_kg < 0.01, "{link}: a joint frame");
+            }
+        }
+    }
+    // Driven about each of its three axes, weightless, the thigh turns about that axis.
+    let spec = weightless(spec);
+    let units: Vec<usize> = ["thigh_fl_x", "thigh_fl_y", "thigh_fl"]
+        .iter()
+        .map(|n| {
+            let link = spec.link_index(n).expect("link");
+            spec.links[..link]
+                .iter()
+                .filter(|l| l.joint.is_some_and(|j| j.motor))
+                .count()
+        })
+        .collect();
+    for &k in &units {
+        let (angle, rate) = crate::after_one_newton_metre(&mut Articulated::new(&spec), k, 4);
+        assert!(
+            angle > 1e-4 && rate > 0.0,
+            "unit {k}: θ = {angle}, θ̇ = {rate}"
+        );
+    }
+}
+
+/// The test quadruped with the features of the makers' robots (ball hips, knees whose limits
+/// span more than π, a continuous tail, mesh feet) stands in its zero pose — its centre of
+/// mass inside its feet — and moves under the full system, with no blow-up, at the rate issue
+/// 31 asks of a robot (half a body length in 300 cycles) or more. (Its root does not stay
+/// upright through the first cycle: the muscles' start tips it, 102° on seed 1, as it tips
+/// four of the nine gallery robots; issue 31 item 4 stays open on it, EXPERIMENTS.md Stage G1.)
+#[test]
+fn the_ball_hipped_quadruped_stands_and_moves() {
+    let (spec, notes) = load("tests/robots/ballquad.urdf");
+    assert!(
+        !notes.iter().any(|n| n.contains("cannot stand")),
+        "{notes:?}"
+    );
+    let stance = chaoslab::sim::model::geometry::stance(&spec);
+    assert!(
+        stance.margin_m > 0.05 && stance.contacts_m.len() >= 4,
+        "{stance:?}"
+    );
+    let mut s = crate::open_repo_file("tests/robots/ballquad.urdf", &[]);
+    s.seed = 1;
+    let mut w = chaoslab::World::new(&s);
+    let root = |w: &chaoslab::World| {
+        let scene = w.scene();
+        (glam::Quat::from_array(scene.bodies[0].rotation), scene.com)
+    };
+    let (q0, _) = root(&w);
+    let steps_per_cycle = (s.controller.cycle_s() / chaoslab::sim::DT_S).round() as u64;
+    for _ in 0..steps_per_cycle {
+        w.step().expect("no blow-up");
+    }
+    let (q1, com1) = root(&w);
+    let tilt = ((q1 * q0.inverse()) * glam::Vec3::Z)
+        .z
+        .clamp(-1.0, 1.0)
+        .acos();
+    println!("root tilt after the first cycle: {:.0}°", tilt.to_degrees());
+    let cycles = 60;
+    for _ in 0..(cycles - 1) * steps_per_cycle {
+        w.step().expect("no blow-up");
+    }
+    let (_, com) = root(&w);
+    let moved_bl =
+        ((com[0] - com1[0]) as f64).hypot((com[1] - com1[1]) as f64) / spec.body_length_m;
+    println!("moved {moved_bl:.3} body lengths in {} cycles", cycles - 1);
+    assert!(
+        moved_bl >= 0.5 * (cycles - 1) as f64 / 300.0,
+        "moved {moved_bl:.3} body lengths"
+    );
+}
+
+/// A ground robot whose zero pose cannot stand (its centre of mass beyond its one foot) is
+/// reported when it loads, and the stance says by how much.
+#[test]
+fn a_zero_pose_that_cannot_stand_is_reported() {
+    // A 1 kg box whose 2 kg arm reaches 0.6 m out sideways, above the floor.
+    let text = one_joint(
+        r#"<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.6 0 0.3"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>"#,
+    )
+    .replace(r#"<mass value="0.5"/>"#, r#"<mass value="2"/>"#);
+    let (spec, notes) =
+        chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
+    let s = chaoslab::sim::model::geometry::stance(&spec);
+    // Centre of mass at x = 2·0.6/3 = 0.4 m; the box's foot reaches 0.1 m.
+    assert!((s.com_m[0] - 0.4).abs() < 1e-3, "{s:?}");
+    assert!((s.margin_m + 0.3).abs() < 1e-3, "{s:?}");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("cannot stand") && n.contains("0.300 m")),
+        "{notes:?}"
+    );
+    // Standing on its box alone (the arm at the box's centre), it stands: margin 0.1 m.
+    let text = text.replace(r#"<origin xyz="0.6 0 0.3"/>"#, r#"<origin xyz="0 0 0.3"/>"#);
+    let (spec, notes) =
+        chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
+    let s = chaoslab::sim::model::geometry::stance(&spec);
+    assert!((s.margin_m - 0.1).abs() < 1e-3, "{s:?}");
+    assert!(
+        !notes.iter().any(|n| n.contains("cannot stand")),
+        "{notes:?}"
+    );
+}
+
+/// An `<inertia>` no body can have (all zeros, as Laikago ships; moments that break the
+/// triangle rule, as Mini Cheetah's thighs) is taken from the link's shapes filled to its mass,
+/// as Bullet does by default, and said in a note; a tensor a body can have is kept.
+#[test]
+fn an_impossible_inertia_is_taken_from_the_shapes() {
+    let good = one_joint(
+        r#"<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>"#,
+    );
+    let tensor = r#"<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box"#;
+    for bad in [
+        r#"<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box"#,
+        r#"<inertia ixx="0.001983" iyy="0.002103" izz="0.000408" ixy="0.000245" ixz="0.000013" iyz="0.0000015"/></inertial>
+    <collision><geometry><box"#,
+    ] {
+        let text = good.replacen(tensor, bad, 1);
+        assert_ne!(text, good);
+        let (spec, notes) =
+            chaoslab::lab::robot_from_text(&text, Path::new("t.urdf"), &no_files).expect("loads");
+        assert!(
+            notes
+                .iter()
+                .any(|n| n.contains("link `a`: its <inertia> is no body's tensor")),
+            "{notes:?}"
+        );
+        // A 1 kg cube of 0.2 m: m·(0.2² + 0.2²)/12 on each axis.
+        let i = spec.links[0].inertia.expect("inertia").inertia_kg_m2;
+        let want = 0.08 / 12.0;
+        for k in 0..3 {
+            assert!((i[k] - want).abs() < 1e-6, "{i:?}");
+        }
+        assert!(i[3..].iter().all(|v| v.abs() < 1e-9), "{i:?}");
+    }
+    let (spec, notes) =
+        chaoslab::lab::robot_from_text(&good, Path::new("t.urdf"), &no_files).expect("loads");
+    assert!(!notes.iter().any(|n| n.contains("inertia")), "{notes:?}");
+    assert_eq!(
+        spec.links[0].inertia.expect("inertia").inertia_kg_m2[0],
+        0.01
+    );
+}
+
+/// Blank lines before the `<?xml?>` declaration (biped2d as bullet3 ships it) are skipped, and
+/// a bad number is still named by its line in the file as written.
+#[test]
+fn blank_lines_before_the_declaration_keep_the_line_numbers() {
+    let good = one_joint(
+        r#"<joint name="knee_l" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+  <limit lower="-1.57." upper="0.5" effort="1" velocity="1"/></joint>"#,
+    );
+    let text = format!("\n\n\n<?xml version=\"1.0\"?>\n{good}");
+    let line = text
+        .lines()
+        .position(|l| l.contains("-1.57."))
+        .expect("there")
+        + 1;
+    let e = refusal(&text);
+    assert!(
+        e.contains(r#"joint knee_l <limit lower>: "-1.57." is not a number"#)
+            && e.contains(&format!("line {line}")),
+        "line {line}: {e}"
+    );
+}
+
+/// A ground robot file run as is takes E_d's floor and E_d(0) from its size and cycle (0.001
+/// and 0.2 body lengths per cycle), unless the overrides name them; the paper's robots keep
+/// their 0.005 and 0.05 m/s.
+#[test]
+fn a_ground_robot_files_evaluation_is_relative_to_its_body() {
+    use chaoslab::lab::{FILE_E_D_FLOOR_BL_PER_CYCLE, FILE_E_D_INITIAL_BL_PER_CYCLE};
+    let s = open("tests/robots/ballquad.urdf");
+    let spec = s.robot_spec.as_ref().expect("a robot");
+    let per_cycle = spec.body_length_m / s.controller.cycle_s();
+    assert_eq!(
+        s.controller.e_d_floor_mps,
+        FILE_E_D_FLOOR_BL_PER_CYCLE * per_cycle
+    );
+    assert_eq!(
+        s.controller.e_d_initial_mps,
+        FILE_E_D_INITIAL_BL_PER_CYCLE * per_cycle
+    );
+    let named = crate::open_repo_file(
+        "tests/robots/ballquad.urdf",
+        &["controller.e_d_floor_mps=0.004"],
+    );
+    assert_eq!(named.controller.e_d_floor_mps, 0.004);
+    assert_eq!(
+        named.controller.e_d_initial_mps,
+        s.controller.e_d_initial_mps
+    );
+    for name in ["swimmer", "quadruped"] {
+        let p = chaoslab::Scenario::parse(
+            chaoslab::scenario::builtin(name).expect("built in"),
+            name,
+            &[],
+        )
+        .expect("parses");
+        assert_eq!(
+            (p.controller.e_d_floor_mps, p.controller.e_d_initial_mps),
+            (0.005, 0.05),
+            "{name}"
+        );
+    }
 }

@@ -6,8 +6,9 @@
 //! The rules (a URDF has no muscles, limbs or damage handles; README "URDF robots"):
 //! - Links joined by a `fixed` joint become one rigid body (shapes and inertias merged into the
 //!   parent's frame); `revolute` joints with `<limit lower < upper>` and `continuous` joints
-//!   (unless a `<chaoslab>` spring makes one a fin) are the motor joints. `prismatic`,
-//!   `floating`, `planar`, `spherical` and `<mimic>` are refused with the joint named;
+//!   (unless a `<chaoslab>` spring makes one a fin) are the motor joints; a `spherical` joint
+//!   is three motor hinges about its frame's x, y, z ([`split_spherical`]). `prismatic`,
+//!   `floating`, `planar` and `<mimic>` are refused with the joint named;
 //!   `<transmission>`, `<gazebo>`, `<dynamics>`, `<safety_controller>` and `<calibration>` are
 //!   ignored, each said in a note.
 //! - Every motor joint gets a motor unit by the quadruped's rules: Φ = the half-width of its
@@ -16,8 +17,9 @@
 //!   limits kept as stops ([`motor_range`]); α and δ are the quadruped's (Table 2) scaled by
 //!   the inertia the joint turns relative to the quadruped's hip (α at least what standing
 //!   needs), γ and k_m are the quadruped's, and β = 2α/(γΦ) ([`muscle_rule`]).
-//! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame); a
-//!   moving body must have mass. Collision geometry collides and is drawn; a link without any
+//! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame; a tensor
+//!   no body can have gives way to the link's shapes filled to its mass, as Bullet's default);
+//!   a moving body must have mass. Collision geometry collides and is drawn; a link without any
 //!   uses its visual geometry. A mesh becomes the convex hull of its vertices.
 //! - Limbs: each subtree hanging from the root body is a limb; a robot with fewer than two (a
 //!   chain such as a snake, or a single arm) has one limb per motor joint instead. Each motor
