@@ -174,6 +174,9 @@ pub fn gallery(args: &GalleryArgs) -> Result<()> {
     );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create `{}`", args.out.display()))?;
+    // Each file loaded once: its runs clone the scenario, its entry reads the robot.
+    let opened: Vec<Result<crate::lab::Opened, String>> =
+        files.iter().map(|f| open(f, args.cycles)).collect();
     let pool = super::thread_pool(args.jobs)?;
     let jobs: Vec<(usize, u64)> = (0..files.len())
         .flat_map(|f| args.seeds.iter().map(move |&s| (f, s)))
@@ -187,7 +190,10 @@ pub fn gallery(args: &GalleryArgs) -> Result<()> {
     let results: Vec<(usize, u64, Result<Run, String>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(f, seed)| {
-                let r = open(&files[f], args.cycles).map(|o| run_one(o.scenario, seed));
+                let r = opened[f]
+                    .as_ref()
+                    .map(|o| run_one(o.scenario.clone(), seed))
+                    .map_err(Clone::clone);
                 eprintln!("  {} seed {seed}: done", files[f].display());
                 (f, seed, r)
             })
@@ -200,7 +206,7 @@ pub fn gallery(args: &GalleryArgs) -> Result<()> {
             .unwrap_or(path)
             .display()
             .to_string();
-        entries.push(entry(path, &shown, args, f, &results)?);
+        entries.push(entry(path, &opened[f], &shown, args, f, &results)?);
     }
     write_report(args, &entries)
 }
@@ -208,6 +214,7 @@ pub fn gallery(args: &GalleryArgs) -> Result<()> {
 /// The gallery's entry for file `f`: its load, stance, runs and snapshot.
 fn entry(
     path: &Path,
+    opened: &Result<crate::lab::Opened, String>,
     shown: &str,
     args: &GalleryArgs,
     f: usize,
@@ -224,7 +231,7 @@ fn entry(
         runs: Vec::new(),
         snapshot: None,
     };
-    let opened = match open(path, args.cycles) {
+    let opened = match opened {
         Ok(o) => o,
         Err(why) => {
             // Named as the table names it, not by the folder's path on this machine.

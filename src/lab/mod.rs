@@ -533,6 +533,11 @@ pub const FILE_E_D_FLOOR_BL_PER_CYCLE: f64 = 0.001;
 /// first so that the search starts.
 pub const FILE_E_D_INITIAL_BL_PER_CYCLE: f64 = 0.2;
 
+/// Whether one of `overrides` (`key=value`) sets `key`.
+fn names_key(overrides: &[String], key: &str) -> bool {
+    overrides.iter().any(|o| o.trim_start().starts_with(key))
+}
+
 /// Sets a ground robot file's E_d floor and E_d(0) from its size and cycle
 /// ([`FILE_E_D_FLOOR_BL_PER_CYCLE`], [`FILE_E_D_INITIAL_BL_PER_CYCLE`]), each unless `overrides`
 /// name it.
@@ -543,7 +548,7 @@ fn body_relative_evaluation(scenario: &mut Scenario, overrides: &[String]) {
     if robot.environment.is_fluid() {
         return;
     }
-    let named = |key: &str| overrides.iter().any(|o| o.trim_start().starts_with(key));
+    let named = |key: &str| names_key(overrides, key);
     let body_lengths_per_cycle_mps = robot.body_length_m / scenario.controller.cycle_s();
     if !named("controller.e_d_floor_mps") {
         scenario.controller.e_d_floor_mps =
@@ -585,9 +590,7 @@ pub fn scenario_from_text(
         // the snake and quadruped.urdf converged at 2 and 4), where the paper's quadruped keeps
         // its scenario's 4; a fluid robot of another tree than the swimmer's takes the paper's
         // one step (the swimmer's 8 were chosen for its own body, Stage 0S1).
-        let named = overrides
-            .iter()
-            .any(|o| o.trim_start().starts_with("controller.update_every_steps"));
+        let named = names_key(overrides, "controller.update_every_steps");
         let fluid = scenario
             .robot_spec
             .as_ref()
