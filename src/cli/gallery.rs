@@ -35,6 +35,10 @@ pub struct GalleryArgs {
     /// No snapshots (a build or a machine without a GPU adapter).
     #[arg(long)]
     pub no_snapshots: bool,
+    /// Override a key for every robot, as `run --set` does (repeatable), e.g.
+    /// `--set start_rpy_rad=[1.5707963,0,0]` for a folder of URDFs drawn with y up.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 /// How far a robot must move in a run to count as moving, in body lengths (issue 31).
@@ -95,12 +99,14 @@ pub fn urdfs(folder: &Path) -> Result<Vec<PathBuf>> {
     Ok(found)
 }
 
-/// Loads one URDF as `chaoslab run` would, with `cycles` set.
-fn open(path: &Path, cycles: f64) -> Result<crate::lab::Opened, String> {
+/// Loads one URDF as `chaoslab run` would, with `cycles` and the `sets` overrides.
+fn open(path: &Path, cycles: f64, sets: &[String]) -> Result<crate::lab::Opened, String> {
     let text = crate::files::read_named_text(path).map_err(|e| e.to_string())?;
     let access = crate::files::Access::for_file(path);
     let read = |p: &Path| access.read(p);
-    crate::lab::scenario_from_text(&text, path, &[format!("cycles={cycles:?}")], &read)
+    let mut overrides = vec![format!("cycles={cycles:?}")];
+    overrides.extend(sets.iter().cloned());
+    crate::lab::scenario_from_text(&text, path, &overrides, &read)
 }
 
 /// One run of a robot: its summary, how it stood and moved after its first cycle, its last
@@ -175,8 +181,10 @@ pub fn gallery(args: &GalleryArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create `{}`", args.out.display()))?;
     // Each file loaded once: its runs clone the scenario, its entry reads the robot.
-    let opened: Vec<Result<crate::lab::Opened, String>> =
-        files.iter().map(|f| open(f, args.cycles)).collect();
+    let opened: Vec<Result<crate::lab::Opened, String>> = files
+        .iter()
+        .map(|f| open(f, args.cycles, &args.sets))
+        .collect();
     let pool = super::thread_pool(args.jobs)?;
     let jobs: Vec<(usize, u64)> = (0..files.len())
         .flat_map(|f| args.seeds.iter().map(move |&s| (f, s)))
@@ -292,7 +300,7 @@ fn snapshot(_: &crate::sim::scene::Scene, _: &Path) -> Result<()> {
 }
 
 /// The gallery as a Markdown table, one row per robot.
-pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64) -> String {
+pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64, sets: &[String]) -> String {
     let mut md = format!(
         "| robot | file | motor units | body length | stands | per seed ({}): moved (body lengths), settled at cycle | moved ≥ {MOVED_BODY_LENGTHS} BL |\n|---|---|---|---|---|---|---|\n",
         seeds
@@ -352,6 +360,12 @@ pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64) -> String {
             e.runs.len()
         ));
     }
+    if !sets.is_empty() {
+        md.push_str(&format!(
+            "\nEvery robot with `--set {}`.\n",
+            sets.join("` `--set ")
+        ));
+    }
     md.push_str(&format!(
         "\n{cycles} cycles of the full system per run (chaotic search, SAM, learning). Body length: \
          the robot's extent along x at rest. Stands: its centre of mass over its support polygon \
@@ -363,7 +377,7 @@ pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64) -> String {
 }
 
 fn write_report(args: &GalleryArgs, entries: &[Entry]) -> Result<()> {
-    let md = markdown(entries, &args.seeds, args.cycles);
+    let md = markdown(entries, &args.seeds, args.cycles, &args.sets);
     let md_path = args.out.join("gallery.md");
     std::fs::write(&md_path, &md)
         .with_context(|| format!("cannot write `{}`", md_path.display()))?;

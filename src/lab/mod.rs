@@ -408,6 +408,46 @@ pub fn robot_from_text(
     source: &std::path::Path,
     read: ReadFile,
 ) -> Result<(RobotSpec, Vec<String>), String> {
+    robot_from_text_with(text, source, read, Default::default())
+}
+
+/// The override that turns a robot opened as is at the start: `start_rpy_rad=[r, p, y]`
+/// ([`RobotSpec::start_rpy_rad`]). It is the robot's, not the scenario's: the URDF import
+/// sizes the muscles for the pose the robot stands in.
+pub const START_POSE_KEY: &str = "start_rpy_rad";
+
+/// The root's start orientation the overrides give ([`START_POSE_KEY`]; the last one), and the
+/// other overrides.
+fn start_pose_override(overrides: &[String]) -> Result<(Option<[f64; 3]>, Vec<String>), String> {
+    let key = START_POSE_KEY;
+    let is_pose = |o: &String| o.split_once('=').is_some_and(|(k, _)| k.trim() == key);
+    let rest: Vec<String> = overrides.iter().filter(|o| !is_pose(o)).cloned().collect();
+    let Some(o) = overrides.iter().rev().find(|o| is_pose(o)) else {
+        return Ok((None, rest));
+    };
+    let value = o.split_once('=').map_or("", |(_, v)| v.trim());
+    let parsed: Result<toml::Table, _> = toml::from_str(&format!("v = {value}"));
+    let angles = parsed.ok().and_then(|t| {
+        let a = t.get("v")?.as_array()?;
+        let v: Vec<f64> = a
+            .iter()
+            .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+            .collect::<Option<_>>()?;
+        <[f64; 3]>::try_from(v).ok()
+    });
+    let angles = angles.ok_or_else(|| {
+        format!("`{key}`: `{value}` is not three angles (rad), e.g. [1.5707963, 0, 0]")
+    })?;
+    Ok((Some(angles), rest))
+}
+
+/// [`robot_from_text`] with the URDF import's `options`.
+pub fn robot_from_text_with(
+    text: &str,
+    source: &std::path::Path,
+    read: ReadFile,
+    options: crate::sim::model::urdf::ImportOptions,
+) -> Result<(RobotSpec, Vec<String>), String> {
     use crate::sim::model::urdf;
     let name = source.display().to_string();
     if urdf::looks_like_urdf(text) {
@@ -441,12 +481,16 @@ pub fn robot_from_text(
             }
             Err(format!("not found (looked at {})", tried.join(", ")))
         };
-        let import = urdf::import(text, &name, &mesh).map_err(|e| e.to_string())?;
+        let import = urdf::import_with(text, &name, &mesh, options).map_err(|e| e.to_string())?;
         let mut notes = import.notes;
         notes.extend(stance_note(&import.spec));
         return Ok((import.spec, notes));
     }
-    let spec = RobotSpec::parse(text, &name).map_err(|e| e.to_string())?;
+    let mut spec = RobotSpec::parse(text, &name).map_err(|e| e.to_string())?;
+    if options.start_rpy_rad != [0.0; 3] {
+        spec.start_rpy_rad = options.start_rpy_rad;
+        spec.validate(&name).map_err(|e| e.to_string())?;
+    }
     let notes = stance_note(&spec).into_iter().collect();
     Ok((spec, notes))
 }
@@ -572,8 +616,13 @@ pub fn scenario_from_text(
 ) -> Result<Opened, String> {
     let name = source.display().to_string();
     foreign_or_empty(text).map_err(|why| format!("{name}: {why}"))?;
+    let (pose, rest) = start_pose_override(overrides).map_err(|e| format!("{name}: {e}"))?;
     if is_robot(text) {
-        let (robot, notes) = robot_from_text(text, source, read)?;
+        let overrides = rest.as_slice();
+        let options = crate::sim::model::urdf::ImportOptions {
+            start_rpy_rad: pose.unwrap_or_default(),
+        };
+        let (robot, notes) = robot_from_text_with(text, source, read, options)?;
         // The built-in scenario of the robot's controller form: a swimmer for a fluid robot.
         let form = if robot.environment.is_fluid() {
             "swimmer"
@@ -608,6 +657,12 @@ pub fn scenario_from_text(
         scenario.description = description;
         scenario.robot_file = Some(name);
         return Ok(Opened { scenario, notes });
+    }
+    if pose.is_some() {
+        return Err(format!(
+            "{name}: `{START_POSE_KEY}` turns a robot opened as is (a URDF or robot file); a \
+             scenario's robot file says its own `{START_POSE_KEY}`"
+        ));
     }
     let s = Scenario::parse(text, &name, overrides).map_err(|e| e.to_string())?;
     let Some(file) = s.robot_file.clone().filter(|_| s.robot_spec.is_none()) else {

@@ -1105,3 +1105,77 @@ fn a_ground_robot_files_evaluation_is_relative_to_its_body() {
         );
     }
 }
+
+/// A robot drawn with y up lies on its side in a z-up world and is reported as unable to
+/// stand; opened with `start_rpy_rad=[π/2, 0, 0]` (README, "Placement") it stands on its legs,
+/// the muscles sized for that pose, and the world starts it so turned.
+#[test]
+fn a_y_up_robot_stands_when_turned_at_the_start() {
+    let leg = |k: usize, x: f64, z: f64| {
+        format!(
+            r#"<link name="leg{k}"><inertial><origin xyz="0 -0.15 0"/><mass value="0.5"/><inertia ixx="0.002" iyy="0.0001" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 -0.15 0" rpy="1.5707963 0 0"/><geometry><capsule radius="0.02" length="0.2"/></geometry></collision></link>
+  <joint name="hip{k}" type="revolute"><parent link="torso"/><child link="leg{k}"/><origin xyz="{x} -0.05 {z}"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>"#
+        )
+    };
+    let text = format!(
+        r#"<robot name="yup">
+  <link name="torso"><inertial><mass value="2"/><inertia ixx="0.017" iyy="0.042" izz="0.028" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box size="0.4 0.1 0.3"/></geometry></collision></link>
+  {}
+  {}
+  {}
+  {}
+</robot>"#,
+        leg(1, 0.15, 0.1),
+        leg(2, 0.15, -0.1),
+        leg(3, -0.15, 0.1),
+        leg(4, -0.15, -0.1)
+    );
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("yup.urdf");
+    std::fs::write(&path, &text).expect("write");
+    let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+    let as_is = chaoslab::lab::scenario_from_text(&text, &path, &[], &read).expect("opens");
+    assert!(
+        as_is.notes.iter().any(|n| n.contains("cannot stand")),
+        "lies on its side: {:?}",
+        as_is.notes
+    );
+    let pose = "start_rpy_rad=[1.5707963, 0, 0]".to_string();
+    let turned = chaoslab::lab::scenario_from_text(&text, &path, &[pose], &read).expect("opens");
+    assert!(
+        !turned.notes.iter().any(|n| n.contains("cannot stand")),
+        "{:?}",
+        turned.notes
+    );
+    let spec = turned.scenario.robot_spec.as_ref().expect("robot");
+    assert_eq!(spec.start_rpy_rad, [1.5707963, 0.0, 0.0]);
+    let stance = chaoslab::sim::model::geometry::stance(spec);
+    assert!(stance.margin_m > 0.05, "{stance:?}");
+    // The world starts it turned: its torso's y axis up.
+    let w = chaoslab::World::new(&turned.scenario);
+    let q = glam::Quat::from_array(w.scene().bodies[0].rotation);
+    assert!((q * glam::Vec3::Y).z > 0.999, "{q:?}");
+    // The muscles are sized for the pose it stands in: its hips hold its weight now, so the
+    // rule's α differs from the lying robot's.
+    let alpha = |s: &chaoslab::Scenario| {
+        let r = s.robot_spec.as_ref().expect("robot");
+        r.links[1].joint.and_then(|j| j.muscle).map(|m| m.alpha_nm)
+    };
+    assert_ne!(alpha(&turned.scenario), alpha(&as_is.scenario));
+    // A bad pose is named; a scenario file cannot set it.
+    let e =
+        chaoslab::lab::scenario_from_text(&text, &path, &["start_rpy_rad=[1, 2]".into()], &read)
+            .map(|_| ())
+            .expect_err("refused");
+    assert!(
+        e.contains("start_rpy_rad") && e.contains("three angles"),
+        "{e}"
+    );
+    let e =
+        chaoslab::lab::scenario_from_text(&text, &path, &["start_rpy_rad=[4, 0, 0]".into()], &read)
+            .map(|_| ())
+            .expect_err("refused");
+    assert!(e.contains("start_rpy_rad") && e.contains("±π"), "{e}");
+}

@@ -266,7 +266,8 @@ pub(crate) fn parents(spec: &RobotSpec) -> Vec<Option<usize>> {
         .collect()
 }
 
-/// Each link's pose (translation, rotation) at rest: the root at the origin, joints at zero.
+/// Each link's pose (translation, rotation) at rest: the root at the origin turned by its
+/// `start_rpy_rad`, joints at zero.
 pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
     let parent_of = parents(spec);
     let mut poses: Vec<(Vec3, Quat)> = Vec::with_capacity(spec.links.len());
@@ -281,7 +282,7 @@ pub(crate) fn rest_poses(spec: &RobotSpec) -> Vec<(Vec3, Quat)> {
                 }
                 (pt + pr * v3(j.anchor_m), r)
             }
-            _ => (Vec3::ZERO, Quat::IDENTITY),
+            _ => (Vec3::ZERO, rpy_quat(spec.start_rpy_rad)),
         };
         poses.push(pose);
     }

@@ -164,6 +164,7 @@ pub fn quadruped_spec(p: &QuadrupedParams) -> super::spec::RobotSpec {
             solver_iterations: p.solver_iterations,
             fixed_root: false,
         },
+        start_rpy_rad: [0.0; 3],
         muscle: p.muscle,
         links,
         damages,

@@ -617,6 +617,11 @@ pub struct RobotSpec {
     pub body_length_m: f64,
     /// Where it lives.
     pub environment: Environment,
+    /// The root's orientation at the start (roll, pitch, yaw about the world's x, y, z; rad,
+    /// R = Rz·Ry·Rx), each within ±π: a file drawn with y up (the DeepMimic humanoid, Laikago's
+    /// `laikago.urdf`) stands with [π/2, 0, 0]. Ground robots only.
+    #[serde(default, skip_serializing_if = "is_zero3")]
+    pub start_rpy_rad: [f64; 3],
     /// Muscle constants of every motor unit (default: the quadruped's, Table 2).
     #[serde(default = "MuscleParams::quadruped")]
     pub muscle: MuscleParams,
@@ -789,6 +794,25 @@ impl RobotSpec {
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if !pos(self.body_length_m) {
             return Err(bad("body_length_m".into(), "must be a length > 0 m".into()));
+        }
+        if !self
+            .start_rpy_rad
+            .iter()
+            .all(|a| a.is_finite() && a.abs() <= std::f64::consts::PI)
+        {
+            return Err(bad(
+                "start_rpy_rad".into(),
+                format!(
+                    "{:?}: each angle must be finite and within ±π rad",
+                    self.start_rpy_rad
+                ),
+            ));
+        }
+        if self.environment.is_fluid() && !is_zero3(&self.start_rpy_rad) {
+            return Err(bad(
+                "start_rpy_rad".into(),
+                "a fluid robot's root moves in the water's plane: it starts level".into(),
+            ));
         }
         match self.environment {
             Environment::Ground {

@@ -153,6 +153,7 @@ pub fn swimmer_spec(p: &SwimmerParams) -> super::spec::RobotSpec {
         description: "The 4-fin swimmer of Table 2".into(),
         body_length_m: p.torso_size_m + 2.0 * (p.arm_length_m + p.fin_length_m),
         environment: Environment::Fluid { hydro: p.hydro },
+        start_rpy_rad: [0.0; 3],
         muscle: p.muscle,
         links,
         damages,

@@ -1163,12 +1163,29 @@ fn body_link(
     Ok((link, notes))
 }
 
+/// What a URDF cannot say but its import must know before the muscle rule sizes the muscles.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ImportOptions {
+    /// The root's orientation at the start ([`RobotSpec::start_rpy_rad`]).
+    pub start_rpy_rad: [f64; 3],
+}
+
 /// Compiles a URDF. `meshes` returns the bytes of a mesh file as the URDF names it
 /// (`filename`, e.g. `package://robot/meshes/leg.stl`), or why it cannot.
 pub fn import(
     text: &str,
     source_name: &str,
     meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<UrdfImport, RobotError> {
+    import_with(text, source_name, meshes, ImportOptions::default())
+}
+
+/// [`import`] with `options`.
+pub fn import_with(
+    text: &str,
+    source_name: &str,
+    meshes: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    options: ImportOptions,
 ) -> Result<UrdfImport, RobotError> {
     let bad = |field: String, message: String| invalid(source_name, field, message);
     // One roxmltree parse for every check below that reads the XML itself; where it fails,
@@ -1291,6 +1308,7 @@ pub fn import(
             solver_iterations: URDF_SOLVER_ITERATIONS,
             fixed_root: false,
         },
+        start_rpy_rad: options.start_rpy_rad,
         muscle: MuscleParams::quadruped(),
         links,
         damages: Vec::new(),
