@@ -1142,7 +1142,8 @@ fn a_y_up_robot_stands_when_turned_at_the_start() {
         "lies on its side: {:?}",
         as_is.notes
     );
-    let pose = "start_rpy_rad=[1.5707963, 0, 0]".to_string();
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let pose = format!("start_rpy_rad=[{half_pi:?}, 0, 0]");
     let turned = chaoslab::lab::scenario_from_text(&text, &path, &[pose], &read).expect("opens");
     assert!(
         !turned.notes.iter().any(|n| n.contains("cannot stand")),
@@ -1150,7 +1151,7 @@ fn a_y_up_robot_stands_when_turned_at_the_start() {
         turned.notes
     );
     let spec = turned.scenario.robot_spec.as_ref().expect("robot");
-    assert_eq!(spec.start_rpy_rad, [1.5707963, 0.0, 0.0]);
+    assert_eq!(spec.start_rpy_rad, [half_pi, 0.0, 0.0]);
     let stance = chaoslab::sim::model::geometry::stance(spec);
     assert!(stance.margin_m > 0.05, "{stance:?}");
     // The world starts it turned: its torso's y axis up.
