@@ -173,6 +173,20 @@ pub const LIMITS: &[Limit] = &[
         "initial x', y' inside the BVP limit cycle's reach (paper: 1)",
     ),
     row(
+        "controller.initial_joint_range_rad",
+        In(0.0),
+        In(3.1),
+        "rad",
+        "a hinge's start within a half turn of rest (and inside its stops)",
+    ),
+    row(
+        "controller.initial_joint_rate_range_rad_s",
+        In(0.0),
+        In(100.0),
+        "rad/s",
+        "a start no faster than a hinge turns under its muscles",
+    ),
+    row(
         "controller.update_every_steps",
         In(1.0),
         In(16.0),

@@ -11,7 +11,7 @@
 use std::collections::VecDeque;
 
 use rand_chacha::ChaCha8Rng;
-use rand_core::SeedableRng;
+use rand_core::{RngCore, SeedableRng};
 use sha2::{Digest, Sha256};
 
 use crate::sim::error::BlowUp;
@@ -130,6 +130,18 @@ impl World {
             n_units,
             &mut rng,
         );
+        let mut body = body;
+        let p = &scenario.controller;
+        // Drawn only when asked, so every other run draws exactly what it drew before.
+        if p.initial_joint_range_rad > 0.0 || p.initial_joint_rate_range_rad_s > 0.0 {
+            // 53 random bits → uniform in [0, 1), as the controller draws its states.
+            let mut uniform = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            body.perturb_joints(
+                p.initial_joint_range_rad,
+                p.initial_joint_rate_range_rad_s,
+                &mut uniform,
+            );
+        }
         let mut w = Self {
             scenario: scenario.clone(),
             body,

@@ -209,3 +209,83 @@ motor = true
         assert!(e16 < e1, "16 sub-steps are closer: {e16} against {e1}");
     }
 }
+
+/// Issue 33's various initial states: with `controller.initial_joint_range_rad` the swimmer's
+/// hinges (arms and fins) start away from rest, inside their stops, the same for a seed and
+/// different across seeds; at the default 0 the body starts at rest and the run draws what it
+/// always drew; on the ground the key is refused, named.
+#[test]
+fn a_various_body_start_is_seeded_and_inside_the_stops() {
+    use chaoslab::{Scenario, World};
+    let swimmer = |seed: u64, sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let mut s = Scenario::parse(
+            chaoslab::scenario::builtin("swimmer").expect("built in"),
+            "swimmer",
+            &sets,
+        )
+        .expect("parses");
+        s.seed = seed;
+        World::new(&s)
+    };
+    let angles = |w: &World| -> Vec<f64> {
+        (0..w.body().n_units())
+            .map(|k| w.body().joint(k).0)
+            .collect()
+    };
+    let various = ["controller.initial_joint_range_rad=0.5"];
+    let (a, b, c) = (
+        swimmer(7, &various),
+        swimmer(7, &various),
+        swimmer(8, &various),
+    );
+    assert_eq!(angles(&a), angles(&b), "the same seed, the same start");
+    assert_ne!(angles(&a), angles(&c), "another seed, another start");
+    let limit = std::f64::consts::FRAC_PI_4;
+    for (k, th) in angles(&a).iter().enumerate() {
+        assert!(
+            th.abs() <= limit - 0.01 + 1e-12,
+            "arm {k} at {th}, stop at ±{limit}"
+        );
+    }
+    assert!(
+        angles(&a).iter().any(|th| th.abs() > 0.05),
+        "some arm starts away from rest: {:?}",
+        angles(&a)
+    );
+    // The fins too: one step on, the sensors (the fins' angles) are the various start's.
+    let mut rest = swimmer(7, &[]);
+    assert!(
+        angles(&rest).iter().all(|th| *th == 0.0),
+        "{:?}",
+        angles(&rest)
+    );
+    // Its neural start is the rest start's: drawn first, from the same seed.
+    assert_eq!(
+        a.controller().state()[..8],
+        rest.controller().state()[..8],
+        "neural states drawn before the body's"
+    );
+    let mut a = a;
+    a.step().expect("steps");
+    rest.step().expect("steps");
+    let largest = |w: &World| w.sensors().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        largest(&a) > 0.05 && largest(&rest) < 0.01,
+        "fins: {:?} against {:?} from rest",
+        a.sensors(),
+        rest.sensors()
+    );
+    let e = Scenario::parse(
+        chaoslab::scenario::builtin("quadruped").expect("built in"),
+        "quadruped",
+        &["controller.initial_joint_range_rad=0.1".to_string()],
+    )
+    .map(|_| ())
+    .expect_err("refused on the ground");
+    let e = e.to_string();
+    assert!(
+        e.contains("controller.initial_joint_range_rad") && e.contains("water"),
+        "{e}"
+    );
+}

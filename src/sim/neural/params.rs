@@ -76,6 +76,13 @@ pub struct ControllerParams {
     pub learning: bool,
     /// Initial x', y' are uniform in ±this (paper: 1).
     pub initial_state_range: f64,
+    /// The body's start, drawn after the neural states from the same seeded RNG: every hinge
+    /// (motor joints and passive fins) starts at its rest angle plus a uniform draw in ±this
+    /// (rad), kept 0.01 rad inside its stops. [choice] 0 (the paper's start: the body at rest,
+    /// only the neurons' states various); in water only. Issue 33's "various initial states".
+    pub initial_joint_range_rad: f64,
+    /// Every hinge's initial rate is uniform in ±this (rad/s); 0 by default, in water only.
+    pub initial_joint_rate_range_rad_s: f64,
     /// Physics steps per controller update, k. [choice] The paper advances the controller one
     /// RK4 step per physics step (k = 1, the default). With k > 1 the controller takes one RK4
     /// step of k·dt every k physics steps, the sensors and the body velocity sampled at its
@@ -116,6 +123,8 @@ impl ControllerParams {
             fixed_sensor_gain: 7.4,
             learning: true,
             initial_state_range: 1.0,
+            initial_joint_range_rad: 0.0,
+            initial_joint_rate_range_rad_s: 0.0,
             update_every_steps: 1,
         }
     }
@@ -174,6 +183,24 @@ impl ControllerParams {
                     value: v,
                     allowed: mu_range.clone(),
                 });
+            }
+        }
+        if form == BvpForm::Quadruped {
+            for (name, v) in [
+                ("initial_joint_range_rad", self.initial_joint_range_rad),
+                (
+                    "initial_joint_rate_range_rad_s",
+                    self.initial_joint_rate_range_rad_s,
+                ),
+            ] {
+                if v != 0.0 {
+                    return Err(ConfigError::Invalid {
+                        field: format!("{prefix}{name}"),
+                        message: "a body's various start is for robots in water: on the \
+                                  ground a turned joint would start a link inside the floor"
+                            .into(),
+                    });
+                }
             }
         }
         // As `tau_s`'s own limit at k = 1: at least 160 RK4 steps per oscillator cycle.

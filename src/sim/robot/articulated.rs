@@ -641,6 +641,33 @@ impl Articulated {
         }
     }
 
+    /// Starts every hinge at its rest angle plus `range_rad`·(2u − 1) (kept 0.01 rad inside its
+    /// stops) and at the rate `rate_range_rad_s`·(2u − 1), u drawn from `uniform` in [0, 1)
+    /// (angle then rate, hinge by hinge in the model's order), on the one engine; the reference
+    /// engine's bodies are left as they are.
+    pub fn perturb_joints(
+        &mut self,
+        range_rad: f64,
+        rate_range_rad_s: f64,
+        uniform: &mut dyn FnMut() -> f64,
+    ) {
+        let Some(r) = self.reduced.as_deref_mut() else {
+            return;
+        };
+        for at in 1..r.compiled.spec_of.len() {
+            let Some(j) = self.spec.links[r.compiled.spec_of[at]].joint else {
+                continue;
+            };
+            let mut theta = j.centre_rad + range_rad * (2.0 * uniform() - 1.0);
+            if let Some((lo, hi)) = j.stops() {
+                theta = theta.clamp(lo + 0.01, (hi - 0.01).max(lo + 0.01));
+            }
+            r.state.theta_rad[at - 1] = theta;
+            r.state.theta_dot_rad_s[at - 1] = rate_range_rad_s * (2.0 * uniform() - 1.0);
+        }
+        r.ws.sync(&r.compiled.model, &r.state);
+    }
+
     /// Puts the whole body in uniform motion at `velocity_m_s` (x, y), its joints still: the
     /// root moves, every link with it (on the one engine; the reference engine's bodies are
     /// left as they are).

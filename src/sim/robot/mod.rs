@@ -605,6 +605,16 @@ impl Body {
         self.0.heading_rad()
     }
 
+    /// Starts every hinge away from rest ([`articulated::Articulated::perturb_joints`]).
+    pub fn perturb_joints(
+        &mut self,
+        range_rad: f64,
+        rate_range_rad_s: f64,
+        uniform: &mut dyn FnMut() -> f64,
+    ) {
+        self.0.perturb_joints(range_rad, rate_range_rad_s, uniform);
+    }
+
     /// The length used for "body lengths per cycle" (m).
     pub fn body_length_m(&self) -> f64 {
         self.0.spec().body_length_m
