@@ -2,7 +2,9 @@
 """Writes the URDF robots of assets/robots/ and their meshes (assets/robots/meshes/): a hexapod
 (torso an ASCII STL hexagonal plate, head a COLLADA (DAE) wedge, feet OBJ octahedra, an empty
 base_footprint root, fixed joints, rotated inertial frames, a <transmission>) and a snake (eight
-cylinders, yaw and pitch joints alternating). Run from the repository root; outputs are committed."""
+cylinders, yaw and pitch joints alternating); and the tests' ball-hipped quadruped
+(tests/robots/ballquad.urdf with its OBJ feet). Run from the repository root; outputs are
+committed."""
 import math, os
 
 OUT = "assets/robots/meshes"
@@ -164,3 +166,46 @@ for k in range(1, n):
 u.append('</robot>\n')
 with open("assets/robots/snake.urdf", "w") as f:
     f.write("".join(u))
+
+# The ball-hipped test quadruped (tests/robots/, issue 31): spherical hips, knees whose limits
+# span more than pi, a continuous tail, OBJ feet (an octahedron of radius 0.03 m).
+os.makedirs("tests/robots/meshes", exist_ok=True)
+with open("tests/robots/meshes/foot.obj", "w") as f:
+    f.write("# An octahedron of radius 0.03 m: the test robot's foot.\n")
+    for v in ["0.03 0 0", "-0.03 0 0", "0 0.03 0", "0 -0.03 0", "0 0 0.03", "0 0 -0.03"]:
+        f.write(f"v {v}\n")
+    for t in ["1 3 5", "3 2 5", "2 4 5", "4 1 5", "3 1 6", "2 3 6", "4 2 6", "1 4 6"]:
+        f.write(f"f {t}\n")
+legs = {"fl": (0.22, 0.13), "fr": (0.22, -0.13), "hl": (-0.22, 0.13), "hr": (-0.22, -0.13)}
+out = ['<?xml version="1.0"?>',
+ '<!-- A test quadruped with the features of the robots makers ship (issue 31): ball (spherical)',
+ '     hips, knees whose limits span more than pi, a continuous tail, mesh feet. Written for the',
+ '     tests of this repository. -->',
+ '<robot name="ballquad">',
+ '  <link name="torso">',
+ '    <inertial><mass value="4"/><inertia ixx="0.025" iyy="0.087" izz="0.104" ixy="0" ixz="0" iyz="0"/></inertial>',
+ '    <collision><geometry><box size="0.5 0.25 0.1"/></geometry></collision>',
+ '  </link>']
+for k, (x, y) in legs.items():
+    out += [
+ f'  <link name="thigh_{k}">',
+ f'    <inertial><origin xyz="0 0 -0.1"/><mass value="0.4"/><inertia ixx="0.0016" iyy="0.0016" izz="0.0002" ixy="0" ixz="0" iyz="0"/></inertial>',
+ f'    <collision><origin xyz="0 0 -0.1"/><geometry><capsule radius="0.025" length="0.15"/></geometry></collision>',
+ f'  </link>',
+ f'  <joint name="hip_{k}" type="spherical"><parent link="torso"/><child link="thigh_{k}"/><origin xyz="{x} {y} -0.04"/></joint>',
+ f'  <link name="shin_{k}">',
+ f'    <inertial><origin xyz="0 0 -0.1"/><mass value="0.2"/><inertia ixx="0.0007" iyy="0.0007" izz="0.00005" ixy="0" ixz="0" iyz="0"/></inertial>',
+ f'    <collision><origin xyz="0 0 -0.09"/><geometry><cylinder radius="0.02" length="0.18"/></geometry></collision>',
+ f'    <collision><origin xyz="0 0 -0.2"/><geometry><mesh filename="package://ballquad/meshes/foot.obj"/></geometry></collision>',
+ f'  </link>',
+ f'  <joint name="knee_{k}" type="revolute"><parent link="thigh_{k}"/><child link="shin_{k}"/><origin xyz="0 0 -0.2"/><axis xyz="0 1 0"/>',
+ f'    <limit lower="-3.6" upper="0.4" effort="10" velocity="10"/></joint>']
+out += [
+ '  <link name="tail">',
+ '    <inertial><origin xyz="-0.08 0 0"/><mass value="0.1"/><inertia ixx="0.00002" iyy="0.0002" izz="0.0002" ixy="0" ixz="0" iyz="0"/></inertial>',
+ '    <collision><origin xyz="-0.08 0 0"/><geometry><box size="0.15 0.03 0.03"/></geometry></collision>',
+ '  </link>',
+ '  <joint name="tail" type="continuous"><parent link="torso"/><child link="tail"/><origin xyz="-0.25 0 0.03"/><axis xyz="0 0 1"/></joint>',
+ '</robot>']
+with open("tests/robots/ballquad.urdf", "w") as f:
+    f.write("\n".join(out) + "\n")
