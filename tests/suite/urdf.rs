@@ -922,7 +922,8 @@ fn a_spherical_joint_is_three_hinges_x_y_z() {
 /// mass inside its feet — and moves under the full system, with no blow-up, at the rate issue
 /// 31 asks of a robot (half a body length in 300 cycles) or more. (Its root does not stay
 /// upright through the first cycle: the muscles' start tips it, 102° on seed 1, as it tips
-/// four of the nine gallery robots; issue 31 item 4 stays open on it, EXPERIMENTS.md Stage G1.)
+/// Mini Cheetah and Laikago in the gallery; issue 31 item 4 stays open on it, EXPERIMENTS.md
+/// Stages G1 and G2.)
 #[test]
 fn the_ball_hipped_quadruped_stands_and_moves() {
     let (spec, notes) = load("tests/robots/ballquad.urdf");
