@@ -426,18 +426,12 @@ fn start_pose_override(overrides: &[String]) -> Result<(Option<[f64; 3]>, Vec<St
         return Ok((None, rest));
     };
     let value = o.split_once('=').map_or("", |(_, v)| v.trim());
-    let parsed: Result<toml::Table, _> = toml::from_str(&format!("v = {value}"));
-    let angles = parsed.ok().and_then(|t| {
-        let a = t.get("v")?.as_array()?;
-        let v: Vec<f64> = a
-            .iter()
-            .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
-            .collect::<Option<_>>()?;
-        <[f64; 3]>::try_from(v).ok()
-    });
-    let angles = angles.ok_or_else(|| {
-        format!("`{key}`: `{value}` is not three angles (rad), e.g. [1.5707963, 0, 0]")
-    })?;
+    // Read as every other override's value is, then as three numbers.
+    let angles =
+        <[f64; 3] as serde::Deserialize>::deserialize(crate::sim::scenario::parse_value(value))
+            .map_err(|_| {
+                format!("`{key}`: `{value}` is not three angles (rad), e.g. [1.5707963, 0, 0]")
+            })?;
     Ok((Some(angles), rest))
 }
 

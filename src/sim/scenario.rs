@@ -886,7 +886,8 @@ fn too_deep(root: &toml::Table) -> Option<String> {
     None
 }
 
-fn parse_value(s: &str) -> toml::Value {
+/// A `--set` value as the overrides read it: TOML, a bare word taken as a string.
+pub(crate) fn parse_value(s: &str) -> toml::Value {
     let doc = format!("v = {s}");
     match toml::from_str::<toml::Table>(&doc) {
         Ok(mut t) => t

@@ -122,7 +122,7 @@ impl World {
     /// Builds the world of a (validated) scenario: body at rest, oscillators from the seed.
     pub fn new(scenario: &Scenario) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-        let body = scenario.body();
+        let mut body = scenario.body();
         let n_units = body.n_units();
         let controller = Controller::new(
             &scenario.controller,
@@ -130,7 +130,6 @@ impl World {
             n_units,
             &mut rng,
         );
-        let mut body = body;
         let p = &scenario.controller;
         // Drawn only when asked, so every other run draws exactly what it drew before.
         if p.initial_joint_range_rad > 0.0 || p.initial_joint_rate_range_rad_s > 0.0 {
