@@ -1,5 +1,6 @@
 // Lit, shaded bodies of the scene snapshot: one instance per shape, Lambert + ambient + a soft
-// rim, with an underwater depth tint when the scene is in water.
+// rim, with an underwater depth tint when the scene is in water; and the hover outline's
+// unlit shell.
 
 struct Camera {
     view_proj: mat4x4<f32>,
@@ -31,8 +32,7 @@ struct VsOut {
     @location(2) colour: vec4<f32>,
 };
 
-@vertex
-fn vs_main(in: VsIn) -> VsOut {
+fn transform(in: VsIn) -> VsOut {
     let model = mat4x4<f32>(in.m0, in.m1, in.m2, in.m3);
     let normal_m = mat3x3<f32>(in.n0, in.n1, in.n2);
     let world = model * vec4<f32>(in.pos, 1.0);
@@ -42,6 +42,17 @@ fn vs_main(in: VsIn) -> VsOut {
     out.normal = normalize(normal_m * in.normal);
     out.colour = in.colour;
     return out;
+}
+
+@vertex
+fn vs_main(in: VsIn) -> VsOut {
+    return transform(in);
+}
+
+// The hover outline's shell (the part grown by its instance), unlit.
+@fragment
+fn fs_flat(in: VsOut) -> @location(0) vec4<f32> {
+    return in.colour;
 }
 
 fn water_tint(colour: vec3<f32>, world: vec3<f32>) -> vec3<f32> {

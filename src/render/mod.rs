@@ -12,7 +12,7 @@ use glam::{Mat3, Mat4, Quat, Vec3};
 use thiserror::Error;
 use wgpu::util::DeviceExt;
 
-use crate::sim::scene::{LoadKind, Part, Scene, Shape};
+use crate::sim::scene::{LoadKind, Part, Scene, SceneBody, Shape};
 
 /// Colour format the renderer draws in.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -169,9 +169,28 @@ pub const MAX_ARROW_M: f32 = 0.6;
 /// Most trail segments drawn; longer trails are thinned evenly.
 pub const MAX_TRAIL_SEGMENTS: usize = 400;
 
-/// Instances per built-in mesh (cube, cylinder, sphere, cone): the bodies and trail, then the
-/// load arrows.
-type MeshInstances = [[Vec<Instance>; 4]; 2];
+/// Instances per built-in mesh (cube, cylinder, sphere, cone) in the order they are drawn: the
+/// bodies and trail, the hover outline's shell, the highlighted part, then the load arrows.
+type MeshInstances = [[Vec<Instance>; 4]; 4];
+
+/// The layers a hull body is drawn in, in order: the bodies, the outline's shell, the
+/// highlighted part.
+const HULL_LAYERS: usize = 3;
+
+/// A hull body's mesh, its instance, and its layer (below [`HULL_LAYERS`]).
+type HullInstance = (u16, Instance, usize);
+
+/// Colour of the hover outline (drawn unlit).
+pub const OUTLINE_COLOUR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+/// The hover outline's width on screen (pixels of the image), at any zoom.
+pub const OUTLINE_PX: f32 = 2.5;
+
+/// The world width (m) that [`OUTLINE_PX`] pixels span at `distance_m` from a camera of
+/// vertical field of view `fov_rad` drawing an image `height_px` tall.
+pub fn outline_width_m(distance_m: f32, fov_rad: f32, height_px: u32) -> f32 {
+    OUTLINE_PX * 2.0 * distance_m * (0.5 * fov_rad).tan() / height_px.max(1) as f32
+}
 
 struct MeshBuf {
     vertices: wgpu::Buffer,
@@ -183,13 +202,16 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     scene_pipeline: wgpu::RenderPipeline,
+    /// The hover outline: an unlit shell about the part, drawn after the other bodies without
+    /// writing depth, then covered by the part itself: only its rim stays.
+    outline_pipeline: wgpu::RenderPipeline,
     /// The scene pipeline without depth test, for load arrows that must show through bodies.
     arrow_pipeline: wgpu::RenderPipeline,
     ground_pipeline: wgpu::RenderPipeline,
     camera_buf: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     meshes: [MeshBuf; 4],
-    /// Parts drawn highlighted (hover or selection), brightened.
+    /// The part drawn highlighted (hover or selection): brightened, with a white outline.
     pub highlight: Option<Part>,
     /// Which overlays to draw.
     pub overlays: Overlays,
@@ -199,6 +221,96 @@ const CUBE: usize = 0;
 const CYLINDER: usize = 1;
 const SPHERE: usize = 2;
 const CONE: usize = 3;
+
+/// The instances that draw body `b` in `colour`, its shapes grown by `grow` (m; 0 for the body
+/// itself, the outline's width for its outline shell): built-in meshes into `out`, a hull into
+/// `hulls` (in `layer`), grown about its own centre.
+fn shape_instances(
+    scene: &Scene,
+    b: &SceneBody,
+    colour: [f32; 4],
+    grow: f32,
+    out: &mut [Vec<Instance>; 4],
+    hulls: &mut Vec<HullInstance>,
+    layer: usize,
+) {
+    let t = Vec3::from(b.translation);
+    let r = Quat::from_array(b.rotation);
+    // The round side of a capsule or cylinder along x.
+    let side = |half_height: f32, radius: f32| {
+        Instance::new(t, r, Vec3::new(half_height, radius, radius), colour)
+    };
+    match b.shape {
+        Shape::Cuboid { half_extents } => out[CUBE].push(Instance::new(
+            t,
+            r,
+            Vec3::from(half_extents) + Vec3::splat(grow),
+            colour,
+        )),
+        Shape::Capsule {
+            half_height,
+            radius,
+        } => {
+            let radius = radius + grow;
+            out[CYLINDER].push(side(half_height, radius));
+            for end in [-1.0f32, 1.0] {
+                out[SPHERE].push(Instance::new(
+                    t + r * Vec3::X * (end * half_height),
+                    r,
+                    Vec3::splat(radius),
+                    colour,
+                ));
+            }
+        }
+        Shape::Sphere { radius } => {
+            out[SPHERE].push(Instance::new(t, r, Vec3::splat(radius + grow), colour))
+        }
+        Shape::Hull { mesh, .. } => {
+            let instance = if grow > 0.0 {
+                // Scaled about the mesh's centre by as much as grows its farthest point by `grow`.
+                let tris = scene.meshes.get(mesh as usize).map_or(&[][..], |m| &m[..]);
+                let (lo, hi) = tris.iter().fold(
+                    (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+                    |(lo, hi), p| (lo.min(Vec3::from(*p)), hi.max(Vec3::from(*p))),
+                );
+                let c = if tris.is_empty() {
+                    Vec3::ZERO
+                } else {
+                    0.5 * (lo + hi)
+                };
+                let reach = tris
+                    .iter()
+                    .map(|p| (Vec3::from(*p) - c).length())
+                    .fold(0.0f32, f32::max)
+                    .max(1e-3);
+                let k = 1.0 + grow / reach;
+                Instance::new(t + r * (c * (1.0 - k)), r, Vec3::splat(k), colour)
+            } else {
+                Instance::new(t, r, Vec3::ONE, colour)
+            };
+            hulls.push((mesh, instance, layer));
+        }
+        Shape::Cylinder {
+            half_height,
+            radius,
+        } => {
+            let (half_height, radius) = (half_height + grow, radius + grow);
+            out[CYLINDER].push(side(half_height, radius));
+            // The end caps: a cone flattened to its base disc, facing out.
+            for (end, turn) in [
+                (1.0f32, Quat::from_rotation_z(std::f32::consts::PI)),
+                (-1.0, Quat::IDENTITY),
+            ] {
+                out[CONE].push(Instance::new(
+                    t + r * Vec3::X * (end * half_height),
+                    r * turn,
+                    Vec3::new(1e-4, radius, radius),
+                    colour,
+                ));
+            }
+        }
+    }
+}
 
 /// A rod (unit cylinder scaled) from `a` to `b` of radius `r`, or `None` if degenerate.
 fn rod(a: Vec3, b: Vec3, r: f32, colour: [f32; 4]) -> Option<Instance> {
@@ -350,16 +462,17 @@ impl Renderer {
                 attributes: &instance_attrs,
             }),
         ];
-        let pipeline = |label: &str,
-                        shader: &wgpu::ShaderModule,
-                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                        depth: Option<wgpu::DepthStencilState>| {
+        let pipeline_with = |label: &str,
+                             shader: &wgpu::ShaderModule,
+                             (vs, fs): (&str, &str),
+                             buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                             depth: Option<wgpu::DepthStencilState>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vs),
                     compilation_options: Default::default(),
                     buffers,
                 },
@@ -371,7 +484,7 @@ impl Renderer {
                 multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: shader,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(fs),
                     compilation_options: Default::default(),
                     targets: &target,
                 }),
@@ -379,11 +492,30 @@ impl Renderer {
                 cache: None,
             })
         };
+        let pipeline = |label: &str,
+                        shader: &wgpu::ShaderModule,
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                        depth: Option<wgpu::DepthStencilState>| {
+            pipeline_with(label, shader, ("vs_main", "fs_main"), buffers, depth)
+        };
         let scene_pipeline = pipeline(
             "scene pipeline",
             &scene_shader,
             &scene_buffers,
             depth.clone(),
+        );
+        let outline_pipeline = pipeline_with(
+            "outline pipeline",
+            &scene_shader,
+            ("vs_main", "fs_flat"),
+            &scene_buffers,
+            Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
         );
         // Arrows test depth among themselves only: drawn last, they always show.
         let arrow_pipeline = pipeline(
@@ -417,6 +549,7 @@ impl Renderer {
             device,
             queue,
             scene_pipeline,
+            outline_pipeline,
             arrow_pipeline,
             ground_pipeline,
             camera_buf,
@@ -484,13 +617,28 @@ impl Renderer {
 
     /// Per-mesh instances of the bodies and trail, and of the load arrows; and each hull body's
     /// mesh with its instance.
-    fn instances(&self, scene: &Scene) -> (MeshInstances, Vec<(u16, Instance)>) {
+    /// The highlighted part's outline is [`OUTLINE_PX`] wide at its distance from `camera`, in
+    /// an image `height_px` tall.
+    fn instances(
+        &self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        height_px: u32,
+    ) -> (MeshInstances, Vec<HullInstance>) {
         let mut out: [Vec<Instance>; 4] = Default::default();
+        let mut outline: [Vec<Instance>; 4] = Default::default();
+        let mut highlighted: [Vec<Instance>; 4] = Default::default();
         let mut arrows: [Vec<Instance>; 4] = Default::default();
         let mut hulls = Vec::new();
+        let grow = scene
+            .bodies
+            .iter()
+            .find(|b| self.highlight == Some(b.part))
+            .map_or(0.0, |b| {
+                let d = (Vec3::from(b.translation) - camera.eye()).length();
+                outline_width_m(d, camera.fov_rad, height_px)
+            });
         for b in &scene.bodies {
-            let t = Vec3::from(b.translation);
-            let r = Quat::from_array(b.rotation);
             let mut colour = b.colour;
             if self.highlight == Some(b.part) {
                 colour = [
@@ -499,57 +647,15 @@ impl Renderer {
                     (colour[2] * 1.4).min(1.0),
                     colour[3],
                 ];
-            }
-            // The round side of a capsule or cylinder along x.
-            let side = |half_height: f32, radius: f32| {
-                Instance::new(t, r, Vec3::new(half_height, radius, radius), colour)
-            };
-            match b.shape {
-                Shape::Cuboid { half_extents } => {
-                    out[CUBE].push(Instance::new(t, r, Vec3::from(half_extents), colour))
-                }
-                Shape::Capsule {
-                    half_height,
-                    radius,
-                } => {
-                    out[CYLINDER].push(side(half_height, radius));
-                    for end in [-1.0f32, 1.0] {
-                        out[SPHERE].push(Instance::new(
-                            t + r * Vec3::X * (end * half_height),
-                            r,
-                            Vec3::splat(radius),
-                            colour,
-                        ));
-                    }
-                }
-                Shape::Sphere { radius } => {
-                    out[SPHERE].push(Instance::new(t, r, Vec3::splat(radius), colour))
-                }
-                Shape::Hull { mesh, .. } => {
-                    hulls.push((mesh, Instance::new(t, r, Vec3::ONE, colour)));
-                }
-                Shape::Cylinder {
-                    half_height,
-                    radius,
-                } => {
-                    out[CYLINDER].push(side(half_height, radius));
-                    // The end caps: a cone flattened to its base disc, facing out.
-                    for (end, turn) in [
-                        (1.0f32, Quat::from_rotation_z(std::f32::consts::PI)),
-                        (-1.0, Quat::IDENTITY),
-                    ] {
-                        out[CONE].push(Instance::new(
-                            t + r * Vec3::X * (end * half_height),
-                            r * turn,
-                            Vec3::new(1e-4, radius, radius),
-                            colour,
-                        ));
-                    }
-                }
+                // The outline: the same shapes grown by `grow`, in the outline's colour.
+                shape_instances(scene, b, OUTLINE_COLOUR, grow, &mut outline, &mut hulls, 1);
+                shape_instances(scene, b, colour, 0.0, &mut highlighted, &mut hulls, 2);
+            } else {
+                shape_instances(scene, b, colour, 0.0, &mut out, &mut hulls, 0);
             }
         }
         self.overlay_instances(scene, &mut out, &mut arrows);
-        ([out, arrows], hulls)
+        ([out, outline, highlighted, arrows], hulls)
     }
 
     /// The hulls' triangles with flat normals, one vertex range per hull body, in one buffer
@@ -559,14 +665,14 @@ impl Renderer {
     fn hull_buffers(
         &self,
         scene: &Scene,
-        hulls: &[(u16, Instance)],
+        hulls: &[HullInstance],
     ) -> (
         Option<(wgpu::Buffer, wgpu::Buffer)>,
         Vec<std::ops::Range<u32>>,
     ) {
         let mut hull_vertices: Vec<mesh::Vertex> = Vec::new();
         let mut hull_ranges: Vec<std::ops::Range<u32>> = Vec::with_capacity(hulls.len());
-        for &(m, _) in hulls {
+        for &(m, _, _) in hulls {
             let start = hull_vertices.len() as u32;
             if let Some(tris) = scene.meshes.get(m as usize) {
                 for t in tris.chunks_exact(3) {
@@ -591,7 +697,7 @@ impl Renderer {
                         usage: wgpu::BufferUsages::VERTEX,
                     })
             };
-            let inst: Vec<Instance> = hulls.iter().map(|&(_, i)| i).collect();
+            let inst: Vec<Instance> = hulls.iter().map(|&(_, i, _)| i).collect();
             (
                 init("hull vertices", bytemuck::cast_slice(&hull_vertices)),
                 init("hull instances", bytemuck::cast_slice(&inst)),
@@ -611,6 +717,7 @@ impl Renderer {
         camera: &OrbitCamera,
     ) {
         let ground_z = if scene.in_water { -0.5 } else { 0.0 };
+        let (instances, hulls) = self.instances(scene, camera, height);
         let uniform = CameraUniform {
             view_proj: camera
                 .view_proj(width as f32 / height as f32)
@@ -629,7 +736,7 @@ impl Renderer {
         };
         self.queue
             .write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&uniform));
-        let (instances, hulls) = self.instances(scene);
+
         let (hull_buffers, hull_ranges) = self.hull_buffers(scene, &hulls);
         let buffers: Vec<Option<wgpu::Buffer>> = instances
             .iter()
@@ -701,19 +808,27 @@ impl Renderer {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.set_pipeline(&self.ground_pipeline);
             pass.draw(0..6, 0..1);
-            if let Some((vertices, inst)) = &hull_buffers {
-                pass.set_pipeline(&self.scene_pipeline);
-                pass.set_vertex_buffer(0, vertices.slice(..));
-                pass.set_vertex_buffer(1, inst.slice(..));
-                for (k, range) in hull_ranges.iter().enumerate() {
-                    pass.draw(range.clone(), k as u32..k as u32 + 1);
-                }
-            }
-            for (group, pipeline) in [&self.scene_pipeline, &self.arrow_pipeline]
-                .into_iter()
-                .enumerate()
-            {
+            // Layer by layer: the bodies, the outline's shell (tested against them, hiding
+            // nothing), the highlighted part over it; then the arrows.
+            let pipelines = [
+                &self.scene_pipeline,
+                &self.outline_pipeline,
+                &self.scene_pipeline,
+                &self.arrow_pipeline,
+            ];
+            for (group, pipeline) in pipelines.into_iter().enumerate() {
                 pass.set_pipeline(pipeline);
+                if let Some((vertices, inst)) =
+                    hull_buffers.as_ref().filter(|_| group < HULL_LAYERS)
+                {
+                    pass.set_vertex_buffer(0, vertices.slice(..));
+                    pass.set_vertex_buffer(1, inst.slice(..));
+                    for (k, range) in hull_ranges.iter().enumerate() {
+                        if hulls[k].2 == group {
+                            pass.draw(range.clone(), k as u32..k as u32 + 1);
+                        }
+                    }
+                }
                 for k in 0..4 {
                     if let Some(buf) = &buffers[4 * group + k] {
                         pass.set_vertex_buffer(0, self.meshes[k].vertices.slice(..));

@@ -58,7 +58,7 @@ pub enum UiCommand {
 /// between the cache and the frame that draws them.
 pub type PhaseLines = std::rc::Rc<Vec<Vec<[f64; 2]>>>;
 
-/// The phase lines with the (window start, end, stride) they were computed for.
+/// The phase lines with the (window start, end, buckets, limbs) they were computed for.
 type PhaseCache = ((f64, f64, usize, usize), PhaseLines);
 
 /// The panels' own settings, which the window holds and the panels read (they change them only
@@ -75,8 +75,8 @@ pub struct UiState {
     pub show_plots: bool,
     /// The help overlay is open.
     pub show_help: bool,
-    /// The phase-difference lines last computed for the plots: (window start, end, stride) and
-    /// the three lines; reused until the window moves on by a hundredth of its length.
+    /// The phase-difference lines last computed for the plots: (window start, end, buckets,
+    /// limbs) and the lines; reused until the window moves on by a hundredth of its length.
     phase_cache: std::cell::RefCell<Option<PhaseCache>>,
 }
 
@@ -95,22 +95,32 @@ impl Default for UiState {
 
 impl UiState {
     /// The phase differences of limb 1 to each other limb (in π; as many as the robot has, up to
-    /// [`crate::lab::MAX_PLOT_LIMBS`]) over the history from cycle `start` to `end`, every
-    /// `stride`-th sample: the analytic signal of each limb's joint angle (rustfft), cached while
-    /// the window has moved less than 1 % of its length (at least 0.5 cycle), so a frame does
-    /// not redo an FFT per limb of up to 20 000 samples.
-    pub fn phase_lines(&self, lab: &Lab, start: f64, end: f64, stride: usize) -> PhaseLines {
+    /// [`crate::lab::MAX_PLOT_LIMBS`]) over the history from cycle `start` to `end`, thinned to
+    /// `buckets` ([`envelope`]): the analytic signal (rustfft) of each limb's joint angle at up
+    /// to [`MAX_PHASE_SAMPLES`] samples of the window, cached while the window has moved less
+    /// than 1 % of its length (at least 0.5 cycle).
+    pub fn phase_lines(&self, lab: &Lab, start: f64, end: f64, buckets: usize) -> PhaseLines {
         let n = plot_limbs(lab);
         let span = if start.is_finite() { end - start } else { end };
         let tolerance = (0.01 * span).max(0.5);
         if let Some(((s0, e0, st0, n0), lines)) = self.phase_cache.borrow().as_ref() {
             let same_window =
                 (s0.is_infinite() && start.is_infinite()) || (end - start - (e0 - s0)).abs() < 1e-9;
-            if same_window && *st0 == stride && *n0 == n && end >= *e0 && end - e0 < tolerance {
+            if same_window && *st0 == buckets && *n0 == n && end >= *e0 && end - e0 < tolerance {
                 return lines.clone();
             }
         }
-        let samples: Vec<&Sample> = lab.history.iter().filter(|s| s.cycle >= start).collect();
+        // At most MAX_PHASE_SAMPLES samples, evenly spaced and ending at the newest: the angles
+        // still have ≥ 13 samples per cycle, and the FFTs cost the same at any history length.
+        let first = lab.history.partition_point(|s| s.cycle < start);
+        let n_window = lab.history.len() - first;
+        let every = n_window.div_ceil(MAX_PHASE_SAMPLES).max(1);
+        let mut samples: Vec<&Sample> = (first..lab.history.len())
+            .rev()
+            .step_by(every)
+            .map(|i| &lab.history[i])
+            .collect();
+        samples.reverse();
         let phases: Vec<Vec<f64>> = (0..n)
             .map(|k| {
                 crate::analysis::phase::instantaneous_phase(
@@ -121,16 +131,13 @@ impl UiState {
         let lines: Vec<Vec<[f64; 2]>> = (1..n)
             .map(|i| {
                 let d = crate::analysis::phase::phase_difference(&phases[0], &phases[i]);
-                samples
-                    .iter()
-                    .zip(d.iter())
-                    .step_by(stride.max(1))
-                    .map(|(s, v)| [s.cycle, v / std::f64::consts::PI])
-                    .collect()
+                envelope(d.len(), buckets, |j| {
+                    [samples[j].cycle, d[j] / std::f64::consts::PI]
+                })
             })
             .collect();
         let lines = std::rc::Rc::new(lines);
-        *self.phase_cache.borrow_mut() = Some(((start, end, stride, n), lines.clone()));
+        *self.phase_cache.borrow_mut() = Some(((start, end, buckets, n), lines.clone()));
         lines
     }
 }
@@ -411,8 +418,60 @@ fn short(text: &str, n: usize) -> String {
     }
 }
 
-/// Most points drawn per plot line.
-pub const MAX_PLOT_POINTS: usize = 1000;
+/// Screen points of a plot's width per envelope bucket ([`envelope`]): each bucket draws at
+/// most two points, so a line has about one point per screen point whatever the history.
+pub const PLOT_BUCKET_PX: f32 = 6.0;
+
+/// The most buckets a plot line is cut into (a 4000-point-wide plot).
+pub const MAX_PLOT_BUCKETS: usize = 2000;
+
+/// Most samples of the window the phase plot's Hilbert transforms take (every k-th sample).
+pub const MAX_PHASE_SAMPLES: usize = 4096;
+
+/// Width of the plots' data lines (screen points): one pixel, as thin as reads, because each
+/// line's pixels are a frame's cost on a software rasteriser.
+pub const PLOT_LINE_WIDTH: f32 = 1.0;
+
+/// A data line of the plots: its points, colour and [`PLOT_LINE_WIDTH`].
+fn data_line(
+    name: impl Into<String>,
+    points: Vec<[f64; 2]>,
+    colour: egui::Color32,
+) -> Line<'static> {
+    Line::new(name, points).color(colour).width(PLOT_LINE_WIDTH)
+}
+
+/// The `n` samples `at(0..n)` (in time order) thinned for drawing to `buckets` runs of equal
+/// length, each drawn as its lowest and its highest sample in time order: the line's extremes
+/// all survive (a fast oscillation is drawn as the band it spans, not aliased into a slow wave)
+/// and a line costs the same at any history length. With `n ≤ 2·buckets` every sample is kept.
+pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec<[f64; 2]> {
+    let buckets = buckets.max(1);
+    if n <= 2 * buckets {
+        return (0..n).map(at).collect();
+    }
+    let mut out = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+        let (mut min, mut max) = (at(lo), at(lo));
+        let (mut i_min, mut i_max) = (lo, lo);
+        for i in lo + 1..hi {
+            let p = at(i);
+            if p[1] < min[1] {
+                (min, i_min) = (p, i);
+            }
+            if p[1] > max[1] {
+                (max, i_max) = (p, i);
+            }
+        }
+        match i_min.cmp(&i_max) {
+            std::cmp::Ordering::Less => out.extend([min, max]),
+            std::cmp::Ordering::Greater => out.extend([max, min]),
+            std::cmp::Ordering::Equal => out.push(min),
+        }
+    }
+    out
+}
 
 fn window_label(w: Option<f64>) -> String {
     w.map_or("all".to_string(), |c| format!("{c:.0} cycles"))
@@ -668,20 +727,19 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
     let out = plots_header(ui, lab, state, n_limbs);
     let end = lab.history.back().map_or(0.0, |s| s.cycle);
     let start = state.window_cycles.map_or(f64::NEG_INFINITY, |w| end - w);
-    // The window's samples by index (the history is in time order): a frame costs the same at
-    // any history length. Lines are thinned to at most MAX_PLOT_POINTS points: more cannot be
-    // seen, and drawing them is most of a frame's cost on a software rasteriser.
+    // The window's samples by index (the history is in time order), each line thinned to its
+    // envelope at about one point per screen point of the plot's width: more cannot be seen,
+    // and each drawn segment is a cost of the frame (most of it on a software rasteriser), so
+    // a frame costs the same at any history length.
     let first = lab.history.partition_point(|s| s.cycle < start);
     let in_window = lab.history.len() - first;
-    let stride = in_window.div_ceil(MAX_PLOT_POINTS).max(1);
+    let plot_width = ui.available_width() / 3.0;
+    let buckets = ((plot_width / PLOT_BUCKET_PX) as usize).clamp(16, MAX_PLOT_BUCKETS);
     let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<[f64; 2]> {
-        (first..lab.history.len())
-            .step_by(stride)
-            .map(|i| {
-                let s = &lab.history[i];
-                [s.cycle, f(s)]
-            })
-            .collect()
+        envelope(in_window, buckets, |i| {
+            let s = &lab.history[first + i];
+            [s.cycle, f(s)]
+        })
     };
     let log = |v: f64| v.max(LOG_FLOOR).log10();
     // Two plots per column with their title rows fill the panel exactly, so the panel keeps
@@ -706,8 +764,8 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
             ],
         );
         panel_plot("performance", height, "m/s", None).show(&mut cols[0], |p| {
-            p.line(Line::new("E", pts(&|s| s.e)).color(E_COLOUR));
-            p.line(Line::new("E_d", pts(&|s| s.e_d)).color(E_D_COLOUR));
+            p.line(data_line("E", pts(&|s| s.e), E_COLOUR));
+            p.line(data_line("E_d", pts(&|s| s.e_d), E_D_COLOUR));
             marks(p);
         });
         title_row(
@@ -722,13 +780,13 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
         panel_plot("mu_eta", height, "log10", Some(decade))
             .y_grid_spacer(|g| axis_marks(g, Y_LABEL_PX, 1.0))
             .show(&mut cols[0], |p| {
-                p.line(Line::new("μ", pts(&|s| log(s.mu))).color(MU_COLOUR));
-                p.line(Line::new("η", pts(&|s| log(s.eta))).color(ETA_COLOUR));
+                p.line(data_line("μ", pts(&|s| log(s.mu)), MU_COLOUR));
+                p.line(data_line("η", pts(&|s| log(s.eta)), ETA_COLOUR));
                 marks(p);
             });
         // Phase differences from the analytic signal of each limb's angle over the window,
         // recomputed only when the window has moved on by a hundredth of its length.
-        let phase_lines = state.phase_lines(lab, start, end, stride);
+        let phase_lines = state.phase_lines(lab, start, end, buckets);
         let phase_title = if phase_lines.iter().all(|l| l.is_empty()) {
             "phase of limb 1 − limb k (π), in limb k's colour: from 2 cycles of history"
         } else {
@@ -760,13 +818,11 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
             .y_grid_spacer(limb_marks)
             .show(&mut cols[1], |p| {
                 for k in 0..n_limbs {
-                    p.line(
-                        Line::new(
-                            format!("θ limb {}", k + 1),
-                            pts(&|s| s.theta[k] + 2.0 * k as f64),
-                        )
-                        .color(arm_colour(k)),
-                    );
+                    p.line(data_line(
+                        format!("θ limb {}", k + 1),
+                        pts(&|s| s.theta[k] + 2.0 * k as f64),
+                        arm_colour(k),
+                    ));
                 }
                 marks(p);
             });
@@ -786,13 +842,11 @@ pub fn plots_ui(ui: &mut egui::Ui, lab: &Lab, state: &UiState) -> Vec<UiCommand>
             panel_plot(id, height, name, None).show(&mut cols[2], |p| {
                 for i in 0..n_sensors {
                     let limb = sensor_limb(i);
-                    p.line(
-                        Line::new(
-                            format!("SAM {name}, limb {}", limb + 1),
-                            pts(&|s| value(s, i)),
-                        )
-                        .color(arm_colour(limb)),
-                    );
+                    p.line(data_line(
+                        format!("SAM {name}, limb {}", limb + 1),
+                        pts(&|s| value(s, i)),
+                        arm_colour(limb),
+                    ));
                 }
                 marks(p);
             });
@@ -856,6 +910,38 @@ mod tests {
             v.len() >= 3 && v.iter().all(|x| (x - x.round()).abs() < 1e-9),
             "{v:?}"
         );
+    }
+
+    #[test]
+    fn a_line_envelope_keeps_every_extreme_in_time_order_within_its_budget() {
+        // A fast oscillation (period 7 samples) under a slow drift, 20 000 samples.
+        let y = |i: usize| (i as f64 * 2.0 * std::f64::consts::PI / 7.0).sin() + 1e-4 * i as f64;
+        let at = |i: usize| [i as f64 * 0.1, y(i)];
+        let n = 20_000;
+        for buckets in [16, 165, 500] {
+            let e = envelope(n, buckets, at);
+            assert!(e.len() <= 2 * buckets, "{} points for {buckets}", e.len());
+            assert!(e.windows(2).all(|w| w[0][0] < w[1][0]), "time order");
+            // Each bucket's own lowest and highest sample are drawn.
+            for b in 0..buckets {
+                let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+                let in_b: Vec<f64> = e
+                    .iter()
+                    .filter(|p| p[0] >= at(lo)[0] && p[0] < at(hi)[0])
+                    .map(|p| p[1])
+                    .collect();
+                let want_max = (lo..hi).map(y).fold(f64::MIN, f64::max);
+                let want_min = (lo..hi).map(y).fold(f64::MAX, f64::min);
+                assert!(
+                    in_b.contains(&want_max) && in_b.contains(&want_min),
+                    "bucket {b}"
+                );
+            }
+        }
+        // Short lines are drawn whole; a constant line draws one point per bucket.
+        assert_eq!(envelope(300, 165, at), (0..300).map(at).collect::<Vec<_>>());
+        assert_eq!(envelope(n, 100, |i| [i as f64, 1.0]).len(), 100);
+        assert!(envelope(0, 100, at).is_empty());
     }
 
     #[test]

@@ -279,3 +279,157 @@ fn a_hull_draws_its_own_triangles_not_its_bounding_box() {
         "the hull ({hull_px} px) is its triangles, not its box ({cube_px} px)"
     );
 }
+
+/// Pixels of the hover outline's unlit white (every channel ≥ 245).
+fn white_pixels(rgba: &[u8], width: u32) -> Vec<(u32, u32)> {
+    rgba.chunks(4)
+        .enumerate()
+        .filter(|(_, p)| p[..3].iter().all(|&c| c >= 245))
+        .map(|(i, _)| (i as u32 % width, i as u32 / width))
+        .collect()
+}
+
+#[test]
+fn a_hovered_part_of_any_shape_gets_a_white_outline_around_it() {
+    use chaoslab::sim::scene::{Part, Scene, SceneBody, Shape};
+    let Some(mut r) = renderer("a_hovered_part_of_any_shape_gets_a_white_outline_around_it") else {
+        return;
+    };
+    r.overlays.trail = false;
+    let h = 0.15f32;
+    let corners = [[h, h, h], [h, -h, -h], [-h, h, -h], [-h, -h, h]];
+    let faces = [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
+    let tris: Vec<[f32; 3]> = faces.iter().flat_map(|f| f.map(|i| corners[i])).collect();
+    let colour = [0.9, 0.1, 0.8, 1.0];
+    let shapes = [
+        Shape::Cuboid {
+            half_extents: [h, 0.6 * h, 0.4 * h],
+        },
+        Shape::Capsule {
+            half_height: h,
+            radius: 0.4 * h,
+        },
+        Shape::Sphere { radius: h },
+        Shape::Cylinder {
+            half_height: h,
+            radius: 0.5 * h,
+        },
+        Shape::Hull {
+            mesh: 0,
+            half_extents: [h; 3],
+        },
+    ];
+    for shape in shapes {
+        let scene = Scene {
+            bodies: vec![SceneBody {
+                part: Part::Tip(0),
+                shape,
+                translation: [0.0, 0.0, 0.3],
+                rotation: [0.0, 0.0, 0.0, 1.0],
+                colour,
+            }],
+            meshes: vec![tris.clone().into()],
+            com: [0.0, 0.0, 0.3],
+            ..Default::default()
+        };
+        let mut cam = OrbitCamera::framing(&scene);
+        cam.target = [0.0, 0.0, 0.3];
+        let mut shot = |highlight| {
+            r.highlight = highlight;
+            r.render_to_rgba(&scene, &cam, W, H).expect("render")
+        };
+        let (plain, hovered) = (shot(None), shot(Some(Part::Tip(0))));
+        let body_px = pixels_like(&plain, colour);
+        let white_plain = white_pixels(&plain, W).len();
+        let white = white_pixels(&hovered, W);
+        println!("{shape:?}: body {body_px} px, outline {} px", white.len());
+        assert_eq!(white_plain, 0, "{shape:?}: no outline unless hovered");
+        assert!(body_px > 150, "{shape:?}: drawn ({body_px} px)");
+        // The outline is a rim: it covers little of the part (which stays visible, brighter)...
+        assert!(
+            pixels_like(&hovered, colour) as f64 > 0.85 * body_px as f64,
+            "{shape:?}: the outline hides the part"
+        );
+        // ...of a width that shows (≥ 1/6 of the part's own pixels)...
+        assert!(
+            white.len() as f64 > body_px as f64 / 6.0,
+            "{shape:?}: outline {} px for a part of {body_px}",
+            white.len()
+        );
+        // ...on every side of it: left, right, above and below the part's centre on screen.
+        let body: Vec<(u32, u32)> = plain
+            .chunks(4)
+            .enumerate()
+            .filter(|(_, p)| pixels_like(p, colour) == 1)
+            .map(|(i, _)| (i as u32 % W, i as u32 / W))
+            .collect();
+        let n = body.len() as f64;
+        let cx = body.iter().map(|p| p.0 as f64).sum::<f64>() / n;
+        let cy = body.iter().map(|p| p.1 as f64).sum::<f64>() / n;
+        for (name, dx, dy) in [
+            ("left", -1.0, 0.0),
+            ("right", 1.0, 0.0),
+            ("above", 0.0, -1.0),
+            ("below", 0.0, 1.0),
+        ] {
+            // Outline pixels within 4 px of the line through the centre, on that side of it.
+            let on_side = |p: &(u32, u32)| {
+                let (x, y) = (p.0 as f64 - cx, p.1 as f64 - cy);
+                x * dx + y * dy > 3.0 && (x * dy - y * dx).abs() < 4.0
+            };
+            assert!(
+                white.iter().any(on_side),
+                "{shape:?}: no outline {name} of the part"
+            );
+        }
+    }
+}
+
+#[test]
+fn hovering_the_swimmers_fin_outlines_that_fin_only() {
+    let Some(mut r) = renderer("hovering_the_swimmers_fin_outlines_that_fin_only") else {
+        return;
+    };
+    let w = world("swimmer", 0.0);
+    let plain = shot(&r, &w);
+    r.highlight = Some(chaoslab::sim::scene::Part::Tip(3));
+    let hovered = shot(&r, &w);
+    let white = white_pixels(&hovered, W);
+    assert!(
+        white_pixels(&plain, W).is_empty(),
+        "no white without a hover"
+    );
+    assert!(
+        white.len() > 20,
+        "fin 4's outline shows: {} px",
+        white.len()
+    );
+    // Every outline pixel lies by arm 4's yellow (within 6 px of its box).
+    let yellow: Vec<(u32, u32)> = plain
+        .chunks(4)
+        .enumerate()
+        .filter(|(_, p)| yellow_pixels(p) == 1)
+        .map(|(i, _)| (i as u32 % W, i as u32 / W))
+        .collect();
+    let (x0, x1) = (
+        yellow.iter().map(|p| p.0).min(),
+        yellow.iter().map(|p| p.0).max(),
+    );
+    let (y0, y1) = (
+        yellow.iter().map(|p| p.1).min(),
+        yellow.iter().map(|p| p.1).max(),
+    );
+    let (x0, x1, y0, y1) = (
+        x0.expect("yellow") as i64,
+        x1.expect("") as i64,
+        y0.expect("") as i64,
+        y1.expect("") as i64,
+    );
+    for &(x, y) in &white {
+        let (x, y) = (x as i64, y as i64);
+        assert!(
+            x >= x0 - 6 && x <= x1 + 6 && y >= y0 - 6 && y <= y1 + 6,
+            "outline pixel ({x}, {y}) far from fin 4 ({x0}–{x1}, {y0}–{y1})"
+        );
+    }
+}

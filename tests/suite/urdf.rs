@@ -488,7 +488,7 @@ fn the_lab_plots_as_many_limbs_as_the_robot_has() {
         lab.sample();
     }
     let state = chaoslab::ui::UiState::default();
-    let lines = state.phase_lines(&lab, f64::NEG_INFINITY, lab.world.cycle(), 1);
+    let lines = state.phase_lines(&lab, f64::NEG_INFINITY, lab.world.cycle(), 1000);
     assert_eq!(lines.len(), 5, "limb 1 against limbs 2–6");
     assert!(lines.iter().all(|l| l.len() == 400));
     // Each limb's history angle is its own first joint (the hips: units 0, 3, …, 15).
