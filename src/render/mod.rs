@@ -267,24 +267,20 @@ fn shape_instances(
         }
         Shape::Hull { mesh, .. } => {
             let instance = if grow > 0.0 {
-                // Scaled about the mesh's centre by as much as grows its farthest point by `grow`.
+                // Scaled about the centre of its bounding box, each axis by as much as moves
+                // the box's faces out by `grow` (a thin mesh gets the same rim as a thick one).
                 let tris = scene.meshes.get(mesh as usize).map_or(&[][..], |m| &m[..]);
                 let (lo, hi) = tris.iter().fold(
                     (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
                     |(lo, hi), p| (lo.min(Vec3::from(*p)), hi.max(Vec3::from(*p))),
                 );
-                let c = if tris.is_empty() {
-                    Vec3::ZERO
+                let (c, half) = if tris.is_empty() {
+                    (Vec3::ZERO, Vec3::ONE)
                 } else {
-                    0.5 * (lo + hi)
+                    (0.5 * (lo + hi), (0.5 * (hi - lo)).max(Vec3::splat(1e-3)))
                 };
-                let reach = tris
-                    .iter()
-                    .map(|p| (Vec3::from(*p) - c).length())
-                    .fold(0.0f32, f32::max)
-                    .max(1e-3);
-                let k = 1.0 + grow / reach;
-                Instance::new(t + r * (c * (1.0 - k)), r, Vec3::splat(k), colour)
+                let k = Vec3::ONE + Vec3::splat(grow) / half;
+                Instance::new(t + r * (c * (Vec3::ONE - k)), r, k, colour)
             } else {
                 Instance::new(t, r, Vec3::ONE, colour)
             };
