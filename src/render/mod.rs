@@ -308,6 +308,139 @@ fn shape_instances(
     }
 }
 
+/// The renderer's pipelines.
+struct Pipelines {
+    scene: wgpu::RenderPipeline,
+    outline: wgpu::RenderPipeline,
+    arrow: wgpu::RenderPipeline,
+    ground: wgpu::RenderPipeline,
+}
+
+/// Compiles the shaders and builds the pipelines drawing into `format` with the camera `layout`.
+fn pipelines(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> Pipelines {
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("scene pipeline layout"),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("scene.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
+    });
+    let ground_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("ground.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ground.wgsl").into()),
+    });
+    let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    let instance_attrs = wgpu::vertex_attr_array![
+        2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+        6 => Float32x3, 7 => Float32x3, 8 => Float32x3, 9 => Float32x4
+    ];
+    let depth = Some(wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    });
+    let target = [Some(wgpu::ColorTargetState {
+        format,
+        blend: Some(wgpu::BlendState::REPLACE),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    let scene_buffers = [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<mesh::Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &vertex_attrs,
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Instance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &instance_attrs,
+        }),
+    ];
+    let pipeline_with = |label: &str,
+                         shader: &wgpu::ShaderModule,
+                         (vs, fs): (&str, &str),
+                         buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                         depth: Option<wgpu::DepthStencilState>| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: shader,
+                entry_point: Some(vs),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: depth,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: shader,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let pipeline = |label: &str,
+                    shader: &wgpu::ShaderModule,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    depth: Option<wgpu::DepthStencilState>| {
+        pipeline_with(label, shader, ("vs_main", "fs_main"), buffers, depth)
+    };
+    let scene_pipeline = pipeline(
+        "scene pipeline",
+        &scene_shader,
+        &scene_buffers,
+        depth.clone(),
+    );
+    let outline_pipeline = pipeline_with(
+        "outline pipeline",
+        &scene_shader,
+        ("vs_main", "fs_flat"),
+        &scene_buffers,
+        Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+    );
+    // Arrows test depth among themselves only: drawn last, they always show.
+    let arrow_pipeline = pipeline(
+        "arrow pipeline",
+        &scene_shader,
+        &scene_buffers,
+        Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+    );
+    let ground_pipeline = pipeline("ground pipeline", &ground_shader, &[], depth);
+    Pipelines {
+        scene: scene_pipeline,
+        outline: outline_pipeline,
+        arrow: arrow_pipeline,
+        ground: ground_pipeline,
+    }
+}
+
 /// A rod (unit cylinder scaled) from `a` to `b` of radius `r`, or `None` if degenerate.
 fn rod(a: Vec3, b: Vec3, r: f32, colour: [f32; 4]) -> Option<Instance> {
     let d = b - a;
@@ -416,117 +549,12 @@ impl Renderer {
                 resource: camera_buf.as_entire_binding(),
             }],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("scene pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
-        });
-        let ground_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ground.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ground.wgsl").into()),
-        });
-        let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        let instance_attrs = wgpu::vertex_attr_array![
-            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
-            6 => Float32x3, 7 => Float32x3, 8 => Float32x3, 9 => Float32x4
-        ];
-        let depth = Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        });
-        let target = [Some(wgpu::ColorTargetState {
-            format,
-            blend: Some(wgpu::BlendState::REPLACE),
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let scene_buffers = [
-            Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<mesh::Vertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &vertex_attrs,
-            }),
-            Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Instance>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &instance_attrs,
-            }),
-        ];
-        let pipeline_with = |label: &str,
-                             shader: &wgpu::ShaderModule,
-                             (vs, fs): (&str, &str),
-                             buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                             depth: Option<wgpu::DepthStencilState>| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: shader,
-                    entry_point: Some(vs),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: depth,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: shader,
-                    entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets: &target,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let pipeline = |label: &str,
-                        shader: &wgpu::ShaderModule,
-                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                        depth: Option<wgpu::DepthStencilState>| {
-            pipeline_with(label, shader, ("vs_main", "fs_main"), buffers, depth)
-        };
-        let scene_pipeline = pipeline(
-            "scene pipeline",
-            &scene_shader,
-            &scene_buffers,
-            depth.clone(),
-        );
-        let outline_pipeline = pipeline_with(
-            "outline pipeline",
-            &scene_shader,
-            ("vs_main", "fs_flat"),
-            &scene_buffers,
-            Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            }),
-        );
-        // Arrows test depth among themselves only: drawn last, they always show.
-        let arrow_pipeline = pipeline(
-            "arrow pipeline",
-            &scene_shader,
-            &scene_buffers,
-            Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            }),
-        );
-        let ground_pipeline = pipeline("ground pipeline", &ground_shader, &[], depth);
+        let Pipelines {
+            scene: scene_pipeline,
+            outline: outline_pipeline,
+            arrow: arrow_pipeline,
+            ground: ground_pipeline,
+        } = pipelines(&device, &layout, format);
         let upload = |name: &str, v: Vec<mesh::Vertex>| MeshBuf {
             vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(name),
