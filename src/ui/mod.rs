@@ -419,10 +419,10 @@ fn short(text: &str, n: usize) -> String {
 }
 
 /// Screen points of a plot's width per envelope bucket ([`envelope`]): each bucket draws at
-/// most two points, so a line has about one point per screen point whatever the history.
+/// most two points, so a line has at most one point per 3 screen points whatever the history.
 pub const PLOT_BUCKET_PX: f32 = 6.0;
 
-/// The most buckets a plot line is cut into (a 4000-point-wide plot).
+/// The most buckets a plot line is cut into (a plot 12 000 screen points wide).
 pub const MAX_PLOT_BUCKETS: usize = 2000;
 
 /// Most samples of the window the phase plot's Hilbert transforms take (every k-th sample).
