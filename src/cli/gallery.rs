@@ -118,6 +118,13 @@ pub struct Run {
     /// How far the root turned away from upright in the first cycle (rad): a robot that stood
     /// keeps it small; one that tipped over shows it.
     pub tilt_after_first_cycle_rad: f64,
+    /// The start: the start ramp's cycles (`controller.start_ramp_cycles`, rounded up) and one
+    /// full cycle after it.
+    pub start_cycles: u64,
+    /// The largest turn of the root away from upright over the start (rad), sampled every
+    /// [`TILT_EVERY_STEPS`] steps: a robot that tips while its drive rises, or in its first
+    /// cycle at full drive, shows it here.
+    pub max_tilt_in_start_rad: f64,
     /// The centre of mass's horizontal displacement from the end of the first cycle to the
     /// end (m): the settling of the zero pose onto its feet does not count as moving.
     pub moved_m: f64,
@@ -136,6 +143,15 @@ fn root_and_com(w: &World) -> (glam::Quat, [f32; 3]) {
     (q, scene.com)
 }
 
+/// Steps between the samples of the root's tilt over the start.
+pub const TILT_EVERY_STEPS: u64 = 10;
+
+/// The angle (rad) between the root's up at rotation `q` and at the start `q0`.
+fn tilt_rad(q: glam::Quat, q0: glam::Quat) -> f64 {
+    let up = (q * q0.inverse()) * glam::Vec3::Z;
+    (up.z.clamp(-1.0, 1.0) as f64).acos()
+}
+
 /// Runs `scenario` at `seed`.
 fn run_one(mut scenario: crate::Scenario, seed: u64) -> Run {
     scenario.seed = seed;
@@ -143,11 +159,16 @@ fn run_one(mut scenario: crate::Scenario, seed: u64) -> Run {
     let steps_per_cycle = (scenario.controller.cycle_s() / crate::sim::DT_S)
         .round()
         .max(1.0) as u64;
+    let start_cycles = scenario.controller.start_ramp_cycles.max(0.0).ceil() as u64 + 1;
     let (q0, _) = root_and_com(&world);
     let mut after_first = None;
+    let mut max_tilt = 0.0f64;
     let (tracker, blow_up) = super::run::simulate(&mut world, |w, i| {
         if i + 1 == steps_per_cycle {
             after_first = Some(root_and_com(w));
+        }
+        if i < start_cycles * steps_per_cycle && (i + 1) % TILT_EVERY_STEPS == 0 {
+            max_tilt = max_tilt.max(tilt_rad(root_and_com(w).0, q0));
         }
         Ok::<(), std::convert::Infallible>(())
     })
@@ -155,10 +176,11 @@ fn run_one(mut scenario: crate::Scenario, seed: u64) -> Run {
     let summary = super::run::summarize(&world, &tracker, blow_up.as_ref());
     let (_, com_end) = root_and_com(&world);
     let (q1, com1) = after_first.unwrap_or((q0, com_end));
-    let up = (q1 * q0.inverse()) * glam::Vec3::Z;
     Run {
         summary,
-        tilt_after_first_cycle_rad: (up.z.clamp(-1.0, 1.0) as f64).acos(),
+        tilt_after_first_cycle_rad: tilt_rad(q1, q0),
+        start_cycles,
+        max_tilt_in_start_rad: max_tilt,
         moved_m: ((com_end[0] - com1[0]) as f64).hypot((com_end[1] - com1[1]) as f64),
         scene: world.scene(),
     }
@@ -338,19 +360,18 @@ pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64, sets: &[String]) 
         let tilt_deg = e
             .runs
             .iter()
-            .map(|r| r.tilt_after_first_cycle_rad.to_degrees())
+            .map(|r| r.max_tilt_in_start_rad.to_degrees())
             .fold(0.0, f64::max);
-        let stands = if e.stance_margin_m >= 0.0 {
-            format!(
-                "yes: CoM {:.3} m inside; tilt ≤ {tilt_deg:.0}° in cycle 1",
-                e.stance_margin_m
-            )
+        let start = e.runs.first().map_or(1, |r| r.start_cycles);
+        let cycles = if start == 1 { "cycle" } else { "cycles" };
+        let (word, side, margin) = if e.stance_margin_m >= 0.0 {
+            ("yes", "inside", e.stance_margin_m)
         } else {
-            format!(
-                "no: CoM {:.3} m outside; tilt ≤ {tilt_deg:.0}° in cycle 1",
-                -e.stance_margin_m
-            )
+            ("no", "outside", -e.stance_margin_m)
         };
+        let stands = format!(
+            "{word}: CoM {margin:.3} m {side}; tilt ≤ {tilt_deg:.0}° in the first {start} {cycles}"
+        );
         md.push_str(&format!(
             "| {name} | `{}` | {} | {:.2} m | {stands} | {} | {moved}/{} |\n",
             e.file,

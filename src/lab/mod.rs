@@ -571,6 +571,15 @@ pub const FILE_E_D_FLOOR_BL_PER_CYCLE: f64 = 0.001;
 /// first so that the search starts.
 pub const FILE_E_D_INITIAL_BL_PER_CYCLE: f64 = 0.2;
 
+/// The start ramp of a ground robot file that runs as is (`controller.start_ramp_cycles`):
+/// its muscles' drive rises from 0 to 1 over its first 2 oscillator cycles. Reasoned, not tuned
+/// (issue 31, Stage G3): a robot file's oscillators start from random states (x', y' uniform in
+/// ±1) and need about one cycle to reach their attractor, so at full drive their first swing is
+/// a random jerk of every joint at once, which tipped four robots of Stage G1 in their first
+/// cycle with the search off as much as on; a second cycle lets the drive rise slowly against
+/// the body's own time to tip. The paper's robots keep their full drive from t = 0 (0).
+pub const FILE_START_RAMP_CYCLES: f64 = 2.0;
+
 /// Whether one of `overrides` (`key=value`) sets `key`.
 fn names_key(overrides: &[String], key: &str) -> bool {
     overrides.iter().any(|o| o.trim_start().starts_with(key))
@@ -647,6 +656,9 @@ pub fn scenario_from_text(
         }
         if scenario.articulated {
             body_relative_evaluation(&mut scenario, overrides);
+        }
+        if scenario.articulated && !fluid && !names_key(overrides, "controller.start_ramp_cycles") {
+            scenario.controller.start_ramp_cycles = FILE_START_RAMP_CYCLES;
         }
         scenario.description = description;
         scenario.robot_file = Some(name);

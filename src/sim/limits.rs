@@ -193,6 +193,13 @@ pub const LIMITS: &[Limit] = &[
         "steps",
         "physics steps per controller RK4 step; at most 16 (40 ms), and at least 160 controller steps per oscillator cycle (checked with tau_s)",
     ),
+    row(
+        "controller.start_ramp_cycles",
+        In(0.0),
+        In(100.0),
+        "cycles",
+        "the muscles' drive rises from 0 to 1 over this many cycles from the start; 100 cycles is longer than any start needs",
+    ),
     // Swimmer.
     row("swimmer.torso_size_m", In(1e-3), In(10.0), "m", LENGTH_WHY),
     row("swimmer.torso_mass_kg", In(1e-3), In(1e3), "kg", MASS_WHY),

@@ -302,20 +302,26 @@ impl World {
     /// the way through the update on its j-th step.
     fn control_timing(&mut self) -> ControlTiming {
         let n = self.step_index;
+        let drive = self.controller.params().drive_at(n as f64 * DT_S);
         match self.last_update {
             Some((at, span)) if n < at + span => ControlTiming {
                 update_dt_s: None,
                 output_fraction: (n - at + 1) as f64 / span as f64,
+                drive,
             },
             _ => {
                 let span = u64::from(self.controller.params().update_every_steps.max(1));
                 self.last_update = Some((n, span));
                 if span == 1 {
-                    ControlTiming::EVERY_STEP
+                    ControlTiming {
+                        drive,
+                        ..ControlTiming::EVERY_STEP
+                    }
                 } else {
                     ControlTiming {
                         update_dt_s: Some(span as f64 * DT_S),
                         output_fraction: 1.0 / span as f64,
+                        drive,
                     }
                 }
             }

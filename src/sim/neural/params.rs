@@ -90,6 +90,14 @@ pub struct ControllerParams {
     /// outputs interpolated linearly across the update (k = 1 is exactly the paper's scheme).
     /// Chosen per robot by a closed-loop convergence test (EXPERIMENTS.md, Stage 0Q5).
     pub update_every_steps: u32,
+    /// The start ramp (cycles). [choice] The muscles receive the oscillators' outputs times a
+    /// drive that rises smoothly (3u² − 2u³, u = t / this) from 0 at the start to 1 after this
+    /// many cycles: until then a robot stands on its muscles' springs (β(σ_l + σ_r + γ)θ, with
+    /// γ = 20 always stiff) in its start pose while the oscillators leave their random initial
+    /// states, instead of being knocked over by their first swing. 0 (the paper's start, full
+    /// drive from t = 0) for the paper's robots; ground robot files that run as is take
+    /// `lab::FILE_START_RAMP_CYCLES`.
+    pub start_ramp_cycles: f64,
 }
 
 /// The fewest controller RK4 steps per oscillator cycle that a setting may give (`tau_s`'s
@@ -126,6 +134,7 @@ impl ControllerParams {
             initial_joint_range_rad: 0.0,
             initial_joint_rate_range_rad_s: 0.0,
             update_every_steps: 1,
+            start_ramp_cycles: 0.0,
         }
     }
 
@@ -149,6 +158,17 @@ impl ControllerParams {
     pub fn max_update_every_steps(&self) -> u32 {
         let k = (self.cycle_s() / (MIN_RK4_STEPS_PER_CYCLE * crate::sim::DT_S)).floor();
         k.clamp(1.0, 16.0) as u32
+    }
+
+    /// The muscles' drive at time `t_s` (s) from the start: the ramp of
+    /// [`Self::start_ramp_cycles`], 1 without one.
+    pub fn drive_at(&self, t_s: f64) -> f64 {
+        let ramp_s = self.start_ramp_cycles * self.cycle_s();
+        if !(ramp_s > 0.0) || t_s >= ramp_s {
+            return 1.0;
+        }
+        let u = (t_s / ramp_s).max(0.0);
+        u * u * (3.0 - 2.0 * u)
     }
 
     /// The controller's own step, k·dt (s).

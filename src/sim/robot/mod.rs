@@ -166,6 +166,9 @@ pub struct ControlTiming {
     /// How far through the controller's last step its outputs are read for the torques: 1 is
     /// its end (every step at k = 1), j / k for the j-th physics step of an update.
     pub output_fraction: f64,
+    /// The share of the oscillators' outputs the muscles receive, in [0, 1]: 1 but during a
+    /// start ramp (`controller.start_ramp_cycles`).
+    pub drive: f64,
 }
 
 impl ControlTiming {
@@ -174,6 +177,7 @@ impl ControlTiming {
     pub const EVERY_STEP: ControlTiming = ControlTiming {
         update_dt_s: Some(DT_S),
         output_fraction: 1.0,
+        drive: 1.0,
     };
 }
 
@@ -201,8 +205,8 @@ fn stretch_control(
             let muscle = &muscles[j];
             let phi = muscle.phi_rad();
             let out = muscle.torque(
-                controller.x_out(2 * j),
-                controller.x_out(2 * j + 1),
+                timing.drive * controller.x_out(2 * j),
+                timing.drive * controller.x_out(2 * j + 1),
                 th,
                 thd,
             );
@@ -222,32 +226,34 @@ fn stretch_control(
         muscles,
         on,
         controller,
-        timing.output_fraction,
+        timing,
         torques_nm,
         stiffness_nm_per_rad,
     );
 }
 
-/// Each unit's muscle torque from the controller's outputs at fraction `w` of its step (0 where
-/// `on` is false), and its stiffness where `stiffness_nm_per_rad` has room for it: the output half
-/// of every robot's control step, whatever the sensors.
+/// Each unit's muscle torque from the controller's outputs at `timing`'s fraction of its step,
+/// times its drive (0 where `on` is false), and its stiffness where `stiffness_nm_per_rad` has
+/// room for it: the output half of every robot's control step, whatever the sensors.
 fn muscle_outputs(
     joints: &[(f64, f64)],
     muscles: &[crate::sim::muscle::MuscleParams],
     on: &[bool],
     controller: &Controller,
-    w: f64,
+    timing: ControlTiming,
     torques_nm: &mut [f64],
     stiffness_nm_per_rad: &mut [f64],
 ) {
+    let (w, drive) = (timing.output_fraction, timing.drive);
     unit_torques(
         joints,
         muscles,
         on,
+        // 1·x is x, bit for bit: without a ramp the torques are unchanged.
         |j| {
             (
-                controller.x_out_between(2 * j, w),
-                controller.x_out_between(2 * j + 1, w),
+                drive * controller.x_out_between(2 * j, w),
+                drive * controller.x_out_between(2 * j + 1, w),
             )
         },
         torques_nm,
@@ -445,7 +451,7 @@ impl Body {
                 a.muscles(),
                 &b.on,
                 controller,
-                timing.output_fraction,
+                timing,
                 torques_nm,
                 &mut b.stiffness,
             );
