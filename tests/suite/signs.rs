@@ -59,7 +59,8 @@ fn plus_one_newton_metre_increases_each_quadruped_joint_angle() {
 /// written out here from the state the step read: the swimmer form's unit k senses its fin's
 /// bending φ and −φ (eq. A.11–A.12); the quadruped form's eq. A.13,
 /// s_{l,r} = (σ_{l,r} + 1)(1 ∓ θ/Φ) − 2 with σ_{l,r} = tanh(x_{l,r} ∓ k_m s_m),
-/// s_m = θ/Φ + sgn(θ̇/Φ)·sqrt|θ̇/Φ|, Φ = 2α/(βγ) — for the paper's robots and a robot file.
+/// s_m = θ/Φ + sgn(θ̇/Φ)·sqrt|θ̇/Φ|, Φ = 2α/(βγ), x the outputs times the start ramp's drive —
+/// for the paper's robots and a robot file (whose first 2000 steps lie inside its ramp).
 #[test]
 fn the_controller_receives_the_sensor_values_of_spec_section_3() {
     use chaoslab::{Scenario, World};
@@ -104,8 +105,13 @@ fn the_controller_receives_the_sensor_values_of_spec_section_3() {
                     let v = thd / cap_phi;
                     let s_m = th / cap_phi + v.signum() * v.abs().sqrt();
                     let c = w.controller();
-                    let sigma_l = (c.x_out(2 * k) - m.k_reflex * s_m).tanh();
-                    let sigma_r = (c.x_out(2 * k + 1) + m.k_reflex * s_m).tanh();
+                    // The muscles' activation: the outputs times the start ramp's drive (1 on
+                    // the paper's robots; a robot file's first 2 cycles less).
+                    let drive = c
+                        .params()
+                        .drive_at(w.step_index() as f64 * chaoslab::sim::DT_S);
+                    let sigma_l = (drive * c.x_out(2 * k) - m.k_reflex * s_m).tanh();
+                    let sigma_r = (drive * c.x_out(2 * k + 1) + m.k_reflex * s_m).tanh();
                     [
                         (sigma_l + 1.0) * (1.0 - th / cap_phi) - 2.0,
                         (sigma_r + 1.0) * (1.0 + th / cap_phi) - 2.0,

@@ -164,7 +164,7 @@ impl ControllerParams {
     /// [`Self::start_ramp_cycles`], 1 without one.
     pub fn drive_at(&self, t_s: f64) -> f64 {
         let ramp_s = self.start_ramp_cycles * self.cycle_s();
-        if !(ramp_s > 0.0) || t_s >= ramp_s {
+        if ramp_s <= 0.0 || t_s >= ramp_s {
             return 1.0;
         }
         let u = (t_s / ramp_s).max(0.0);
@@ -258,5 +258,31 @@ impl ControllerParams {
     pub fn max_mu_step(&self) -> f64 {
         self.update_dt_s() * self.mu_c * super::evaluation::g_sigmoid(0.0)
             / (self.tau_mu_cycles * self.cycle_s())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The start ramp rises as 3u² − 2u³ over its cycles: 0 at the start, ½ halfway, 1 from its
+    /// end on, never falling; no ramp is full drive from t = 0.
+    #[test]
+    fn the_start_ramp_rises_smoothly_from_zero_to_full_drive() {
+        let mut p = ControllerParams::quadruped();
+        assert_eq!(p.drive_at(0.0), 1.0);
+        p.start_ramp_cycles = 2.0;
+        let ramp_s = 2.0 * p.cycle_s();
+        assert_eq!(p.drive_at(0.0), 0.0);
+        assert!((p.drive_at(0.5 * ramp_s) - 0.5).abs() < 1e-12);
+        assert!((p.drive_at(0.25 * ramp_s) - 0.15625).abs() < 1e-12);
+        assert_eq!(p.drive_at(ramp_s), 1.0);
+        assert_eq!(p.drive_at(10.0 * ramp_s), 1.0);
+        let mut last = 0.0;
+        for i in 0..=100 {
+            let d = p.drive_at(i as f64 * ramp_s / 100.0);
+            assert!(d >= last && d <= 1.0, "drive {d} after {last}");
+            last = d;
+        }
     }
 }
