@@ -114,27 +114,13 @@ fn the_hexapod_merges_its_fixed_links_and_honours_its_inertial_frames() {
 
 #[test]
 fn the_muscle_rule_gives_the_quadruped_hip_its_table_2_muscle() {
-    use chaoslab::sim::model::geometry::Support;
     use chaoslab::sim::model::urdf::muscle_rule;
-    let m = muscle_rule(0.15 * std::f64::consts::PI, 0.2, 0.2, Support::default());
+    let m = muscle_rule(0.15 * std::f64::consts::PI, 0.2, 0.2, 0.0);
     assert!((m.alpha_nm - 7.935).abs() < 1e-12 && (m.delta_nms - 1.156).abs() < 1e-12);
     assert!((m.beta_nm - 1.684).abs() < 1e-3, "β {}", m.beta_nm);
     assert!((m.phi_rad() - 0.15 * std::f64::consts::PI).abs() < 1e-12);
     // A joint that must hold more than its inertia asks for gets the support torque.
-    let support = |moment_nm, softening_nm_per_rad| Support {
-        moment_nm,
-        softening_nm_per_rad,
-    };
-    assert_eq!(muscle_rule(0.5, 0.02, 0.2, support(3.0, 0.0)).alpha_nm, 3.0);
-    // And a joint that a weight softens gets the support torque plus Φ times the softening,
-    // so its stiffness at rest βγ = 2α/Φ is at least twice the softening.
-    let m = muscle_rule(0.5, 0.02, 0.2, support(1.0, 8.0));
-    assert!((m.alpha_nm - 5.0).abs() < 1e-12, "α {}", m.alpha_nm);
-    assert!(
-        m.beta_nm * m.gamma >= 2.0 * 8.0,
-        "βγ {}",
-        m.beta_nm * m.gamma
-    );
+    assert_eq!(muscle_rule(0.5, 0.02, 0.2, 3.0).alpha_nm, 3.0);
 }
 
 #[test]

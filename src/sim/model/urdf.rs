@@ -16,7 +16,7 @@
 //!   (continuous, or limits reaching ±π) Φ = [`WIDE_JOINT_RANGE_RAD`] about its zero pose, the
 //!   limits kept as stops ([`motor_range`]); α and δ are the quadruped's (Table 2) scaled by
 //!   the inertia the joint turns relative to the quadruped's hip (α at least what standing
-//!   needs: the support torque and a stiffness twice the weight's softening), γ and k_m are the quadruped's, and β = 2α/(γΦ) ([`muscle_rule`]).
+//!   needs), γ and k_m are the quadruped's, and β = 2α/(γΦ) ([`muscle_rule`]).
 //! - `<inertial>` is honoured (mass, centre of mass, the tensor in its rotated frame; a tensor
 //!   no body can have gives way to the link's shapes filled to its mass, as Bullet's default);
 //!   a moving body must have mass. Collision geometry collides and is drawn; a link without any
@@ -500,26 +500,23 @@ fn reference_inertia_kg_m2() -> f64 {
 
 /// The muscle of a joint by the quadruped's rules. `inertia_kg_m2` is what the joint turns
 /// ([`super::geometry::joint_inertia_kg_m2`]), `reference_kg_m2` the same for the
-/// quadruped's hip, `support` what the joint must hold for the robot to stand. α is the hip's
-/// scaled by the inertia ratio, or, where that is more, the support torque plus Φ times the
-/// support's softening: at full activation the pair then holds twice the robot's standing share,
-/// and its stiffness at rest, βγ = 2α/Φ, is at least twice the softening, so a straight leg does
-/// not buckle under its weight; Φ = `range_rad`, so β = 2α/(γΦ); δ keeps the hip's damping ratio
-/// (δ ∝ √(αI)); γ and k_m are the quadruped's. Two caps keep the explicit muscle stable at the
-/// step [`crate::sim::DT_S`]: the stiffness frequency √(2α/(ΦI)) ≤ 0.5/dt and δ ≤ 0.5·I/dt.
-/// The quadruped's own hip gets Table 2 back.
+/// quadruped's hip, `support_nm` the torque the joint must hold for the robot to stand. α is
+/// the hip's scaled by the inertia ratio, or the support torque where that is more (at full
+/// activation the pair then holds twice the robot's standing share); Φ = `range_rad`, so
+/// β = 2α/(γΦ); δ keeps the hip's damping ratio (δ ∝ √(αI)); γ and k_m are the quadruped's.
+/// Two caps keep the explicit muscle stable at the step [`crate::sim::DT_S`]: the stiffness
+/// frequency √(2α/(ΦI)) ≤ 0.5/dt and δ ≤ 0.5·I/dt. The quadruped's own hip gets Table 2 back.
 pub fn muscle_rule(
     range_rad: f64,
     inertia_kg_m2: f64,
     reference_kg_m2: f64,
-    support: super::geometry::Support,
+    support_nm: f64,
 ) -> MuscleParams {
     let q = MuscleParams::quadruped();
     let dt = crate::sim::DT_S;
     let load = inertia_kg_m2 / reference_kg_m2;
     let alpha_cap = 0.125 * range_rad * inertia_kg_m2 / (dt * dt);
-    let standing_nm = support.moment_nm + range_rad * support.softening_nm_per_rad;
-    let alpha_nm = (q.alpha_nm * load).max(standing_nm).min(alpha_cap);
+    let alpha_nm = (q.alpha_nm * load).max(support_nm).min(alpha_cap);
     let delta_cap = 0.5 * inertia_kg_m2 / dt;
     MuscleParams {
         alpha_nm,
@@ -590,7 +587,7 @@ fn ground_robot(
         spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / subtrees.max(1) as f64;
     for (k, body) in bodies.iter().enumerate().skip(1) {
         let inertia = super::geometry::joint_inertia_kg_m2(&spec, k);
-        let support = super::geometry::support_nm(&spec, k, weight_n);
+        let support = super::geometry::support_moment_nm(&spec, k, weight_n);
         if let Some(j) = spec.links[k].joint.as_mut().filter(|_| muscle.is_none()) {
             j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
         }
