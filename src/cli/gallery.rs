@@ -390,9 +390,10 @@ pub fn markdown(entries: &[Entry], seeds: &[u64], cycles: f64, sets: &[String]) 
     md.push_str(&format!(
         "\n{cycles} cycles of the full system per run (chaotic search, SAM, learning). Body length: \
          the robot's extent along x at rest. Stands: its centre of mass over its support polygon \
-         in the zero pose, and the largest turn of its root from upright over the start (the start ramp's cycles and one full cycle after it). Moved: \
-         the centre of mass's horizontal displacement from the end of the first cycle (so the \
-         zero pose settling onto its feet does not count) to the end.\n"
+         in the zero pose, and the largest turn of its root from upright over the start (the \
+         start ramp's cycles and one full cycle after it). Moved: the centre of mass's \
+         horizontal displacement from the end of the first cycle (so the zero pose settling \
+         onto its feet does not count) to the end.\n"
     ));
     md
 }
