@@ -656,9 +656,9 @@ pub fn scenario_from_text(
         }
         if scenario.articulated {
             body_relative_evaluation(&mut scenario, overrides);
-        }
-        if scenario.articulated && !fluid && !names_key(overrides, "controller.start_ramp_cycles") {
-            scenario.controller.start_ramp_cycles = FILE_START_RAMP_CYCLES;
+            if !fluid && !names_key(overrides, "controller.start_ramp_cycles") {
+                scenario.controller.start_ramp_cycles = FILE_START_RAMP_CYCLES;
+            }
         }
         scenario.description = description;
         scenario.robot_file = Some(name);

@@ -167,7 +167,7 @@ impl ControllerParams {
         if ramp_s <= 0.0 || t_s >= ramp_s {
             return 1.0;
         }
-        let u = (t_s / ramp_s).max(0.0);
+        let u = t_s / ramp_s;
         u * u * (3.0 - 2.0 * u)
     }
 
