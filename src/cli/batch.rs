@@ -94,6 +94,9 @@ pub struct Manifest {
     /// A sweep's `--grid` axes, in order (none for an experiment).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub grid: Vec<String>,
+    /// Other options that change the runs (e.g. fig13's `--fastest-mps`), as given.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub options: Vec<String>,
     /// The build's crate version (a difference only warns: records stay valid, digests may
     /// differ).
     pub version: String,
@@ -152,6 +155,9 @@ pub fn check_manifest(out_dir: &Path, want: &Manifest) -> Result<()> {
     }
     if have.grid != want.grid {
         diff.push(format!("--grid {:?} (asked: {:?})", have.grid, want.grid));
+    }
+    if have.options != want.options {
+        diff.push(format!("{:?} (asked: {:?})", have.options, want.options));
     }
     anyhow::ensure!(
         diff.is_empty(),

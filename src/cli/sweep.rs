@@ -435,6 +435,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         cycles,
         sets: args.sets.clone(),
         grid: axes.iter().map(Axis::canonical).collect(),
+        options: Vec::new(),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     let items: Vec<(&Point, u64)> = points

@@ -27,7 +27,8 @@ pub const STOP_AFTER_MU0_CYCLES: f64 = 200.0;
 /// fig13 damages fin 4 once a μ = 0 stretch has lasted this long (cycles): 200 cycles after the
 /// settle (issue 12).
 pub const FIG13_AFTER_SETTLE_CYCLES: f64 = 200.0;
-/// The fastest gait of the ten-seed lab table (seeds 1–10, README): fig13 damages only a gait at
+/// The fastest gait of the ten-seed lab table (seeds 1–10, README), `experiment --fastest-mps`'s
+/// default (a body of other settings has another fastest gait): fig13 damages only a gait at
 /// least half as fast (m/s).
 pub const FIG13_FASTEST_MPS: f64 = 0.0434;
 /// Cycles watched after fig13's damage: a re-settle must start within
@@ -94,12 +95,15 @@ fn cond(
 }
 
 impl Which {
-    /// The experiment's conditions.
-    /// The conditions with `extra` overrides appended to each (`experiment --set`).
-    pub fn conditions_with(self, extra: &[String]) -> Vec<Condition> {
+    /// The conditions with `extra` overrides appended to each (`experiment --set`) and fig13's
+    /// damage threshold taken from `fastest_mps` (`experiment --fastest-mps`: half of it).
+    pub fn conditions_with(self, extra: &[String], fastest_mps: f64) -> Vec<Condition> {
         let mut cs = self.conditions();
         for c in &mut cs {
             c.sets.extend(extra.iter().cloned());
+            if let Some(sd) = &mut c.after_settle {
+                sd.min_speed_mps = 0.5 * fastest_mps;
+            }
         }
         cs
     }

@@ -70,6 +70,10 @@ pub struct ExperimentArgs {
     /// Output folder (runs.jsonl, runs.csv, report.md); default out/<experiment>.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// fig13 only: the fastest gait of the body under test (m/s); the damage waits for a settled
+    /// gait at least half as fast. Default: the default swimmer's, 0.0434 (README's lab table).
+    #[arg(long, value_name = "M_PER_S")]
+    pub fastest_mps: Option<f64>,
     /// Skip the PNG figures (which re-simulate one seed per condition for the traces of fig11,
     /// fig13 and fig15).
     #[arg(long)]
@@ -223,9 +227,10 @@ pub fn write_figures(
     cycles: f64,
     out_dir: &Path,
     extra_sets: &[String],
+    fastest_mps: f64,
 ) -> Result<Vec<String>> {
     use crate::analysis::classify::Behaviour;
-    let conditions = which.conditions_with(extra_sets);
+    let conditions = which.conditions_with(extra_sets, fastest_mps);
     let present: Vec<&Condition> = conditions
         .iter()
         .filter(|c| !runs_of(records, c.name).is_empty())
@@ -353,13 +358,25 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         cycles.is_finite() && cycles > 0.0,
         "--cycles {cycles} is out of range: allowed > 0"
     );
+    if let Some(v) = args.fastest_mps {
+        anyhow::ensure!(
+            which == Which::Fig13,
+            "--fastest-mps is fig13's option (the speed its damage waits for): {} has no damage after a settle",
+            which.name()
+        );
+        anyhow::ensure!(
+            v.is_finite() && v > 0.0,
+            "--fastest-mps {v} is out of range: allowed > 0 m/s"
+        );
+    }
+    let fastest_mps = args.fastest_mps.unwrap_or(FIG13_FASTEST_MPS);
     super::thread_pool(args.batch.jobs)?;
     let warning = super::short_run_warning(cycles);
     if let Some(w) = &warning {
         eprintln!("{w}");
     }
     // Every condition's scenario must load before anything is written.
-    for c in which.conditions_with(&args.sets) {
+    for c in which.conditions_with(&args.sets, fastest_mps) {
         super::load_scenario(
             c.scenario,
             Some(args.first_seed),
@@ -377,6 +394,11 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         cycles,
         sets: args.sets.clone(),
         grid: Vec::new(),
+        options: args
+            .fastest_mps
+            .map(|v| format!("--fastest-mps {v}"))
+            .into_iter()
+            .collect(),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     let last = args
@@ -388,7 +410,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
                 args.first_seed, args.runs
             )
         })?;
-    let conditions = which.conditions_with(&args.sets);
+    let conditions = which.conditions_with(&args.sets, fastest_mps);
     // The batch's items in their fixed order: conditions as listed, seeds ascending.
     let items: Vec<(&Condition, u64)> = conditions
         .iter()
@@ -408,7 +430,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let csv_path = out_dir.join("runs.csv");
     std::fs::write(&csv_path, csv(&records))
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    let mut report = report(which, &records, cycles);
+    let mut report = report(which, &records, cycles, fastest_mps);
     if let Some(w) = &warning {
         report = super::after_title(&report, w);
     }
@@ -417,7 +439,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .with_context(|| format!("cannot write `{}`", report_path.display()))?;
     print!("{report}");
     if !args.no_figures {
-        let figs = write_figures(which, &records, cycles, &out_dir, &args.sets)?;
+        let figs = write_figures(which, &records, cycles, &out_dir, &args.sets, fastest_mps)?;
         println!("\nFigures in {}: {}", out_dir.display(), figs.join(", "));
     }
     Ok(())
@@ -461,5 +483,19 @@ mod tests {
         let short = run_one(c, 10, FIG13_WATCH_CYCLES + 100.0).expect("run");
         assert_eq!(short.damage_cycle, None);
         assert!(short.summary.cycles <= 101.5, "{}", short.summary.cycles);
+    }
+
+    /// `--fastest-mps` moves fig13's threshold (half of it) and no other condition; with a speed
+    /// no gait reaches, seed 10's fast settle (damaged under the default above) is never damaged.
+    #[test]
+    fn fig13_waits_for_half_the_fastest_gait_it_is_given() {
+        let c = &Which::Fig13.conditions_with(&[], 1.0)[0];
+        assert_eq!(c.after_settle.map(|sd| sd.min_speed_mps), Some(0.5));
+        assert!(Which::Fig11
+            .conditions_with(&[], 1.0)
+            .iter()
+            .all(|c| c.after_settle.is_none()));
+        let r = run_one(c, 10, Which::Fig13.default_cycles()).expect("run");
+        assert_eq!(r.damage_cycle, None);
     }
 }

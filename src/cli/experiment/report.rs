@@ -54,7 +54,7 @@ pub(crate) fn in_class<'a>(
 }
 
 /// The general report: per condition, settling, behaviour classes and speeds, with 95 % intervals.
-pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
+pub fn report(which: Which, records: &[RunRecord], cycles: f64, fastest_mps: f64) -> String {
     let mut out = format!(
         "# Experiment {}\n\nPaper: {}\n\n",
         which.name(),
@@ -131,7 +131,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
         out += "\n";
     }
     if which == Which::Fig13 {
-        out += &fig13_report(records);
+        out += &fig13_report(records, fastest_mps);
     }
     if which == Which::Fig15 {
         out += "\n";
@@ -161,7 +161,7 @@ pub fn report(which: Which, records: &[RunRecord], cycles: f64) -> String {
 
 /// fig13's recovery table: of the runs that were damaged, how many restarted the search and how
 /// many re-settled within [`FIG13_RECOVER_WITHIN_CYCLES`].
-pub fn fig13_report(records: &[RunRecord]) -> String {
+pub fn fig13_report(records: &[RunRecord], fastest_mps: f64) -> String {
     let damaged: Vec<&RunRecord> = records
         .iter()
         .filter(|r| r.damage_cycle.is_some())
@@ -192,7 +192,7 @@ pub fn fig13_report(records: &[RunRecord]) -> String {
     let after = col(|r| r.speed_after_mps);
     let at = col(|r| r.damage_cycle);
     format!(
-        "\nDamage (fin 4 to 10 %) once a μ = 0 stretch has lasted {FIG13_AFTER_SETTLE_CYCLES} cycles on a gait of ≥ {:.4} m/s (half the fastest, {FIG13_FASTEST_MPS} m/s), if that happens by {FIG13_WATCH_CYCLES} cycles before the end:\n\n\
+        "\nDamage (fin 4 to 10 %) once a μ = 0 stretch has lasted {FIG13_AFTER_SETTLE_CYCLES} cycles on a gait of ≥ {:.4} m/s (half the fastest, {fastest_mps} m/s), if that happens by {FIG13_WATCH_CYCLES} cycles before the end:\n\n\
          | quantity | value |\n|---|---|\n\
          | runs damaged | {} |\n\
          | damage cycle, median [95 % CI] | {} |\n\
@@ -202,7 +202,7 @@ pub fn fig13_report(records: &[RunRecord]) -> String {
          | cycles from damage to re-settle, median [95 % CI] | {} |\n\
          | speed over the 100 cycles before the damage, m/s | {} |\n\
          | speed over the last 100 cycles, m/s | {} |\n",
-        0.5 * FIG13_FASTEST_MPS,
+        0.5 * fastest_mps,
         share(n).replace(&format!(" of {n}"), &format!(" of {}", records.len())),
         fmt(&at, 0),
         share(searched),
