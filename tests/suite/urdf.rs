@@ -123,37 +123,6 @@ fn the_muscle_rule_gives_the_quadruped_hip_its_table_2_muscle() {
     assert_eq!(muscle_rule(0.5, 0.02, 0.2, 3.0).alpha_nm, 3.0);
 }
 
-/// A wide joint's working range narrows until the muscles' stiffness at rest is twice the
-/// weight's softening, with α unchanged; below 0.02π α rises instead; an unsoftened joint keeps
-/// its range.
-#[test]
-fn a_wide_joint_narrows_its_range_until_its_springs_hold_the_weight() {
-    use chaoslab::sim::model::geometry::Support;
-    use chaoslab::sim::model::urdf::{muscle_rule, stance_muscle, NARROWEST_WIDE_RANGE_RAD};
-    let widest = 0.15 * std::f64::consts::PI;
-    let support = |moment_nm, softening_nm_per_rad| Support {
-        moment_nm,
-        softening_nm_per_rad,
-    };
-    let plain = muscle_rule(widest, 0.02, 0.2, 0.0);
-    let (phi, m) = stance_muscle(widest, 0.02, 0.2, support(0.0, 8.0));
-    assert!(
-        phi < widest && (m.alpha_nm - plain.alpha_nm).abs() < 1e-12,
-        "Φ {phi}"
-    );
-    assert!(
-        (m.beta_nm * m.gamma - 2.0 * 8.0).abs() < 1e-9,
-        "βγ {}",
-        m.beta_nm * m.gamma
-    );
-    assert!((m.phi_rad() - phi).abs() < 1e-12);
-    let (phi, m) = stance_muscle(widest, 0.02, 0.2, support(0.0, 100.0));
-    assert_eq!(phi, NARROWEST_WIDE_RANGE_RAD);
-    assert!(m.alpha_nm > plain.alpha_nm && m.beta_nm * m.gamma >= 2.0 * 100.0 - 1e-9);
-    let (phi, m) = stance_muscle(widest, 0.02, 0.2, support(0.0, 0.0));
-    assert_eq!((phi, m.alpha_nm), (widest, plain.alpha_nm));
-}
-
 #[test]
 fn the_quadruped_exported_as_urdf_is_current_and_loads_as_the_same_robot() {
     let text = chaoslab::scenario::builtin_robot("quadruped").expect("built-in");

@@ -448,26 +448,13 @@ pub fn joint_inertia_kg_m2(spec: &RobotSpec, link: usize) -> f64 {
     child * rest / (child + rest)
 }
 
-/// What the joint of a link must hold for the robot to stand ([`support_nm`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Support {
-    /// The floor's torque about the joint at rest (Nm).
-    pub moment_nm: f64,
-    /// How fast that torque grows as the joint turns away from rest (Nm/rad): the weight on a
-    /// straight leg needs no torque at rest, but every degree the knee gives lets it bend the
-    /// knee further (an inverted pendulum's W·h), so a muscle softer than this buckles.
-    pub softening_nm_per_rad: f64,
-}
-
-/// The floor pushing up with `weight_n` at the lowest point of what the joint of `link`
-/// carries (the centroid of its shapes' lowest points within 1 cm of the lowest), at rest:
-/// its torque about the joint, |((f − p) × W ẑ)·a|, and that torque's rate as the joint turns
-/// by δ (the lever f − p turned about the axis a), W·|(a × (f − p))·(ẑ × a)| — for a foot a
-/// height h straight below a horizontal axis, 0 and W·h.
-pub fn support_nm(spec: &RobotSpec, link: usize, weight_n: f64) -> Support {
+/// The torque (Nm) about the joint of `link`, at rest, of the floor pushing up with
+/// `weight_n` at the lowest point of what the joint carries (the centroid of its shapes' lowest
+/// points within 1 cm of the lowest): what the joint's muscles must hold for the robot to stand.
+pub fn support_moment_nm(spec: &RobotSpec, link: usize, weight_n: f64) -> f64 {
     let poses = rest_poses(spec);
     let Some(j) = spec.links[link].joint else {
-        return Support::default();
+        return 0.0;
     };
     let (p, r) = poses[link];
     let axis = r * v3(j.axis);
@@ -489,15 +476,11 @@ pub fn support_nm(spec: &RobotSpec, link: usize, weight_n: f64) -> Support {
     let low = lows.iter().map(|v| v.z).fold(f32::INFINITY, f32::min);
     let feet: Vec<Vec3> = lows.into_iter().filter(|v| v.z < low + 0.01).collect();
     if feet.is_empty() {
-        return Support::default();
+        return 0.0;
     }
     let foot = feet.iter().copied().sum::<Vec3>() / feet.len() as f32;
     let force = Vec3::Z * weight_n as f32;
-    let lever = foot - p;
-    Support {
-        moment_nm: (lever.cross(force).dot(axis)).abs() as f64,
-        softening_nm_per_rad: weight_n * (axis.cross(lever).dot(Vec3::Z.cross(axis))).abs() as f64,
-    }
+    ((foot - p).cross(force).dot(axis)).abs() as f64
 }
 
 /// A link's centre of mass and inertia tensor about it in its frame (the file's, or its shapes

@@ -587,19 +587,9 @@ fn ground_robot(
         spec.links.iter().map(|l| l.mass_kg).sum::<f64>() * 9.81 / subtrees.max(1) as f64;
     for (k, body) in bodies.iter().enumerate().skip(1) {
         let inertia = super::geometry::joint_inertia_kg_m2(&spec, k);
-        let support = super::geometry::support_nm(&spec, k, weight_n);
+        let support = super::geometry::support_moment_nm(&spec, k, weight_n);
         if let Some(j) = spec.links[k].joint.as_mut().filter(|_| muscle.is_none()) {
-            let wide = j.continuous || j.stops_rad.is_some();
-            j.muscle = Some(if wide {
-                let (phi, m) = stance_muscle(j.range_rad, inertia, reference, support);
-                j.range_rad = phi;
-                if let Some([lower, upper]) = j.stops_rad {
-                    j.centre_rad = 0.0f64.clamp(lower + phi, upper - phi);
-                }
-                m
-            } else {
-                muscle_rule(j.range_rad, inertia, reference, support.moment_nm)
-            });
+            j.muscle = Some(muscle_rule(j.range_rad, inertia, reference, support));
         }
         let joint_name = body
             .joint
@@ -1068,42 +1058,6 @@ fn split_spherical(
 /// The half-width Φ (rad) of a wide or continuous motor joint's working range: the paper
 /// quadruped's hip range, 0.15π (Table 2; its muscle's Φ = 2α/(βγ)).
 pub const WIDE_JOINT_RANGE_RAD: f64 = 0.15 * std::f64::consts::PI;
-
-/// The narrowest working range (half-width, rad) [`stance_muscle`] gives a wide or continuous
-/// joint: 0.02π (3.6°), where the weight's softening would ask for less, the muscle is made
-/// stronger instead.
-pub const NARROWEST_WIDE_RANGE_RAD: f64 = 0.02 * std::f64::consts::PI;
-
-/// The working range Φ and muscle of a wide or continuous motor joint (one that [`motor_range`]
-/// gave `widest_rad`, at most [`WIDE_JOINT_RANGE_RAD`]): with α by [`muscle_rule`], Φ is the
-/// widest range, up to `widest_rad`, over which the pair's stiffness at rest, 2α/Φ, is at least
-/// twice the weight's softening about the joint (Φ = α / softening), so the zero pose stands on
-/// the muscles' springs and a swing of ±Φ stays within what they hold; below
-/// [`NARROWEST_WIDE_RANGE_RAD`] α is raised to that range's need instead. A joint the weight
-/// does not soften keeps `widest_rad`.
-pub fn stance_muscle(
-    widest_rad: f64,
-    inertia_kg_m2: f64,
-    reference_kg_m2: f64,
-    support: super::geometry::Support,
-) -> (f64, MuscleParams) {
-    let m = muscle_rule(
-        widest_rad,
-        inertia_kg_m2,
-        reference_kg_m2,
-        support.moment_nm,
-    );
-    let soft = support.softening_nm_per_rad;
-    if soft.is_nan() || soft <= 0.0 || m.alpha_nm >= widest_rad * soft {
-        return (widest_rad, m);
-    }
-    let phi = (m.alpha_nm / soft).max(NARROWEST_WIDE_RANGE_RAD.min(widest_rad));
-    let need_nm = support.moment_nm.max(phi * soft);
-    (
-        phi,
-        muscle_rule(phi, inertia_kg_m2, reference_kg_m2, need_nm),
-    )
-}
 
 /// A motor joint's working range (half-width Φ, centre) and its stops beyond it, from its URDF
 /// type and limits. A joint whose limits stay within (−π, π) works over all of them (Φ half
