@@ -573,19 +573,24 @@ fn dynamics(model: &Model, s: &State, loads: &Loads, ws: &mut Workspace, h_s: f6
 /// D on the diagonal. False if M is not positive definite.
 fn ltdl_factor(a: &mut [f64], n: usize, parent: &[usize]) -> bool {
     for k in (0..n).rev() {
-        let d = a[k * n + k];
+        // Every ancestor of k precedes it (the model lists parents first): its rows lie in
+        // `above`, row k in `rest`.
+        let (above, rest) = a.split_at_mut(k * n);
+        let row_k = &mut rest[..n];
+        let d = row_k[k];
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let mut i = parent[k];
         while i != NONE {
-            let l = a[k * n + i] / d;
+            let l = row_k[i] / d;
+            let row_i = &mut above[i * n..i * n + n];
             let mut j = i;
             while j != NONE {
-                a[i * n + j] -= l * a[k * n + j];
+                row_i[j] -= l * row_k[j];
                 j = parent[j];
             }
-            a[k * n + i] = l;
+            row_k[i] = l;
             i = parent[i];
         }
     }
@@ -833,8 +838,8 @@ fn prepare_rows(ws: &mut Workspace, nr: usize) {
             let (yt, dt) = (y[t], chain[t]);
             if yt != 0.0 {
                 let lrow = &ws.m[dt * n..dt * n + n];
-                for q in t + 1..len {
-                    y[q] -= lrow[chain[q]] * yt;
+                for (yq, &cq) in y[t + 1..].iter_mut().zip(&chain[t + 1..]) {
+                    *yq -= lrow[cq] * yt;
                 }
             }
         }
@@ -974,11 +979,11 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
     let len = chain.len();
     let (y0, y1, y2) = contact_rows(&ws.ry, n, r0, len);
     let (mut v0, mut v1, mut v2) = (ws.free_vel[r0], ws.free_vel[r0 + 1], ws.free_vel[r0 + 2]);
-    for t in 0..len {
-        let z = ws.zeta[chain[t]];
-        v0 += y0[t] * z;
-        v1 += y1[t] * z;
-        v2 += y2[t] * z;
+    for (((&d, &a0), &a1), &a2) in chain.iter().zip(y0).zip(y1).zip(y2) {
+        let z = ws.zeta[d];
+        v0 += a0 * z;
+        v1 += a1 * z;
+        v2 += a2 * z;
     }
     let (inv0, inv1, inv2) = (ws.inv_a[r0], ws.inv_a[r0 + 1], ws.inv_a[r0 + 2]);
     let l0 = ws.lambda[r0];
@@ -1008,8 +1013,8 @@ fn project_contact(ws: &mut Workspace, c: usize, mu: f64) -> f64 {
         .max((d2 * ws.diag_a[r0 + 2]).abs());
     if d0 != 0.0 || d1 != 0.0 || d2 != 0.0 {
         let (e0, e1, e2) = contact_rows(&ws.ryd, n, r0, len);
-        for t in 0..len {
-            ws.zeta[chain[t]] += d0 * e0[t] + d1 * e1[t] + d2 * e2[t];
+        for (((&d, &a0), &a1), &a2) in chain.iter().zip(e0).zip(e1).zip(e2) {
+            ws.zeta[d] += d0 * a0 + d1 * a1 + d2 * a2;
         }
     }
     ws.lambda[r0] = new0;
