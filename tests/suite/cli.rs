@@ -568,6 +568,49 @@ fn experiment_folder_refuses_other_settings_and_a_second_writer() {
     assert!(!lock.exists());
 }
 
+/// fig13's `--fastest-mps` is refused on another experiment and out of range, and recorded in
+/// the folder's manifest: a resume with another value is refused, the difference named.
+#[test]
+fn experiment_fastest_mps_is_fig13s_and_kept_with_its_runs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("f13");
+    let run = |which: &str, v: &str| {
+        chaoslab(&[
+            "experiment",
+            which,
+            "--runs",
+            "1",
+            "--cycles",
+            "2",
+            "--quiet",
+            "--no-figures",
+            "--fastest-mps",
+            v,
+            "--out",
+            out.to_str().expect("utf8"),
+        ])
+    };
+    assert_clean_error(
+        &run("table1", "0.02"),
+        &["--fastest-mps", "fig13", "table1"],
+    );
+    assert_clean_error(&run("fig13", "0"), &["--fastest-mps 0 ", "out of range"]);
+    assert!(!out.exists(), "nothing written for a refused command");
+    let o = run("fig13", "0.025");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).expect("manifest");
+    assert!(manifest.contains("--fastest-mps 0.025"), "{manifest}");
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+    assert!(
+        report.contains("≥ 0.0125 m/s (half the fastest, 0.025 m/s)"),
+        "{report}"
+    );
+    assert_clean_error(
+        &run("fig13", "0.03"),
+        &["--fastest-mps 0.025", "--fastest-mps 0.03"],
+    );
+}
+
 #[test]
 fn the_issue_14_inputs_are_refused_by_name_or_accepted_as_they_should() {
     let dir = tempfile::tempdir().expect("tempdir");
