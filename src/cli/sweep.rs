@@ -492,13 +492,14 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
                 let figs = line_charts(&axes[0], &stats, &out_dir)?;
                 println!("\nFigures in {}: {}", out_dir.display(), figs.join(", "));
             }
-            2 => {
+            2 | 3 => {
                 let figs = heat_maps(&axes, &stats, &out_dir)?;
                 println!("\nHeat maps in {}: {}", out_dir.display(), figs.join(", "));
             }
             n => println!(
                 "\nNo figures: a sweep over {n} keys has no chart here (one key draws lines, \
-                 two draw heat maps); the table above and runs.csv hold every point."
+                 two draw heat maps, three a set of heat maps per value of the third); the table \
+                 above and runs.csv hold every point."
             ),
         }
     }
@@ -557,54 +558,91 @@ fn line_charts(
     Ok(written)
 }
 
-/// The heat maps of a two-key grid: settled share, median settle cycle, median speed.
+/// The heat maps of a two-key grid — settled share, median settle cycle, median speed, and
+/// where the runs have behaviour classes (the swimmer's) the number of the six classes present
+/// and the share in bound antiphase — or of a three-key grid, one set per value of the third key
+/// (its files named after the value).
 fn heat_maps(
     axes: &[Axis],
     stats: &[PointStats],
     out_dir: &std::path::Path,
 ) -> Result<Vec<String>> {
     let (x, y) = (&axes[1], &axes[0]);
-    // Points are row-major over (axis 0, axis 1): cell (i, j) = stats[i * nx + j].
-    let nx = x.values.len();
-    let grid = |f: &dyn Fn(&PointStats) -> Option<f64>| -> Vec<Vec<Option<f64>>> {
-        stats
-            .chunks(nx)
-            .map(|row| row.iter().map(f).collect())
-            .collect()
+    let slices: Vec<(String, String)> = match axes.get(2) {
+        None => vec![(String::new(), String::new())],
+        Some(z) => z
+            .values
+            .iter()
+            .map(|v| {
+                let tail = z.key.rsplit('.').next().unwrap_or(&z.key);
+                (format!("_{tail}={v}"), format!(" ({} = {v})", z.key))
+            })
+            .collect(),
     };
-    // (file, title, cells, decimals)
-    type Map<'a> = (&'a str, &'a str, Vec<Vec<Option<f64>>>, usize);
-    let maps: [Map; 3] = [
-        (
-            "heat_settled.png",
-            "share of runs settled",
-            grid(&|s| (s.runs > 0).then(|| s.settled as f64 / s.runs as f64)),
-            2,
-        ),
-        (
-            "heat_settle_cycle.png",
-            "median settle cycle",
-            grid(&|s| s.settle_cycle.map(|v| v.0)),
-            0,
-        ),
-        (
-            "heat_speed.png",
-            "median speed, last 100 cycles (m/s)",
-            grid(&|s| s.speed_mps.map(|v| v.0)),
-            4,
-        ),
-    ];
+    let nz = slices.len();
+    let (nx, ny) = (x.values.len(), y.values.len());
+    // The swimmer's runs each get a class (unsettled included), the quadruped's none.
+    let classified = stats.iter().any(|s| s.behaviours.iter().any(|&c| c > 0));
     let mut written = Vec::new();
-    for (file, title, cells, digits) in maps {
-        super::figures::heat_map(
-            &out_dir.join(file),
-            title,
-            (&x.key, &x.values),
-            (&y.key, &y.values),
-            &cells,
-            digits,
-        )?;
-        written.push(file.to_string());
+    for (k, (suffix, what)) in slices.iter().enumerate() {
+        // Points are row-major over (axis 0, axis 1[, axis 2]): cell (i, j) of slice k is
+        // stats[(i * nx + j) * nz + k].
+        let grid = |f: &dyn Fn(&PointStats) -> Option<f64>| -> Vec<Vec<Option<f64>>> {
+            (0..ny)
+                .map(|i| (0..nx).map(|j| f(&stats[(i * nx + j) * nz + k])).collect())
+                .collect()
+        };
+        // (file, title, cells, decimals)
+        type Map = (&'static str, &'static str, Vec<Vec<Option<f64>>>, usize);
+        let mut maps: Vec<Map> = vec![
+            (
+                "heat_settled",
+                "share of runs settled",
+                grid(&|s| (s.runs > 0).then(|| s.settled as f64 / s.runs as f64)),
+                2,
+            ),
+            (
+                "heat_settle_cycle",
+                "median settle cycle",
+                grid(&|s| s.settle_cycle.map(|v| v.0)),
+                0,
+            ),
+            (
+                "heat_speed",
+                "median speed, last 100 cycles (m/s)",
+                grid(&|s| s.speed_mps.map(|v| v.0)),
+                4,
+            ),
+        ];
+        if classified {
+            maps.push((
+                "heat_classes",
+                "behaviour classes present (of ST, STC, R, PL, VB, BA)",
+                grid(&|s| {
+                    (s.runs > 0)
+                        .then(|| s.behaviours[..6].iter().filter(|&&c| c > 0).count() as f64)
+                }),
+                0,
+            ));
+            maps.push((
+                "heat_ba_share",
+                "share of runs in bound antiphase (BA)",
+                grid(&|s| (s.runs > 0).then(|| s.behaviours[5] as f64 / s.runs as f64)),
+                2,
+            ));
+        }
+        for (file, title, cells, digits) in maps {
+            let file = format!("{file}{suffix}.png");
+            super::figures::heat_map(
+                &out_dir.join(&file),
+                &format!("{title}{what}"),
+                (&x.key, &x.values),
+                (&y.key, &y.values),
+                &cells,
+                digits,
+            )?;
+            written.push(file);
+        }
     }
     Ok(written)
 }

@@ -216,6 +216,51 @@ fn sweep_tasks_from_slurm_and_kubernetes_merge_into_the_one_process_run() {
     same_files(&d("slurm"), &d("whole"), &["report.md", "runs.csv"]);
 }
 
+/// A three-key grid draws one set of heat maps per value of the third key, each slice's cells
+/// from its own points: the slices of a key that changes the runs differ.
+#[test]
+fn sweep_three_key_grid_writes_heat_maps_per_value_of_the_third() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("maps3");
+    let o = out.display().to_string();
+    let a = [
+        "sweep",
+        "swimmer",
+        "--grid",
+        "controller.mu_c=0.2,0.35",
+        "--grid",
+        "controller.tau_e_cycles=2,5",
+        "--grid",
+        "swimmer.torso_mass_kg=1.6,6.4",
+        "--seeds",
+        "1",
+        "--cycles",
+        "4",
+        "--quiet",
+        "--out",
+        &o,
+    ];
+    ok(&chaoslab_env(&a, &[]));
+    let read = |n: &str| std::fs::read(out.join(n)).unwrap_or_else(|e| panic!("{n}: {e}"));
+    for m in [
+        "heat_settled",
+        "heat_settle_cycle",
+        "heat_speed",
+        "heat_classes",
+        "heat_ba_share",
+    ] {
+        for v in ["1.6", "6.4"] {
+            let n = format!("{m}_torso_mass_kg={v}.png");
+            assert_eq!(png_size(&out.join(&n)), (960, 540), "{n}");
+        }
+    }
+    assert_ne!(
+        read("heat_speed_torso_mass_kg=1.6.png"),
+        read("heat_speed_torso_mass_kg=6.4.png"),
+        "a heavier torso swims at other speeds"
+    );
+}
+
 #[test]
 fn sweep_two_key_grid_writes_heat_maps() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -224,10 +269,13 @@ fn sweep_two_key_grid_writes_heat_maps() {
     let o = out.display().to_string();
     a.extend(["--out", &o]);
     ok(&chaoslab_env(&a, &[]));
+    // The swimmer's runs are classified: the number of classes and BA's share are mapped too.
     for n in [
         "heat_settled.png",
         "heat_settle_cycle.png",
         "heat_speed.png",
+        "heat_classes.png",
+        "heat_ba_share.png",
     ] {
         assert_eq!(png_size(&out.join(n)), (960, 540), "{n}");
     }
