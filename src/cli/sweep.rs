@@ -575,7 +575,7 @@ fn heat_maps(
             .iter()
             .map(|v| {
                 let tail = z.key.rsplit('.').next().unwrap_or(&z.key);
-                (format!("_{tail}={v}"), format!(" ({} = {v})", z.key))
+                (format!("_{tail}={v}"), format!(", {tail} = {v}"))
             })
             .collect(),
     };
@@ -617,7 +617,7 @@ fn heat_maps(
         if classified {
             maps.push((
                 "heat_classes",
-                "behaviour classes present (of ST, STC, R, PL, VB, BA)",
+                "classes present (of the six)",
                 grid(&|s| {
                     (s.runs > 0)
                         .then(|| s.behaviours[..6].iter().filter(|&&c| c > 0).count() as f64)
@@ -626,7 +626,7 @@ fn heat_maps(
             ));
             maps.push((
                 "heat_ba_share",
-                "share of runs in bound antiphase (BA)",
+                "share in bound antiphase (BA)",
                 grid(&|s| (s.runs > 0).then(|| s.behaviours[5] as f64 / s.runs as f64)),
                 2,
             ));
