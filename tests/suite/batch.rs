@@ -326,7 +326,7 @@ fn sweep_two_key_grid_writes_heat_maps() {
 }
 
 #[test]
-fn sweep_one_key_grid_draws_lines_and_three_keys_say_why_none() {
+fn sweep_one_key_grid_draws_lines_and_four_keys_say_why_none() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("lines").display().to_string();
     let o = chaoslab_env(
@@ -368,7 +368,7 @@ fn sweep_one_key_grid_draws_lines_and_three_keys_say_why_none() {
         .filter(|p| p[0].abs_diff(31) < 20 && p[1].abs_diff(119) < 20 && p[2].abs_diff(180) < 20)
         .count();
     assert!(blue > 300, "the median line and whiskers: {blue} pixels");
-    let out3 = dir.path().join("three").display().to_string();
+    let out3 = dir.path().join("four").display().to_string();
     let said = ok(&chaoslab_env(
         &[
             "sweep",
@@ -379,6 +379,8 @@ fn sweep_one_key_grid_draws_lines_and_three_keys_say_why_none() {
             "controller.tau_e_cycles=2",
             "--grid",
             "controller.tau_h_cycles=5",
+            "--grid",
+            "swimmer.torso_mass_kg=1.6",
             "--seeds",
             "1",
             "--cycles",
@@ -389,7 +391,7 @@ fn sweep_one_key_grid_draws_lines_and_three_keys_say_why_none() {
         ],
         &[],
     ));
-    assert!(said.contains("No figures: a sweep over 3 keys"), "{said}");
+    assert!(said.contains("No figures: a sweep over 4 keys"), "{said}");
 }
 
 #[test]
