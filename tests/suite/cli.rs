@@ -605,6 +605,11 @@ fn experiment_fastest_mps_is_fig13s_and_kept_with_its_runs() {
         report.contains("≥ 0.0125 m/s (half the fastest, 0.025 m/s)"),
         "{report}"
     );
+    // Too short to damage: no run damaged, with the interval of 0 of 1 (not of 0 of 0).
+    assert!(
+        report.contains("| runs damaged | 0 of 1 (0–79 %) |"),
+        "{report}"
+    );
     assert_clean_error(
         &run("fig13", "0.03"),
         &["--fastest-mps 0.025", "--fastest-mps 0.03"],

@@ -203,7 +203,11 @@ pub fn fig13_report(records: &[RunRecord], fastest_mps: f64) -> String {
          | speed over the 100 cycles before the damage, m/s | {} |\n\
          | speed over the last 100 cycles, m/s | {} |\n",
         0.5 * fastest_mps,
-        share(n).replace(&format!(" of {n}"), &format!(" of {}", records.len())),
+        {
+            // Damaged runs out of all the runs, with that share's interval.
+            let (lo, hi) = wilson(n, records.len());
+            format!("{n} of {} ({:.0}–{:.0} %)", records.len(), 100.0 * lo, 100.0 * hi)
+        },
         fmt(&at, 0),
         share(searched),
         share(within),
