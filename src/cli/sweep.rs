@@ -575,7 +575,18 @@ fn heat_maps(
             .iter()
             .map(|v| {
                 let tail = z.key.rsplit('.').next().unwrap_or(&z.key);
-                (format!("_{tail}={v}"), format!(", {tail} = {v}"))
+                // A file name from the value: characters a path would read otherwise become `_`.
+                let name: String = v
+                    .chars()
+                    .map(|c| {
+                        if c.is_ascii_alphanumeric() || ".-+".contains(c) {
+                            c
+                        } else {
+                            '_'
+                        }
+                    })
+                    .collect();
+                (format!("_{tail}={name}"), format!(", {tail} = {v}"))
             })
             .collect(),
     };
