@@ -167,10 +167,11 @@ pub fn fig13_report(records: &[RunRecord], fastest_mps: f64) -> String {
         .filter(|r| r.damage_cycle.is_some())
         .collect();
     let n = damaged.len();
-    let share = |k: usize| {
-        let (lo, hi) = wilson(k, n);
-        format!("{k} of {n} ({:.0}–{:.0} %)", 100.0 * lo, 100.0 * hi)
+    let share_of = |k: usize, total: usize| {
+        let (lo, hi) = wilson(k, total);
+        format!("{k} of {total} ({:.0}–{:.0} %)", 100.0 * lo, 100.0 * hi)
     };
+    let share = |k: usize| share_of(k, n);
     let searched = damaged
         .iter()
         .filter(|r| r.searched_within_100 == Some(true))
@@ -203,11 +204,7 @@ pub fn fig13_report(records: &[RunRecord], fastest_mps: f64) -> String {
          | speed over the 100 cycles before the damage, m/s | {} |\n\
          | speed over the last 100 cycles, m/s | {} |\n",
         0.5 * fastest_mps,
-        {
-            // Damaged runs out of all the runs, with that share's interval.
-            let (lo, hi) = wilson(n, records.len());
-            format!("{n} of {} ({:.0}–{:.0} %)", records.len(), 100.0 * lo, 100.0 * hi)
-        },
+        share_of(n, records.len()),
         fmt(&at, 0),
         share(searched),
         share(within),
