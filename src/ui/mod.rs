@@ -442,9 +442,12 @@ fn data_line(
 }
 
 /// The `n` samples `at(0..n)` (in time order) thinned for drawing to `buckets` runs of equal
-/// length, each drawn as its lowest and its highest sample in time order: the line's extremes
-/// all survive (a fast oscillation is drawn as the band it spans, not aliased into a slow wave)
-/// and a line costs the same at any history length. With `n ≤ 2·buckets` every sample is kept.
+/// length, each drawn as its lowest and its highest sample: the line's extremes all survive (a
+/// fast oscillation is drawn as the band it spans, not aliased into a slow wave) and a line
+/// costs the same at any history length. The first bucket is drawn in time order; each later
+/// one starts at its extreme on the side where the line arrives (its highest after a highest),
+/// so one segment per bucket crosses the band, not two: a band's pixels, a software
+/// rasteriser's cost, then match a smooth line's. With `n ≤ 2·buckets` every sample is kept.
 pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec<[f64; 2]> {
     let buckets = buckets.max(1);
     if n <= 2 * buckets {
@@ -464,11 +467,16 @@ pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec
                 (max, i_max) = (p, i);
             }
         }
-        match i_min.cmp(&i_max) {
-            std::cmp::Ordering::Less => out.extend([min, max]),
-            std::cmp::Ordering::Greater => out.extend([max, min]),
-            std::cmp::Ordering::Equal => out.push(min),
+        if i_min == i_max {
+            out.push(min);
+            continue;
         }
+        // Arriving from the previous bucket's last point: start at the extreme on its side.
+        let max_first = match out.last() {
+            Some(p) if b > 0 => (max[1] - p[1]).abs() < (min[1] - p[1]).abs(),
+            _ => i_max < i_min,
+        };
+        out.extend(if max_first { [max, min] } else { [min, max] });
     }
     out
 }
@@ -913,7 +921,7 @@ mod tests {
     }
 
     #[test]
-    fn a_line_envelope_keeps_every_extreme_in_time_order_within_its_budget() {
+    fn a_line_envelope_keeps_every_extreme_and_crosses_each_band_once_within_its_budget() {
         // A fast oscillation (period 7 samples) under a slow drift, 20 000 samples.
         let y = |i: usize| (i as f64 * 2.0 * std::f64::consts::PI / 7.0).sin() + 1e-4 * i as f64;
         let at = |i: usize| [i as f64 * 0.1, y(i)];
@@ -921,7 +929,27 @@ mod tests {
         for buckets in [16, 165, 500] {
             let e = envelope(n, buckets, at);
             assert!(e.len() <= 2 * buckets, "{} points for {buckets}", e.len());
-            assert!(e.windows(2).all(|w| w[0][0] < w[1][0]), "time order");
+            // Buckets follow in time; within one, the two extremes in either order.
+            let span = at(n / buckets + 1)[0] - at(0)[0];
+            assert!(
+                e.windows(2).all(|w| w[1][0] > w[0][0] - span),
+                "bucket order"
+            );
+            // One crossing of the band per bucket: the line's vertical travel is the buckets'
+            // ranges plus the small steps between like extremes (a time-ordered zigzag would
+            // travel about twice the ranges).
+            let travel: f64 = e.windows(2).map(|w| (w[1][1] - w[0][1]).abs()).sum();
+            let ranges: f64 = (0..buckets)
+                .map(|b| {
+                    let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+                    let ys = (lo..hi).map(y);
+                    ys.clone().fold(f64::MIN, f64::max) - ys.fold(f64::MAX, f64::min)
+                })
+                .sum();
+            assert!(
+                travel < 1.1 * ranges,
+                "travel {travel} over ranges {ranges}, buckets {buckets}"
+            );
             // Each bucket's own lowest and highest sample are drawn.
             for b in 0..buckets {
                 let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
