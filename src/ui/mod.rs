@@ -473,7 +473,7 @@ pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec
         }
         // Arriving from the previous bucket's last point: start at the extreme on its side.
         let max_first = match out.last() {
-            Some(p) if b > 0 => (max[1] - p[1]).abs() < (min[1] - p[1]).abs(),
+            Some(p) => (max[1] - p[1]).abs() < (min[1] - p[1]).abs(),
             _ => i_max < i_min,
         };
         out.extend(if max_first { [max, min] } else { [min, max] });
