@@ -575,17 +575,8 @@ fn heat_maps(
             .iter()
             .map(|v| {
                 let tail = z.key.rsplit('.').next().unwrap_or(&z.key);
-                // A file name from the value: characters a path would read otherwise become `_`.
-                let name: String = v
-                    .chars()
-                    .map(|c| {
-                        if c.is_ascii_alphanumeric() || ".-+".contains(c) {
-                            c
-                        } else {
-                            '_'
-                        }
-                    })
-                    .collect();
+                // The value as one path component (the rule `out/` folder names follow).
+                let name = crate::lab::folder_name(v);
                 (format!("_{tail}={name}"), format!(", {tail} = {v}"))
             })
             .collect(),

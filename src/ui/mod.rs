@@ -446,8 +446,8 @@ fn data_line(
 /// fast oscillation is drawn as the band it spans, not aliased into a slow wave) and a line
 /// costs the same at any history length. The first bucket is drawn in time order; each later
 /// one starts at its extreme on the side where the line arrives (its highest after a highest),
-/// so one segment per bucket crosses the band, not two: a band's pixels, a software
-/// rasteriser's cost, then match a smooth line's. With `n ≤ 2·buckets` every sample is kept.
+/// so one segment per bucket crosses the band, not two (half a band's drawn pixels). With
+/// `n ≤ 2·buckets` every sample is kept.
 pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec<[f64; 2]> {
     let buckets = buckets.max(1);
     if n <= 2 * buckets {
@@ -474,7 +474,7 @@ pub fn envelope(n: usize, buckets: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec
         // Arriving from the previous bucket's last point: start at the extreme on its side.
         let max_first = match out.last() {
             Some(p) => (max[1] - p[1]).abs() < (min[1] - p[1]).abs(),
-            _ => i_max < i_min,
+            None => i_max < i_min,
         };
         out.extend(if max_first { [max, min] } else { [min, max] });
     }
