@@ -358,6 +358,13 @@ pub const LIMITS: &[Limit] = &[
         "m/s",
         "the one engine's sweep stops once no row's velocity changes by more",
     ),
+    row(
+        "engine.rapier_iterations",
+        In(1.0),
+        In(64.0),
+        "",
+        "rapier's solver iterations per rapier step, fluid robots on engine.kind = \"rapier\"",
+    ),
 ];
 
 /// The row of `key`, if it has one.

@@ -289,3 +289,28 @@ fn a_various_body_start_is_seeded_and_inside_the_stops() {
         "{e}"
     );
 }
+
+/// `engine.rapier_iterations` reaches the reference engine for a fluid robot (Stage T4's
+/// diagnostic): more iterations change the swimmer's trajectory on rapier, 1 is the default, and
+/// the one engine ignores the key.
+#[test]
+fn rapier_iterations_reach_the_fluid_reference_engine() {
+    let text = chaoslab::scenario::builtin("swimmer").expect("built-in");
+    let digest = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let scenario = chaoslab::Scenario::parse(text, "swimmer", &sets).expect("valid");
+        let mut w = chaoslab::World::new(&scenario);
+        for _ in 0..200 {
+            w.step().expect("finite");
+        }
+        w.digest()
+    };
+    let rapier = ["engine.kind=\"rapier\"", "engine.physics_substeps=2"];
+    let with = |extra: &str| digest(&[rapier[0], rapier[1], extra]);
+    assert_eq!(digest(&rapier), with("engine.rapier_iterations=1"));
+    assert_ne!(digest(&rapier), with("engine.rapier_iterations=3"));
+    assert_eq!(digest(&[]), digest(&["engine.rapier_iterations=3"]));
+    let refused =
+        chaoslab::Scenario::parse(text, "swimmer", &["engine.rapier_iterations=0".into()]);
+    assert!(refused.is_err(), "0 iterations accepted");
+}

@@ -62,6 +62,11 @@ pub struct EngineParams {
     /// a muscle rule sized for a heavy limb stays stable on a light one (a removed limb's
     /// parent, a light URDF link).
     pub implicit_muscles: bool,
+    /// Rapier's solver iterations per rapier step for a fluid robot on the reference engine
+    /// (`kind = "rapier"`; a ground robot there uses its file's `solver_iterations`, the one
+    /// engine ignores it). [choice] 1, as every fluid reference run before Stage T4; more is a
+    /// diagnostic of the reference's own convergence.
+    pub rapier_iterations: usize,
 }
 
 impl Default for EngineParams {
@@ -72,6 +77,7 @@ impl Default for EngineParams {
             contact_iterations: 50,
             contact_tolerance_m_s: 1e-3,
             implicit_muscles: true,
+            rapier_iterations: 1,
         }
     }
 }

@@ -150,7 +150,7 @@ fn colliders(spec: &RobotSpec, link: usize, fraction: f64, friction: f32) -> Vec
 
 /// The rapier world of `spec` on `params`, and its links' friction. A fluid robot has no
 /// gravity and no friction: its bodies are weightless and touch nothing; on the reference engine
-/// they swim in it (`rapier_fluid`), n rapier steps of dt/n with one iteration each.
+/// they swim in it (`rapier_fluid`), n rapier steps of dt/n with `rapier_iterations` each.
 fn rapier_world(spec: &RobotSpec, params: &EngineParams) -> (PhysicsWorld, f32) {
     let (gravity_m_s2, friction, solver_iterations) = match spec.environment {
         Environment::Ground {
@@ -165,7 +165,7 @@ fn rapier_world(spec: &RobotSpec, params: &EngineParams) -> (PhysicsWorld, f32) 
     if spec.environment.is_fluid() && params.kind == EngineKind::Rapier {
         let n = params.physics_substeps.max(1);
         physics.integration_parameters.dt = (crate::sim::DT_S / n as f64) as f32;
-        physics.integration_parameters.num_solver_iterations = 1;
+        physics.integration_parameters.num_solver_iterations = params.rapier_iterations.max(1);
     }
     (physics, friction as f32)
 }
