@@ -723,9 +723,10 @@ fn first_difference(a: &serde_json::Value, b: &serde_json::Value, prefix: &str) 
 /// The first key of `overlay` that only the removed hand-built engines read, with what to use
 /// instead.
 fn removed_key(overlay: &toml::Value) -> Option<(String, &'static str)> {
-    const ENGINE: &str = "the one engine's settings are the engine.* keys (engine.kind, \
+    const ENGINE: &str = "the engines' settings are the engine.* keys (engine.kind, \
                           engine.physics_substeps, engine.contact_iterations, \
-                          engine.contact_tolerance_m_s, engine.rapier_iterations)";
+                          engine.contact_tolerance_m_s; rapier's in water: \
+                          engine.rapier_iterations)";
     const LIMITS: &str = "the one engine's joints stop hard at their range";
     let sections: [(&str, &[(&str, &'static str)]); 3] = [
         ("", &[("robot_engine", "leave it out")]),
