@@ -63,3 +63,12 @@ pub fn after_one_newton_metre(
     }
     body.joint(unit)
 }
+
+/// A world's digest after `steps` steps of `scenario`.
+pub fn digest_after(scenario: &chaoslab::Scenario, steps: usize) -> String {
+    let mut w = chaoslab::World::new(scenario);
+    for _ in 0..steps {
+        w.step().expect("finite");
+    }
+    w.digest()
+}

@@ -299,11 +299,7 @@ fn rapier_iterations_reach_the_fluid_reference_engine() {
     let digest = |sets: &[&str]| {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let scenario = chaoslab::Scenario::parse(text, "swimmer", &sets).expect("valid");
-        let mut w = chaoslab::World::new(&scenario);
-        for _ in 0..200 {
-            w.step().expect("finite");
-        }
-        w.digest()
+        crate::digest_after(&scenario, 200)
     };
     let rapier = ["engine.kind=\"rapier\"", "engine.physics_substeps=2"];
     let with = |extra: &str| digest(&[rapier[0], rapier[1], extra]);

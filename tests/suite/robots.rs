@@ -160,15 +160,6 @@ fn parse(text: &str, sets: &[&str]) -> Result<Scenario, String> {
     Scenario::parse(text, "test.toml", &sets).map_err(|e| e.to_string())
 }
 
-/// A world's digest after `steps` steps.
-fn digest_after(s: &Scenario, steps: usize) -> String {
-    let mut w = World::new(s);
-    for _ in 0..steps {
-        w.step().expect("finite");
-    }
-    w.digest()
-}
-
 #[test]
 fn the_shipped_robot_files_are_the_paper_robots_models() {
     for name in ["swimmer", "quadruped"] {
@@ -217,7 +208,10 @@ fn a_fluid_robot_file_of_the_swimmers_tree_is_the_swimmer_with_its_own_sizes() {
         &["swimmer.fin_length_m=0.3"],
     )
     .expect("valid");
-    assert_eq!(digest_after(&s, 300), digest_after(&built_in, 300));
+    assert_eq!(
+        crate::digest_after(&s, 300),
+        crate::digest_after(&built_in, 300)
+    );
     // The scenario's `swimmer.*` keys go over the file's values.
     let over = parse(
         "robot_file = \"swimmer\"\n[swimmer]\nfin_length_m = 0.25\n",
@@ -248,7 +242,10 @@ fn a_fluid_robot_file_of_the_swimmers_tree_is_the_swimmer_with_its_own_sizes() {
         &[],
     )
     .expect("valid");
-    assert_eq!(digest_after(&by_handle, 200), digest_after(&three, 200));
+    assert_eq!(
+        crate::digest_after(&by_handle, 200),
+        crate::digest_after(&three, 200)
+    );
 }
 
 #[test]
