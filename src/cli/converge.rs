@@ -245,6 +245,11 @@ struct Setting {
 const FIN4_DAMAGED_FROM_START: &str =
     "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]";
 
+/// The `events` override that cuts fin 4 to 10 % at `cycle` (0: [`FIN4_DAMAGED_FROM_START`]).
+fn fin4_damaged_at(cycle: f64) -> String {
+    FIN4_DAMAGED_FROM_START.replace("at_cycle = 0.0", &format!("at_cycle = {cycle:?}"))
+}
+
 /// Parses `label:key=value,key=value`: bare keys are the engine's (`engine.`), keys of the
 /// controller and of the paper's robots' sections are taken as named.
 fn parse_setting(text: &str) -> Result<Setting> {
@@ -677,6 +682,11 @@ pub struct ProbeArgs {
     /// Run only the damaged condition (fin 4 at 10 % from the start), not the intact one.
     #[arg(long, conflicts_with = "damaged")]
     pub damaged_only: bool,
+    /// With `--damaged` or `--damaged-only`: cut the fin at this cycle of the run instead of at
+    /// the start, so the damaged body starts from the intact gait it settled on (Fig. 13's
+    /// protocol at μ = 0). It must leave the last 100 cycles, which are measured, after it.
+    #[arg(long, value_name = "CYCLE")]
+    pub damage_at_cycle: Option<f64>,
     /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
     /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
     /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
@@ -698,6 +708,24 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
         "--cycles {} is out of range: allowed 110 ≤ cycles ≤ 1e5 (the last 100 are measured)",
         args.cycles
     );
+    let damage_at = args.damage_at_cycle.unwrap_or(0.0);
+    if let Some(at) = args.damage_at_cycle {
+        anyhow::ensure!(
+            args.damaged || args.damaged_only,
+            "--damage-at-cycle {at}: it times the damaged condition; add --damaged or --damaged-only"
+        );
+        anyhow::ensure!(
+            at.is_finite() && at >= 0.0 && at <= args.cycles - 100.0,
+            "--damage-at-cycle {at} is out of range: allowed 0 ≤ cycle ≤ {} (the run's last 100 cycles are measured after it)",
+            args.cycles - 100.0
+        );
+    }
+    let damage_event = fin4_damaged_at(damage_at);
+    let damage_label = if damage_at > 0.0 {
+        format!("10 % from cycle {damage_at}")
+    } else {
+        "10 %".to_string()
+    };
     let mut jobs = Vec::new();
     for text in &args.settings {
         let setting = parse_setting_with(text, "")?;
@@ -715,7 +743,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
             }
             let mut sets = sets.clone();
             if damaged {
-                sets.push(FIN4_DAMAGED_FROM_START.to_string());
+                sets.push(damage_event.clone());
             }
             for &seed in &args.seeds {
                 let s = super::load_scenario("swimmer", Some(seed), Some(args.cycles), &sets)
@@ -742,7 +770,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
         match r {
             Ok(o) => println!(
                 "| {label} | {} | {seed} | {} | {:.4} | {} | {} | {:.4}, {:.4} | {:.3} | {:.2}, {:.2} |",
-                if *damaged { "10 %" } else { "full" },
+                if *damaged { damage_label.as_str() } else { "full" },
                 o.behaviour,
                 o.mean_speed_mps,
                 phases(o),
