@@ -228,3 +228,39 @@ fn swimmer_prescribed_strokes_match_rapier_at_16_substeps() {
     assert!(r > 0.01, "the short fin bends on rapier: {r} rad");
     assert!(relative_error(a, r) < 0.10, "{a} vs {r}");
 }
+
+/// The seeds of Stage T5 (EXPERIMENTS.md), never used before it.
+const T5_SEEDS: [u64; 2] = [9601, 9602];
+
+/// Rapier at 16 sub-steps with the controller every step, Stage T2's intact probe (μ = 0, SAM
+/// on, search and learning off, the last 100 of 300 cycles) on seeds 9601 and 9602: its class
+/// and fin 1's bending rms (rad). Source: EXPERIMENTS.md, Stage T5, run I, measured once with
+/// `chaoslab probe --seeds 9601,9602 --cycles 300 --setting
+/// 'rapier16:engine.kind="rapier",engine.physics_substeps=16,controller.update_every_steps=1'`.
+const RAPIER_16_INTACT: [(&str, f64); 2] = [("BA", 0.3123), ("BA", 0.3117)];
+
+/// EXPERIMENTS.md, Stage T5 (a5): in closed loop the intact swimmer's default (the one engine,
+/// the controller every 8 steps) settles where rapier at 16 sub-steps does — bound antiphase,
+/// drifting at < 0.0019 m/s (Stage 0's (a)), its fin bending within 5 % of rapier's.
+#[test]
+fn swimmer_intact_closed_loop_matches_rapier_at_16_substeps() {
+    for (seed, (class, fin1)) in T5_SEEDS.into_iter().zip(RAPIER_16_INTACT) {
+        let o = closed_loop(&mu_zero_swimmer(seed, &[]), 100).expect("no blow-up");
+        eprintln!(
+            "seed {seed}: {} at {:.4} m/s, fin 1 φ rms {:.4} rad (rapier 16: {class}, {fin1})",
+            o.behaviour, o.mean_speed_mps, o.fin_bending_rms_rad[0]
+        );
+        assert_eq!(o.behaviour, class, "seed {seed}");
+        assert!(
+            o.mean_speed_mps < BA_DRIFT_MAX_MPS,
+            "seed {seed}: {}",
+            o.mean_speed_mps
+        );
+        let e = relative_error(o.fin_bending_rms_rad[0], fin1);
+        assert!(
+            e < 0.05,
+            "seed {seed}: fin 1 {} against {fin1}",
+            o.fin_bending_rms_rad[0]
+        );
+    }
+}
