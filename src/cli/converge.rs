@@ -245,9 +245,12 @@ struct Setting {
 const FIN4_DAMAGED_FROM_START: &str =
     "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]";
 
-/// The `events` override that cuts fin 4 to 10 % at `cycle` (0: [`FIN4_DAMAGED_FROM_START`]).
-fn fin4_damaged_at(cycle: f64) -> String {
-    FIN4_DAMAGED_FROM_START.replace("at_cycle = 0.0", &format!("at_cycle = {cycle:?}"))
+/// The `events` override that cuts fin 4 to `fraction` of its length at `cycle` (0 and 0.1:
+/// [`FIN4_DAMAGED_FROM_START`]).
+fn fin4_damaged_at(cycle: f64, fraction: f64) -> String {
+    FIN4_DAMAGED_FROM_START
+        .replace("at_cycle = 0.0", &format!("at_cycle = {cycle:?}"))
+        .replace("fraction = 0.1", &format!("fraction = {fraction:?}"))
 }
 
 /// Parses `label:key=value,key=value`: bare keys are the engine's (`engine.`), keys of the
@@ -687,6 +690,10 @@ pub struct ProbeArgs {
     /// protocol at μ = 0). It must leave the last 100 cycles, which are measured, after it.
     #[arg(long, value_name = "CYCLE")]
     pub damage_at_cycle: Option<f64>,
+    /// With `--damaged` or `--damaged-only`: the cut fin's length as a fraction of its own
+    /// (default 0.1, the paper's damage), for sensitivity screens around it.
+    #[arg(long, value_name = "FRACTION")]
+    pub damage_fraction: Option<f64>,
     /// A ground robot file or URDF instead: the closed-loop probe at each setting of its
     /// `solver_iterations` (settings `label:solver_iterations=N`; default 2, 4, 8 and the
     /// control 32 against 16), compared as distributions over the seeds (EXPERIMENTS.md, Stage
@@ -720,11 +727,23 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
             args.cycles - 100.0
         );
     }
-    let damage_event = fin4_damaged_at(damage_at);
+    let fraction = args.damage_fraction.unwrap_or(0.1);
+    if let Some(f) = args.damage_fraction {
+        anyhow::ensure!(
+            args.damaged || args.damaged_only,
+            "--damage-fraction {f}: it sizes the damaged condition's cut; add --damaged or --damaged-only"
+        );
+        anyhow::ensure!(
+            f > 0.0 && f < 1.0,
+            "--damage-fraction {f} is out of range: allowed 0 < fraction < 1 (of the fin's length)"
+        );
+    }
+    let damage_event = fin4_damaged_at(damage_at, fraction);
+    let percent = format!("{} %", 100.0 * fraction);
     let damage_label = if damage_at > 0.0 {
-        format!("10 % from cycle {damage_at}")
+        format!("{percent} from cycle {damage_at}")
     } else {
-        "10 %".to_string()
+        percent
     };
     let mut jobs = Vec::new();
     for text in &args.settings {
