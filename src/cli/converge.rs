@@ -786,10 +786,14 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
     println!("| condition | fin 4 | seed | behaviour | speed m/s | phases 1–2, 1–3, 1–4 (π) | A arm 1–4 | φ rms arm 1, 4 (rad) | max θ (rad) | lock 1–3, 2–4 |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for ((label, damaged, seed, _), r) in jobs.iter().zip(&results) {
+        let fin4 = if *damaged {
+            damage_label.as_str()
+        } else {
+            "full"
+        };
         match r {
             Ok(o) => println!(
-                "| {label} | {} | {seed} | {} | {:.4} | {} | {} | {:.4}, {:.4} | {:.3} | {:.2}, {:.2} |",
-                if *damaged { damage_label.as_str() } else { "full" },
+                "| {label} | {fin4} | {seed} | {} | {:.4} | {} | {} | {:.4}, {:.4} | {:.3} | {:.2}, {:.2} |",
                 o.behaviour,
                 o.mean_speed_mps,
                 phases(o),
@@ -804,7 +808,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
                 o.locking_index[0],
                 o.locking_index[1]
             ),
-            Err(e) => println!("| {label} | {damaged} | {seed} | blew up: {e} | | | | | | |"),
+            Err(e) => println!("| {label} | {fin4} | {seed} | blew up: {e} | | | | | | |"),
         }
     }
     Ok(())
