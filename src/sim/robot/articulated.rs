@@ -299,11 +299,14 @@ impl Articulated {
         if params.kind == EngineKind::Reduced {
             out.recompile();
         } else if in_fluid_on_rapier {
-            out.fluid = Some(Box::new(RapierFluid::new(
-                spec,
-                params.physics_substeps,
-                n_units,
-            )));
+            let mut fluid = RapierFluid::new(spec, params.physics_substeps, n_units);
+            fluid.plane = out
+                .physics
+                .bodies
+                .iter()
+                .map(|(h, b)| (h, b.translation().z, *b.rotation()))
+                .collect();
+            out.fluid = Some(Box::new(fluid));
         }
         out.unit_limbs = out
             .units
@@ -757,6 +760,11 @@ impl Articulated {
                 self.physics.bodies[b].add_force_at_point(force, point, false);
             }
             self.physics.step();
+            for &(h, z_m, rest) in &f.plane {
+                if let Some(b) = self.physics.bodies.get_mut(h) {
+                    rapier_fluid::hold_in_plane(b, z_m, rest);
+                }
+            }
         }
         self.fluid = Some(f);
     }

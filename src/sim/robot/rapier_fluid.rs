@@ -1,7 +1,7 @@
 //! The reference engine in water: a fluid robot moved by rapier instead of the one engine, so
 //! that the swimmer's physics has an independent solver to be checked against (issue 35). The
-//! bodies are held in the plane (z, and rotation about x and y, locked on every link: a fluid
-//! robot's hinges turn about z) and touch nothing. Each step of dt is cut into
+//! bodies touch nothing and are held in the plane a fluid robot's hinges turn in (about z): after
+//! every rapier step each is projected back into it ([`hold_in_plane`]). Each step of dt is cut into
 //! `engine.physics_substeps` rapier steps of dt/n, and before each the loads are evaluated
 //! afresh from rapier's state: the same quasi-steady strip drag as the one engine's (the same
 //! strips, compiled by [`crate::sim::model::compile`]), each sprung passive hinge's
@@ -9,7 +9,7 @@
 //! − δ(θ̇ − θ̇₀) (what the one engine integrates implicitly; constant where the muscles are
 //! explicit); a push's force is held over the step.
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 
 use crate::sim::engine::FluidStrip;
@@ -41,6 +41,9 @@ pub(crate) struct RapierFluid {
     pub muscle: Vec<[f64; 5]>,
     /// Forces held over the step (a push): body, force (N), world point (m).
     pub held: Vec<(RigidBodyHandle, Vec3, Vec3)>,
+    /// Each body's plane: its handle, its height (m) and its rotation at rest, to which
+    /// [`hold_in_plane`] brings it back after every rapier step.
+    pub plane: Vec<(RigidBodyHandle, f32, Quat)>,
 }
 
 impl RapierFluid {
@@ -72,6 +75,7 @@ impl RapierFluid {
             springs,
             muscle: vec![[0.0; 5]; n_units],
             held: Vec::new(),
+            plane: Vec::new(),
         }
     }
 }
@@ -92,6 +96,33 @@ pub(crate) fn add_strip_drag(body: &mut RigidBody, strips: &[FluidStrip]) {
             body.add_force_at_point(-(s.coeff_kg_m as f32) * v_n * v_n * n, p, false);
         }
     }
+}
+
+/// Brings `body` back into its plane after a rapier step: its height to `z_m`, its rotation to
+/// the part about z of its turn from `rest`, its velocity along z and its angular velocity about
+/// x and y to 0. Every load of a fluid robot lies in the plane, but rapier's hinges, solved in
+/// f32, let an out-of-plane mode grow: a damaged swimmer's bodies left the plane by 5e-5 at
+/// cycle 50, 9e-3 at cycle 100 and had rolled over by cycle 150 (EXPERIMENTS.md, Stage T6's
+/// diagnostic). The projection keeps the reference in the plane the one engine moves in, as
+/// locking the axes (which made rapier's hinges diverge) did not.
+pub(crate) fn hold_in_plane(body: &mut RigidBody, z_m: f32, rest: Quat) {
+    let mut t = body.translation();
+    t.z = z_m;
+    let turn = *body.rotation() * rest.inverse();
+    let about_z = Quat::from_xyzw(0.0, 0.0, turn.z, turn.w);
+    let about_z = if about_z.length_squared() > 1e-12 {
+        about_z.normalize()
+    } else {
+        Quat::IDENTITY
+    };
+    let mut v = body.linvel();
+    v.z = 0.0;
+    let mut w = body.angvel();
+    w.x = 0.0;
+    w.y = 0.0;
+    body.set_position(Pose::from_parts(t, (about_z * rest).normalize()), false);
+    body.set_linvel(v, false);
+    body.set_angvel(w, false);
 }
 
 /// The torque of a sprung hinge at angle `phi_rad` from its rest and rate `phi_dot_rad_s` (Nm).
