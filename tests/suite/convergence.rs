@@ -208,7 +208,8 @@ fn rapier_16() -> EngineParams {
 /// reference, rapier at 16 sub-steps with the same strips, fin springs and muscles: the frog
 /// stroke's distance per cycle within 5 % and the 10 %-length fin's bending in the
 /// bound-antiphase stroke within 10 % (Stage 0's criteria (c) and (b)). Rapier's bodies are not
-/// locked to the plane; they stay in it because every load is in it.
+/// locked to the plane; they are projected back into it after every rapier step
+/// (`rapier_fluid::hold_in_plane`), which the out-of-plane bound checks.
 #[test]
 fn swimmer_prescribed_strokes_match_rapier_at_16_substeps() {
     let (a, r) = (
