@@ -157,6 +157,36 @@ mod tests {
     }
 
     #[test]
+    fn a_body_off_its_plane_is_brought_back_keeping_its_motion_in_it() {
+        // At rest: height 0.3, turned 0.4 rad about x (a link whose frame is not the world's).
+        let rest = Quat::from_rotation_x(0.4);
+        let mut set = RigidBodySet::new();
+        let h = set.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vec3::new(1.0, -2.0, 0.5))
+                .angvel(Vec3::new(0.3, -0.2, 1.5)),
+        );
+        // Off the plane: raised, tilted about y and x, and turned 0.7 rad about z.
+        let turned = Quat::from_rotation_z(0.7) * rest;
+        let tilted = Quat::from_rotation_y(0.05) * Quat::from_rotation_x(0.02) * turned;
+        set[h].set_position(Pose::from_parts(Vec3::new(0.5, 0.6, 0.31), tilted), false);
+        hold_in_plane(&mut set[h], 0.3, rest);
+        let b = &set[h];
+        assert_eq!(b.translation(), Vec3::new(0.5, 0.6, 0.3));
+        assert_eq!(b.linvel(), Vec3::new(1.0, -2.0, 0.0));
+        assert_eq!(b.angvel(), Vec3::new(0.0, 0.0, 1.5));
+        // What is left of its turn from rest is about z alone, within the tilt's second order.
+        let left = *b.rotation() * rest.inverse();
+        assert!(left.x.abs() < 1e-6 && left.y.abs() < 1e-6, "{left:?}");
+        let (axis, angle) = left.to_axis_angle();
+        assert!(
+            axis.z > 0.999 && (angle - 0.7).abs() < 2e-3,
+            "{axis:?} {angle}"
+        );
+        assert!(turned.angle_between(*b.rotation()) < 0.06);
+    }
+
+    #[test]
     fn only_a_leading_strip_feels_drag() {
         let mut set = RigidBodySet::new();
         let h = set.insert(RigidBodyBuilder::dynamic().linvel(Vec3::new(2.0, 0.0, 0.0)));
