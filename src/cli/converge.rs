@@ -705,6 +705,16 @@ pub struct ProbeArgs {
     pub jobs: Option<usize>,
 }
 
+/// Refuses `option` (given as `value`), which `does` something to the damaged condition, where
+/// no damaged condition runs.
+fn shapes_the_damaged_run(args: &ProbeArgs, option: &str, value: f64, does: &str) -> Result<()> {
+    anyhow::ensure!(
+        args.damaged || args.damaged_only,
+        "{option} {value}: it {does}; add --damaged or --damaged-only"
+    );
+    Ok(())
+}
+
 /// Runs closed-loop probes of conditions × seeds and prints the intermediate quantities the
 /// paper states or implies: SAM log gain A of intact and damaged fins, joint range, speed, phases
 /// and the opposite-arm locking index.
@@ -717,10 +727,7 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
     );
     let damage_at = args.damage_at_cycle.unwrap_or(0.0);
     if let Some(at) = args.damage_at_cycle {
-        anyhow::ensure!(
-            args.damaged || args.damaged_only,
-            "--damage-at-cycle {at}: it times the damaged condition; add --damaged or --damaged-only"
-        );
+        shapes_the_damaged_run(args, "--damage-at-cycle", at, "times the damaged condition")?;
         anyhow::ensure!(
             at.is_finite() && at >= 0.0 && at <= args.cycles - 100.0,
             "--damage-at-cycle {at} is out of range: allowed 0 ≤ cycle ≤ {} (the run's last 100 cycles are measured after it)",
@@ -729,10 +736,12 @@ pub fn probe(args: &ProbeArgs) -> Result<()> {
     }
     let fraction = args.damage_fraction.unwrap_or(0.1);
     if let Some(f) = args.damage_fraction {
-        anyhow::ensure!(
-            args.damaged || args.damaged_only,
-            "--damage-fraction {f}: it sizes the damaged condition's cut; add --damaged or --damaged-only"
-        );
+        shapes_the_damaged_run(
+            args,
+            "--damage-fraction",
+            f,
+            "sizes the damaged condition's cut",
+        )?;
         anyhow::ensure!(
             f > 0.0 && f < 1.0,
             "--damage-fraction {f} is out of range: allowed 0 < fraction < 1 (of the fin's length)"
