@@ -418,27 +418,29 @@ fn probe_measures_each_condition_and_seed_and_converge_refuses_bad_settings() {
     );
     // The damaged condition's timing and size are refused without a damaged condition, and
     // where they leave it unmeasured or undamaged.
-    let probe_with = |extra: &[&str]| {
+    let refused: [(&[&str], &[&str]); 4] = [
+        (
+            &["--damage-at-cycle", "50"],
+            &["--damage-at-cycle", "--damaged-only"],
+        ),
+        (
+            &["--damaged-only", "--damage-at-cycle", "250"],
+            &["--damage-at-cycle 250", "0 ≤ cycle ≤ 200"],
+        ),
+        (
+            &["--damage-fraction", "0.2"],
+            &["--damage-fraction", "--damaged"],
+        ),
+        (
+            &["--damaged", "--damage-fraction", "1"],
+            &["--damage-fraction 1", "0 < fraction < 1"],
+        ),
+    ];
+    for (extra, names) in refused {
         let mut a = vec!["probe", "--cycles", "300", "--setting", "d:"];
         a.extend_from_slice(extra);
-        chaoslab(&a)
-    };
-    assert_clean_error(
-        &probe_with(&["--damage-at-cycle", "50"]),
-        &["--damage-at-cycle", "--damaged-only"],
-    );
-    assert_clean_error(
-        &probe_with(&["--damaged-only", "--damage-at-cycle", "250"]),
-        &["--damage-at-cycle 250", "0 ≤ cycle ≤ 200"],
-    );
-    assert_clean_error(
-        &probe_with(&["--damage-fraction", "0.2"]),
-        &["--damage-fraction", "--damaged"],
-    );
-    assert_clean_error(
-        &probe_with(&["--damaged", "--damage-fraction", "1"]),
-        &["--damage-fraction 1", "0 < fraction < 1"],
-    );
+        assert_clean_error(&chaoslab(&a), names);
+    }
     assert_clean_error(
         &chaoslab(&[
             "converge",
