@@ -241,16 +241,12 @@ struct Setting {
     sets: Vec<String>,
 }
 
-/// The fin of arm 4 at 10 % from the start, as a `--set` override.
-const FIN4_DAMAGED_FROM_START: &str =
-    "events=[{ at_cycle = 0.0, damage = { kind = \"shorten_fin\", arm = 4, fraction = 0.1 } }]";
-
-/// The `events` override that cuts fin 4 to `fraction` of its length at `cycle` (0 and 0.1:
-/// [`FIN4_DAMAGED_FROM_START`]).
+/// The `events` override that cuts fin 4 to `fraction` of its length at `cycle` (the paper's
+/// damage from the start: `fin4_damaged_at(0.0, 0.1)`).
 fn fin4_damaged_at(cycle: f64, fraction: f64) -> String {
-    FIN4_DAMAGED_FROM_START
-        .replace("at_cycle = 0.0", &format!("at_cycle = {cycle:?}"))
-        .replace("fraction = 0.1", &format!("fraction = {fraction:?}"))
+    format!(
+        "events=[{{ at_cycle = {cycle:?}, damage = {{ kind = \"shorten_fin\", arm = 4, fraction = {fraction:?} }} }}]"
+    )
 }
 
 /// Parses `label:key=value,key=value`: bare keys are the engine's (`engine.`), keys of the
@@ -301,7 +297,7 @@ fn measure(setting: &Setting, args: &ConvergeArgs) -> Result<Row> {
     sets.extend(setting.sets.iter().cloned());
     sets.extend(MU0_PROBE.map(String::from));
     let mut damaged_sets = sets.clone();
-    damaged_sets.push(FIN4_DAMAGED_FROM_START.to_string());
+    damaged_sets.push(fin4_damaged_at(0.0, 0.1));
     let started = Instant::now();
     let mut steps = 0u64;
     let (mut ba, mut damaged) = (Vec::new(), Vec::new());
